@@ -1,0 +1,90 @@
+#include "cli_support.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <csignal>
+#include <cstdio>
+
+namespace platoon::cli {
+namespace {
+
+volatile std::sig_atomic_t g_interrupted = 0;
+
+void OnSignal(int) { g_interrupted = 1; }
+
+std::string OptionName(std::string_view field) {
+  std::string name(field);
+  std::replace(name.begin(), name.end(), '_', '-');
+  return "--" + name;
+}
+
+}  // namespace
+
+void FieldOptions::Register(CLI::App& app, const std::vector<FieldGroup>& groups) {
+  const SimulationSpec defaults;
+  const auto group_name = [](FieldGroup g) {
+    switch (g) {
+      case FieldGroup::kModel:
+        return "Model";
+      case FieldGroup::kScenario:
+        return "Scenario";
+      case FieldGroup::kSolver:
+        return "Solver";
+      case FieldGroup::kOutput:
+        return "Output";
+    }
+    return "Options";
+  };
+  for (const FieldInfo& info : SimulationFields()) {
+    if (std::find(groups.begin(), groups.end(), info.group) == groups.end()) continue;
+    const std::string key(info.name);
+    CLI::Option* opt = app.add_option(OptionName(info.name), values_[key], std::string(info.help));
+    std::string default_text = GetField(defaults, info.name);
+    if (default_text.empty()) default_text = "none";
+    opt->default_str(default_text)->group(group_name(info.group));
+    options_.emplace_back(key, opt);
+  }
+}
+
+void FieldOptions::Apply(SimulationSpec& spec) const {
+  for (const auto& [key, opt] : options_) {
+    if (opt->count() > 0) SetField(spec, key, values_.at(key));
+  }
+}
+
+bool Interrupted() { return g_interrupted != 0; }
+
+void InstallInterruptHandler() {
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+}
+
+ProgressObserver::ProgressObserver(StepObserver& inner, double t_end, std::string label)
+    : inner_(inner),
+      t_end_(t_end),
+      label_(std::move(label)),
+      tty_(::isatty(STDERR_FILENO) != 0),
+      start_(std::chrono::steady_clock::now()) {}
+
+ProgressObserver::~ProgressObserver() {
+  if (printed_) std::fputs("\n", stderr);
+}
+
+void ProgressObserver::OnStep(const DenseStep& step) {
+  inner_.OnStep(step);
+  if (!tty_) return;
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  if (elapsed < next_report_) return;
+  next_report_ = elapsed + 0.25;
+  if (elapsed < 1.0) return;  // short runs stay quiet
+  const double fraction = std::clamp(step.t1() / t_end_, 0.0, 1.0);
+  const double eta = fraction > 0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
+  fmt::print(stderr, "\r{}: t = {:.6g} / {:.6g} s ({:5.1f}%), {:.0f} s left   ", label_,
+             step.t1(), t_end_, 100.0 * fraction, eta);
+  printed_ = true;
+}
+
+}  // namespace platoon::cli

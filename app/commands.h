@@ -1,0 +1,14 @@
+#pragma once
+// Each CLI command registers its options on a subcommand and returns a runner.
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace platoon::cli {
+
+using Runner = std::function<int()>;
+
+Runner AddSimulateCommand(CLI::App& app);
+
+}  // namespace platoon::cli

@@ -1,0 +1,43 @@
+// The platoon command line: a thin layer that maps options to library calls and results and
+// exceptions to output and exit codes.
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <iostream>
+#include <map>
+#include <stdexcept>
+
+#include "cli_support.h"
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  using namespace platoon::cli;
+  CLI::App app{
+      "platoon: simulate, analyse and design vehicular platoons with different position and "
+      "velocity asymmetries (Herman, Martinec, Veerman, Systems & Control Letters 2016).\n"
+      "Units: time [s], position [m], velocity [m/s]."};
+  app.require_subcommand(1, 1);
+  std::map<std::string, Runner> runners;
+  runners["simulate"] = AddSimulateCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "platoon: error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  try {
+    for (const CLI::App* sub : app.get_subcommands()) return runners.at(sub->get_name())();
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "platoon: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "platoon: failure: " << e.what() << "\n";
+    return kExitFailure;
+  }
+  return kExitFailure;
+}

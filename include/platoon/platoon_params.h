@@ -1,0 +1,46 @@
+#pragma once
+// The platoon model of Sections 2-3: a leader (vehicle 0) and N followers on a line,
+// nearest-neighbour coupling with position asymmetry rho_x and velocity asymmetry rho_v.
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+namespace platoon {
+
+enum class Topology {
+  // Path graph with the regular boundary condition: vehicle N has no follower and the
+  // leader is driven independently (eqs. lx, lv; system matrix eq. overallSystemPath).
+  kPath,
+  // Ring of N+1 identical agents: circulant Laplacians (eq. lxc), system matrix
+  // eq. overallSystemCircle. Vehicle 0 obeys the same law as every other vehicle.
+  kCircular,
+};
+
+std::string_view TopologyName(Topology topology);
+// Accepts "path" and "circular"; anything else throws std::invalid_argument naming `field`.
+Topology ParseTopology(std::string_view text, std::string_view field = "topology");
+
+// Defaults are the paper's optimized platoon (Section 8): N = 250, a = 2, gx = 6.2, gv = 10,
+// rho_x = 1/2, rho_v = 0.4, path topology, third-order vehicles.
+struct PlatoonParams {
+  std::int64_t n = 250;      // number of followers N (vehicles 1..N), >= 1
+  double friction = 2.0;     // viscous friction a [1/s]; order 3 only
+  double gx = 6.2;           // position gain g_x [1/s^3] (order 3) or [1/s^2] (order 2)
+  double gv = 10.0;          // velocity gain g_v [1/s^2] (order 3) or [1/s] (order 2)
+  double rho_x = 0.5;        // position asymmetry: weight on the follower's spacing, in [0, 1]
+  double rho_v = 0.4;        // velocity asymmetry, in [0, 1]
+  Topology topology = Topology::kPath;
+  // 3: x'' = -a v + u with integral controller c' = eps, u = c (the paper's vehicle);
+  // 2: the double integrator x'' = eps of the earlier work the paper extends.
+  int order = 3;
+
+  // Throws std::invalid_argument "<field> = <value> is invalid: <rule>" on the first bad field.
+  void Validate() const;
+
+  std::int64_t vehicles() const { return n + 1; }
+  // Dimension of the state (z, z', z'') or (z, z') of all N+1 vehicles.
+  std::int64_t state_size() const { return order * vehicles(); }
+};
+
+}  // namespace platoon

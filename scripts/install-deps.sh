@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages platoon needs to build, test, benchmark and plot.
+set -euo pipefail
+packages=(
+  build-essential cmake ninja-build
+  libeigen3-dev libboost-dev libnlopt-cxx-dev libcli11-dev nlohmann-json3-dev
+  libtomlplusplus-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
+  gnuplot-nox python3-numpy python3-scipy
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  sudo_cmd=""
+  [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
+  $sudo_cmd apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi

@@ -1,0 +1,44 @@
+#include "platoon/validation.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace platoon {
+
+std::string FormatNumber(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  return fmt::format("{}", value);
+}
+
+void ThrowInvalid(std::string_view field, std::string_view value, std::string_view rule) {
+  throw std::invalid_argument(fmt::format("{} = {} is invalid: {}", field, value, rule));
+}
+
+void ThrowInvalid(std::string_view field, double value, std::string_view rule) {
+  ThrowInvalid(field, FormatNumber(value), rule);
+}
+
+void RequireFinite(std::string_view field, double value) {
+  if (!std::isfinite(value)) ThrowInvalid(field, value, "must be a finite number");
+}
+
+void RequirePositive(std::string_view field, double value) {
+  RequireFinite(field, value);
+  if (!(value > 0)) ThrowInvalid(field, value, "must be > 0");
+}
+
+void RequireInRange(std::string_view field, double value, double lo, double hi) {
+  RequireFinite(field, value);
+  if (value < lo || value > hi) {
+    ThrowInvalid(field, value, fmt::format("must be in [{}, {}]", lo, hi));
+  }
+}
+
+void RequireAtLeast(std::string_view field, std::int64_t value, std::int64_t min) {
+  if (value < min) ThrowInvalid(field, fmt::format("{}", value), fmt::format("must be >= {}", min));
+}
+
+}  // namespace platoon

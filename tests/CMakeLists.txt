@@ -1,0 +1,12 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB PLATOON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_executable(platoon_tests ${PLATOON_TEST_SOURCES})
+target_link_libraries(platoon_tests PRIVATE platoon::platoon GTest::gtest GTest::gmock
+                                            GTest::gtest_main platoon_warnings)
+target_compile_definitions(platoon_tests PRIVATE
+  PLATOON_CLI_PATH="$<TARGET_FILE:platoon_cli>"
+  PLATOON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(platoon_tests platoon_cli)
+gtest_discover_tests(platoon_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

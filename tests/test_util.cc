@@ -1,0 +1,145 @@
+#include "test_util.h"
+
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace platoon::testing {
+
+Eigen::MatrixXd ReferenceSystemMatrix(const PlatoonParams& p) {
+  const int m = static_cast<int>(p.n) + 1;
+  const auto laplacian = [&](double rho) {
+    Eigen::MatrixXd l = Eigen::MatrixXd::Zero(m, m);
+    for (int i = 0; i < m; ++i) {
+      const int prev = i - 1;
+      const int next = i + 1;
+      if (p.topology == Topology::kCircular) {
+        l(i, i) = 1;
+        l(i, (prev + m) % m) += -(1 - rho);
+        l(i, next % m) += -rho;
+      } else if (i == 0) {
+        continue;  // the leader listens to nobody
+      } else if (i == m - 1) {
+        l(i, prev) = -1;  // regular boundary condition
+        l(i, i) = 1;
+      } else {
+        l(i, prev) = -(1 - rho);
+        l(i, i) = 1;
+        l(i, next) = -rho;
+      }
+    }
+    return l;
+  };
+  const int k = p.order;
+  Eigen::MatrixXd sys = Eigen::MatrixXd::Zero(k * m, k * m);
+  for (int b = 0; b + 1 < k; ++b) sys.block(b * m, (b + 1) * m, m, m).setIdentity();
+  sys.block((k - 1) * m, 0, m, m) = -p.gx * laplacian(p.rho_x);
+  sys.block((k - 1) * m, m, m, m) = -p.gv * laplacian(p.rho_v);
+  if (k == 3) sys.block(2 * m, 2 * m, m, m) = -p.friction * Eigen::MatrixXd::Identity(m, m);
+  return sys;
+}
+
+Eigen::VectorXd ExpmSolution(const PlatoonParams& params, const Eigen::VectorXd& y0, double t) {
+  const Eigen::MatrixXd mt = ReferenceSystemMatrix(params) * t;
+  return mt.exp() * y0;
+}
+
+Samples Sample(const PlatoonParams& params, const Scenario& scenario,
+               const std::vector<double>& times, const SolverOptions& options) {
+  Samples s;
+  Sampler sampler(params, scenario, times, [&](const StateView& state) {
+    s.t.push_back(state.t());
+    std::vector<double> z, v;
+    for (std::int64_t i = 0; i <= params.n; ++i) {
+      z.push_back(state.z(i));
+      v.push_back(state.v(i));
+    }
+    s.z.push_back(std::move(z));
+    s.v.push_back(std::move(v));
+  });
+  s.result = Simulate(params, scenario, times.back(), options, sampler);
+  return s;
+}
+
+namespace {
+
+std::string ShellQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'') {
+      out += "'\\''";
+    } else {
+      out += c;
+    }
+  }
+  return out + "'";
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+CliRun RunCli(const std::vector<std::string>& args) {
+  TempDir dir;
+  std::string cmd = ShellQuote(PLATOON_CLI_PATH);
+  for (const std::string& a : args) cmd.append(" ").append(ShellQuote(a));
+  cmd.append(" >").append(ShellQuote(dir.file("stdout")));
+  cmd.append(" 2>").append(ShellQuote(dir.file("stderr"))).append(" </dev/null");
+  const int status = std::system(cmd.c_str());
+  CliRun run;
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  run.out = Slurp(dir.file("stdout"));
+  run.err = Slurp(dir.file("stderr"));
+  return run;
+}
+
+TempDir::TempDir() {
+  static std::mt19937_64 rng(20161);
+  do {
+    path_ = std::filesystem::temp_directory_path() /
+            ("platoon-test-" + std::to_string(::getpid()) + "-" + std::to_string(rng()));
+  } while (std::filesystem::exists(path_));
+  std::filesystem::create_directories(path_);
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
+}
+
+Csv ParseCsv(const std::string& text) {
+  Csv csv;
+  std::istringstream in(text);
+  std::string line;
+  bool first = true;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) cells.push_back(cell);
+    if (first) {
+      csv.header = cells;
+      first = false;
+      continue;
+    }
+    std::vector<double> row;
+    for (const std::string& c : cells) row.push_back(std::strtod(c.c_str(), nullptr));
+    csv.rows.push_back(std::move(row));
+  }
+  return csv;
+}
+
+Csv ReadCsv(const std::string& path) { return ParseCsv(Slurp(path)); }
+
+}  // namespace platoon::testing

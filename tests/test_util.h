@@ -1,0 +1,63 @@
+#pragma once
+// Helpers shared by the tests: independent reference solutions, running the CLI, temp dirs.
+
+#include <Eigen/Dense>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "platoon/platoon_params.h"
+#include "platoon/scenario.h"
+#include "platoon/simulator.h"
+
+namespace platoon::testing {
+
+// exp(M t) y0 with Eigen's matrix exponential (Pade with scaling and squaring), where M is
+// assembled here from the paper's Laplacians independently of the library's SystemMatrix.
+Eigen::VectorXd ExpmSolution(const PlatoonParams& params, const Eigen::VectorXd& y0, double t);
+
+// The dense system matrix of eq. overallSystemPath / overallSystemCircle, built in the test.
+Eigen::MatrixXd ReferenceSystemMatrix(const PlatoonParams& params);
+
+struct Samples {
+  std::vector<double> t;
+  std::vector<std::vector<double>> z;  // z[k][i]: z_i at t[k] (leader from the scenario)
+  std::vector<std::vector<double>> v;
+  SimulationResult result;
+};
+
+// Runs the library simulator and records z and z' of every vehicle at `times`.
+Samples Sample(const PlatoonParams& params, const Scenario& scenario,
+               const std::vector<double>& times, const SolverOptions& options);
+
+struct CliRun {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+// Runs the built `platoon` executable with `args` (shell-quoted here).
+CliRun RunCli(const std::vector<std::string>& args);
+
+// A fresh directory under the system temp dir, removed by the destructor.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  const std::filesystem::path& path() const { return path_; }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// Reads a CSV file into a header and rows of doubles.
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+};
+Csv ReadCsv(const std::string& path);
+Csv ParseCsv(const std::string& text);
+
+}  // namespace platoon::testing
