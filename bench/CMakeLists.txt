@@ -1,1 +1,8 @@
+find_package(benchmark REQUIRED)
 
+add_executable(platoon_bench_rhs bench_rhs.cc)
+target_link_libraries(platoon_bench_rhs PRIVATE platoon::platoon benchmark::benchmark
+                                                benchmark::benchmark_main platoon_warnings)
+add_executable(platoon_bench_simulate bench_simulate.cc)
+target_link_libraries(platoon_bench_simulate PRIVATE platoon::platoon benchmark::benchmark
+                                                     benchmark::benchmark_main platoon_warnings)

@@ -14,7 +14,10 @@ PlatoonRhs::PlatoonRhs(const PlatoonParams& params, const Scenario& scenario)
   params_.Validate();
 }
 
-void PlatoonRhs::Evaluate(const double* __restrict y, double* __restrict dydt, double t) const {
+// AVX2 and baseline clones chosen at load time. Neither enables FMA, so both clones round
+// identically and results do not depend on the CPU.
+__attribute__((target_clones("avx2", "default"))) void PlatoonRhs::Evaluate(
+    const double* __restrict y, double* __restrict dydt, double t) const {
   const std::int64_t n = params_.n;
   const std::int64_t m = n + 1;
   const bool third = params_.order == 3;
