@@ -10,5 +10,8 @@ namespace platoon::cli {
 using Runner = std::function<int()>;
 
 Runner AddSimulateCommand(CLI::App& app);
+Runner AddStabilityCommand(CLI::App& app);
+Runner AddWavesCommand(CLI::App& app);
+Runner AddTransientCommand(CLI::App& app);
 
 }  // namespace platoon::cli

@@ -20,6 +20,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1, 1);
   std::map<std::string, Runner> runners;
   runners["simulate"] = AddSimulateCommand(app);
+  runners["stability"] = AddStabilityCommand(app);
+  runners["waves"] = AddWavesCommand(app);
+  runners["transient"] = AddTransientCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

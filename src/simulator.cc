@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <boost/numeric/odeint.hpp>
+#include <boost/range/iterator_range.hpp>
 #include <cmath>
 
 #include "platoon/platoon_rhs.h"
@@ -22,8 +23,8 @@ using Controlled = odeint::controlled_runge_kutta<Dopri5, ErrorChecker>;
 class Dopri5DenseStep final : public DenseStep {
  public:
   Dopri5DenseStep(const Dopri5& stepper, const State& y0, const State& f0, double t0,
-                  const State& y1, const State& f1, double t1)
-      : stepper_(stepper), y0_(y0), f0_(f0), y1_(y1), f1_(f1), t0_(t0), t1_(t1) {}
+                  const State& y1, const State& f1, double t1, int blocks)
+      : stepper_(stepper), y0_(y0), f0_(f0), y1_(y1), f1_(f1), t0_(t0), t1_(t1), blocks_(blocks) {}
   double t0() const override { return t0_; }
   double t1() const override { return t1_; }
   const std::vector<double>& end_state() const override { return y1_; }
@@ -37,6 +38,13 @@ class Dopri5DenseStep final : public DenseStep {
       stepper_.calc_state(t, y, y0_, f0_, t0_, y1_, f1_, t1_);
     }
   }
+  void PositionsAt(double t, double* z) const override {
+    // range_algebra iterates over the output range's length, so a range over the first
+    // block evaluates the continuous extension for the positions alone.
+    const std::size_t m = y1_.size() / blocks_;
+    boost::iterator_range<double*> out(z, z + m);
+    stepper_.calc_state(t, out, y0_, f0_, t0_, y1_, f1_, t1_);
+  }
 
  private:
   const Dopri5& stepper_;
@@ -45,6 +53,7 @@ class Dopri5DenseStep final : public DenseStep {
   const State& y1_;
   const State& f1_;
   double t0_, t1_;
+  int blocks_;
 };
 
 // max_i |z_0 - z_i|, or +inf when any entry of the state is not finite.
@@ -147,7 +156,8 @@ SimulationResult Simulate(const PlatoonParams& params, const Scenario& scenario,
       }
       if (clamped) t_try = t_stop;
       ++result.stats.steps;
-      const Dopri5DenseStep step(controlled.stepper(), y, f, t, y_new, f_new, t_try);
+      const Dopri5DenseStep step(controlled.stepper(), y, f, t, y_new, f_new, t_try,
+                                 params.order);
       observer.OnStep(step);
       const double worst = MaxSpacingError(params, scenario, t_try, y_new);
       result.max_abs_spacing_error = std::max(result.max_abs_spacing_error, worst);

@@ -6,6 +6,7 @@
 #include "platoon/platoon_params.h"
 #include "platoon/simulation_spec.h"
 #include "platoon/simulator.h"
+#include "platoon/transient.h"
 
 namespace platoon {
 
@@ -13,5 +14,7 @@ nlohmann::json ToJson(const PlatoonParams& params);
 nlohmann::json ToJson(const SimulationSpec& spec);  // every field, typed
 nlohmann::json ToJson(const SolverStats& stats);
 nlohmann::json ToJson(const SimulationResult& result);
+// {"predicted": {...}, "measured": {...}, "relative_errors": {...}} of `platoon transient`.
+nlohmann::json ToJson(const TransientReport& report);
 
 }  // namespace platoon

@@ -77,6 +77,10 @@ class DenseStep {
   virtual void StateAt(double t, std::vector<double>& y) const = 0;
   // State at the step's end (exact, no interpolation).
   virtual const std::vector<double>& end_state() const = 0;
+  // Positions z_0..z_N only (the first block of StateAt) at t in [t0, t1], written to
+  // z[0..N]; a third of the cost of StateAt. The continuous extension is a polynomial of
+  // degree 5 in (t - t0) / (t1 - t0).
+  virtual void PositionsAt(double t, double* z) const = 0;
 };
 
 class StepObserver {
