@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace platoon::detail {
 namespace {
@@ -125,6 +126,47 @@ double StepPolynomial::IntegralFromNodeValues(const std::array<double, kNodes>& 
   double s = 0;
   for (int k = 0; k < kNodes; ++k) s += t.weights[k] * v[k];
   return s;
+}
+
+__attribute__((target_clones("avx2", "default"))) void StepPolynomial::AbsIntegralBatch(
+    const std::array<double, kNodes>& offset, const std::array<const double*, kNodes>& nodes,
+    std::int64_t begin, std::int64_t end, double* out) {
+  const Tables& t = GetTables();
+  double bern[4][6], w[6];
+  for (int j = 0; j < 4; ++j) {
+    for (int k = 0; k < 6; ++k) bern[j][k] = t.to_bernstein(j + 1, k);
+  }
+  for (int k = 0; k < 6; ++k) w[k] = t.weights[k];
+  const double* __restrict n0 = nodes[0];
+  const double* __restrict n1 = nodes[1];
+  const double* __restrict n2 = nodes[2];
+  const double* __restrict n3 = nodes[3];
+  const double* __restrict n4 = nodes[4];
+  const double* __restrict n5 = nodes[5];
+  bool any_mixed = false;
+  for (std::int64_t i = begin; i < end; ++i) {
+    const double e0 = offset[0] - n0[i], e1 = offset[1] - n1[i], e2 = offset[2] - n2[i];
+    const double e3 = offset[3] - n3[i], e4 = offset[4] - n4[i], e5 = offset[5] - n5[i];
+    double lo = std::min(e0, e5), hi = std::max(e0, e5);
+    for (int j = 0; j < 4; ++j) {
+      const double b = bern[j][0] * e0 + bern[j][1] * e1 + bern[j][2] * e2 + bern[j][3] * e3 +
+                       bern[j][4] * e4 + bern[j][5] * e5;
+      lo = std::min(lo, b);
+      hi = std::max(hi, b);
+    }
+    const double integral = w[0] * e0 + w[1] * e1 + w[2] * e2 + w[3] * e3 + w[4] * e4 + w[5] * e5;
+    const bool mixed = lo < 0 && hi > 0;
+    any_mixed |= mixed;
+    // NaN marks the polynomials whose sign changes, handled below.
+    out[i] = mixed ? std::numeric_limits<double>::quiet_NaN() : std::abs(integral);
+  }
+  if (!any_mixed) return;
+  for (std::int64_t i = begin; i < end; ++i) {
+    if (!std::isnan(out[i])) continue;
+    std::array<double, kNodes> v;
+    for (int k = 0; k < kNodes; ++k) v[k] = offset[k] - nodes[k][i];
+    out[i] = FromNodeValues(v).AbsIntegral(0.0, 1.0);
+  }
 }
 
 double StepPolynomial::operator()(double theta) const { return Horner(c_.data(), degree_, theta); }

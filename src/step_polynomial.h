@@ -3,6 +3,7 @@
 // Dormand-Prince step, built from its values at theta = k/5, k = 0..5.
 
 #include <array>
+#include <cstdint>
 #include <vector>
 
 namespace platoon::detail {
@@ -21,6 +22,13 @@ class StepPolynomial {
   // Exact integral of p over [0, 1] from the node values (6-point closed Newton-Cotes, exact
   // for degree 5).
   static double IntegralFromNodeValues(const std::array<double, kNodes>& values);
+
+  // For i in [begin, end): out[i] = integral_0^1 |p_i|, where p_i has the node values
+  // offset[k] - nodes[k][i]. The one-signed case (almost every call) is a branch-free,
+  // vectorized pass; the rest falls back to AbsIntegral.
+  static void AbsIntegralBatch(const std::array<double, kNodes>& offset,
+                               const std::array<const double*, kNodes>& nodes, std::int64_t begin,
+                               std::int64_t end, double* out);
 
   double operator()(double theta) const;
   // Real roots in the open interval (a, b), increasing, found between consecutive critical

@@ -36,6 +36,7 @@ class TransientObserver : public StepObserver {
         fallback_window_(fallback_window) {
     for (auto& z : nodes_) z.resize(static_cast<std::size_t>(n_ + 1));
     per_vehicle_.resize(static_cast<std::size_t>(n_ + 1));
+    integrals_.resize(static_cast<std::size_t>(n_ + 1));
   }
 
   void OnStart(const std::vector<double>& y0) override {
@@ -54,17 +55,17 @@ class TransientObserver : public StepObserver {
     std::array<double, 6> z0;
     for (int k = 0; k < 6; ++k) z0[k] = scenario_.Leader(t0 + h * k / 5.0).z;
 
+    std::array<const double*, 6> nodes;
+    for (int k = 0; k < 6; ++k) nodes[k] = nodes_[k].data();
+    StepPolynomial::AbsIntegralBatch(z0, nodes, 1, n_ + 1, integrals_.data());
     CompensatedSum step_total;
-    std::array<double, 6> e;
     for (std::int64_t i = 1; i <= n_; ++i) {
-      for (int k = 0; k < 6; ++k) e[k] = z0[k] - nodes_[k][i];
-      const double integral = StepPolynomial::OneSignedFromNodeValues(e)
-                                  ? std::abs(StepPolynomial::IntegralFromNodeValues(e))
-                                  : StepPolynomial::FromNodeValues(e).AbsIntegral(0.0, 1.0);
-      per_vehicle_[i].Add(h * integral);
-      step_total.Add(h * integral);
-      if (i == n_) TrackLastVehicle(StepPolynomial::FromNodeValues(e), t0, h);
+      per_vehicle_[i].Add(h * integrals_[i]);
+      step_total.Add(h * integrals_[i]);
     }
+    std::array<double, 6> e;
+    for (int k = 0; k < 6; ++k) e[k] = z0[k] - nodes_[k][n_];
+    TrackLastVehicle(StepPolynomial::FromNodeValues(e), t0, h);
     total_.Add(step_total.value());
     cumulative_.push_back({t1, total_.value()});
     std::swap(nodes_[0], nodes_[5]);
@@ -161,6 +162,7 @@ class TransientObserver : public StepObserver {
   double fallback_window_;
   std::array<std::vector<double>, 6> nodes_;
   std::vector<CompensatedSum> per_vehicle_;
+  std::vector<double> integrals_;
   CompensatedSum total_;
   std::vector<std::pair<double, double>> cumulative_;  // (t, E up to t)
   bool half_period_found_ = false;
