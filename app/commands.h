@@ -13,5 +13,7 @@ Runner AddSimulateCommand(CLI::App& app);
 Runner AddStabilityCommand(CLI::App& app);
 Runner AddWavesCommand(CLI::App& app);
 Runner AddTransientCommand(CLI::App& app);
+Runner AddOptimizeCommand(CLI::App& app);
+Runner AddSweepCommand(CLI::App& app);
 
 }  // namespace platoon::cli

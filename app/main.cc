@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   runners["stability"] = AddStabilityCommand(app);
   runners["waves"] = AddWavesCommand(app);
   runners["transient"] = AddTransientCommand(app);
+  runners["optimize"] = AddOptimizeCommand(app);
+  runners["sweep"] = AddSweepCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -38,13 +38,7 @@ std::vector<std::string> SplitList(std::string_view text, char sep) {
   return parts;
 }
 
-double ParseReal(std::string_view field, std::string_view text) {
-  const std::string s = Trim(text);
-  char* end = nullptr;
-  const double value = s.empty() ? 0.0 : std::strtod(s.c_str(), &end);
-  if (s.empty() || end != s.c_str() + s.size()) ThrowInvalid(field, Quoted(text), "must be a number");
-  return value;
-}
+double ParseReal(std::string_view field, std::string_view text) { return ParseNumber(field, text); }
 
 std::int64_t ParseInteger(std::string_view field, std::string_view text) {
   const std::string s = Trim(text);

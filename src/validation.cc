@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 
 namespace platoon {
@@ -19,6 +20,20 @@ void ThrowInvalid(std::string_view field, std::string_view value, std::string_vi
 
 void ThrowInvalid(std::string_view field, double value, std::string_view rule) {
   ThrowInvalid(field, FormatNumber(value), rule);
+}
+
+double ParseNumber(std::string_view field, std::string_view text) {
+  const auto first = text.find_first_not_of(" \t");
+  const auto last = text.find_last_not_of(" \t");
+  const std::string s = first == std::string_view::npos
+                            ? std::string()
+                            : std::string(text.substr(first, last - first + 1));
+  char* end = nullptr;
+  const double value = s.empty() ? 0.0 : std::strtod(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size()) {
+    ThrowInvalid(field, fmt::format("\"{}\"", text), "must be a number");
+  }
+  return value;
 }
 
 void RequireFinite(std::string_view field, double value) {

@@ -16,6 +16,10 @@ std::string FormatNumber(double value);
                                std::string_view rule);
 [[noreturn]] void ThrowInvalid(std::string_view field, double value, std::string_view rule);
 
+// Parses a whole string as a number ("nan" and "inf" included; validation comes after);
+// anything else throws "<field> = "<text>" is invalid: must be a number".
+double ParseNumber(std::string_view field, std::string_view text);
+
 // Each Require* throws through ThrowInvalid when its rule does not hold.
 void RequireFinite(std::string_view field, double value);
 void RequirePositive(std::string_view field, double value);  // finite and > 0
