@@ -6,3 +6,6 @@ target_link_libraries(platoon_bench_rhs PRIVATE platoon::platoon benchmark::benc
 add_executable(platoon_bench_simulate bench_simulate.cc)
 target_link_libraries(platoon_bench_simulate PRIVATE platoon::platoon benchmark::benchmark
                                                      benchmark::benchmark_main platoon_warnings)
+add_executable(platoon_bench_spectrum bench_spectrum.cc)
+target_link_libraries(platoon_bench_spectrum PRIVATE platoon::platoon benchmark::benchmark
+                                                     benchmark::benchmark_main platoon_warnings)

@@ -100,6 +100,7 @@ const std::vector<MetricInfo>& SweepMetrics() {
       {"half_period", "measured half period T [s]"},
       {"first_amplitude", "measured A_1 [m]"},
       {"amplitude_ratio", "measured A_2/A_1"},
+      {"amplitude_ratio_3_2", "measured A_3/A_2"},
       {"converged", "E's tail criterion was met before the horizon"},
       {"status", "simulation status: completed, diverged, step_limit"},
       {"predicted_total_abs_error", "eq. totalErrEst"},
@@ -110,6 +111,8 @@ const std::vector<MetricInfo>& SweepMetrics() {
       {"c_plus", "signal velocity c+ (eq. velc) [vehicles/s]"},
       {"c_minus", "signal velocity c- (eq. velc) [vehicles/s]"},
       {"theta_first_amplitude", "ln |A1_pred/A1_meas - 1|"},
+      {"theta_amplitude_ratio", "ln |(A2/A1)_pred/(A2/A1)_meas - 1|"},
+      {"theta_amplitude_ratio_3_2", "ln |(A3/A2)_pred/(A3/A2)_meas - 1|"},
       {"theta_half_period", "ln |T_pred/T_meas - 1|"},
       {"stable", "conditions I-III of Theorem stability-3rd-order hold"},
       {"margin", "(a gv - gx)/sqrt(2 gv^3)"},
@@ -183,8 +186,9 @@ std::vector<std::string> EvaluateMetrics(const PlatoonParams& params,
     });
   };
   TransientReport report;
-  if (needs({"total_abs_error", "half_period", "first_amplitude", "amplitude_ratio", "converged",
-             "status", "theta_first_amplitude", "theta_half_period"})) {
+  if (needs({"total_abs_error", "half_period", "first_amplitude", "amplitude_ratio",
+             "amplitude_ratio_3_2", "converged", "status", "theta_first_amplitude",
+             "theta_amplitude_ratio", "theta_amplitude_ratio_3_2", "theta_half_period"})) {
     report = AnalyzeTransient(params, transient);
   } else {
     report.predicted = PredictTransient(params);
@@ -202,6 +206,13 @@ std::vector<std::string> EvaluateMetrics(const PlatoonParams& params,
     if (key == "half_period") cells.push_back(m.half_period_found ? Cell(m.half_period) : "");
     if (key == "first_amplitude") cells.push_back(Cell(at(m.amplitudes, 0)));
     if (key == "amplitude_ratio") cells.push_back(Cell(at(m.amplitude_ratios, 0)));
+    if (key == "amplitude_ratio_3_2") cells.push_back(Cell(at(m.amplitude_ratios, 1)));
+    if (key == "theta_amplitude_ratio") {
+      cells.push_back(Cell(at(report.relative_errors.amplitude_ratios, 0)));
+    }
+    if (key == "theta_amplitude_ratio_3_2") {
+      cells.push_back(Cell(at(report.relative_errors.amplitude_ratios, 1)));
+    }
     if (key == "converged") cells.push_back(m.converged ? "true" : "false");
     if (key == "status") cells.push_back(std::string(StatusName(m.status)));
     if (key == "predicted_total_abs_error") cells.push_back(Cell(report.predicted.total_abs_error));

@@ -2,9 +2,12 @@
 
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <fstream>
+#include <limits>
+#include <numeric>
 #include <random>
 #include <sstream>
 #include <sys/wait.h>
@@ -141,5 +144,30 @@ Csv ParseCsv(const std::string& text) {
 }
 
 Csv ReadCsv(const std::string& path) { return ParseCsv(Slurp(path)); }
+
+std::vector<double> MatchedDistances(const std::vector<std::complex<double>>& expected,
+                                     const std::vector<std::complex<double>>& actual) {
+  std::vector<double> dist(expected.size(), std::numeric_limits<double>::infinity());
+  if (expected.size() != actual.size()) return dist;
+  std::vector<std::size_t> order(expected.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) {
+    return std::abs(expected[i]) > std::abs(expected[j]);
+  });
+  std::vector<bool> used(actual.size(), false);
+  for (std::size_t i : order) {
+    std::size_t best = actual.size();
+    for (std::size_t j = 0; j < actual.size(); ++j) {
+      if (used[j]) continue;
+      if (best == actual.size() ||
+          std::abs(actual[j] - expected[i]) < std::abs(actual[best] - expected[i])) {
+        best = j;
+      }
+    }
+    used[best] = true;
+    dist[i] = std::abs(actual[best] - expected[i]);
+  }
+  return dist;
+}
 
 }  // namespace platoon::testing

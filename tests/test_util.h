@@ -3,6 +3,7 @@
 
 #include <Eigen/Dense>
 
+#include <complex>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -59,5 +60,11 @@ struct Csv {
 };
 Csv ReadCsv(const std::string& path);
 Csv ParseCsv(const std::string& text);
+
+// Matches two multisets of complex numbers: each entry of `expected`, largest modulus first,
+// takes the nearest unused entry of `actual`. Returns |expected[i] - match| in the order of
+// `expected`; all +inf when the sizes differ.
+std::vector<double> MatchedDistances(const std::vector<std::complex<double>>& expected,
+                                     const std::vector<std::complex<double>>& actual);
 
 }  // namespace platoon::testing
