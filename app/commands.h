@@ -15,5 +15,6 @@ Runner AddWavesCommand(CLI::App& app);
 Runner AddTransientCommand(CLI::App& app);
 Runner AddOptimizeCommand(CLI::App& app);
 Runner AddSweepCommand(CLI::App& app);
+Runner AddReproduceCommand(CLI::App& app);
 
 }  // namespace platoon::cli

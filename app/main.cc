@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   runners["transient"] = AddTransientCommand(app);
   runners["optimize"] = AddOptimizeCommand(app);
   runners["sweep"] = AddSweepCommand(app);
+  runners["reproduce"] = AddReproduceCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
