@@ -82,8 +82,8 @@ void ProgressObserver::OnStep(const DenseStep& step) {
   if (elapsed < 1.0) return;  // short runs stay quiet
   const double fraction = std::clamp(step.t1() / t_end_, 0.0, 1.0);
   const double eta = fraction > 0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
-  fmt::print(stderr, "\r{}: t = {:.6g} / {:.6g} s ({:5.1f}%), {:.0f} s left   ", label_,
-             step.t1(), t_end_, 100.0 * fraction, eta);
+  fmt::print(stderr, "\r{}: t = {:.6g} / {:.6g} s ({:5.1f}%), {:.0f} s left   ", label_, step.t1(),
+             t_end_, 100.0 * fraction, eta);
   printed_ = true;
 }
 

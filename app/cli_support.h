@@ -16,9 +16,9 @@ namespace platoon::cli {
 
 // Exit codes of the CLI.
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;      // I/O or internal failure
-inline constexpr int kExitBadInput = 2;     // rejected input: the message names field, value, rule
-inline constexpr int kExitNumerical = 3;    // run ended diverged or at the step limit
+inline constexpr int kExitFailure = 1;    // I/O or internal failure
+inline constexpr int kExitBadInput = 2;   // rejected input: the message names field, value, rule
+inline constexpr int kExitNumerical = 3;  // run ended diverged or at the step limit
 inline constexpr int kExitInterrupted = 130;
 
 // Adds one --<field> option per registered field of the given groups; values are collected as

@@ -13,7 +13,7 @@ void RenderFigure(const std::filesystem::path& dir, const std::string& name,
   const std::string script = name + ".gp";
   {
     std::ofstream gp(dir / script);
-    gp << "set datafile separator ','\nset key inside left top opaque box\nset grid\n"
+    gp << "set datafile separator ','\nset key inside left top opaque\nset grid\n"
        << "set bmargin 6\n";
     gp << fmt::format("set label 99 \"{}\" at screen 0.5, 0.03 center font ',10'\n", caption);
     for (const auto& [term, ext] : {std::pair{"pngcairo", "png"}, std::pair{"svg", "svg"}}) {
@@ -22,8 +22,8 @@ void RenderFigure(const std::filesystem::path& dir, const std::string& name,
       gp << body << "\nunset output\n";
     }
   }
-  const std::string cmd = fmt::format("cd '{}' && gnuplot '{}' > '{}.log' 2>&1", dir.string(),
-                                      script, name);
+  const std::string cmd =
+      fmt::format("cd '{}' && gnuplot '{}' > '{}.log' 2>&1", dir.string(), script, name);
   if (std::system(cmd.c_str()) != 0) {
     throw std::runtime_error(
         fmt::format("gnuplot failed on {} (see {}.log; is gnuplot-nox installed?)",

@@ -1,8 +1,8 @@
 // The platoon command line: a thin layer that maps options to library calls and results and
 // exceptions to output and exit codes.
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <iostream>
 #include <map>

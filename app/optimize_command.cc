@@ -3,9 +3,9 @@
 #include <iostream>
 #include <memory>
 
+#include <nlohmann/json.hpp>
 #include "cli_support.h"
 #include "commands.h"
-#include <nlohmann/json.hpp>
 
 #include "platoon/gain_optimizer.h"
 #include "platoon/validation.h"
@@ -48,7 +48,8 @@ void PrintDesign(const std::string& title, const GainDesign& d) {
 int RunOptimize(const OptimizeArgs& args) {
   args.problem.Validate();
   if (args.objective != "proxy" && args.objective != "simulated") {
-    ThrowInvalid("objective", fmt::format("\"{}\"", args.objective), "must be \"proxy\" or \"simulated\"");
+    ThrowInvalid("objective", fmt::format("\"{}\"", args.objective),
+                 "must be \"proxy\" or \"simulated\"");
   }
   if (args.objective == "proxy") {
     const GainDesign d = OptimizeGains(args.problem);
@@ -105,8 +106,10 @@ Runner AddOptimizeCommand(CLI::App& app) {
       "2a/(gv^2 beta_v^2 gx) (eq. finalCrit) under the stability conditions tightened by epsilon "
       "(eq. modStabCrit), or the simulated total absolute error E(N).\nExit status: 0 done, 2 "
       "bad input, 3 infeasible.");
-  cmd->add_option("--friction", args->problem.friction, "vehicle friction a [1/s]")->capture_default_str();
-  cmd->add_option("--gain-max", args->problem.gain_max, "upper bound on gx and gv")->capture_default_str();
+  cmd->add_option("--friction", args->problem.friction, "vehicle friction a [1/s]")
+      ->capture_default_str();
+  cmd->add_option("--gain-max", args->problem.gain_max, "upper bound on gx and gv")
+      ->capture_default_str();
   cmd->add_option("--epsilon", args->problem.epsilon, "margin on every strict inequality")
       ->capture_default_str();
   cmd->add_option("--objective", args->objective,

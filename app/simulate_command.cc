@@ -79,8 +79,8 @@ Runner AddSimulateCommand(CLI::App& app) {
   cmd->add_option("scenario_file", args->scenario_file,
                   "TOML scenario file with the same field names (rho_x = 0.5, t_end = 500, "
                   "profile = [[0, 1], [60, 0]], ...); command-line options override it");
-  args->fields.Register(*cmd, {FieldGroup::kModel, FieldGroup::kScenario, FieldGroup::kSolver,
-                               FieldGroup::kOutput});
+  args->fields.Register(
+      *cmd, {FieldGroup::kModel, FieldGroup::kScenario, FieldGroup::kSolver, FieldGroup::kOutput});
   cmd->add_flag("--json", args->json,
                 "print a JSON summary (parameters as used, status, solver statistics) on stdout; "
                 "the CSV then needs --out");

@@ -43,7 +43,8 @@ int RunSweepCommand(const SweepArgs& args) {
   std::size_t start = 0;
   while (true) {
     const auto comma = args.metrics.find(',', start);
-    spec.metrics.push_back(args.metrics.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    spec.metrics.push_back(
+        args.metrics.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
@@ -65,12 +66,16 @@ int RunSweepCommand(const SweepArgs& args) {
                  p.total, pct, p.elapsed_seconds, p.eta_seconds);
     }
   };
-  const SweepOutcome o = RunSweep(spec, args.out, args.resume, progress, [] { return Interrupted(); });
+  const SweepOutcome o =
+      RunSweep(spec, args.out, args.resume, progress, [] { return Interrupted(); });
   if (tty) fmt::print(stderr, "\n");
   if (args.json) {
-    nlohmann::json j = {{"total", o.total},       {"computed", o.computed},
-                        {"reused", o.reused},     {"interrupted", o.interrupted},
-                        {"wall_seconds", o.wall_seconds}, {"out", args.out},
+    nlohmann::json j = {{"total", o.total},
+                        {"computed", o.computed},
+                        {"reused", o.reused},
+                        {"interrupted", o.interrupted},
+                        {"wall_seconds", o.wall_seconds},
+                        {"out", args.out},
                         {"threads", spec.threads}};
     std::cout << j.dump(2) << '\n';
   } else {
@@ -89,7 +94,8 @@ int RunSweepCommand(const SweepArgs& args) {
 Runner AddSweepCommand(CLI::App& app) {
   auto args = std::make_shared<SweepArgs>();
   std::string metric_help = "comma-separated metrics per point:";
-  for (const MetricInfo& m : SweepMetrics()) metric_help += fmt::format("\n  {}: {}", m.name, m.help);
+  for (const MetricInfo& m : SweepMetrics())
+    metric_help += fmt::format("\n  {}: {}", m.name, m.help);
   CLI::App* cmd = app.add_subcommand(
       "sweep",
       "Sweep model parameters over a grid and compute transient and stability metrics at every "
@@ -104,8 +110,10 @@ Runner AddSweepCommand(CLI::App& app) {
                   "(0.34,0.36,0.38)")
       ->required();
   cmd->add_option("--metrics", args->metrics, metric_help)->capture_default_str();
-  cmd->add_option("--threads", args->threads, "worker threads (0: all cores)")->capture_default_str();
-  cmd->add_option("--out", args->out, "CSV file: header = swept parameters, then the metrics")->required();
+  cmd->add_option("--threads", args->threads, "worker threads (0: all cores)")
+      ->capture_default_str();
+  cmd->add_option("--out", args->out, "CSV file: header = swept parameters, then the metrics")
+      ->required();
   cmd->add_flag("--resume", args->resume, "keep the finished rows of --out and compute the rest");
   cmd->add_option("--error-rtol", args->transient.error_rtol, "relative accuracy of E")
       ->capture_default_str();

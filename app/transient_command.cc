@@ -1,10 +1,10 @@
 #include <fmt/format.h>
 
+#include <unistd.h>
 #include <iostream>
 #include <limits>
 #include <memory>
 #include <optional>
-#include <unistd.h>
 
 #include "cli_support.h"
 #include "commands.h"
@@ -31,8 +31,8 @@ std::vector<std::int64_t> ParseNList(const std::string& text, const PlatoonParam
   std::size_t start = 0;
   while (start <= text.size()) {
     const auto comma = text.find(',', start);
-    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos
-                                                                            : comma - start);
+    const std::string item =
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     SetField(probe, "n", item);
     RequireAtLeast("n_list", probe.model.n, 1);
     ns.push_back(probe.model.n);

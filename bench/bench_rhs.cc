@@ -34,7 +34,10 @@ void BM_Rhs(benchmark::State& state, platoon::Topology topology, int order) {
 }
 
 BENCHMARK_CAPTURE(BM_Rhs, path_order3, platoon::Topology::kPath, 3)
-    ->Arg(100)->Arg(1200)->Arg(10000)->Arg(100000);
+    ->Arg(100)
+    ->Arg(1200)
+    ->Arg(10000)
+    ->Arg(100000);
 BENCHMARK_CAPTURE(BM_Rhs, circular_order3, platoon::Topology::kCircular, 3)->Arg(1200);
 BENCHMARK_CAPTURE(BM_Rhs, path_order2, platoon::Topology::kPath, 2)->Arg(1200);
 

@@ -13,7 +13,8 @@ CsvTrajectoryWriter::CsvTrajectoryWriter(std::ostream& out, std::vector<std::int
 void CsvTrajectoryWriter::WriteHeader() {
   line_.assign(1, 't');
   for (std::int64_t i : vehicles_) {
-    for (Quantity q : quantities_) fmt::format_to(std::back_inserter(line_), ",{}_{}", QuantityName(q), i);
+    for (Quantity q : quantities_)
+      fmt::format_to(std::back_inserter(line_), ",{}_{}", QuantityName(q), i);
   }
   line_ += '\n';
   out_.write(line_.data(), static_cast<std::streamsize>(line_.size()));

@@ -21,7 +21,9 @@ struct Constraint {
   std::function<double(const double* x, double* grad)> g;
 };
 
-double Margin(double a, double gx, double gv) { return (a * gv - gx) / std::sqrt(2.0 * gv * gv * gv); }
+double Margin(double a, double gx, double gv) {
+  return (a * gv - gx) / std::sqrt(2.0 * gv * gv * gv);
+}
 
 std::vector<Constraint> Constraints(const GainDesignProblem& p) {
   const double a = p.friction, eps = p.epsilon;
@@ -35,10 +37,11 @@ std::vector<Constraint> Constraints(const GainDesignProblem& p) {
                  return eps - x[1];
                }});
   // a - gx/gv >= eps, multiplied by gv > 0 to keep it linear.
-  c.push_back({"a - gx/gv >= epsilon (condition I: a > gx/gv)", [a, eps](const double* x, double* g) {
-                 if (g) g[0] = 1, g[1] = -(a - eps), g[2] = 0;
-                 return x[0] - (a - eps) * x[1];
-               }});
+  c.push_back(
+      {"a - gx/gv >= epsilon (condition I: a > gx/gv)", [a, eps](const double* x, double* g) {
+         if (g) g[0] = 1, g[1] = -(a - eps), g[2] = 0;
+         return x[0] - (a - eps) * x[1];
+       }});
   c.push_back({"beta_v <= (a gv - gx)/sqrt(2 gv^3) - epsilon (condition III, eq. modStabCrit)",
                [a, eps](const double* x, double* g) {
                  const double gx = x[0], gv = x[1];
@@ -108,7 +111,8 @@ std::vector<std::array<double, 3>> FeasibleStarts(const GainDesignProblem& p) {
     }
   }
   std::sort(starts.begin(), starts.end(), [&](const auto& l, const auto& r) {
-    return DesignCriterion(p.friction, l[0], l[1], l[2]) < DesignCriterion(p.friction, r[0], r[1], r[2]);
+    return DesignCriterion(p.friction, l[0], l[1], l[2]) <
+           DesignCriterion(p.friction, r[0], r[1], r[2]);
   });
   if (starts.size() > 8) starts.resize(8);
   return starts;
@@ -237,7 +241,8 @@ SimulatedDesign OptimizeSimulated(const GainDesignProblem& problem, std::int64_t
     d.rho_v = (1.0 - x[2]) / 2.0;
     ++out.evaluations;
     const TransientReport r = AnalyzeTransient(d.Params(base), TransientOptions{});
-    if (r.measured.status != SimulationStatus::kCompleted) return std::numeric_limits<double>::max();
+    if (r.measured.status != SimulationStatus::kCompleted)
+      return std::numeric_limits<double>::max();
     return r.measured.total_abs_error;
   };
   const double x0[3] = {out.proxy.gx, out.proxy.gv, out.proxy.beta_v};
@@ -254,7 +259,8 @@ SimulatedDesign OptimizeSimulated(const GainDesignProblem& problem, std::int64_t
       &objective);
   std::vector<NloptCallback> constraints;
   constraints.reserve(cs.size());
-  for (const Constraint& c : cs) constraints.push_back({[g = c.g](const double* x, double*) { return g(x, nullptr); }});
+  for (const Constraint& c : cs)
+    constraints.push_back({[g = c.g](const double* x, double*) { return g(x, nullptr); }});
   for (NloptCallback& c : constraints) {
     opt.add_inequality_constraint(
         [](unsigned k, const double* x, double* g, void* d) { return Trampoline(k, x, g, d); }, &c,

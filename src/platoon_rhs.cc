@@ -81,8 +81,8 @@ __attribute__((target_clones("avx2", "default"))) void PlatoonRhs::Evaluate(
     }
   } else {
     for (std::int64_t i = 2; i < n; ++i) {
-      out[i] = cxl * z[i - 1] - gx * z[i] + cxr * z[i + 1] + cvl * v[i - 1] - gv * v[i] +
-               cvr * v[i + 1];
+      out[i] =
+          cxl * z[i - 1] - gx * z[i] + cxr * z[i + 1] + cvl * v[i - 1] - gv * v[i] + cvr * v[i + 1];
     }
   }
 }

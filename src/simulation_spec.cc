@@ -3,14 +3,14 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <toml++/toml.h>
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <cstdlib>
 #include <functional>
-#include <toml++/toml.h>
 
 #include "platoon/validation.h"
 
@@ -75,8 +75,7 @@ Field RealField(std::string_view name, FieldGroup group, std::string_view help, 
 }
 
 template <typename Member>
-Field IntegerField(std::string_view name, FieldGroup group, std::string_view help,
-                   Member member) {
+Field IntegerField(std::string_view name, FieldGroup group, std::string_view help, Member member) {
   return {{name, group, help},
           [name, member](SimulationSpec& s, std::string_view text) {
             std::invoke(member, s) =
@@ -92,85 +91,97 @@ const std::vector<Field>& Fields() {
   using G = FieldGroup;
   static const std::vector<Field> fields = [] {
     std::vector<Field> f;
-    f.push_back(IntegerField("n", G::kModel, "number of followers N (vehicles 1..N), >= 1",
-                             [](SimulationSpec& s) -> auto& { return s.model.n; }));
-    f.push_back(RealField("friction", G::kModel, "viscous friction a [1/s] (order 3)",
-                          [](SimulationSpec& s) -> auto& { return s.model.friction; }));
-    f.push_back(RealField("gx", G::kModel, "position gain g_x [1/s^3]",
-                          [](SimulationSpec& s) -> auto& { return s.model.gx; }));
-    f.push_back(RealField("gv", G::kModel, "velocity gain g_v [1/s^2]",
-                          [](SimulationSpec& s) -> auto& { return s.model.gv; }));
-    f.push_back(RealField("rho_x", G::kModel, "position asymmetry rho_x in [0, 1]",
-                          [](SimulationSpec& s) -> auto& { return s.model.rho_x; }));
-    f.push_back(RealField("rho_v", G::kModel, "velocity asymmetry rho_v in [0, 1]",
-                          [](SimulationSpec& s) -> auto& { return s.model.rho_v; }));
-    f.push_back({{"topology", G::kModel, "path (regular boundary) or circular (ring)"},
-                 [](SimulationSpec& s, std::string_view t) {
-                   s.model.topology = ParseTopology(Trim(t));
-                 },
-                 [](const SimulationSpec& s) { return std::string(TopologyName(s.model.topology)); }});
-    f.push_back(IntegerField("order", G::kModel,
-                             "3: friction + integral controller; 2: double integrator",
-                             [](SimulationSpec& s) -> auto& { return s.model.order; }));
-    f.push_back({{"scenario", G::kScenario, "leader-step, initial or profile"},
-                 [](SimulationSpec& s, std::string_view t) {
-                   s.scenario.kind = ParseScenario(Trim(t));
-                 },
-                 [](const SimulationSpec& s) { return std::string(ScenarioName(s.scenario.kind)); }});
-    f.push_back(RealField("leader_velocity", G::kScenario,
-                          "leader-step: leader velocity after t = 0 [m/s]",
-                          [](SimulationSpec& s) -> auto& { return s.scenario.leader_velocity; }));
-    f.push_back(IntegerField("vehicle", G::kScenario,
-                             "initial: index k of the displaced vehicle, 0..N",
-                             [](SimulationSpec& s) -> auto& { return s.scenario.vehicle; }));
-    f.push_back(RealField("delta", G::kScenario, "initial: displacement of vehicle k [m]",
-                          [](SimulationSpec& s) -> auto& { return s.scenario.delta; }));
-    f.push_back({{"profile", G::kScenario,
-                  "profile: leader velocity points t:v,t:v,... [s]:[m/s], piecewise linear"},
-                 [](SimulationSpec& s, std::string_view text) {
-                   std::vector<ProfilePoint> points;
-                   const std::string trimmed = Trim(text);
-                   if (!trimmed.empty()) {
-                     for (const std::string& item : SplitList(trimmed, ',')) {
-                       const auto parts = SplitList(item, ':');
-                       if (parts.size() != 2) {
-                         ThrowInvalid("profile", Quoted(item), "each point must be t:v");
-                       }
-                       points.push_back({ParseReal("profile", parts[0]),
-                                         ParseReal("profile", parts[1])});
-                     }
-                   }
-                   s.scenario.profile = std::move(points);
-                 },
-                 [](const SimulationSpec& s) {
-                   std::vector<std::string> items;
-                   for (const auto& p : s.scenario.profile) {
-                     items.push_back(FormatNumber(p.t) + ":" + FormatNumber(p.v));
-                   }
-                   return fmt::format("{}", fmt::join(items, ","));
-                 }});
-    f.push_back(RealField("spacing", G::kScenario,
-                          "desired spacing d [m]; positions are x_i = z_i - i d",
-                          [](SimulationSpec& s) -> auto& { return s.scenario.spacing; }));
-    f.push_back(RealField("t_end", G::kSolver, "end of the simulated interval [s], > 0",
-                          [](SimulationSpec& s) -> auto& { return s.t_end; }));
-    f.push_back(RealField("dt", G::kSolver, "output sample interval [s], > 0",
-                          [](SimulationSpec& s) -> auto& { return s.dt; }));
-    f.push_back(RealField("rtol", G::kSolver, "relative tolerance of the step control, > 0",
-                          [](SimulationSpec& s) -> auto& { return s.solver.rtol; }));
-    f.push_back(RealField("atol", G::kSolver, "absolute tolerance of the step control [m], > 0",
-                          [](SimulationSpec& s) -> auto& { return s.solver.atol; }));
-    f.push_back(RealField("divergence_bound", G::kSolver,
-                          "stop as diverged when max |e_i| exceeds this [m]; 0: 1e6 N",
-                          [](SimulationSpec& s) -> auto& { return s.solver.divergence_bound; }));
-    f.push_back(IntegerField("max_steps", G::kSolver, "stop with status step_limit after this many steps",
-                             [](SimulationSpec& s) -> auto& { return s.solver.max_steps; }));
+    f.push_back(IntegerField(
+        "n", G::kModel, "number of followers N (vehicles 1..N), >= 1",
+        [](SimulationSpec & s) -> auto& { return s.model.n; }));
+    f.push_back(RealField(
+        "friction", G::kModel, "viscous friction a [1/s] (order 3)",
+        [](SimulationSpec & s) -> auto& { return s.model.friction; }));
+    f.push_back(RealField(
+        "gx", G::kModel, "position gain g_x [1/s^3]",
+        [](SimulationSpec & s) -> auto& { return s.model.gx; }));
+    f.push_back(RealField(
+        "gv", G::kModel, "velocity gain g_v [1/s^2]",
+        [](SimulationSpec & s) -> auto& { return s.model.gv; }));
+    f.push_back(RealField(
+        "rho_x", G::kModel, "position asymmetry rho_x in [0, 1]",
+        [](SimulationSpec & s) -> auto& { return s.model.rho_x; }));
+    f.push_back(RealField(
+        "rho_v", G::kModel, "velocity asymmetry rho_v in [0, 1]",
+        [](SimulationSpec & s) -> auto& { return s.model.rho_v; }));
+    f.push_back(
+        {{"topology", G::kModel, "path (regular boundary) or circular (ring)"},
+         [](SimulationSpec& s, std::string_view t) { s.model.topology = ParseTopology(Trim(t)); },
+         [](const SimulationSpec& s) { return std::string(TopologyName(s.model.topology)); }});
+    f.push_back(IntegerField(
+        "order", G::kModel, "3: friction + integral controller; 2: double integrator",
+        [](SimulationSpec & s) -> auto& { return s.model.order; }));
+    f.push_back(
+        {{"scenario", G::kScenario, "leader-step, initial or profile"},
+         [](SimulationSpec& s, std::string_view t) { s.scenario.kind = ParseScenario(Trim(t)); },
+         [](const SimulationSpec& s) { return std::string(ScenarioName(s.scenario.kind)); }});
+    f.push_back(RealField(
+        "leader_velocity", G::kScenario, "leader-step: leader velocity after t = 0 [m/s]",
+        [](SimulationSpec & s) -> auto& { return s.scenario.leader_velocity; }));
+    f.push_back(IntegerField(
+        "vehicle", G::kScenario, "initial: index k of the displaced vehicle, 0..N",
+        [](SimulationSpec & s) -> auto& { return s.scenario.vehicle; }));
+    f.push_back(RealField(
+        "delta", G::kScenario, "initial: displacement of vehicle k [m]",
+        [](SimulationSpec & s) -> auto& { return s.scenario.delta; }));
+    f.push_back(
+        {{"profile", G::kScenario,
+          "profile: leader velocity points t:v,t:v,... [s]:[m/s], piecewise linear"},
+         [](SimulationSpec& s, std::string_view text) {
+           std::vector<ProfilePoint> points;
+           const std::string trimmed = Trim(text);
+           if (!trimmed.empty()) {
+             for (const std::string& item : SplitList(trimmed, ',')) {
+               const auto parts = SplitList(item, ':');
+               if (parts.size() != 2) {
+                 ThrowInvalid("profile", Quoted(item), "each point must be t:v");
+               }
+               points.push_back({ParseReal("profile", parts[0]), ParseReal("profile", parts[1])});
+             }
+           }
+           s.scenario.profile = std::move(points);
+         },
+         [](const SimulationSpec& s) {
+           std::vector<std::string> items;
+           for (const auto& p : s.scenario.profile) {
+             items.push_back(FormatNumber(p.t) + ":" + FormatNumber(p.v));
+           }
+           return fmt::format("{}", fmt::join(items, ","));
+         }});
+    f.push_back(RealField(
+        "spacing", G::kScenario, "desired spacing d [m]; positions are x_i = z_i - i d",
+        [](SimulationSpec & s) -> auto& { return s.scenario.spacing; }));
+    f.push_back(RealField(
+        "t_end", G::kSolver, "end of the simulated interval [s], > 0",
+        [](SimulationSpec & s) -> auto& { return s.t_end; }));
+    f.push_back(RealField(
+        "dt", G::kSolver, "output sample interval [s], > 0",
+        [](SimulationSpec & s) -> auto& { return s.dt; }));
+    f.push_back(RealField(
+        "rtol", G::kSolver, "relative tolerance of the step control, > 0",
+        [](SimulationSpec & s) -> auto& { return s.solver.rtol; }));
+    f.push_back(RealField(
+        "atol", G::kSolver, "absolute tolerance of the step control [m], > 0",
+        [](SimulationSpec & s) -> auto& { return s.solver.atol; }));
+    f.push_back(RealField(
+        "divergence_bound", G::kSolver,
+        "stop as diverged when max |e_i| exceeds this [m]; 0: 1e6 N",
+        [](SimulationSpec & s) -> auto& { return s.solver.divergence_bound; }));
+    f.push_back(IntegerField(
+        "max_steps", G::kSolver, "stop with status step_limit after this many steps",
+        [](SimulationSpec & s) -> auto& { return s.solver.max_steps; }));
     f.push_back({{"vehicles", G::kOutput, "vehicles to output: all, or a list like 1,10,250"},
                  [](SimulationSpec& s, std::string_view text) {
                    const std::string trimmed = Trim(text);
                    s.vehicles.clear();
                    if (trimmed == "all") return;
-                   if (trimmed.empty()) ThrowInvalid("vehicles", "\"\"", "must be all or a list of indices");
+                   if (trimmed.empty())
+                     ThrowInvalid("vehicles", "\"\"", "must be all or a list of indices");
                    for (const std::string& item : SplitList(trimmed, ',')) {
                      s.vehicles.push_back(ParseInteger("vehicles", item));
                    }
@@ -302,8 +313,8 @@ std::vector<std::int64_t> SimulationSpec::SelectedVehicles() const {
 
 void LoadSpecFile(SimulationSpec& spec, const std::string& path) {
   if (!std::ifstream(path)) {
-    throw std::invalid_argument(fmt::format("scenario file = \"{}\" is invalid: cannot be read ({})",
-                                            path, std::strerror(errno)));
+    throw std::invalid_argument(fmt::format(
+        "scenario file = \"{}\" is invalid: cannot be read ({})", path, std::strerror(errno)));
   }
   toml::table table;
   try {

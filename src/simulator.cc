@@ -156,8 +156,7 @@ SimulationResult Simulate(const PlatoonParams& params, const Scenario& scenario,
       }
       if (clamped) t_try = t_stop;
       ++result.stats.steps;
-      const Dopri5DenseStep step(controlled.stepper(), y, f, t, y_new, f_new, t_try,
-                                 params.order);
+      const Dopri5DenseStep step(controlled.stepper(), y, f, t, y_new, f_new, t_try, params.order);
       observer.OnStep(step);
       const double worst = MaxSpacingError(params, scenario, t_try, y_new);
       result.max_abs_spacing_error = std::max(result.max_abs_spacing_error, worst);
@@ -188,8 +187,8 @@ std::vector<double> SampleTimes(double t_end, double dt) {
   RequirePositive("dt", dt);
   const double count = std::floor(t_end / dt * (1.0 + 1e-12));
   if (count > 1e9) {
-    ThrowInvalid("dt", dt, fmt::format("gives more than 1e9 samples for t_end = {}",
-                                       FormatNumber(t_end)));
+    ThrowInvalid("dt", dt,
+                 fmt::format("gives more than 1e9 samples for t_end = {}", FormatNumber(t_end)));
   }
   std::vector<double> times;
   times.reserve(static_cast<std::size_t>(count) + 2);
@@ -200,8 +199,8 @@ std::vector<double> SampleTimes(double t_end, double dt) {
   return times;
 }
 
-Sampler::Sampler(const PlatoonParams& params, const Scenario& scenario,
-                 std::vector<double> times, Sink sink)
+Sampler::Sampler(const PlatoonParams& params, const Scenario& scenario, std::vector<double> times,
+                 Sink sink)
     : params_(params), scenario_(scenario), times_(std::move(times)), sink_(std::move(sink)) {}
 
 void Sampler::OnStart(const std::vector<double>& y0) {

@@ -23,7 +23,8 @@ namespace platoon {
 namespace {
 
 const std::vector<std::string_view>& SweepableParams() {
-  static const std::vector<std::string_view> names = {"friction", "rho_v", "rho_x", "gx", "gv", "n"};
+  static const std::vector<std::string_view> names = {"friction", "rho_v", "rho_x",
+                                                      "gx",       "gv",    "n"};
   return names;
 }
 
@@ -65,7 +66,8 @@ SweepAxis ParseSweepAxis(std::string_view param, std::string_view spec) {
     std::stringstream ss(text);
     std::string part;
     while (std::getline(ss, part, ':')) parts.push_back(part);
-    if (parts.size() != 3) ThrowInvalid(field, fmt::format("\"{}\"", text), "must be start:stop:count or a list a,b,c");
+    if (parts.size() != 3)
+      ThrowInvalid(field, fmt::format("\"{}\"", text), "must be start:stop:count or a list a,b,c");
     const double start = parse(parts[0]), stop = parse(parts[1]);
     const double count = parse(parts[2]);
     if (count < 1 || count != std::floor(count) || count > 1e7) {
@@ -73,9 +75,9 @@ SweepAxis ParseSweepAxis(std::string_view param, std::string_view spec) {
     }
     const auto k = static_cast<std::int64_t>(count);
     for (std::int64_t i = 0; i < k; ++i) {
-      const double v = k == 1 ? start
-                              : start + (stop - start) * static_cast<double>(i) /
-                                            static_cast<double>(k - 1);
+      const double v =
+          k == 1 ? start
+                 : start + (stop - start) * static_cast<double>(i) / static_cast<double>(k - 1);
       // 1.4:2.8:8 should give 1.6, not 1.5999999999999999: keep 15 significant digits.
       axis.values.push_back(std::strtod(fmt::format("{:.15g}", v).c_str(), nullptr));
     }
@@ -86,7 +88,8 @@ SweepAxis ParseSweepAxis(std::string_view param, std::string_view spec) {
   }
   if (axis.values.empty()) ThrowInvalid(field, "\"\"", "must not be empty");
   for (double v : axis.values) {
-    if (axis.param == "n" && (v < 1 || v != std::floor(v))) ThrowInvalid(field, v, "n must be an integer >= 1");
+    if (axis.param == "n" && (v < 1 || v != std::floor(v)))
+      ThrowInvalid(field, v, "n must be an integer >= 1");
     if ((axis.param == "rho_v" || axis.param == "rho_x") && (v < 0 || v > 1)) {
       ThrowInvalid(field, v, "must be in [0, 1]");
     }
@@ -125,24 +128,30 @@ const std::vector<MetricInfo>& SweepMetrics() {
 void SweepSpec::Validate() const {
   base.Validate();
   transient.Validate();
-  if (axes.empty()) ThrowInvalid("param", "(none)", "give at least one --param NAME --values SPEC pair");
+  if (axes.empty())
+    ThrowInvalid("param", "(none)", "give at least one --param NAME --values SPEC pair");
   for (std::size_t i = 0; i < axes.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
       if (axes[i].param == axes[j].param) ThrowInvalid("param", axes[i].param, "is swept twice");
     }
-    if (axes[i].values.empty()) ThrowInvalid(fmt::format("values ({})", axes[i].param), "\"\"", "must not be empty");
+    if (axes[i].values.empty())
+      ThrowInvalid(fmt::format("values ({})", axes[i].param), "\"\"", "must not be empty");
   }
   if (metrics.empty()) ThrowInvalid("metrics", "\"\"", "must name at least one metric");
   for (const std::string& m : metrics) {
     const auto& known = SweepMetrics();
-    if (std::none_of(known.begin(), known.end(), [&](const MetricInfo& k) { return k.name == m; })) {
+    if (std::none_of(known.begin(), known.end(),
+                     [&](const MetricInfo& k) { return k.name == m; })) {
       std::vector<std::string_view> names;
       for (const auto& k : known) names.push_back(k.name);
-      ThrowInvalid("metrics", fmt::format("\"{}\"", m), fmt::format("must be among {}", fmt::join(names, ", ")));
+      ThrowInvalid("metrics", fmt::format("\"{}\"", m),
+                   fmt::format("must be among {}", fmt::join(names, ", ")));
     }
   }
-  if (threads < 0) ThrowInvalid("threads", static_cast<double>(threads), "must be >= 0 (0: all cores)");
-  for (std::int64_t i = 0; i < size(); i += std::max<std::int64_t>(1, size() / 64)) PointParams(i).Validate();
+  if (threads < 0)
+    ThrowInvalid("threads", static_cast<double>(threads), "must be >= 0 (0: all cores)");
+  for (std::int64_t i = 0; i < size(); i += std::max<std::int64_t>(1, size() / 64))
+    PointParams(i).Validate();
 }
 
 std::int64_t SweepSpec::size() const {
@@ -201,7 +210,9 @@ std::vector<std::string> EvaluateMetrics(const PlatoonParams& params,
   const bool completed = m.status == SimulationStatus::kCompleted;
   std::vector<std::string> cells;
   for (const std::string& key : metrics) {
-    const auto at = [](const std::vector<double>& v, std::size_t i) { return i < v.size() ? v[i] : NAN; };
+    const auto at = [](const std::vector<double>& v, std::size_t i) {
+      return i < v.size() ? v[i] : NAN;
+    };
     if (key == "total_abs_error") cells.push_back(completed ? Cell(m.total_abs_error) : "");
     if (key == "half_period") cells.push_back(m.half_period_found ? Cell(m.half_period) : "");
     if (key == "first_amplitude") cells.push_back(Cell(at(m.amplitudes, 0)));
@@ -222,7 +233,8 @@ std::vector<std::string> EvaluateMetrics(const PlatoonParams& params,
     if (key == "jhat") cells.push_back(Cell(report.predicted.jhat));
     if (key == "c_plus") cells.push_back(Cell(report.predicted.c_plus));
     if (key == "c_minus") cells.push_back(Cell(report.predicted.c_minus));
-    if (key == "theta_first_amplitude") cells.push_back(Cell(report.relative_errors.first_amplitude));
+    if (key == "theta_first_amplitude")
+      cells.push_back(Cell(report.relative_errors.first_amplitude));
     if (key == "theta_half_period") cells.push_back(Cell(report.relative_errors.half_period));
     if (key == "stable") cells.push_back(stability.stable ? "true" : "false");
     if (key == "margin") cells.push_back(Cell(stability.margin));
@@ -250,7 +262,8 @@ SweepOutcome RunSweep(const SweepSpec& spec, const std::string& csv_path, bool r
   for (std::int64_t i = 0; i < total; ++i) {
     const std::vector<double> c = spec.PointCoordinates(i);
     std::vector<std::string> cells;
-    for (std::size_t k = 0; k < c.size(); ++k) cells.push_back(CoordinateText(spec.axes[k].param, c[k]));
+    for (std::size_t k = 0; k < c.size(); ++k)
+      cells.push_back(CoordinateText(spec.axes[k].param, c[k]));
     key_of[i] = fmt::format("{}", fmt::join(cells, ","));
     index_of[key_of[i]] = i;
   }
@@ -281,11 +294,13 @@ SweepOutcome RunSweep(const SweepSpec& spec, const std::string& csv_path, bool r
         }
         const std::vector<std::string> cells = SplitLine(line);
         if (cells.size() != header.size()) continue;
-        std::vector<std::string> key_cells(cells.begin(), cells.begin() + static_cast<std::ptrdiff_t>(spec.axes.size()));
+        std::vector<std::string> key_cells(
+            cells.begin(), cells.begin() + static_cast<std::ptrdiff_t>(spec.axes.size()));
         const auto it = index_of.find(fmt::format("{}", fmt::join(key_cells, ",")));
         if (it == index_of.end()) {
-          throw std::invalid_argument(fmt::format(
-              "resume = \"{}\" is invalid: row \"{}\" is not a point of this sweep", csv_path, line));
+          throw std::invalid_argument(
+              fmt::format("resume = \"{}\" is invalid: row \"{}\" is not a point of this sweep",
+                          csv_path, line));
         }
         if (!done[it->second]) ++outcome.reused;
         done[it->second] = 1;
@@ -346,7 +361,8 @@ SweepOutcome RunSweep(const SweepSpec& spec, const std::string& csv_path, bool r
         SweepProgress p;
         p.done = finished;
         p.total = total;
-        p.elapsed_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        p.elapsed_seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         p.eta_seconds = p.elapsed_seconds / static_cast<double>(outcome.computed) *
                         static_cast<double>(total - finished);
         progress(p);
@@ -355,7 +371,8 @@ SweepOutcome RunSweep(const SweepSpec& spec, const std::string& csv_path, bool r
   };
   unsigned threads = spec.threads > 0 ? static_cast<unsigned>(spec.threads)
                                       : std::max(1u, std::thread::hardware_concurrency());
-  threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(1, pending.size())));
+  threads = static_cast<unsigned>(
+      std::min<std::size_t>(threads, std::max<std::size_t>(1, pending.size())));
   std::vector<std::thread> pool;
   for (unsigned t = 0; t < threads; ++t) pool.emplace_back(worker);
   for (std::thread& t : pool) t.join();
@@ -369,7 +386,8 @@ SweepOutcome RunSweep(const SweepSpec& spec, const std::string& csv_path, bool r
     for (const std::string& row : rows) sorted.stream() << row << '\n';
     sorted.Commit();
   }
-  outcome.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  outcome.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return outcome;
 }
 

@@ -109,8 +109,7 @@ class TransientObserver : public StepObserver {
         }
       } else {
         const double t_a = t0 + h * a;
-        const double window_end =
-            half_period_ * (std::floor(t_a / half_period_ + 1e-12) + 1.0);
+        const double window_end = half_period_ * (std::floor(t_a / half_period_ + 1e-12) + 1.0);
         b = std::min(1.0, (window_end - t0) / h);
         if (b <= a) b = std::min(1.0, a + 1e-12);
         running_max_ = std::max(running_max_, p.MaxAbs(a, b));
@@ -216,8 +215,10 @@ TransientReport AnalyzeTransient(const PlatoonParams& params, const TransientOpt
 
   TransientRelativeErrors& r = report.relative_errors;
   const TransientPrediction& p = report.predicted;
-  r.first_amplitude = m.amplitudes.empty() ? kNaN : RelativeError(p.first_amplitude, m.amplitudes[0]);
-  for (double ratio : m.amplitude_ratios) r.amplitude_ratios.push_back(RelativeError(p.amplitude_ratio, ratio));
+  r.first_amplitude =
+      m.amplitudes.empty() ? kNaN : RelativeError(p.first_amplitude, m.amplitudes[0]);
+  for (double ratio : m.amplitude_ratios)
+    r.amplitude_ratios.push_back(RelativeError(p.amplitude_ratio, ratio));
   r.half_period = m.half_period_found ? RelativeError(p.half_period, m.half_period) : kNaN;
   return report;
 }

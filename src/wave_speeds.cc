@@ -27,8 +27,7 @@ double Jhat(const PlatoonParams& p) {
   const double beta_v = 1.0 - 2.0 * p.rho_v;
   const double gb = p.gv * beta_v;
   if (gb == 0.0) return std::numeric_limits<double>::infinity();
-  return 2.0 * p.friction *
-         std::sqrt(1.0 / (p.gx * p.gx) + 2.0 * p.friction / (gb * gb * p.gx));
+  return 2.0 * p.friction * std::sqrt(1.0 / (p.gx * p.gx) + 2.0 * p.friction / (gb * gb * p.gx));
 }
 
 TransientPrediction PredictTransient(const PlatoonParams& p) {

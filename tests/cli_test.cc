@@ -23,11 +23,12 @@ TEST(CliTest, HelpDocumentsOptionsWithUnits) {
   EXPECT_THAT(top.out, HasSubstr("simulate"));
   const auto help = RunCli({"simulate", "--help"});
   EXPECT_EQ(help.exit_code, 0);
-  for (const char* text : {"--n", "--friction", "--gx", "--gv", "--rho-x", "--rho-v",
-                           "--topology", "--order", "--scenario", "--leader-velocity",
-                           "--vehicle", "--delta", "--profile", "--t-end", "--dt", "--rtol",
-                           "--atol", "--vehicles", "--quantities", "--out", "--json", "[s]",
-                           "[m/s]", "[1/s]"}) {
+  for (const char* text :
+       {"--n",       "--friction", "--gx",       "--gv",         "--rho-x",
+        "--rho-v",   "--topology", "--order",    "--scenario",   "--leader-velocity",
+        "--vehicle", "--delta",    "--profile",  "--t-end",      "--dt",
+        "--rtol",    "--atol",     "--vehicles", "--quantities", "--out",
+        "--json",    "[s]",        "[m/s]",      "[1/s]"}) {
     EXPECT_THAT(help.out, HasSubstr(text));
   }
 }
@@ -80,8 +81,8 @@ TEST(CliTest, CsvAndJsonParseBackToTheSameNumbers) {
   const std::string toml = dir.file("s.toml");
   std::ofstream(toml) << "n = 15\nrho_v = 0.3\nt_end = 80\ndt = 0.5\nvehicles = [0, 7, 15]\n";
   const std::string out = dir.file("run.csv");
-  const auto run = RunCli({"simulate", toml, "--rho-v", "0.35", "--quantities", "e,x,v",
-                           "--out", out, "--json"});
+  const auto run = RunCli(
+      {"simulate", toml, "--rho-v", "0.35", "--quantities", "e,x,v", "--out", out, "--json"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const auto j = nlohmann::json::parse(run.out);
   EXPECT_EQ(j["status"], "completed");
@@ -92,8 +93,8 @@ TEST(CliTest, CsvAndJsonParseBackToTheSameNumbers) {
   EXPECT_GT(j["solver"]["steps"].get<int>(), 0);
 
   const testing::Csv csv = testing::ReadCsv(out);
-  const std::vector<std::string> header = {"t",    "e_0", "x_0", "v_0", "e_7", "x_7",
-                                           "v_7", "e_15", "x_15", "v_15"};
+  const std::vector<std::string> header = {"t",   "e_0", "x_0",  "v_0",  "e_7",
+                                           "x_7", "v_7", "e_15", "x_15", "v_15"};
   EXPECT_EQ(csv.header, header);
   ASSERT_EQ(csv.rows.size(), 161u);
 
@@ -126,10 +127,11 @@ TEST(CliTest, CsvGoesToStdoutWithoutOut) {
 
 TEST(CliTest, DivergedRunExitsWithCode3) {
   TempDir dir;
-  const auto run = RunCli({"simulate", "--topology", "circular", "--n", "30", "--friction", "3",
-                           "--gx", "2", "--gv", "3", "--rho-x", "0.33", "--rho-v", "0.33",
-                           "--t-end", "1e6", "--dt", "100", "--vehicles", "30", "--json",
-                           "--out", dir.file("d.csv")});
+  const auto run =
+      RunCli({"simulate", "--topology", "circular", "--n",     "30",    "--friction",
+              "3",        "--gx",       "2",        "--gv",    "3",     "--rho-x",
+              "0.33",     "--rho-v",    "0.33",     "--t-end", "1e6",   "--dt",
+              "100",      "--vehicles", "30",       "--json",  "--out", dir.file("d.csv")});
   EXPECT_EQ(run.exit_code, 3) << run.err;
   const auto j = nlohmann::json::parse(run.out);
   EXPECT_EQ(j["status"], "diverged");

@@ -49,9 +49,9 @@ testing::CliRun* ReproduceTest::run_ = nullptr;
 TEST_F(ReproduceTest, WritesEveryFigureAsValidPngAndSvg) {
   ASSERT_EQ(run_->exit_code, 0) << run_->err;
   for (int k = 1; k <= 8; ++k) EXPECT_THAT(run_->err, HasSubstr(fmt::format("[{}/8]", k)));
-  for (const char* name : {"pathCircResp_a", "pathCircResp_b", "sigVel", "responseOpt",
-                           "relative_erros_comp", "strategies_comp", "scaling",
-                           "sensitivityToFric", "sensToRho"}) {
+  for (const char* name :
+       {"pathCircResp_a", "pathCircResp_b", "sigVel", "responseOpt", "relative_erros_comp",
+        "strategies_comp", "scaling", "sensitivityToFric", "sensToRho"}) {
     const std::string png = Slurp(Out(fmt::format("{}.png", name)));
     ASSERT_GT(png.size(), 1000u) << name;
     EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << name;
@@ -133,8 +133,10 @@ TEST_F(ReproduceTest, SecondRunReusesFiguresUnlessForced) {
   EXPECT_EQ(std::count(again.err.begin(), again.err.end(), '\n'), 8) << again.err;
   EXPECT_THAT(again.err, HasSubstr("sigVel ... reused"));
   const auto report = nlohmann::json::parse(Slurp(Out("report.json")));
-  for (const auto& [name, info] : report["figures"].items()) EXPECT_TRUE(info["reused"].get<bool>()) << name;
-  const auto forced = testing::RunCli({"reproduce", "--quick", "--force", "--out", dir_->file("r")});
+  for (const auto& [name, info] : report["figures"].items())
+    EXPECT_TRUE(info["reused"].get<bool>()) << name;
+  const auto forced =
+      testing::RunCli({"reproduce", "--quick", "--force", "--out", dir_->file("r")});
   ASSERT_EQ(forced.exit_code, 0) << forced.err;
   EXPECT_THAT(forced.err, HasSubstr("sigVel ... done"));
 }

@@ -49,7 +49,8 @@ TEST(SimulationSpecTest, BadInputNamesFieldValueAndRule) {
   EXPECT_EQ(SetAndValidate("n", "-3"), "n = -3 is invalid: must be >= 1");
   EXPECT_EQ(SetAndValidate("n", "2.5"), "n = \"2.5\" is invalid: must be an integer");
   EXPECT_EQ(SetAndValidate("gx", "nan"), "gx = nan is invalid: must be a finite number");
-  EXPECT_EQ(SetAndValidate("friction", "inf"), "friction = inf is invalid: must be a finite number");
+  EXPECT_EQ(SetAndValidate("friction", "inf"),
+            "friction = inf is invalid: must be a finite number");
   EXPECT_EQ(SetAndValidate("rho_x", "1.5"), "rho_x = 1.5 is invalid: must be in [0, 1]");
   EXPECT_EQ(SetAndValidate("rho-v", "-0.1"), "rho_v = -0.1 is invalid: must be in [0, 1]");
   EXPECT_EQ(SetAndValidate("t_end", "0"), "t_end = 0 is invalid: must be > 0");

@@ -121,14 +121,14 @@ TEST(SweepTest, RejectsBadSpecs) {
 
 TEST(SweepTest, CliWritesCsvAndRejectsBadInput) {
   testing::TempDir dir;
-  const auto run = testing::RunCli({"sweep", "--param", "rho_v", "--values", "0.36:0.44:3", "--n",
-                                    "10", "--metrics", "total_abs_error,stable", "--out",
-                                    dir.file("s.csv")});
+  const auto run =
+      testing::RunCli({"sweep", "--param", "rho_v", "--values", "0.36:0.44:3", "--n", "10",
+                       "--metrics", "total_abs_error,stable", "--out", dir.file("s.csv")});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_THAT(run.err, HasSubstr("3/3 points"));
   EXPECT_EQ(testing::ReadCsv(dir.file("s.csv")).rows.size(), 3u);
-  const auto bad = testing::RunCli({"sweep", "--param", "rho_v", "--values", "0.3:0.4:0", "--out",
-                                    dir.file("bad.csv")});
+  const auto bad = testing::RunCli(
+      {"sweep", "--param", "rho_v", "--values", "0.3:0.4:0", "--out", dir.file("bad.csv")});
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_THAT(bad.err, HasSubstr("count must be an integer >= 1"));
   EXPECT_FALSE(std::filesystem::exists(dir.file("bad.csv")));

@@ -2,6 +2,8 @@
 
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -10,8 +12,6 @@
 #include <numeric>
 #include <random>
 #include <sstream>
-#include <sys/wait.h>
-#include <unistd.h>
 
 namespace platoon::testing {
 

@@ -113,8 +113,8 @@ TEST(TransientTest, MeasurementsMatchFineQuadrature) {
     for (int k = 0; k < 3; ++k) {
       EXPECT_NEAR(r.measured.amplitudes[k] / ref.amplitudes[k], 1.0, 1e-6) << n << " A" << k + 1;
     }
-    EXPECT_NEAR(r.measured.amplitude_ratios[0],
-                r.measured.amplitudes[1] / r.measured.amplitudes[0], 1e-15);
+    EXPECT_NEAR(r.measured.amplitude_ratios[0], r.measured.amplitudes[1] / r.measured.amplitudes[0],
+                1e-15);
   }
 }
 

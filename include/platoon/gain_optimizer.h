@@ -10,7 +10,7 @@
 namespace platoon {
 
 struct GainDesignProblem {
-  double friction = 2.0;  // a [1/s], given by the vehicle
+  double friction = 2.0;   // a [1/s], given by the vehicle
   double gain_max = 10.0;  // upper bound on gx and gv
   double epsilon = 0.1;    // margin subtracted from every strict inequality (eq. modStabCrit)
   void Validate() const;
@@ -42,12 +42,12 @@ double DesignCriterion(double friction, double gx, double gv, double beta_v);
 GainDesign OptimizeGains(const GainDesignProblem& problem);
 
 struct SimulatedDesign {
-  GainDesign proxy;               // the proxy optimum (the start)
-  double proxy_total_abs_error;   // E(N) at the proxy optimum
-  GainDesign best;                // the simulation-based optimum (criterion fields at its point)
-  double total_abs_error = 0.0;   // E(N) at `best`
+  GainDesign proxy;              // the proxy optimum (the start)
+  double proxy_total_abs_error;  // E(N) at the proxy optimum
+  GainDesign best;               // the simulation-based optimum (criterion fields at its point)
+  double total_abs_error = 0.0;  // E(N) at `best`
   int evaluations = 0;
-  double improvement = 0.0;       // 1 - E(best) / E(proxy)
+  double improvement = 0.0;  // 1 - E(best) / E(proxy)
 };
 
 // Minimizes the simulated total absolute error E(N) (eq. totalAbsError) of the leader step with

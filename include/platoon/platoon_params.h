@@ -24,12 +24,12 @@ Topology ParseTopology(std::string_view text, std::string_view field = "topology
 // Defaults are the paper's optimized platoon (Section 8): N = 250, a = 2, gx = 6.2, gv = 10,
 // rho_x = 1/2, rho_v = 0.4, path topology, third-order vehicles.
 struct PlatoonParams {
-  std::int64_t n = 250;      // number of followers N (vehicles 1..N), >= 1
-  double friction = 2.0;     // viscous friction a [1/s]; order 3 only
-  double gx = 6.2;           // position gain g_x [1/s^3] (order 3) or [1/s^2] (order 2)
-  double gv = 10.0;          // velocity gain g_v [1/s^2] (order 3) or [1/s] (order 2)
-  double rho_x = 0.5;        // position asymmetry: weight on the follower's spacing, in [0, 1]
-  double rho_v = 0.4;        // velocity asymmetry, in [0, 1]
+  std::int64_t n = 250;   // number of followers N (vehicles 1..N), >= 1
+  double friction = 2.0;  // viscous friction a [1/s]; order 3 only
+  double gx = 6.2;        // position gain g_x [1/s^3] (order 3) or [1/s^2] (order 2)
+  double gv = 10.0;       // velocity gain g_v [1/s^2] (order 3) or [1/s] (order 2)
+  double rho_x = 0.5;     // position asymmetry: weight on the follower's spacing, in [0, 1]
+  double rho_v = 0.4;     // velocity asymmetry, in [0, 1]
   Topology topology = Topology::kPath;
   // 3: x'' = -a v + u with integral controller c' = eps, u = c (the paper's vehicle);
   // 2: the double integrator x'' = eps of the earlier work the paper extends.

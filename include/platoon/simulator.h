@@ -44,7 +44,7 @@ struct SolverStats {
 
 struct SimulationResult {
   SimulationStatus status = SimulationStatus::kCompleted;
-  double t_final = 0.0;  // t_end, or the time at which the run stopped
+  double t_final = 0.0;                // t_end, or the time at which the run stopped
   double max_abs_spacing_error = 0.0;  // max over accepted steps and vehicles of |e_i|
   SolverStats stats;
 };

@@ -31,10 +31,10 @@ struct MetricInfo {
 const std::vector<MetricInfo>& SweepMetrics();
 
 struct SweepSpec {
-  PlatoonParams base;            // the fixed parameters
-  std::vector<SweepAxis> axes;   // the grid, last axis fastest
+  PlatoonParams base;           // the fixed parameters
+  std::vector<SweepAxis> axes;  // the grid, last axis fastest
   std::vector<std::string> metrics = {"total_abs_error", "half_period", "stable"};
-  int threads = 0;               // 0: all hardware threads
+  int threads = 0;  // 0: all hardware threads
   TransientOptions transient;
 
   void Validate() const;
@@ -51,7 +51,7 @@ std::vector<std::string> EvaluateMetrics(const PlatoonParams& params,
                                          const TransientOptions& transient);
 
 struct SweepProgress {
-  std::int64_t done = 0;    // finished points, reused ones included
+  std::int64_t done = 0;  // finished points, reused ones included
   std::int64_t total = 0;
   double elapsed_seconds = 0.0;
   double eta_seconds = 0.0;  // from the points computed in this run

@@ -12,10 +12,10 @@
 namespace platoon {
 
 struct TransientOptions {
-  int amplitudes = 3;            // K: measure A_1..A_K
-  double error_rtol = 1e-6;      // relative accuracy asked of E (the tail criterion)
-  double horizon = 0.0;          // latest simulated time [s]; 0: 400 predicted half periods
-  SolverOptions solver;          // rtol = atol = 1e-8 by default
+  int amplitudes = 3;        // K: measure A_1..A_K
+  double error_rtol = 1e-6;  // relative accuracy asked of E (the tail criterion)
+  double horizon = 0.0;      // latest simulated time [s]; 0: 400 predicted half periods
+  SolverOptions solver;      // rtol = atol = 1e-8 by default
 
   void Validate() const;
 };

@@ -22,7 +22,7 @@ double ParseNumber(std::string_view field, std::string_view text);
 
 // Each Require* throws through ThrowInvalid when its rule does not hold.
 void RequireFinite(std::string_view field, double value);
-void RequirePositive(std::string_view field, double value);  // finite and > 0
+void RequirePositive(std::string_view field, double value);                       // finite and > 0
 void RequireInRange(std::string_view field, double value, double lo, double hi);  // [lo, hi]
 void RequireAtLeast(std::string_view field, std::int64_t value, std::int64_t min);
 
