@@ -318,26 +318,30 @@ class Reproduction {
 
   void RelativeErrors() {
     PlatoonParams p = Paper();
-    Figure("relative_erros_comp", {{"params", Params(p)}, {"n", sizes_.relative_n}},
-           {"relative_erros_comp.png", "relative_erros_comp.svg", "relative_erros_comp.csv"},
-           [&](bool resume) {
-             Sweep(Path("relative_erros_comp.csv"), p, "n", sizes_.relative_n,
-                   {"first_amplitude", "predicted_first_amplitude", "amplitude_ratio",
-                    "amplitude_ratio_3_2", "predicted_amplitude_ratio", "half_period",
-                    "predicted_half_period", "total_abs_error", "predicted_total_abs_error",
-                    "theta_first_amplitude", "theta_amplitude_ratio", "theta_amplitude_ratio_3_2",
-                    "theta_half_period"},
-                   args_.threads, resume);
-             RenderFigure(
-                 dir_, "relative_erros_comp",
-                 fmt::format("Fig. relative_erros_comp: theta = ln|pred/meas - 1|, {}", Params(p)),
-                 "set title 'Relative error of the predictions (eq. relative_error_verif)'\n"
-                 "set xlabel 'N'\nset ylabel 'theta = ln|chi_pred/chi_meas - 1|'\nset logscale x\n"
-                 "plot 'relative_erros_comp.csv' using 1:11 with linespoints lw 2 title 'A_1', "
-                 "'' using 1:12 with linespoints lw 2 title 'A_2/A_1', "
-                 "'' using 1:13 with linespoints lw 2 title 'A_3/A_2', "
-                 "'' using 1:14 with linespoints lw 2 title 'T'");
-           });
+    Figure(
+        "relative_erros_comp", {{"params", Params(p)}, {"n", sizes_.relative_n}},
+        {"relative_erros_comp.png", "relative_erros_comp.svg", "relative_erros_comp.csv"},
+        [&](bool resume) {
+          Sweep(Path("relative_erros_comp.csv"), p, "n", sizes_.relative_n,
+                {"first_amplitude", "predicted_first_amplitude", "amplitude_ratio",
+                 "amplitude_ratio_3_2", "predicted_amplitude_ratio", "half_period",
+                 "predicted_half_period", "total_abs_error", "predicted_total_abs_error",
+                 "theta_first_amplitude", "theta_amplitude_ratio", "theta_amplitude_ratio_3_2",
+                 "theta_half_period"},
+                args_.threads, resume);
+          RenderFigure(
+              dir_, "relative_erros_comp",
+              fmt::format("Fig. relative_erros_comp: theta = ln|pred/meas - 1| for N = {}; "
+                          "a = 2, gx = 6.2, gv = 10, rho_x = 0.5, rho_v = 0.4",
+                          sizes_.relative_n),
+              "set title 'Relative error of the predictions (eq. relative_error_verif)'\n"
+              "set xlabel 'N'\nset ylabel 'theta = ln|chi_pred/chi_meas - 1|'\nset logscale x\n"
+              "set autoscale xfix\nset offsets graph 0.05, graph 0.05, 0, 0\nset key bottom left\n"
+              "plot 'relative_erros_comp.csv' using 1:11 with linespoints lw 2 title 'A_1', "
+              "'' using 1:12 with linespoints lw 2 title 'A_2/A_1', "
+              "'' using 1:13 with linespoints lw 2 title 'A_3/A_2', "
+              "'' using 1:14 with linespoints lw 2 title 'T'");
+        });
   }
 
   void Strategies() {

@@ -22,6 +22,11 @@ struct ExpmCase {
   ScenarioKind scenario;
 };
 
+void PrintTo(const ExpmCase& c, std::ostream* os) {
+  *os << TopologyName(c.topology) << " order " << c.order << " N " << c.n << " "
+      << ScenarioName(c.scenario);
+}
+
 class SimulatorExpmTest : public ::testing::TestWithParam<ExpmCase> {};
 
 // Trajectories against exp(M t) y0 (Eigen's matrix exponential of the assembled matrix):
