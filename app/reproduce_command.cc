@@ -20,6 +20,7 @@
 #include "commands.h"
 #include "gnuplot.h"
 #include "platoon/circular_spectrum.h"
+#include "platoon/csv_table.h"
 #include "platoon/csv_writer.h"
 #include "platoon/gain_optimizer.h"
 #include "platoon/output_file.h"
@@ -67,40 +68,9 @@ Sizes MakeSizes(bool quick) {
           "0.34:0.44:11"};
 }
 
-struct Table {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  std::vector<double> Column(const std::string& name) const {
-    const auto it = std::find(header.begin(), header.end(), name);
-    if (it == header.end()) throw std::runtime_error("missing column " + name);
-    const auto k = static_cast<std::size_t>(it - header.begin());
-    std::vector<double> out;
-    for (const auto& r : rows)
-      out.push_back(r[k].empty() ? NAN : std::strtod(r[k].c_str(), nullptr));
-    return out;
-  }
-};
+using Table = CsvTable;
 
-Table ReadTable(const fs::path& path) {
-  std::ifstream in(path);
-  Table t;
-  std::string line;
-  bool first = true;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) cells.push_back(cell);
-    if (!line.empty() && line.back() == ',') cells.emplace_back();
-    if (first) {
-      t.header = cells;
-      first = false;
-    } else {
-      t.rows.push_back(cells);
-    }
-  }
-  return t;
-}
+Table ReadTable(const fs::path& path) { return ReadCsvTable(path.string()); }
 
 PlatoonParams Paper() { return PlatoonParams{}; }  // a = 2, gx = 6.2, gv = 10, rho = (0.5, 0.4)
 

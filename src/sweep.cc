@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "platoon/circular_spectrum.h"
+#include "platoon/csv_table.h"
 #include "platoon/output_file.h"
 #include "platoon/stability.h"
 #include "platoon/validation.h"
@@ -32,15 +33,6 @@ std::string Cell(double x) { return std::isnan(x) ? std::string() : FormatNumber
 
 std::string CoordinateText(const std::string& param, double value) {
   return param == "n" ? fmt::format("{}", static_cast<std::int64_t>(value)) : FormatNumber(value);
-}
-
-std::vector<std::string> SplitLine(const std::string& line) {
-  std::vector<std::string> cells;
-  std::stringstream ss(line);
-  std::string cell;
-  while (std::getline(ss, cell, ',')) cells.push_back(cell);
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
 }
 
 }  // namespace
@@ -292,7 +284,7 @@ SweepOutcome RunSweep(const SweepSpec& spec, const std::string& csv_path, bool r
           first = false;
           continue;
         }
-        const std::vector<std::string> cells = SplitLine(line);
+        const std::vector<std::string> cells = SplitCsvLine(line);
         if (cells.size() != header.size()) continue;
         std::vector<std::string> key_cells(
             cells.begin(), cells.begin() + static_cast<std::ptrdiff_t>(spec.axes.size()));

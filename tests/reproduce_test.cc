@@ -22,13 +22,6 @@ namespace {
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 class ReproduceTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -52,10 +45,10 @@ TEST_F(ReproduceTest, WritesEveryFigureAsValidPngAndSvg) {
   for (const char* name :
        {"pathCircResp_a", "pathCircResp_b", "sigVel", "responseOpt", "relative_erros_comp",
         "strategies_comp", "scaling", "sensitivityToFric", "sensToRho"}) {
-    const std::string png = Slurp(Out(fmt::format("{}.png", name)));
+    const std::string png = testing::Slurp(Out(fmt::format("{}.png", name)).string());
     ASSERT_GT(png.size(), 1000u) << name;
     EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << name;
-    const std::string svg = Slurp(Out(fmt::format("{}.svg", name)));
+    const std::string svg = testing::Slurp(Out(fmt::format("{}.svg", name)).string());
     EXPECT_THAT(svg, HasSubstr("<svg")) << name;
     EXPECT_THAT(svg, HasSubstr("</svg>")) << name;
   }
@@ -106,7 +99,7 @@ TEST_F(ReproduceTest, CsvDataAgreeWithTheLibrary) {
 // The pass/fail marks follow from the computed values and tolerances (not constants).
 TEST_F(ReproduceTest, ReportMarksAreComputed) {
   ASSERT_EQ(run_->exit_code, 0) << run_->err;
-  const auto report = nlohmann::json::parse(Slurp(Out("report.json")));
+  const auto report = nlohmann::json::parse(testing::Slurp(Out("report.json").string()));
   ASSERT_GE(report["checks"].size(), 15u);
   int numeric = 0;
   for (const auto& c : report["checks"]) {
@@ -119,10 +112,10 @@ TEST_F(ReproduceTest, ReportMarksAreComputed) {
     ++numeric;
   }
   EXPECT_GE(numeric, 8);
-  const std::string md = Slurp(Out("report.md"));
+  const std::string md = testing::Slurp(Out("report.md").string());
   EXPECT_THAT(md, HasSubstr("| critical friction"));
   EXPECT_THAT(md, HasSubstr("Predicted vs measured"));
-  const std::string html = Slurp(Out("report.html"));
+  const std::string html = testing::Slurp(Out("report.html").string());
   EXPECT_THAT(html, HasSubstr("data:image/png;base64,iVBORw0KGgo"));
 }
 
@@ -132,7 +125,7 @@ TEST_F(ReproduceTest, SecondRunReusesFiguresUnlessForced) {
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_EQ(std::count(again.err.begin(), again.err.end(), '\n'), 8) << again.err;
   EXPECT_THAT(again.err, HasSubstr("sigVel ... reused"));
-  const auto report = nlohmann::json::parse(Slurp(Out("report.json")));
+  const auto report = nlohmann::json::parse(testing::Slurp(Out("report.json").string()));
   for (const auto& [name, info] : report["figures"].items())
     EXPECT_TRUE(info["reused"].get<bool>()) << name;
   const auto forced =

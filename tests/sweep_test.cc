@@ -14,13 +14,6 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 SweepSpec SmallSweep() {
   SweepSpec s;
   s.base.n = 12;
@@ -61,8 +54,8 @@ TEST(SweepTest, SameCsvWhateverTheThreadCount) {
   RunSweep(s, dir.file("one.csv"), false);
   s.threads = 2;
   RunSweep(s, dir.file("two.csv"), false);
-  const std::string one = Slurp(dir.file("one.csv"));
-  EXPECT_EQ(one, Slurp(dir.file("two.csv")));
+  const std::string one = testing::Slurp(dir.file("one.csv"));
+  EXPECT_EQ(one, testing::Slurp(dir.file("two.csv")));
   const testing::Csv csv = testing::ParseCsv(one);
   EXPECT_EQ(csv.header, (std::vector<std::string>{"friction", "rho_v", "total_abs_error",
                                                   "half_period", "stable", "c_plus"}));
@@ -95,7 +88,7 @@ TEST(SweepTest, ResumeAfterInterruptionGivesTheSameCsv) {
   EXPECT_FALSE(resumed.interrupted);
   EXPECT_EQ(resumed.reused, 2);
   EXPECT_EQ(resumed.computed, 4);
-  EXPECT_EQ(Slurp(dir.file("part.csv")), Slurp(dir.file("full.csv")));
+  EXPECT_EQ(testing::Slurp(dir.file("part.csv")), testing::Slurp(dir.file("full.csv")));
   // Resuming a finished sweep computes nothing.
   EXPECT_EQ(RunSweep(s, dir.file("part.csv"), true).computed, 0);
 }
@@ -104,7 +97,7 @@ TEST(SweepTest, ResumeRejectsAnotherSweepsFile) {
   testing::TempDir dir;
   std::ofstream(dir.file("other.csv")) << "gx,stable\n1,true\n";
   EXPECT_THROW(RunSweep(SmallSweep(), dir.file("other.csv"), true), std::invalid_argument);
-  EXPECT_EQ(Slurp(dir.file("other.csv")), "gx,stable\n1,true\n");  // left untouched
+  EXPECT_EQ(testing::Slurp(dir.file("other.csv")), "gx,stable\n1,true\n");  // left untouched
 }
 
 TEST(SweepTest, RejectsBadSpecs) {

@@ -84,14 +84,14 @@ std::string ShellQuote(const std::string& s) {
   return out + "'";
 }
 
+}  // namespace
+
 std::string Slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
 }
-
-}  // namespace
 
 CliRun RunCli(const std::vector<std::string>& args) {
   TempDir dir;

@@ -53,6 +53,9 @@ class TempDir {
   std::filesystem::path path_;
 };
 
+// The whole content of a file (empty when it cannot be read).
+std::string Slurp(const std::string& path);
+
 // Reads a CSV file into a header and rows of doubles.
 struct Csv {
   std::vector<std::string> header;
