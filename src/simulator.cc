@@ -56,17 +56,20 @@ class Dopri5DenseStep final : public DenseStep {
   int blocks_;
 };
 
-// max_i |z_0 - z_i|, or +inf when any entry of the state is not finite.
+// max_i |z_0 - z_i|, or +inf when a position is not finite. Only positions are checked: a
+// non-finite velocity or acceleration reaches the positions within one step.
 double MaxSpacingError(const PlatoonParams& params, const Scenario& scenario, double t,
                        const State& y) {
   const std::int64_t m = params.vehicles();
   const double z0 = params.topology == Topology::kPath ? scenario.Leader(t).z : y[0];
   double worst = 0.0;
-  for (std::int64_t i = 1; i < m; ++i) worst = std::max(worst, std::abs(z0 - y[i]));
-  for (double value : y) {
-    if (!std::isfinite(value)) return HUGE_VAL;
+  bool finite = std::isfinite(z0);
+  for (std::int64_t i = 1; i < m; ++i) {
+    const double d = std::abs(z0 - y[i]);
+    worst = d > worst ? d : worst;
+    finite &= d <= HUGE_VAL;  // false for NaN
   }
-  return worst;
+  return finite ? worst : HUGE_VAL;
 }
 
 }  // namespace

@@ -35,7 +35,6 @@ class TransientObserver : public StepObserver {
         n_(params.n),
         fallback_window_(fallback_window) {
     for (auto& z : nodes_) z.resize(static_cast<std::size_t>(n_ + 1));
-    per_vehicle_.resize(static_cast<std::size_t>(n_ + 1));
     integrals_.resize(static_cast<std::size_t>(n_ + 1));
   }
 
@@ -60,7 +59,6 @@ class TransientObserver : public StepObserver {
     StepPolynomial::AbsIntegralBatch(z0, nodes, 1, n_ + 1, integrals_.data());
     CompensatedSum step_total;
     for (std::int64_t i = 1; i <= n_; ++i) {
-      per_vehicle_[i].Add(h * integrals_[i]);
       step_total.Add(h * integrals_[i]);
     }
     std::array<double, 6> e;
@@ -82,9 +80,7 @@ class TransientObserver : public StepObserver {
     for (std::size_t k = 1; k < m.amplitudes.size(); ++k) {
       m.amplitude_ratios.push_back(m.amplitudes[k] / m.amplitudes[k - 1]);
     }
-    CompensatedSum e;
-    for (const auto& s : per_vehicle_) e.Add(s.value());
-    m.total_abs_error = e.value();
+    m.total_abs_error = total_.value();
     m.tail_estimate = tail_estimate_;
     m.converged = done_;
   }
@@ -160,7 +156,6 @@ class TransientObserver : public StepObserver {
   std::int64_t n_;
   double fallback_window_;
   std::array<std::vector<double>, 6> nodes_;
-  std::vector<CompensatedSum> per_vehicle_;
   std::vector<double> integrals_;
   CompensatedSum total_;
   std::vector<std::pair<double, double>> cumulative_;  // (t, E up to t)
