@@ -6,6 +6,7 @@
 
 #include "cli_support.h"
 #include "commands.h"
+#include "platoon/csv_table.h"
 #include "platoon/json_report.h"
 #include "platoon/sweep.h"
 #include "platoon/validation.h"
@@ -39,15 +40,7 @@ int RunSweepCommand(const SweepArgs& args) {
   for (std::size_t i = 0; i < args.params.size(); ++i) {
     spec.axes.push_back(ParseSweepAxis(args.params[i], args.values[i]));
   }
-  spec.metrics.clear();
-  std::size_t start = 0;
-  while (true) {
-    const auto comma = args.metrics.find(',', start);
-    spec.metrics.push_back(
-        args.metrics.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
+  spec.metrics = SplitCsvLine(args.metrics);
   if (args.out.empty()) ThrowInvalid("out", "\"\"", "a sweep needs --out FILE.csv");
   spec.Validate();
 

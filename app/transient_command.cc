@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "platoon/json_report.h"
 #include "platoon/output_file.h"
+#include "platoon/sweep.h"
 #include "platoon/transient.h"
 #include "platoon/validation.h"
 
@@ -25,24 +26,12 @@ struct TransientArgs {
 };
 
 std::vector<std::int64_t> ParseNList(const std::string& text, const PlatoonParams& base) {
-  std::vector<std::int64_t> ns;
   if (text.empty()) return {base.n};
-  SimulationSpec probe;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    const auto comma = text.find(',', start);
-    const std::string item =
-        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    SetField(probe, "n", item);
-    RequireAtLeast("n_list", probe.model.n, 1);
-    ns.push_back(probe.model.n);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
+  std::vector<std::int64_t> ns;
+  for (double n : ParseSweepAxis("n", text, "n_list").values)
+    ns.push_back(static_cast<std::int64_t>(n));
   return ns;
 }
-
-std::string Num(double x) { return FormatNumber(x); }
 
 int RunTransient(const TransientArgs& args) {
   SimulationSpec spec;
@@ -77,13 +66,15 @@ int RunTransient(const TransientArgs& args) {
       return k < v.size() ? v[k] : std::numeric_limits<double>::quiet_NaN();
     };
     table += fmt::format(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", n, Num(r.predicted.first_amplitude),
-        Num(at(m.amplitudes, 0)), Num(r.predicted.amplitude_ratio), Num(at(m.amplitude_ratios, 0)),
-        Num(at(m.amplitude_ratios, 1)), Num(r.predicted.half_period), Num(m.half_period),
-        Num(r.predicted.total_abs_error), Num(m.total_abs_error),
-        Num(r.relative_errors.first_amplitude), Num(at(r.relative_errors.amplitude_ratios, 0)),
-        Num(at(r.relative_errors.amplitude_ratios, 1)), Num(r.relative_errors.half_period),
-        m.converged ? "true" : "false");
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", n,
+        FormatNumber(r.predicted.first_amplitude), FormatNumber(at(m.amplitudes, 0)),
+        FormatNumber(r.predicted.amplitude_ratio), FormatNumber(at(m.amplitude_ratios, 0)),
+        FormatNumber(at(m.amplitude_ratios, 1)), FormatNumber(r.predicted.half_period),
+        FormatNumber(m.half_period), FormatNumber(r.predicted.total_abs_error),
+        FormatNumber(m.total_abs_error), FormatNumber(r.relative_errors.first_amplitude),
+        FormatNumber(at(r.relative_errors.amplitude_ratios, 0)),
+        FormatNumber(at(r.relative_errors.amplitude_ratios, 1)),
+        FormatNumber(r.relative_errors.half_period), m.converged ? "true" : "false");
     if (!args.json) {
       fmt::print(
           "N = {}: c+ = {:.6g}, c- = {:.6g} vehicles/s\n"

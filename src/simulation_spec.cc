@@ -38,8 +38,6 @@ std::vector<std::string> SplitList(std::string_view text, char sep) {
   return parts;
 }
 
-double ParseReal(std::string_view field, std::string_view text) { return ParseNumber(field, text); }
-
 std::int64_t ParseInteger(std::string_view field, std::string_view text) {
   const std::string s = Trim(text);
   std::int64_t value = 0;
@@ -67,7 +65,7 @@ template <typename Member>
 Field RealField(std::string_view name, FieldGroup group, std::string_view help, Member member) {
   return {{name, group, help},
           [name, member](SimulationSpec& s, std::string_view text) {
-            std::invoke(member, s) = ParseReal(name, text);
+            std::invoke(member, s) = ParseNumber(name, text);
           },
           [member](const SimulationSpec& s) {
             return FormatNumber(std::invoke(member, const_cast<SimulationSpec&>(s)));
@@ -129,30 +127,30 @@ const std::vector<Field>& Fields() {
     f.push_back(RealField(
         "delta", G::kScenario, "initial: displacement of vehicle k [m]",
         [](SimulationSpec & s) -> auto& { return s.scenario.delta; }));
-    f.push_back(
-        {{"profile", G::kScenario,
-          "profile: leader velocity points t:v,t:v,... [s]:[m/s], piecewise linear"},
-         [](SimulationSpec& s, std::string_view text) {
-           std::vector<ProfilePoint> points;
-           const std::string trimmed = Trim(text);
-           if (!trimmed.empty()) {
-             for (const std::string& item : SplitList(trimmed, ',')) {
-               const auto parts = SplitList(item, ':');
-               if (parts.size() != 2) {
-                 ThrowInvalid("profile", Quoted(item), "each point must be t:v");
-               }
-               points.push_back({ParseReal("profile", parts[0]), ParseReal("profile", parts[1])});
-             }
-           }
-           s.scenario.profile = std::move(points);
-         },
-         [](const SimulationSpec& s) {
-           std::vector<std::string> items;
-           for (const auto& p : s.scenario.profile) {
-             items.push_back(FormatNumber(p.t) + ":" + FormatNumber(p.v));
-           }
-           return fmt::format("{}", fmt::join(items, ","));
-         }});
+    f.push_back({{"profile", G::kScenario,
+                  "profile: leader velocity points t:v,t:v,... [s]:[m/s], piecewise linear"},
+                 [](SimulationSpec& s, std::string_view text) {
+                   std::vector<ProfilePoint> points;
+                   const std::string trimmed = Trim(text);
+                   if (!trimmed.empty()) {
+                     for (const std::string& item : SplitList(trimmed, ',')) {
+                       const auto parts = SplitList(item, ':');
+                       if (parts.size() != 2) {
+                         ThrowInvalid("profile", Quoted(item), "each point must be t:v");
+                       }
+                       points.push_back(
+                           {ParseNumber("profile", parts[0]), ParseNumber("profile", parts[1])});
+                     }
+                   }
+                   s.scenario.profile = std::move(points);
+                 },
+                 [](const SimulationSpec& s) {
+                   std::vector<std::string> items;
+                   for (const auto& p : s.scenario.profile) {
+                     items.push_back(FormatNumber(p.t) + ":" + FormatNumber(p.v));
+                   }
+                   return fmt::format("{}", fmt::join(items, ","));
+                 }});
     f.push_back(RealField(
         "spacing", G::kScenario, "desired spacing d [m]; positions are x_i = z_i - i d",
         [](SimulationSpec & s) -> auto& { return s.scenario.spacing; }));

@@ -37,7 +37,8 @@ std::string CoordinateText(const std::string& param, double value) {
 
 }  // namespace
 
-SweepAxis ParseSweepAxis(std::string_view param, std::string_view spec) {
+SweepAxis ParseSweepAxis(std::string_view param, std::string_view spec,
+                         std::string_view field_name) {
   SweepAxis axis;
   axis.param = std::string(param);
   std::replace(axis.param.begin(), axis.param.end(), '-', '_');
@@ -46,7 +47,8 @@ SweepAxis ParseSweepAxis(std::string_view param, std::string_view spec) {
     ThrowInvalid("param", fmt::format("\"{}\"", param),
                  fmt::format("must be one of {}", fmt::join(names, ", ")));
   }
-  const std::string field = fmt::format("values ({})", axis.param);
+  const std::string field =
+      field_name.empty() ? fmt::format("values ({})", axis.param) : std::string(field_name);
   const std::string text(spec);
   const auto parse = [&](const std::string& item) {
     const double v = ParseNumber(field, item);

@@ -19,8 +19,10 @@ struct SweepAxis {
 };
 
 // `spec` is "start:stop:count" (count >= 1 evenly spaced values, both ends included) or a
-// comma-separated list. Throws std::invalid_argument naming the field, value and rule.
-SweepAxis ParseSweepAxis(std::string_view param, std::string_view spec);
+// comma-separated list. Throws std::invalid_argument naming `field` (default
+// "values (<param>)"), the value and the rule.
+SweepAxis ParseSweepAxis(std::string_view param, std::string_view spec,
+                         std::string_view field = {});
 
 // Metric keys a sweep can compute, with their meaning (the `platoon transient` and
 // `platoon stability` keys).
