@@ -22,7 +22,8 @@ std::string OptionName(std::string_view field) {
 
 }  // namespace
 
-void FieldOptions::Register(CLI::App& app, const std::vector<FieldGroup>& groups) {
+void FieldOptions::Register(CLI::App& app, const std::vector<FieldGroup>& groups,
+                            const std::vector<std::string_view>& extra) {
   const SimulationSpec defaults;
   const auto group_name = [](FieldGroup g) {
     switch (g) {
@@ -38,7 +39,10 @@ void FieldOptions::Register(CLI::App& app, const std::vector<FieldGroup>& groups
     return "Options";
   };
   for (const FieldInfo& info : SimulationFields()) {
-    if (std::find(groups.begin(), groups.end(), info.group) == groups.end()) continue;
+    if (std::find(groups.begin(), groups.end(), info.group) == groups.end() &&
+        std::find(extra.begin(), extra.end(), info.name) == extra.end()) {
+      continue;
+    }
     const std::string key(info.name);
     CLI::Option* opt = app.add_option(OptionName(info.name), values_[key], std::string(info.help));
     std::string default_text = GetField(defaults, info.name);

@@ -25,7 +25,9 @@ inline constexpr int kExitInterrupted = 130;
 // text and applied with SetField, so the library's validation speaks for the CLI.
 class FieldOptions {
  public:
-  void Register(CLI::App& app, const std::vector<FieldGroup>& groups);
+  // Registers the fields of `groups` and, besides, the fields named in `extra`.
+  void Register(CLI::App& app, const std::vector<FieldGroup>& groups,
+                const std::vector<std::string_view>& extra = {});
   // Applies the options given on the command line (they override a scenario file).
   void Apply(SimulationSpec& spec) const;
 

@@ -59,11 +59,11 @@ int RunSimulate(const SimulateArgs& args) {
     j["samples"] = rows;
     std::cout << j.dump(2) << '\n';
   } else {
-    std::cerr << fmt::format(
-        "simulate: {} at t = {} s; {} steps ({} rejected), {} RHS evaluations, {:.3f} s{}\n",
-        StatusName(result.status), FormatNumber(result.t_final), result.stats.steps,
-        result.stats.rejected_steps, result.stats.rhs_evaluations, result.stats.wall_seconds,
-        file ? fmt::format("; wrote {} rows to {}", rows, spec.out) : "");
+    std::cerr << fmt::format("simulate: {} at t = {} s; {}, {} steps ({} rejected), {:.3f} s{}\n",
+                             StatusName(result.status), FormatNumber(result.t_final),
+                             IntegratorName(result.stats.integrator), result.stats.steps,
+                             result.stats.rejected_steps, result.stats.wall_seconds,
+                             file ? fmt::format("; wrote {} rows to {}", rows, spec.out) : "");
   }
   return result.status == SimulationStatus::kCompleted ? kExitOk : kExitNumerical;
 }

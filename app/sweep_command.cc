@@ -33,6 +33,7 @@ int RunSweepCommand(const SweepArgs& args) {
   spec.base = model.model;
   spec.threads = args.threads;
   spec.transient = args.transient;
+  spec.transient.solver.integrator = model.solver.integrator;
   if (args.params.size() != args.values.size()) {
     ThrowInvalid("param", fmt::format("{} times", args.params.size()),
                  fmt::format("each --param needs one --values (got {})", args.values.size()));
@@ -111,7 +112,7 @@ Runner AddSweepCommand(CLI::App& app) {
   cmd->add_option("--error-rtol", args->transient.error_rtol, "relative accuracy of E")
       ->capture_default_str();
   cmd->add_flag("--json", args->json, "print a JSON summary on stdout");
-  args->fields.Register(*cmd, {FieldGroup::kModel});
+  args->fields.Register(*cmd, {FieldGroup::kModel}, {"integrator"});
   return [args]() { return RunSweepCommand(*args); };
 }
 

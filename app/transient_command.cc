@@ -37,7 +37,9 @@ int RunTransient(const TransientArgs& args) {
   SimulationSpec spec;
   args.fields.Apply(spec);
   spec.model.Validate();
-  args.options.Validate();
+  TransientOptions options = args.options;
+  options.solver.integrator = spec.solver.integrator;
+  options.Validate();
   const std::vector<std::int64_t> ns = ParseNList(args.n_list, spec.model);
   std::optional<OutputFile> file;
   if (!args.out.empty()) file.emplace(args.out);
@@ -53,7 +55,7 @@ int RunTransient(const TransientArgs& args) {
     PlatoonParams params = spec.model;
     params.n = n;
     if (ns.size() > 1 && ::isatty(2)) fmt::print(stderr, "transient: N = {} ...\n", n);
-    const TransientReport r = AnalyzeTransient(params, args.options);
+    const TransientReport r = AnalyzeTransient(params, options);
     if (Interrupted()) {
       std::cerr << "platoon: interrupted; no output written\n";
       return kExitInterrupted;
@@ -111,7 +113,7 @@ Runner AddTransientCommand(CLI::App& app) {
       "Predicted (Theorem velocities-3rd-order, eq. totalErrEst) versus measured transient of "
       "the leader step of the path platoon: half period T, amplitudes A_k, total absolute "
       "error E.");
-  args->fields.Register(*cmd, {FieldGroup::kModel});
+  args->fields.Register(*cmd, {FieldGroup::kModel}, {"integrator"});
   cmd->add_option("--amplitudes", args->options.amplitudes, "number K of amplitudes A_1..A_K")
       ->capture_default_str();
   cmd->add_option("--error-rtol", args->options.error_rtol,

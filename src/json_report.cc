@@ -32,6 +32,7 @@ nlohmann::json ToJson(const SimulationSpec& spec) {
   j["atol"] = spec.solver.atol;
   j["divergence_bound"] = spec.solver.EffectiveBound(spec.model);
   j["max_steps"] = spec.solver.max_steps;
+  j["integrator"] = std::string(IntegratorName(spec.solver.integrator));
   if (spec.vehicles.empty()) {
     j["vehicles"] = "all";
   } else {
@@ -45,10 +46,16 @@ nlohmann::json ToJson(const SimulationSpec& spec) {
 }
 
 nlohmann::json ToJson(const SolverStats& stats) {
-  return {{"method", "dopri5 (Boost.Odeint runge_kutta_dopri5, controlled, dense output)"},
+  const bool rational = stats.integrator == Integrator::kRational;
+  return {{"integrator", std::string(IntegratorName(stats.integrator))},
+          {"method", rational ? "L-stable order-6 multiple-pole rational method on the error "
+                                "dynamics, quintic Hermite dense output"
+                              : "dopri5 (Boost.Odeint runge_kutta_dopri5, controlled, dense "
+                                "output)"},
           {"steps", stats.steps},
           {"rejected_steps", stats.rejected_steps},
           {"rhs_evaluations", stats.rhs_evaluations},
+          {"linear_solves", stats.linear_solves},
           {"wall_seconds", stats.wall_seconds}};
 }
 

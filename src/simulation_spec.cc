@@ -173,6 +173,14 @@ const std::vector<Field>& Fields() {
     f.push_back(IntegerField(
         "max_steps", G::kSolver, "stop with status step_limit after this many steps",
         [](SimulationSpec & s) -> auto& { return s.solver.max_steps; }));
+    f.push_back(
+        {{"integrator", G::kSolver,
+          "auto (rational where it applies: path platoon, leader-step or initial; else "
+          "dopri5), dopri5 (the reference) or rational"},
+         [](SimulationSpec& s, std::string_view t) {
+           s.solver.integrator = ParseIntegrator(Trim(t));
+         },
+         [](const SimulationSpec& s) { return std::string(IntegratorName(s.solver.integrator)); }});
     f.push_back({{"vehicles", G::kOutput, "vehicles to output: all, or a list like 1,10,250"},
                  [](SimulationSpec& s, std::string_view text) {
                    const std::string trimmed = Trim(text);

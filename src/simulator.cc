@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "platoon/platoon_rhs.h"
+#include "platoon/rational_integrator.h"
 #include "platoon/validation.h"
 
 namespace platoon {
@@ -86,6 +87,25 @@ std::string_view StatusName(SimulationStatus status) {
   return "completed";
 }
 
+std::string_view IntegratorName(Integrator integrator) {
+  switch (integrator) {
+    case Integrator::kAuto:
+      return "auto";
+    case Integrator::kDopri5:
+      return "dopri5";
+    case Integrator::kRational:
+      return "rational";
+  }
+  return "auto";
+}
+
+Integrator ParseIntegrator(std::string_view text, std::string_view field) {
+  if (text == "auto") return Integrator::kAuto;
+  if (text == "dopri5") return Integrator::kDopri5;
+  if (text == "rational") return Integrator::kRational;
+  ThrowInvalid(field, fmt::format("\"{}\"", text), "must be \"auto\", \"dopri5\" or \"rational\"");
+}
+
 void SolverOptions::Validate() const {
   RequirePositive("rtol", rtol);
   RequirePositive("atol", atol);
@@ -117,6 +137,10 @@ SimulationResult Simulate(const PlatoonParams& params, const Scenario& scenario,
   scenario.Validate(params);
   options.Validate();
   RequirePositive("t_end", t_end);
+  if (options.integrator == Integrator::kRational ||
+      (options.integrator == Integrator::kAuto && RationalIntegratorApplies(params, scenario))) {
+    return SimulateRational(params, scenario, t_end, options, observer);
+  }
 
   const auto wall_start = std::chrono::steady_clock::now();
   SimulationResult result;

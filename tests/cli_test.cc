@@ -24,11 +24,11 @@ TEST(CliTest, HelpDocumentsOptionsWithUnits) {
   const auto help = RunCli({"simulate", "--help"});
   EXPECT_EQ(help.exit_code, 0);
   for (const char* text :
-       {"--n",       "--friction", "--gx",       "--gv",         "--rho-x",
-        "--rho-v",   "--topology", "--order",    "--scenario",   "--leader-velocity",
-        "--vehicle", "--delta",    "--profile",  "--t-end",      "--dt",
-        "--rtol",    "--atol",     "--vehicles", "--quantities", "--out",
-        "--json",    "[s]",        "[m/s]",      "[1/s]"}) {
+       {"--n",       "--friction", "--gx",         "--gv",       "--rho-x",
+        "--rho-v",   "--topology", "--order",      "--scenario", "--leader-velocity",
+        "--vehicle", "--delta",    "--profile",    "--t-end",    "--dt",
+        "--rtol",    "--atol",     "--integrator", "--vehicles", "--quantities",
+        "--out",     "--json",     "[s]",          "[m/s]",      "[1/s]"}) {
     EXPECT_THAT(help.out, HasSubstr(text));
   }
 }
@@ -52,6 +52,9 @@ TEST(CliTest, BadInputExitsWithCode2AndWritesNoFile) {
       {{"--scenario", "initial", "--vehicle", "251"}, "vehicle = 251 is invalid"},
       {{dir.file("missing.toml")}, "cannot be read"},
       {{"--bogus", "1"}, "--bogus"},
+      {{"--integrator", "rk4"}, "integrator = \"rk4\" is invalid: must be \"auto\""},
+      {{"--integrator", "rational", "--topology", "circular"},
+       "integrator = \"rational\" is invalid: needs topology \"path\""},
   };
   for (const BadInput& c : cases) {
     std::vector<std::string> args = {"simulate", "--out", out};

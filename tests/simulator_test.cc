@@ -20,11 +20,12 @@ struct ExpmCase {
   Topology topology;
   int order;
   ScenarioKind scenario;
+  Integrator integrator;
 };
 
 void PrintTo(const ExpmCase& c, std::ostream* os) {
   *os << TopologyName(c.topology) << " order " << c.order << " N " << c.n << " "
-      << ScenarioName(c.scenario);
+      << ScenarioName(c.scenario) << " " << IntegratorName(c.integrator);
 }
 
 class SimulatorExpmTest : public ::testing::TestWithParam<ExpmCase> {};
@@ -43,9 +44,11 @@ TEST_P(SimulatorExpmTest, MatchesMatrixExponential) {
   SolverOptions opt;
   opt.rtol = 1e-10;
   opt.atol = 1e-10;
+  opt.integrator = c.integrator;
   const std::vector<double> times = {0.0, 0.7, 3.0, 11.0, 25.0, 40.0};
   const auto samples = Sample(p, s, times, opt);
   ASSERT_EQ(samples.result.status, SimulationStatus::kCompleted);
+  EXPECT_EQ(samples.result.stats.integrator, c.integrator);
   ASSERT_EQ(samples.t.size(), times.size());
   const std::vector<double> y0 = s.InitialState(p);
   const Eigen::VectorXd y0v = Eigen::Map<const Eigen::VectorXd>(y0.data(), y0.size());
@@ -66,7 +69,8 @@ std::vector<ExpmCase> ExpmCases() {
     for (Topology t : {Topology::kPath, Topology::kCircular}) {
       for (int order : {2, 3}) {
         for (ScenarioKind k : {ScenarioKind::kLeaderStep, ScenarioKind::kInitial}) {
-          cases.push_back({n, t, order, k});
+          cases.push_back({n, t, order, k, Integrator::kDopri5});
+          if (t == Topology::kPath) cases.push_back({n, t, order, k, Integrator::kRational});
         }
       }
     }
@@ -79,7 +83,8 @@ INSTANTIATE_TEST_SUITE_P(AllModels, SimulatorExpmTest, ::testing::ValuesIn(ExpmC
                            const ExpmCase& c = info.param;
                            return std::string(TopologyName(c.topology)) + "_order" +
                                   std::to_string(c.order) + "_n" + std::to_string(c.n) + "_" +
-                                  (c.scenario == ScenarioKind::kInitial ? "initial" : "step");
+                                  (c.scenario == ScenarioKind::kInitial ? "initial" : "step") +
+                                  "_" + std::string(IntegratorName(c.integrator));
                          });
 
 TEST(SimulatorTest, LeaderIsExactlyAtVelocityTimesTime) {
@@ -158,13 +163,22 @@ TEST(SimulatorTest, StepLimitIsReported) {
 TEST(SimulatorTest, SolverStatisticsAreConsistent) {
   PlatoonParams p;
   p.n = 40;
-  NullObserver null;
-  const SimulationResult r = Simulate(p, Scenario{}, 300.0, SolverOptions{}, null);
+  const SimulationResult r = testing::SimulateWith(p, Scenario{}, 300.0, Integrator::kDopri5);
   EXPECT_GT(r.stats.steps, 10);
   // Dormand-Prince is FSAL: 6 new evaluations per try plus one at the start.
   EXPECT_EQ(r.stats.rhs_evaluations, 1 + 6 * (r.stats.steps + r.stats.rejected_steps));
+  EXPECT_EQ(r.stats.linear_solves, 0);
   EXPECT_GT(r.stats.wall_seconds, 0.0);
   EXPECT_EQ(r.t_final, 300.0);
+
+  // The rational method: 7 solves per try, one application of M per accepted step and one
+  // at the start.
+  const SimulationResult q = testing::SimulateWith(p, Scenario{}, 300.0, Integrator::kRational);
+  EXPECT_EQ(q.stats.integrator, Integrator::kRational);
+  EXPECT_GT(q.stats.steps, 10);
+  EXPECT_EQ(q.stats.linear_solves, 7 * (q.stats.steps + q.stats.rejected_steps));
+  EXPECT_EQ(q.stats.rhs_evaluations, 1 + q.stats.steps);
+  EXPECT_EQ(q.t_final, 300.0);
 }
 
 // A piecewise-linear leader velocity against an independent truth: on each segment the leader

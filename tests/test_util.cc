@@ -93,6 +93,14 @@ std::string Slurp(const std::string& path) {
   return ss.str();
 }
 
+SimulationResult SimulateWith(const PlatoonParams& params, const Scenario& scenario, double t_end,
+                              Integrator integrator) {
+  SolverOptions options;
+  options.integrator = integrator;
+  NullObserver null;
+  return Simulate(params, scenario, t_end, options, null);
+}
+
 CliRun RunCli(const std::vector<std::string>& args) {
   TempDir dir;
   std::string cmd = ShellQuote(PLATOON_CLI_PATH);

@@ -32,6 +32,10 @@ struct Samples {
 Samples Sample(const PlatoonParams& params, const Scenario& scenario,
                const std::vector<double>& times, const SolverOptions& options);
 
+// Simulate() with default solver options but `integrator`, observing nothing.
+SimulationResult SimulateWith(const PlatoonParams& params, const Scenario& scenario, double t_end,
+                              Integrator integrator);
+
 struct CliRun {
   int exit_code = -1;
   std::string out;  // stdout

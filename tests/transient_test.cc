@@ -60,6 +60,7 @@ struct FineReference {
 FineReference Fine(const PlatoonParams& p, double t_end, double dt) {
   SolverOptions opt;
   opt.rtol = opt.atol = 1e-12;
+  opt.integrator = Integrator::kDopri5;  // independent of the default (rational) measurement
   FineReference ref;
   std::vector<double> prev(p.n + 1, 0.0);
   double prev_t = 0;
@@ -118,6 +119,38 @@ TEST(TransientTest, MeasurementsMatchFineQuadrature) {
   }
 }
 
+// The default (rational, rtol = atol = 1e-8) and a tight reference (dopri5, 1e-11) measure the
+// same transient over the same interval, for both model orders. Tolerances (relative): E to
+// 1e-7 (E is asked to 1e-6), T to 1e-8 and A_k to 1e-6 (the integrator's rtol propagated
+// through the slope of e_N at its root and at its maxima).
+TEST(TransientTest, RationalAndDopri5IntegratorsAgree) {
+  for (int order : {3, 2}) {
+    PlatoonParams p;
+    p.n = 60;
+    p.order = order;
+    if (order == 2) p.rho_v = 0.25;
+    TransientOptions fast, reference;
+    fast.horizon = reference.horizon = 1000.0;       // the same interval for both,
+    fast.error_rtol = reference.error_rtol = 1e-15;  // without a tail stop
+    reference.solver.integrator = Integrator::kDopri5;
+    reference.solver.rtol = reference.solver.atol = 1e-11;
+    const TransientMeasurement a = AnalyzeTransient(p, fast).measured;
+    const TransientMeasurement b = AnalyzeTransient(p, reference).measured;
+    EXPECT_EQ(a.stats.integrator, Integrator::kRational);
+    EXPECT_EQ(b.stats.integrator, Integrator::kDopri5);
+    ASSERT_EQ(a.status, SimulationStatus::kCompleted) << order;
+    EXPECT_EQ(a.t_final, b.t_final) << order;
+    EXPECT_NEAR(a.total_abs_error / b.total_abs_error, 1.0, 1e-7) << order;
+    ASSERT_TRUE(a.half_period_found && b.half_period_found) << order;
+    EXPECT_NEAR(a.half_period / b.half_period, 1.0, 1e-8) << order;
+    ASSERT_EQ(a.amplitudes.size(), b.amplitudes.size()) << order;
+    for (std::size_t k = 0; k < a.amplitudes.size(); ++k) {
+      EXPECT_NEAR(a.amplitudes[k] / b.amplitudes[k], 1.0, 1e-6) << order << " A" << k + 1;
+    }
+    EXPECT_LT(a.stats.steps * 5, b.stats.steps) << order;
+  }
+}
+
 TEST(TransientTest, PredictionsAreThePapersFormulas) {
   const TransientPrediction t = PredictTransient(PlatoonParams{});  // N = 250
   const double root = std::sqrt(4.0 + 2 * 2 * 6.2);
@@ -173,6 +206,14 @@ TEST(TransientTest, CliPrintsTheDocumentedJsonKeys) {
   EXPECT_EQ(nlohmann::json::parse(table.out).size(), 2u);
   const auto bad = testing::RunCli({"transient", "--n-list", "10,0"});
   EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(j["measured"]["solver"]["integrator"], "rational");  // the default
+  const auto ref = testing::RunCli({"transient", "--n", "30", "--json", "--integrator", "dopri5"});
+  ASSERT_EQ(ref.exit_code, 0) << ref.err;
+  const auto k = nlohmann::json::parse(ref.out);
+  EXPECT_EQ(k["measured"]["solver"]["integrator"], "dopri5");
+  EXPECT_NEAR(k["measured"]["total_abs_error"].get<double>() /
+                  j["measured"]["total_abs_error"].get<double>(),
+              1.0, 1e-6);
 }
 
 }  // namespace

@@ -1,9 +1,13 @@
 #pragma once
 // Adaptive, error-controlled integration of a platoon scenario with dense output.
 //
-// Integrator: Boost.Odeint's Dormand-Prince 5(4) pair (runge_kutta_dopri5) inside odeint's
-// controlled stepper (step-size control on |err_i| <= atol + rtol |y_i|, max norm), with the
-// pair's 4th-order continuous extension as dense output. The right-hand side is PlatoonRhs.
+// Two integrators, both with step-size control on |err_i| <= atol + rtol |y_i| (max norm):
+// - dopri5 (the reference, any case): Boost.Odeint's Dormand-Prince 5(4) pair
+//   (runge_kutta_dopri5) inside odeint's controlled stepper, with the pair's continuous
+//   extension as dense output; the right-hand side is PlatoonRhs.
+// - rational (path platoon, leader without acceleration): an L-stable order-6 method on the
+//   linear error dynamics, with quintic Hermite dense output; see rational_integrator.h.
+//   Its tolerances apply to the spacing errors e_i and their derivatives.
 
 #include <chrono>
 #include <cstdint>
@@ -24,21 +28,33 @@ enum class SimulationStatus {
 
 std::string_view StatusName(SimulationStatus status);
 
+enum class Integrator {
+  kAuto,      // rational where it applies (RationalIntegratorApplies), else dopri5
+  kDopri5,    // Boost.Odeint Dormand-Prince 5(4): any topology and scenario; the reference
+  kRational,  // L-stable order-6 rational method of rational_integrator.h: linear cases only
+};
+
+std::string_view IntegratorName(Integrator integrator);  // "auto", "dopri5", "rational"
+Integrator ParseIntegrator(std::string_view text, std::string_view field = "integrator");
+
 struct SolverOptions {
   double rtol = 1e-8;
   double atol = 1e-8;
   // Stop as diverged once max_i |z_0 - z_i| exceeds this bound [m]; 0 means 1e6 N.
   double divergence_bound = 0.0;
   std::int64_t max_steps = 100'000'000;
+  Integrator integrator = Integrator::kAuto;
 
   void Validate() const;
   double EffectiveBound(const PlatoonParams& params) const;
 };
 
 struct SolverStats {
-  std::int64_t steps = 0;           // accepted steps
-  std::int64_t rejected_steps = 0;  // steps rejected by the error control
-  std::int64_t rhs_evaluations = 0;
+  Integrator integrator = Integrator::kDopri5;  // the one that ran (never kAuto)
+  std::int64_t steps = 0;                       // accepted steps
+  std::int64_t rejected_steps = 0;              // steps rejected by the error control
+  std::int64_t rhs_evaluations = 0;             // applications of the right-hand side (or of M)
+  std::int64_t linear_solves = 0;               // tridiagonal solves (rational integrator only)
   double wall_seconds = 0.0;
 };
 
@@ -99,8 +115,8 @@ class NullObserver : public StepObserver {
   void OnStep(const DenseStep&) override {}
 };
 
-// Integrates `scenario` for `params` on [0, t_end]. Invalid input throws
-// std::invalid_argument; numerical outcomes are in the result.
+// Integrates `scenario` for `params` on [0, t_end] with options.integrator. Invalid input
+// throws std::invalid_argument; numerical outcomes are in the result.
 SimulationResult Simulate(const PlatoonParams& params, const Scenario& scenario, double t_end,
                           const SolverOptions& options, StepObserver& observer);
 

@@ -1,0 +1,58 @@
+#pragma once
+// An L-stable integrator of order 6 for the linear error dynamics of the path platoon, exact
+// up to its error control and much faster than an explicit method on this problem.
+//
+// Why: when the leader moves with constant velocity (leader step) or stands still (initial
+// displacement), the spacing errors e_i = z_0 - z_i obey the homogeneous linear system
+//   e''' = -a e'' - gx Lx e - gv Lv e'   (e_0 = 0; eq. overallSystemPath in error form),
+// i.e. y' = M y for y = (e, e', e''). Explicit Runge-Kutta methods (dopri5) are held to
+// h ~ 0.65 s by the oscillatory modes with |nu| ~ 4.5, while the transient lasts ~10^4 s.
+//
+// Method: one step is y(t + h) ~ R(h M) y(t) with the multiple-pole rational approximation
+// of exp (Norsett's restricted Pade approximant; Hairer & Wanner, Solving ODEs II, IV.6)
+//   R(z) = sum_{j=1..6} c_j (1 - gamma z)^{-j},
+// with gamma = 1/x_3 (x_3 the third root of the Laguerre polynomial L_6), which makes
+// R(z) - e^z = O(z^7) (order 6), R(inf) = 0 and |R(z)| <= 1 for Re z <= 0 (L-stability).
+// Applying it needs the powers W^j y, W = (I - gamma h M)^{-1}: six solves with one matrix.
+// Eliminating e and e' reduces each solve to one tridiagonal system of size N,
+//   (alpha I + beta Lx + delta Lv) u = r,  alpha > 0,
+// strictly diagonally dominant (Lx, Lv have zero row sums), so Thomas' algorithm without
+// pivoting is stable; a step costs O(N).
+// Error estimate: the local error's leading term C_7 (hM)^7 y, evaluated as
+// C_7 gamma^-7 (W - I)^7 y (one more solve), which equals it to leading order and stays
+// bounded on stiff modes. Dense output: on each step every component is the quintic
+// Hermite interpolant of its value, first and second derivative at both ends (the first
+// derivative is M y, and for e the derivatives e', e'' are state components).
+
+#include <array>
+#include <complex>
+
+#include "platoon/platoon_params.h"
+#include "platoon/scenario.h"
+#include "platoon/simulator.h"
+
+namespace platoon {
+
+// The method's constants, derived once at first use (extended precision).
+struct RationalMethod {
+  static constexpr int kPoles = 6;  // multiplicity of the pole 1/gamma; also the order
+  double gamma = 0.0;               // 1/x_3, x_3 the third root of L_6
+  std::array<double, kPoles> c{};   // R(z) = sum_j c[j-1] (1 - gamma z)^-j
+  double error_constant = 0.0;      // C_7: R(z) - e^z = C_7 z^7 + O(z^8)
+
+  static const RationalMethod& Get();
+  // R(z) for complex z (for tests of the order and stability).
+  std::complex<double> Stability(std::complex<double> z) const;
+};
+
+// True when the rational integrator can run this case: the path topology and a scenario
+// whose leader has zero acceleration for t > 0 (leader step, initial displacement).
+bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scenario);
+
+// Simulate() with the rational integrator; same contract. Throws std::invalid_argument when
+// RationalIntegratorApplies() is false.
+SimulationResult SimulateRational(const PlatoonParams& params, const Scenario& scenario,
+                                  double t_end, const SolverOptions& options,
+                                  StepObserver& observer);
+
+}  // namespace platoon

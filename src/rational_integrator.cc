@@ -1,0 +1,467 @@
+#include "platoon/rational_integrator.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <utility>
+#include <vector>
+
+#include "platoon/platoon_rhs.h"
+#include "platoon/validation.h"
+
+namespace platoon {
+namespace {
+
+using State = std::vector<double>;
+constexpr int kPoles = RationalMethod::kPoles;
+
+// L_n(x) and L_n'(x) by the three-term recurrence (k+1) L_{k+1} = (2k+1-x) L_k - k L_{k-1}
+// and x L_n' = n (L_n - L_{n-1}).
+std::pair<long double, long double> Laguerre(int n, long double x) {
+  long double prev = 1.0L, cur = 1.0L - x;
+  for (int k = 1; k < n; ++k) {
+    const long double next = ((2 * k + 1 - x) * cur - k * prev) / (k + 1);
+    prev = cur;
+    cur = next;
+  }
+  return {cur, n * (cur - prev) / x};
+}
+
+long double Binomial(int n, int k) {
+  long double r = 1.0L;
+  for (int i = 1; i <= k; ++i) r = r * (n - k + i) / i;
+  return r;
+}
+
+long double Factorial(int n) {
+  long double r = 1.0L;
+  for (int i = 2; i <= n; ++i) r *= i;
+  return r;
+}
+
+// Order conditions: with w = 1/(1 - gamma z) = sum_k gamma^k z^k, w^j has the Taylor
+// coefficients binom(j+k-1, k) gamma^k, so R(z) = e^z + O(z^6) is the 6x6 linear system
+// sum_j c_j binom(j+k-1, k) gamma^k = 1/k!, k = 0..5; gamma = 1/x_3 also cancels z^6.
+RationalMethod Derive() {
+  RationalMethod method;
+  long double x = 3.0L;  // the third root of L_6 is 2.9927...
+  for (int it = 0; it < 100; ++it) {
+    const auto [value, slope] = Laguerre(kPoles, x);
+    const long double dx = value / slope;
+    x -= dx;
+    if (std::abs(dx) < 1e-18L * x) break;
+  }
+  const long double gamma = 1.0L / x;
+  long double a[kPoles][kPoles + 1];
+  for (int k = 0; k < kPoles; ++k) {
+    for (int j = 1; j <= kPoles; ++j) a[k][j - 1] = Binomial(j + k - 1, k) * std::pow(gamma, k);
+    a[k][kPoles] = 1.0L / Factorial(k);
+  }
+  for (int col = 0; col < kPoles; ++col) {  // Gaussian elimination, partial pivoting
+    int pivot = col;
+    for (int r = col + 1; r < kPoles; ++r) {
+      if (std::abs(a[r][col]) > std::abs(a[pivot][col])) pivot = r;
+    }
+    std::swap(a[col], a[pivot]);
+    for (int r = col + 1; r < kPoles; ++r) {
+      const long double f = a[r][col] / a[col][col];
+      for (int k = col; k <= kPoles; ++k) a[r][k] -= f * a[col][k];
+    }
+  }
+  long double c[kPoles];
+  for (int r = kPoles - 1; r >= 0; --r) {
+    long double sum = a[r][kPoles];
+    for (int k = r + 1; k < kPoles; ++k) sum -= a[r][k] * c[k];
+    c[r] = sum / a[r][r];
+  }
+  long double c7 = -1.0L / Factorial(kPoles + 1);
+  for (int j = 1; j <= kPoles; ++j) {
+    c7 += c[j - 1] * Binomial(j + kPoles, kPoles + 1) * std::pow(gamma, kPoles + 1);
+  }
+  method.gamma = static_cast<double>(gamma);
+  for (int j = 0; j < kPoles; ++j) method.c[j] = static_cast<double>(c[j]);
+  method.error_constant = static_cast<double>(c7);
+  return method;
+}
+
+// The follower block of the error dynamics y' = M y, y = (e, e'[, e'']) in blocks of N+1
+// whose entry 0 (the leader) is identically zero, and the solves with I - s M.
+class ErrorDynamics {
+ public:
+  explicit ErrorDynamics(const PlatoonParams& params)
+      : params_(params),
+        n_(params.n),
+        m_(params.vehicles()),
+        rest_(RestingLeader()),
+        rhs_(params, rest_),
+        lower_(static_cast<std::size_t>(m_)),
+        inv_pivot_(static_cast<std::size_t>(m_)),
+        upper_(static_cast<std::size_t>(m_)) {}
+
+  std::int64_t vehicles() const { return m_; }
+
+  // f = M y: PlatoonRhs with a leader at rest is exactly the error dynamics.
+  void Apply(const double* y, double* f) const { rhs_.Evaluate(y, f, 0.0); }
+
+  // Thomas factors of T(s) = alpha I + beta Lx + delta Lv on the followers: order 3 has
+  // (alpha, beta, delta) = (1 + s a, s^3 gx, s^2 gv), order 2 (1, s^2 gx, s gv).
+  void Factor(double s) {
+    s_ = s;
+    const bool third = params_.order == 3;
+    const double alpha = third ? 1.0 + s * params_.friction : 1.0;
+    const double beta = (third ? s * s * s : s * s) * params_.gx;
+    const double delta = (third ? s * s : s) * params_.gv;
+    const double diag = alpha + beta + delta;
+    const double sup = -(beta * params_.rho_x + delta * params_.rho_v);
+    const double sub = -(beta * (1.0 - params_.rho_x) + delta * (1.0 - params_.rho_v));
+    const double sub_tail = -(beta + delta);  // row N: Lx = Lv = [-1, 1]
+    double pivot = diag;
+    inv_pivot_[1] = 1.0 / pivot;
+    upper_[1] = sup * inv_pivot_[1];
+    for (std::int64_t i = 2; i <= n_; ++i) {
+      lower_[i] = (i == n_ ? sub_tail : sub) * inv_pivot_[i - 1];
+      pivot = diag - lower_[i] * sup;
+      inv_pivot_[i] = 1.0 / pivot;
+      upper_[i] = sup * inv_pivot_[i];
+    }
+  }
+
+  // x = (I - s M)^{-1} r with s from the last Factor(); r's leader entries must be zero.
+  // Order 3: with r = (r1, r2, r3) the last block solves
+  //   T(s) x3 = r3 - s gx Lx (r1 + s r2) - s gv Lv r2,
+  // then x2 = r2 + s x3 and x1 = r1 + s x2 (no division by s, so small steps lose nothing).
+  // Order 2: T(s) x2 = r2 - s gx Lx r1, x1 = r1 + s x2.
+  void Solve(const double* __restrict r, double* __restrict x) const {
+    const std::int64_t m = m_, n = n_;
+    const double s = s_;
+    const double sgx = s * params_.gx, sgv = s * params_.gv;
+    const double lx = 1.0 - params_.rho_x, rx = params_.rho_x;
+    const double lv = 1.0 - params_.rho_v, rv = params_.rho_v;
+    const double* r1 = r;
+    const double* r2 = r + m;
+    double* x1 = x;
+    double* x2 = x + m;
+    if (params_.order == 3) {
+      const double* r3 = r + 2 * m;
+      double* x3 = x + 2 * m;
+      const auto q = [&](std::int64_t k) { return r1[k] + s * r2[k]; };
+      for (std::int64_t i = 1; i < n; ++i) {
+        x3[i] = r3[i] - sgx * (q(i) - lx * q(i - 1) - rx * q(i + 1)) -
+                sgv * (r2[i] - lv * r2[i - 1] - rv * r2[i + 1]);
+      }
+      x3[n] = r3[n] - sgx * (q(n) - q(n - 1)) - sgv * (r2[n] - r2[n - 1]);
+      ThomasInPlace(x3);
+      x3[0] = 0.0;
+      for (std::int64_t i = 0; i <= n; ++i) x2[i] = r2[i] + s * x3[i];
+    } else {
+      for (std::int64_t i = 1; i < n; ++i) {
+        x2[i] = r2[i] - sgx * (r1[i] - lx * r1[i - 1] - rx * r1[i + 1]);
+      }
+      x2[n] = r2[n] - sgx * (r1[n] - r1[n - 1]);
+      ThomasInPlace(x2);
+      x2[0] = 0.0;
+    }
+    for (std::int64_t i = 0; i <= n; ++i) x1[i] = r1[i] + s * x2[i];
+  }
+
+ private:
+  static Scenario RestingLeader() {
+    Scenario rest;
+    rest.leader_velocity = 0.0;
+    return rest;
+  }
+
+  // Solves T(s) u = b in place on u[1..N]. Both sweeps are latency-bound recurrences, so
+  // the running value stays in a register instead of going through memory.
+  void ThomasInPlace(double* __restrict u) const {
+    const double* __restrict lower = lower_.data();
+    const double* __restrict inv_pivot = inv_pivot_.data();
+    const double* __restrict upper = upper_.data();
+    double g = u[1];
+    u[1] = g * inv_pivot[1];
+    for (std::int64_t i = 2; i <= n_; ++i) {
+      g = u[i] - lower[i] * g;
+      u[i] = g * inv_pivot[i];
+    }
+    double x = u[n_];
+    for (std::int64_t i = n_ - 1; i >= 1; --i) {
+      x = u[i] - upper[i] * x;
+      u[i] = x;
+    }
+  }
+
+  PlatoonParams params_;
+  std::int64_t n_, m_;
+  Scenario rest_;
+  PlatoonRhs rhs_;
+  double s_ = 0.0;
+  std::vector<double> lower_, inv_pivot_, upper_;  // indexed by follower 1..N
+};
+
+// The leader's quantity for state block b: position, velocity, acceleration.
+double LeaderComponent(const LeaderState& leader, int block) {
+  return block == 0 ? leader.z : (block == 1 ? leader.v : leader.a);
+}
+
+// Quintic Hermite basis on theta in [0, 1] for value, h * derivative and h^2 * second
+// derivative at theta = 0 (first three) and theta = 1 (last three).
+std::array<double, 6> HermiteBasis(double th) {
+  const double t2 = th * th, t3 = t2 * th, t4 = t3 * th, t5 = t4 * th;
+  return {1.0 - 10.0 * t3 + 15.0 * t4 - 6.0 * t5, th - 6.0 * t3 + 8.0 * t4 - 3.0 * t5,
+          0.5 * (t2 - 3.0 * t3 + 3.0 * t4 - t5),  10.0 * t3 - 15.0 * t4 + 6.0 * t5,
+          -4.0 * t3 + 7.0 * t4 - 3.0 * t5,        0.5 * (t3 - 2.0 * t4 + t5)};
+}
+
+// One accepted step in error coordinates, seen through DenseStep in the user's quantities
+// (z_i = z_0 - e_i, v_i = v_0 - e_i', z_i'' = z_0'' - e_i'').
+class RationalDenseStep final : public DenseStep {
+ public:
+  RationalDenseStep(const ErrorDynamics& dynamics, const PlatoonParams& params,
+                    const Scenario& scenario, double t0, double t1, const State& e0,
+                    const State& f0, const State& e1, const State& f1, const State& y1, State& g0,
+                    State& g1)
+      : dynamics_(dynamics),
+        params_(params),
+        scenario_(scenario),
+        t0_(t0),
+        t1_(t1),
+        e0_(e0),
+        f0_(f0),
+        e1_(e1),
+        f1_(f1),
+        y1_(y1),
+        g0_(g0),
+        g1_(g1) {}
+
+  double t0() const override { return t0_; }
+  double t1() const override { return t1_; }
+  const std::vector<double>& end_state() const override { return y1_; }
+
+  void PositionsAt(double t, double* z) const override {
+    // The derivatives of e are f's block 0 and, since M's first block row is [0 I 0],
+    // the second derivatives are f's block 1.
+    const std::int64_t m = dynamics_.vehicles();
+    Interpolate(t, 0, e0_.data(), f0_.data(), f0_.data() + m, e1_.data(), f1_.data(),
+                f1_.data() + m, z);
+  }
+
+  void StateAt(double t, std::vector<double>& y) const override {
+    const std::int64_t m = dynamics_.vehicles();
+    y.resize(e1_.size());
+    if (!second_derivatives_) {
+      dynamics_.Apply(f0_.data(), g0_.data());
+      dynamics_.Apply(f1_.data(), g1_.data());
+      second_derivatives_ = true;
+    }
+    for (int b = 0; b < params_.order; ++b) {
+      const std::int64_t o = b * m;
+      Interpolate(t, b, e0_.data() + o, f0_.data() + o, g0_.data() + o, e1_.data() + o,
+                  f1_.data() + o, g1_.data() + o, y.data() + o);
+    }
+  }
+
+ private:
+  // Block b of the state at t: the leader's quantity minus the Hermite interpolant of the
+  // error's value (p), derivative (d) and second derivative (dd) at both ends.
+  void Interpolate(double t, int b, const double* p0, const double* d0, const double* dd0,
+                   const double* p1, const double* d1, const double* dd1, double* out) const {
+    const double h = t1_ - t0_;
+    const double th = std::clamp((t - t0_) / h, 0.0, 1.0);
+    const std::array<double, 6> w = HermiteBasis(th);
+    const double w0 = w[0], w1 = w[1] * h, w2 = w[2] * h * h;
+    const double w3 = w[3], w4 = w[4] * h, w5 = w[5] * h * h;
+    const LeaderState leader = scenario_.Leader(t);
+    const double offset = LeaderComponent(leader, b);
+    const std::int64_t m = dynamics_.vehicles();
+    for (std::int64_t i = 0; i < m; ++i) {
+      out[i] =
+          offset - (w0 * p0[i] + w1 * d0[i] + w2 * dd0[i] + w3 * p1[i] + w4 * d1[i] + w5 * dd1[i]);
+    }
+  }
+
+  const ErrorDynamics& dynamics_;
+  const PlatoonParams& params_;
+  const Scenario& scenario_;
+  double t0_, t1_;
+  const State& e0_;
+  const State& f0_;
+  const State& e1_;
+  const State& f1_;
+  const State& y1_;
+  // M f at both ends (buffers of the integrator), computed on the first StateAt.
+  State& g0_;
+  State& g1_;
+  mutable bool second_derivatives_ = false;
+};
+
+// next += c u, estimate += b u.
+void Accumulate(std::size_t size, const double* __restrict u, double c, double b,
+                double* __restrict next, double* __restrict estimate) {
+  for (std::size_t k = 0; k < size; ++k) {
+    next[k] += c * u[k];
+    estimate[k] += b * u[k];
+  }
+}
+
+// max_k |estimate_k| / (atol + rtol max(|e_k|, |next_k|)); NaN propagates as a failure.
+double ErrorNorm(std::size_t size, const double* __restrict e, const double* __restrict next,
+                 const double* __restrict estimate, const SolverOptions& options) {
+  double worst = 0.0;
+  bool finite = true;
+  for (std::size_t k = 0; k < size; ++k) {
+    const double scale = options.atol + options.rtol * std::max(std::abs(e[k]), std::abs(next[k]));
+    const double r = std::abs(estimate[k]) / scale;
+    worst = r > worst ? r : worst;
+    finite &= r <= HUGE_VAL;
+  }
+  return finite ? worst : HUGE_VAL;
+}
+
+}  // namespace
+
+const RationalMethod& RationalMethod::Get() {
+  static const RationalMethod method = Derive();
+  return method;
+}
+
+std::complex<double> RationalMethod::Stability(std::complex<double> z) const {
+  const std::complex<double> w = 1.0 / (1.0 - gamma * z);
+  std::complex<double> sum = 0.0, power = 1.0;
+  for (int j = 0; j < kPoles; ++j) {
+    power *= w;
+    sum += c[j] * power;
+  }
+  return sum;
+}
+
+bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scenario) {
+  return params.topology == Topology::kPath &&
+         (scenario.kind == ScenarioKind::kLeaderStep || scenario.kind == ScenarioKind::kInitial);
+}
+
+SimulationResult SimulateRational(const PlatoonParams& params, const Scenario& scenario,
+                                  double t_end, const SolverOptions& options,
+                                  StepObserver& observer) {
+  params.Validate();
+  scenario.Validate(params);
+  options.Validate();
+  RequirePositive("t_end", t_end);
+  if (!RationalIntegratorApplies(params, scenario)) {
+    ThrowInvalid("integrator", "\"rational\"",
+                 "needs topology \"path\" and scenario \"leader-step\" or \"initial\" (linear "
+                 "error dynamics without forcing); use \"dopri5\"");
+  }
+  const auto wall_start = std::chrono::steady_clock::now();
+  const RationalMethod& method = RationalMethod::Get();
+  SimulationResult result;
+  result.stats.integrator = Integrator::kRational;
+  ErrorDynamics dynamics(params);
+  const std::int64_t m = params.vehicles();
+  const auto size = static_cast<std::size_t>(params.state_size());
+  const double bound = options.EffectiveBound(params);
+
+  // Error coordinates at t = 0+, where the leader already has its velocity.
+  State y = scenario.InitialState(params);
+  observer.OnStart(y);
+  const LeaderState leader0 = scenario.Leader(0.0);
+  State e(size), f(size), e_new(size), f_new(size), y_phys(size), g0(size), g1(size);
+  for (int b = 0; b < params.order; ++b) {
+    const double offset = LeaderComponent(leader0, b);
+    for (std::int64_t i = 1; i < m; ++i) e[b * m + i] = offset - y[b * m + i];
+  }
+  dynamics.Apply(e.data(), f.data());
+  std::int64_t evaluations = 1, solves = 0;
+
+  // The powers W^j e, j = 1..7; the estimate is C_7 gamma^-7 sum_j binom(7, j) (-1)^(7-j) W^j e.
+  std::array<State, 2> powers = {State(size), State(size)};
+  State next(size), estimate(size);
+  std::array<double, kPoles + 2> est{};
+  const double kappa = method.error_constant / std::pow(method.gamma, kPoles + 1);
+  for (int j = 0; j <= kPoles + 1; ++j) {
+    est[j] = kappa * static_cast<double>(Binomial(kPoles + 1, j)) *
+             ((kPoles + 1 - j) % 2 == 0 ? 1.0 : -1.0);
+  }
+
+  double t = 0.0;
+  double h = std::min(1e-3, t_end);
+  double factored_h = -1.0;
+  bool rejected_last = false;
+  while (t < t_end) {
+    if (result.stats.steps >= options.max_steps) {
+      result.status = SimulationStatus::kStepLimit;
+      break;
+    }
+    const bool clamped = h >= t_end - t;
+    const double h_try = clamped ? t_end - t : h;
+    if (h_try != factored_h) {
+      dynamics.Factor(method.gamma * h_try);
+      factored_h = h_try;
+    }
+    // next = sum_j c_j W^j e and the estimate, accumulated after each solve while the new
+    // power is still in cache; two power buffers alternate.
+    for (std::size_t k = 0; k < size; ++k) {
+      next[k] = 0.0;
+      estimate[k] = est[0] * e[k];
+    }
+    const double* prev = e.data();
+    for (int j = 1; j <= kPoles + 1; ++j) {
+      double* cur = powers[j % 2].data();
+      dynamics.Solve(prev, cur);
+      Accumulate(size, cur, j <= kPoles ? method.c[j - 1] : 0.0, est[j], next.data(),
+                 estimate.data());
+      prev = cur;
+    }
+    solves += kPoles + 1;
+    const double err = ErrorNorm(size, e.data(), next.data(), estimate.data(), options);
+    if (!(err <= 1.0)) {  // also NaN
+      ++result.stats.rejected_steps;
+      h = h_try * (std::isfinite(err) ? std::max(0.2, 0.9 * std::pow(err, -1.0 / 7.0)) : 0.2);
+      rejected_last = true;
+      continue;
+    }
+    const double t_new = clamped ? t_end : t + h_try;
+    ++result.stats.steps;
+    std::swap(e_new, next);
+    dynamics.Apply(e_new.data(), f_new.data());
+    ++evaluations;
+    double worst = 0.0;
+    bool finite = true;
+    const LeaderState leader = scenario.Leader(t_new);
+    for (int b = 0; b < params.order; ++b) {
+      const double offset = LeaderComponent(leader, b);
+      for (std::int64_t i = 0; i < m; ++i) y_phys[b * m + i] = offset - e_new[b * m + i];
+    }
+    for (std::int64_t i = 1; i < m; ++i) {
+      const double d = std::abs(e_new[i]);
+      worst = d > worst ? d : worst;
+      finite &= d <= HUGE_VAL;
+    }
+    if (!finite) worst = HUGE_VAL;
+    const RationalDenseStep step(dynamics, params, scenario, t, t_new, e, f, e_new, f_new, y_phys,
+                                 g0, g1);
+    observer.OnStep(step);
+    result.max_abs_spacing_error = std::max(result.max_abs_spacing_error, worst);
+    std::swap(e, e_new);
+    std::swap(f, f_new);
+    t = t_new;
+    // Keep h when the controller asks for a small increase: the factors stay valid.
+    double factor = err > 0 ? 0.9 * std::pow(err, -1.0 / 7.0) : 5.0;
+    factor = std::clamp(factor, 0.2, rejected_last ? 1.0 : 5.0);
+    if (factor >= 1.0 && factor <= 1.2) factor = 1.0;
+    if (!clamped) h = h_try * factor;
+    rejected_last = false;
+    if (!(worst <= bound)) {
+      result.status = SimulationStatus::kDiverged;
+      break;
+    }
+    if (observer.Done()) break;
+  }
+  result.t_final = t;
+  result.stats.rhs_evaluations = evaluations;
+  result.stats.linear_solves = solves;
+  result.stats.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return result;
+}
+
+}  // namespace platoon
