@@ -137,8 +137,10 @@ SimulationResult Simulate(const PlatoonParams& params, const Scenario& scenario,
   scenario.Validate(params);
   options.Validate();
   RequirePositive("t_end", t_end);
-  if (options.integrator == Integrator::kRational ||
-      (options.integrator == Integrator::kAuto && RationalIntegratorApplies(params, scenario))) {
+  // auto avoids the rational method below its round-off floor (rational_integrator.h).
+  const bool auto_rational = options.integrator == Integrator::kAuto &&
+                             RationalIntegratorApplies(params, scenario) && options.rtol >= 1e-11;
+  if (options.integrator == Integrator::kRational || auto_rational) {
     return SimulateRational(params, scenario, t_end, options, observer);
   }
 

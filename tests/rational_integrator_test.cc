@@ -87,6 +87,11 @@ TEST(RationalIntegratorTest, AppliesToThePathWithoutLeaderAcceleration) {
   EXPECT_THROW(Simulate(p, s, 10.0, opt, null), std::invalid_argument);
   opt.integrator = Integrator::kAuto;  // falls back to the reference
   EXPECT_EQ(Simulate(p, s, 10.0, opt, null).stats.integrator, Integrator::kDopri5);
+  s.kind = ScenarioKind::kLeaderStep;
+  EXPECT_EQ(Simulate(p, s, 10.0, opt, null).stats.integrator, Integrator::kRational);
+  opt.rtol = 1e-12;  // below the rational method's round-off floor
+  EXPECT_EQ(Simulate(p, s, 10.0, opt, null).stats.integrator, Integrator::kDopri5);
+  opt.rtol = SolverOptions{}.rtol;
   p.topology = Topology::kCircular;
   s.kind = ScenarioKind::kLeaderStep;
   EXPECT_FALSE(RationalIntegratorApplies(p, s));

@@ -20,9 +20,10 @@
 // pivoting is stable; a step costs O(N).
 // Error estimate: the local error's leading term C_7 (hM)^7 y, evaluated as
 // C_7 gamma^-7 (W - I)^7 y (one more solve), which equals it to leading order and stays
-// bounded on stiff modes. Dense output: on each step every component is the quintic
-// Hermite interpolant of its value, first and second derivative at both ends (the first
-// derivative is M y, and for e the derivatives e', e'' are state components).
+// bounded on stiff modes; its round-off floor is about 1e-14 max|y|, so tolerances below about
+// 1e-11 cost many more steps (dopri5 is the better choice there). Dense output: on each step every
+// component is the quintic Hermite interpolant of its value, first and second derivative at both
+// ends (the first derivative is M y, and for e the derivatives e', e'' are state components).
 
 #include <array>
 #include <complex>

@@ -29,7 +29,8 @@ enum class SimulationStatus {
 std::string_view StatusName(SimulationStatus status);
 
 enum class Integrator {
-  kAuto,      // rational where it applies (RationalIntegratorApplies), else dopri5
+  kAuto,      // rational where it applies (RationalIntegratorApplies) and rtol >= 1e-11,
+              // else dopri5
   kDopri5,    // Boost.Odeint Dormand-Prince 5(4): any topology and scenario; the reference
   kRational,  // L-stable order-6 rational method of rational_integrator.h: linear cases only
 };
