@@ -108,22 +108,21 @@ class ErrorDynamics {
   void Factor(double s) {
     s_ = s;
     const bool third = params_.order == 3;
-    const double alpha = third ? 1.0 + s * params_.friction : 1.0;
-    const double beta = (third ? s * s * s : s * s) * params_.gx;
-    const double delta = (third ? s * s : s) * params_.gv;
-    const double diag = alpha + beta + delta;
-    const double sup = -(beta * params_.rho_x + delta * params_.rho_v);
-    const double sub = -(beta * (1.0 - params_.rho_x) + delta * (1.0 - params_.rho_v));
-    const double sub_tail = -(beta + delta);  // row N: Lx = Lv = [-1, 1]
-    double pivot = diag;
-    inv_pivot_[1] = 1.0 / pivot;
-    upper_[1] = sup * inv_pivot_[1];
-    for (std::int64_t i = 2; i <= n_; ++i) {
-      lower_[i] = (i == n_ ? sub_tail : sub) * inv_pivot_[i - 1];
-      pivot = diag - lower_[i] * sup;
-      inv_pivot_[i] = 1.0 / pivot;
-      upper_[i] = sup * inv_pivot_[i];
-    }
+    FactorTridiagonal(third ? 1.0 + s * params_.friction : 1.0,
+                      (third ? s * s * s : s * s) * params_.gx, (third ? s * s : s) * params_.gv);
+  }
+
+  // The spacing errors e_p of uniform acceleration a0 of the whole platoon: M y_p + b = 0
+  // with y_p = (e_p, 0, 0) and the forcing b of the leader's acceleration (a a0 in the
+  // z''' rows for order 3, a0 in the z'' rows for order 2), i.e. gx Lx e_p = b. Lx on the
+  // followers is an irreducibly diagonally dominant M-matrix, so Thomas needs no pivoting.
+  // Invalidates the factors of Factor(). Needs gx > 0.
+  void SteadyErrors(double a0, double* ep) {
+    const double forcing = params_.order == 3 ? params_.friction * a0 : a0;
+    FactorTridiagonal(0.0, 1.0, 0.0);
+    ep[0] = 0.0;
+    for (std::int64_t i = 1; i <= n_; ++i) ep[i] = forcing / params_.gx;
+    ThomasInPlace(ep);
   }
 
   // x = (I - s M)^{-1} r with s from the last Factor(); r's leader entries must be zero.
@@ -171,6 +170,24 @@ class ErrorDynamics {
     return rest;
   }
 
+  // alpha I + beta Lx + delta Lv on the followers; strictly diagonally dominant by rows
+  // when alpha > 0 (beta, delta >= 0, Lx and Lv have zero row sums).
+  void FactorTridiagonal(double alpha, double beta, double delta) {
+    const double diag = alpha + beta + delta;
+    const double sup = -(beta * params_.rho_x + delta * params_.rho_v);
+    const double sub = -(beta * (1.0 - params_.rho_x) + delta * (1.0 - params_.rho_v));
+    const double sub_tail = -(beta + delta);  // row N: Lx = Lv = [-1, 1]
+    double pivot = diag;
+    inv_pivot_[1] = 1.0 / pivot;
+    upper_[1] = sup * inv_pivot_[1];
+    for (std::int64_t i = 2; i <= n_; ++i) {
+      lower_[i] = (i == n_ ? sub_tail : sub) * inv_pivot_[i - 1];
+      pivot = diag - lower_[i] * sup;
+      inv_pivot_[i] = 1.0 / pivot;
+      upper_[i] = sup * inv_pivot_[i];
+    }
+  }
+
   // Solves T(s) u = b in place on u[1..N]. Both sweeps are latency-bound recurrences, so
   // the running value stays in a register instead of going through memory.
   void ThomasInPlace(double* __restrict u) const {
@@ -198,10 +215,42 @@ class ErrorDynamics {
   std::vector<double> lower_, inv_pivot_, upper_;  // indexed by follower 1..N
 };
 
-// The leader's quantity for state block b: position, velocity, acceleration.
-double LeaderComponent(const LeaderState& leader, int block) {
-  return block == 0 ? leader.z : (block == 1 ? leader.v : leader.a);
-}
+// The coordinates of one leader segment, on which the leader's acceleration a0 is constant:
+// the integrated state u relates to the user's state y by y_b = L_b(t) - u_b - p_b, with
+// L = (z_0(t), z_0'(t), a0) and p = (e_p, 0, 0) the steady spacing errors under a0 (zero
+// when a0 = 0), so u' = M u holds without forcing.
+struct Frame {
+  const Scenario* scenario = nullptr;
+  double a0 = 0.0;
+  std::vector<double> steady;  // e_p, N+1 entries, entry 0 zero
+
+  double Offset(double t, int block) const {
+    if (block == 2) return a0;  // also at the segment's end, where Leader() has the next a0
+    const LeaderState leader = scenario->Leader(t);
+    return block == 0 ? leader.z : leader.v;
+  }
+
+  // y = L(t) - u - p, all blocks.
+  void ToUser(double t, int order, std::int64_t m, const double* u, double* y) const {
+    for (int b = 0; b < order; ++b) {
+      const double offset = Offset(t, b);
+      for (std::int64_t i = 0; i < m; ++i) {
+        y[b * m + i] = offset - u[b * m + i] - (b == 0 ? steady[i] : 0.0);
+      }
+    }
+  }
+
+  // u = L(t) - y - p on the followers; the leader's entries are zero.
+  void FromUser(double t, int order, std::int64_t m, const double* y, double* u) const {
+    for (int b = 0; b < order; ++b) {
+      const double offset = Offset(t, b);
+      u[b * m] = 0.0;
+      for (std::int64_t i = 1; i < m; ++i) {
+        u[b * m + i] = offset - y[b * m + i] - (b == 0 ? steady[i] : 0.0);
+      }
+    }
+  }
+};
 
 // Quintic Hermite basis on theta in [0, 1] for value, h * derivative and h^2 * second
 // derivative at theta = 0 (first three) and theta = 1 (last three).
@@ -212,17 +261,16 @@ std::array<double, 6> HermiteBasis(double th) {
           -4.0 * t3 + 7.0 * t4 - 3.0 * t5,        0.5 * (t3 - 2.0 * t4 + t5)};
 }
 
-// One accepted step in error coordinates, seen through DenseStep in the user's quantities
-// (z_i = z_0 - e_i, v_i = v_0 - e_i', z_i'' = z_0'' - e_i'').
+// One accepted step in a segment's coordinates (Frame), seen through DenseStep in the
+// user's quantities.
 class RationalDenseStep final : public DenseStep {
  public:
-  RationalDenseStep(const ErrorDynamics& dynamics, const PlatoonParams& params,
-                    const Scenario& scenario, double t0, double t1, const State& e0,
-                    const State& f0, const State& e1, const State& f1, const State& y1, State& g0,
-                    State& g1)
+  RationalDenseStep(const ErrorDynamics& dynamics, const PlatoonParams& params, const Frame& frame,
+                    double t0, double t1, const State& e0, const State& f0, const State& e1,
+                    const State& f1, const State& y1, State& g0, State& g1)
       : dynamics_(dynamics),
         params_(params),
-        scenario_(scenario),
+        frame_(frame),
         t0_(t0),
         t1_(t1),
         e0_(e0),
@@ -261,8 +309,8 @@ class RationalDenseStep final : public DenseStep {
   }
 
  private:
-  // Block b of the state at t: the leader's quantity minus the Hermite interpolant of the
-  // error's value (p), derivative (d) and second derivative (dd) at both ends.
+  // Block b of the user's state at t from the Hermite interpolant of u's value (p),
+  // derivative (d) and second derivative (dd) at both ends.
   void Interpolate(double t, int b, const double* p0, const double* d0, const double* dd0,
                    const double* p1, const double* d1, const double* dd1, double* out) const {
     const double h = t1_ - t0_;
@@ -270,18 +318,19 @@ class RationalDenseStep final : public DenseStep {
     const std::array<double, 6> w = HermiteBasis(th);
     const double w0 = w[0], w1 = w[1] * h, w2 = w[2] * h * h;
     const double w3 = w[3], w4 = w[4] * h, w5 = w[5] * h * h;
-    const LeaderState leader = scenario_.Leader(t);
-    const double offset = LeaderComponent(leader, b);
+    const double offset = frame_.Offset(t, b);
+    const double* steady = frame_.steady.data();
+    const double with_steady = b == 0 ? 1.0 : 0.0;
     const std::int64_t m = dynamics_.vehicles();
     for (std::int64_t i = 0; i < m; ++i) {
-      out[i] =
-          offset - (w0 * p0[i] + w1 * d0[i] + w2 * dd0[i] + w3 * p1[i] + w4 * d1[i] + w5 * dd1[i]);
+      out[i] = offset - with_steady * steady[i] -
+               (w0 * p0[i] + w1 * d0[i] + w2 * dd0[i] + w3 * p1[i] + w4 * d1[i] + w5 * dd1[i]);
     }
   }
 
   const ErrorDynamics& dynamics_;
   const PlatoonParams& params_;
-  const Scenario& scenario_;
+  const Frame& frame_;
   double t0_, t1_;
   const State& e0_;
   const State& f0_;
@@ -335,8 +384,9 @@ std::complex<double> RationalMethod::Stability(std::complex<double> z) const {
 }
 
 bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scenario) {
-  return params.topology == Topology::kPath &&
-         (scenario.kind == ScenarioKind::kLeaderStep || scenario.kind == ScenarioKind::kInitial);
+  const bool gains_ok = params.friction >= 0 && params.gx >= 0 && params.gv >= 0;
+  const bool steady_ok = scenario.kind != ScenarioKind::kProfile || params.gx > 0;
+  return params.topology == Topology::kPath && gains_ok && steady_ok;
 }
 
 SimulationResult SimulateRational(const PlatoonParams& params, const Scenario& scenario,
@@ -348,8 +398,8 @@ SimulationResult SimulateRational(const PlatoonParams& params, const Scenario& s
   RequirePositive("t_end", t_end);
   if (!RationalIntegratorApplies(params, scenario)) {
     ThrowInvalid("integrator", "\"rational\"",
-                 "needs topology \"path\" and scenario \"leader-step\" or \"initial\" (linear "
-                 "error dynamics without forcing); use \"dopri5\"");
+                 "needs topology \"path\", friction, gx, gv >= 0 and, for a profile, gx > 0; use "
+                 "\"dopri5\"");
   }
   const auto wall_start = std::chrono::steady_clock::now();
   const RationalMethod& method = RationalMethod::Get();
@@ -360,19 +410,13 @@ SimulationResult SimulateRational(const PlatoonParams& params, const Scenario& s
   const auto size = static_cast<std::size_t>(params.state_size());
   const double bound = options.EffectiveBound(params);
 
-  // Error coordinates at t = 0+, where the leader already has its velocity.
-  State y = scenario.InitialState(params);
+  State y = scenario.InitialState(params);  // the user's state at t
   observer.OnStart(y);
-  const LeaderState leader0 = scenario.Leader(0.0);
-  State e(size), f(size), e_new(size), f_new(size), y_phys(size), g0(size), g1(size);
-  for (int b = 0; b < params.order; ++b) {
-    const double offset = LeaderComponent(leader0, b);
-    for (std::int64_t i = 1; i < m; ++i) e[b * m + i] = offset - y[b * m + i];
-  }
-  dynamics.Apply(e.data(), f.data());
-  std::int64_t evaluations = 1, solves = 0;
+  State u(size), f(size), u_new(size), f_new(size), y_new(size), g0(size), g1(size);
+  std::int64_t evaluations = 0, solves = 0;
 
-  // The powers W^j e, j = 1..7; the estimate is C_7 gamma^-7 sum_j binom(7, j) (-1)^(7-j) W^j e.
+  // The powers W^j u, j = 1..7, alternate between two buffers; the estimate is
+  // C_7 gamma^-7 sum_j binom(7, j) (-1)^(7-j) W^j u.
   std::array<State, 2> powers = {State(size), State(size)};
   State next(size), estimate(size);
   std::array<double, kPoles + 2> est{};
@@ -382,79 +426,101 @@ SimulationResult SimulateRational(const PlatoonParams& params, const Scenario& s
              ((kPoles + 1 - j) % 2 == 0 ? 1.0 : -1.0);
   }
 
+  Frame frame;
+  frame.scenario = &scenario;
+  frame.steady.assign(static_cast<std::size_t>(m), 0.0);
+  std::vector<double> stops = scenario.Breakpoints(t_end);
+  stops.push_back(t_end);
   double t = 0.0;
   double h = std::min(1e-3, t_end);
   double factored_h = -1.0;
   bool rejected_last = false;
-  while (t < t_end) {
-    if (result.stats.steps >= options.max_steps) {
-      result.status = SimulationStatus::kStepLimit;
-      break;
+  bool stopped = false;
+  for (std::size_t segment = 0; segment < stops.size() && !stopped; ++segment) {
+    const double t_stop = stops[segment];
+    // A new leader segment starts at t (Leader(t) reports its acceleration): new frame.
+    frame.a0 = scenario.Leader(t).a;
+    if (frame.a0 != 0.0) {
+      dynamics.SteadyErrors(frame.a0, frame.steady.data());
+      factored_h = -1.0;
+    } else {
+      std::fill(frame.steady.begin(), frame.steady.end(), 0.0);
     }
-    const bool clamped = h >= t_end - t;
-    const double h_try = clamped ? t_end - t : h;
-    if (h_try != factored_h) {
-      dynamics.Factor(method.gamma * h_try);
-      factored_h = h_try;
-    }
-    // next = sum_j c_j W^j e and the estimate, accumulated after each solve while the new
-    // power is still in cache; two power buffers alternate.
-    for (std::size_t k = 0; k < size; ++k) {
-      next[k] = 0.0;
-      estimate[k] = est[0] * e[k];
-    }
-    const double* prev = e.data();
-    for (int j = 1; j <= kPoles + 1; ++j) {
-      double* cur = powers[j % 2].data();
-      dynamics.Solve(prev, cur);
-      Accumulate(size, cur, j <= kPoles ? method.c[j - 1] : 0.0, est[j], next.data(),
-                 estimate.data());
-      prev = cur;
-    }
-    solves += kPoles + 1;
-    const double err = ErrorNorm(size, e.data(), next.data(), estimate.data(), options);
-    if (!(err <= 1.0)) {  // also NaN
-      ++result.stats.rejected_steps;
-      h = h_try * (std::isfinite(err) ? std::max(0.2, 0.9 * std::pow(err, -1.0 / 7.0)) : 0.2);
-      rejected_last = true;
-      continue;
-    }
-    const double t_new = clamped ? t_end : t + h_try;
-    ++result.stats.steps;
-    std::swap(e_new, next);
-    dynamics.Apply(e_new.data(), f_new.data());
+    frame.FromUser(t, params.order, m, y.data(), u.data());
+    dynamics.Apply(u.data(), f.data());
     ++evaluations;
-    double worst = 0.0;
-    bool finite = true;
-    const LeaderState leader = scenario.Leader(t_new);
-    for (int b = 0; b < params.order; ++b) {
-      const double offset = LeaderComponent(leader, b);
-      for (std::int64_t i = 0; i < m; ++i) y_phys[b * m + i] = offset - e_new[b * m + i];
+    while (t < t_stop) {
+      if (result.stats.steps >= options.max_steps) {
+        result.status = SimulationStatus::kStepLimit;
+        stopped = true;
+        break;
+      }
+      const bool clamped = h >= t_stop - t;
+      const double h_try = clamped ? t_stop - t : h;
+      if (h_try != factored_h) {
+        dynamics.Factor(method.gamma * h_try);
+        factored_h = h_try;
+      }
+      // next = sum_j c_j W^j u and the estimate, accumulated after each solve while the new
+      // power is still in cache.
+      for (std::size_t k = 0; k < size; ++k) {
+        next[k] = 0.0;
+        estimate[k] = est[0] * u[k];
+      }
+      const double* prev = u.data();
+      for (int j = 1; j <= kPoles + 1; ++j) {
+        double* cur = powers[j % 2].data();
+        dynamics.Solve(prev, cur);
+        Accumulate(size, cur, j <= kPoles ? method.c[j - 1] : 0.0, est[j], next.data(),
+                   estimate.data());
+        prev = cur;
+      }
+      solves += kPoles + 1;
+      const double err = ErrorNorm(size, u.data(), next.data(), estimate.data(), options);
+      if (!(err <= 1.0)) {  // also NaN
+        ++result.stats.rejected_steps;
+        h = h_try * (std::isfinite(err) ? std::max(0.2, 0.9 * std::pow(err, -1.0 / 7.0)) : 0.2);
+        rejected_last = true;
+        continue;
+      }
+      const double t_new = clamped ? t_stop : t + h_try;
+      ++result.stats.steps;
+      std::swap(u_new, next);
+      dynamics.Apply(u_new.data(), f_new.data());
+      ++evaluations;
+      frame.ToUser(t_new, params.order, m, u_new.data(), y_new.data());
+      double worst = 0.0;
+      bool finite = true;
+      for (std::int64_t i = 1; i < m; ++i) {
+        const double d = std::abs(u_new[i] + frame.steady[i]);
+        worst = d > worst ? d : worst;
+        finite &= d <= HUGE_VAL;
+      }
+      if (!finite) worst = HUGE_VAL;
+      const RationalDenseStep step(dynamics, params, frame, t, t_new, u, f, u_new, f_new, y_new, g0,
+                                   g1);
+      observer.OnStep(step);
+      result.max_abs_spacing_error = std::max(result.max_abs_spacing_error, worst);
+      std::swap(u, u_new);
+      std::swap(f, f_new);
+      std::swap(y, y_new);
+      t = t_new;
+      // Keep h when the controller asks for a small increase: the factors stay valid.
+      double factor = err > 0 ? 0.9 * std::pow(err, -1.0 / 7.0) : 5.0;
+      factor = std::clamp(factor, 0.2, rejected_last ? 1.0 : 5.0);
+      if (factor >= 1.0 && factor <= 1.2) factor = 1.0;
+      h = clamped ? std::max(h, h_try * factor) : h_try * factor;
+      rejected_last = false;
+      if (!(worst <= bound)) {
+        result.status = SimulationStatus::kDiverged;
+        stopped = true;
+        break;
+      }
+      if (observer.Done()) {
+        stopped = true;
+        break;
+      }
     }
-    for (std::int64_t i = 1; i < m; ++i) {
-      const double d = std::abs(e_new[i]);
-      worst = d > worst ? d : worst;
-      finite &= d <= HUGE_VAL;
-    }
-    if (!finite) worst = HUGE_VAL;
-    const RationalDenseStep step(dynamics, params, scenario, t, t_new, e, f, e_new, f_new, y_phys,
-                                 g0, g1);
-    observer.OnStep(step);
-    result.max_abs_spacing_error = std::max(result.max_abs_spacing_error, worst);
-    std::swap(e, e_new);
-    std::swap(f, f_new);
-    t = t_new;
-    // Keep h when the controller asks for a small increase: the factors stay valid.
-    double factor = err > 0 ? 0.9 * std::pow(err, -1.0 / 7.0) : 5.0;
-    factor = std::clamp(factor, 0.2, rejected_last ? 1.0 : 5.0);
-    if (factor >= 1.0 && factor <= 1.2) factor = 1.0;
-    if (!clamped) h = h_try * factor;
-    rejected_last = false;
-    if (!(worst <= bound)) {
-      result.status = SimulationStatus::kDiverged;
-      break;
-    }
-    if (observer.Done()) break;
   }
   result.t_final = t;
   result.stats.rhs_evaluations = evaluations;

@@ -71,7 +71,7 @@ TEST(RationalMethodTest, IsLStable) {
   EXPECT_LT(std::abs(m.Stability(-1e8)), 1e-7);
 }
 
-TEST(RationalIntegratorTest, AppliesToThePathWithoutLeaderAcceleration) {
+TEST(RationalIntegratorTest, AppliesToThePathWithNonNegativeGains) {
   PlatoonParams p;
   p.n = 5;
   Scenario s;
@@ -80,24 +80,31 @@ TEST(RationalIntegratorTest, AppliesToThePathWithoutLeaderAcceleration) {
   EXPECT_TRUE(RationalIntegratorApplies(p, s));
   s.kind = ScenarioKind::kProfile;
   s.profile = {{0.0, 1.0}, {5.0, 2.0}};
-  EXPECT_FALSE(RationalIntegratorApplies(p, s));
-  SolverOptions opt;
-  opt.integrator = Integrator::kRational;
+  EXPECT_TRUE(RationalIntegratorApplies(p, s));
+  SolverOptions opt;  // auto
   NullObserver null;
-  EXPECT_THROW(Simulate(p, s, 10.0, opt, null), std::invalid_argument);
-  opt.integrator = Integrator::kAuto;  // falls back to the reference
-  EXPECT_EQ(Simulate(p, s, 10.0, opt, null).stats.integrator, Integrator::kDopri5);
-  s.kind = ScenarioKind::kLeaderStep;
   EXPECT_EQ(Simulate(p, s, 10.0, opt, null).stats.integrator, Integrator::kRational);
-  opt.rtol = 1e-12;  // below the rational method's round-off floor
+  opt.rtol = 1e-12;  // below the rational method's round-off floor: the reference
   EXPECT_EQ(Simulate(p, s, 10.0, opt, null).stats.integrator, Integrator::kDopri5);
   opt.rtol = SolverOptions{}.rtol;
-  p.topology = Topology::kCircular;
+  // A profile needs the steady errors gx Lx e_p = b, so gx > 0.
+  p.gx = 0.0;
+  EXPECT_FALSE(RationalIntegratorApplies(p, s));
   s.kind = ScenarioKind::kLeaderStep;
+  EXPECT_TRUE(RationalIntegratorApplies(p, s));
+  // Negative gains would break the diagonal dominance of the tridiagonal solves.
+  p.gx = 6.2;
+  p.friction = -0.1;
   EXPECT_FALSE(RationalIntegratorApplies(p, s));
   EXPECT_EQ(Simulate(p, s, 10.0, opt, null).stats.integrator, Integrator::kDopri5);
   opt.integrator = Integrator::kRational;
   EXPECT_THROW(Simulate(p, s, 10.0, opt, null), std::invalid_argument);
+  p.friction = 2.0;
+  p.topology = Topology::kCircular;
+  EXPECT_FALSE(RationalIntegratorApplies(p, s));
+  EXPECT_THROW(Simulate(p, s, 10.0, opt, null), std::invalid_argument);
+  opt.integrator = Integrator::kAuto;
+  EXPECT_EQ(Simulate(p, s, 10.0, opt, null).stats.integrator, Integrator::kDopri5);
 }
 
 // Records the full state (all blocks) at given times through DenseStep::StateAt.

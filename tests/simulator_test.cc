@@ -184,29 +184,54 @@ TEST(SimulatorTest, SolverStatisticsAreConsistent) {
 // A piecewise-linear leader velocity against an independent truth: on each segment the leader
 // has constant acceleration, which the matrix exponential carries exactly when the leader's
 // z'' row is replaced by z_0''' = 0 and z_0'' is set to the segment's acceleration.
-TEST(SimulatorTest, ProfileMatchesSegmentwiseMatrixExponential) {
+void ExpectProfileMatchesExpm(Integrator integrator, int order) {
   PlatoonParams p;
   p.n = 8;
+  p.order = order;
   Scenario s;
   s.kind = ScenarioKind::kProfile;
   s.profile = {{0.0, 1.0}, {5.0, 1.0}, {12.0, 0.0}, {20.0, 0.5}};
   SolverOptions opt;
   opt.rtol = opt.atol = 1e-11;
+  opt.integrator = integrator;
   const std::vector<double> breaks = {0.0, 5.0, 12.0, 20.0, 30.0};
   const auto samples = Sample(p, s, breaks, opt);
   ASSERT_EQ(samples.result.status, SimulationStatus::kCompleted);
+  EXPECT_EQ(samples.result.stats.integrator, integrator);
+  // Order 3: the leader's z'' row becomes z_0''' = 0 and z_0'' is set per segment. Order 2:
+  // one extra state c (c' = 0) drives z_0'' = c.
   const std::int64_t m = p.vehicles();
-  Eigen::MatrixXd sys = testing::ReferenceSystemMatrix(p);
-  sys.row(2 * m).setZero();
+  const Eigen::MatrixXd base = testing::ReferenceSystemMatrix(p);
+  const Eigen::Index size = order == 3 ? base.rows() : base.rows() + 1;
+  const Eigen::Index accel = 2 * m;  // z_0'' (order 3) or c (order 2)
+  Eigen::MatrixXd sys = Eigen::MatrixXd::Zero(size, size);
+  sys.topLeftCorner(base.rows(), base.cols()) = base;
+  if (order == 3) {
+    sys.row(2 * m).setZero();
+  } else {
+    sys(m, accel) = 1.0;
+  }
   std::vector<double> y0 = s.InitialState(p);
-  Eigen::VectorXd y = Eigen::Map<Eigen::VectorXd>(y0.data(), y0.size());
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(size);
+  y.head(y0.size()) = Eigen::Map<Eigen::VectorXd>(y0.data(), y0.size());
   for (std::size_t k = 1; k < breaks.size(); ++k) {
-    y[2 * m] = s.Leader(breaks[k - 1]).a;
+    y[accel] = s.Leader(breaks[k - 1]).a;
     y = (sys * (breaks[k] - breaks[k - 1])).exp() * y;
     EXPECT_NEAR(s.Leader(breaks[k]).z, y[0], 1e-9);
     for (std::int64_t i = 0; i < m; ++i) {
       EXPECT_NEAR(samples.z[k][i], y[i], 1e-7) << "z_" << i << " at t = " << breaks[k];
       EXPECT_NEAR(samples.v[k][i], y[m + i], 1e-7) << "v_" << i << " at t = " << breaks[k];
+    }
+  }
+}
+
+// Both integrators and both orders (the rational one integrates each segment about the
+// steady errors of the leader's acceleration).
+TEST(SimulatorTest, ProfileMatchesSegmentwiseMatrixExponential) {
+  for (Integrator integrator : {Integrator::kDopri5, Integrator::kRational}) {
+    for (int order : {3, 2}) {
+      SCOPED_TRACE(std::string(IntegratorName(integrator)) + " order " + std::to_string(order));
+      ExpectProfileMatchesExpm(integrator, order);
     }
   }
 }

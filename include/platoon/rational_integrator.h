@@ -2,11 +2,13 @@
 // An L-stable integrator of order 6 for the linear error dynamics of the path platoon, exact
 // up to its error control and much faster than an explicit method on this problem.
 //
-// Why: when the leader moves with constant velocity (leader step) or stands still (initial
-// displacement), the spacing errors e_i = z_0 - z_i obey the homogeneous linear system
-//   e''' = -a e'' - gx Lx e - gv Lv e'   (e_0 = 0; eq. overallSystemPath in error form),
-// i.e. y' = M y for y = (e, e', e''). Explicit Runge-Kutta methods (dopri5) are held to
-// h ~ 0.65 s by the oscillatory modes with |nu| ~ 4.5, while the transient lasts ~10^4 s.
+// Why: while the leader's acceleration a0 is constant (all of a leader step or an initial
+// displacement, each segment of a velocity profile), the spacing errors e_i = z_0 - z_i obey
+//   e''' = -a e'' - gx Lx e - gv Lv e' + a a0   (e_0 = 0; eq. overallSystemPath in error
+// form; order 2: e'' = -gx Lx e - gv Lv e' + a0), and u = y - y_p, y = (e, e', e''), about
+// the steady errors y_p = (e_p, 0, 0), gx Lx e_p = a a0 (order 2: a0), obeys u' = M u.
+// Explicit Runge-Kutta methods (dopri5) are held to h ~ 0.65 s by the oscillatory modes with
+// |nu| ~ 4.5, while the transient lasts ~10^4 s.
 //
 // Method: one step is y(t + h) ~ R(h M) y(t) with the multiple-pole rational approximation
 // of exp (Norsett's restricted Pade approximant; Hairer & Wanner, Solving ODEs II, IV.6)
@@ -46,8 +48,9 @@ struct RationalMethod {
   std::complex<double> Stability(std::complex<double> z) const;
 };
 
-// True when the rational integrator can run this case: the path topology and a scenario
-// whose leader has zero acceleration for t > 0 (leader step, initial displacement).
+// True when the rational integrator can run this case: the path topology, friction, gx,
+// gv >= 0 (the diagonal dominance of the solves) and, for a profile, gx > 0 (e_p exists).
+// Every path scenario qualifies with the paper's gains; the ring is not covered.
 bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scenario);
 
 // Simulate() with the rational integrator; same contract. Throws std::invalid_argument when
