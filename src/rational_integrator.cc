@@ -8,6 +8,7 @@
 
 #include "platoon/platoon_rhs.h"
 #include "platoon/validation.h"
+#include "step_loop.h"
 
 namespace platoon {
 namespace {
@@ -489,18 +490,10 @@ SimulationResult SimulateRational(const PlatoonParams& params, const Scenario& s
       dynamics.Apply(u_new.data(), f_new.data());
       ++evaluations;
       frame.ToUser(t_new, params.order, m, u_new.data(), y_new.data());
-      double worst = 0.0;
-      bool finite = true;
-      for (std::int64_t i = 1; i < m; ++i) {
-        const double d = std::abs(u_new[i] + frame.steady[i]);
-        worst = d > worst ? d : worst;
-        finite &= d <= HUGE_VAL;
-      }
-      if (!finite) worst = HUGE_VAL;
       const RationalDenseStep step(dynamics, params, frame, t, t_new, u, f, u_new, f_new, y_new, g0,
                                    g1);
       observer.OnStep(step);
-      result.max_abs_spacing_error = std::max(result.max_abs_spacing_error, worst);
+      const double worst = detail::MaxSpacingError(params, scenario, t_new, y_new);
       std::swap(u, u_new);
       std::swap(f, f_new);
       std::swap(y, y_new);
@@ -511,22 +504,14 @@ SimulationResult SimulateRational(const PlatoonParams& params, const Scenario& s
       if (factor >= 1.0 && factor <= 1.2) factor = 1.0;
       h = clamped ? std::max(h, h_try * factor) : h_try * factor;
       rejected_last = false;
-      if (!(worst <= bound)) {
-        result.status = SimulationStatus::kDiverged;
-        stopped = true;
-        break;
-      }
-      if (observer.Done()) {
+      if (detail::StopAfterStep(result, worst, bound, observer)) {
         stopped = true;
         break;
       }
     }
   }
-  result.t_final = t;
-  result.stats.rhs_evaluations = evaluations;
+  detail::FinishRun(result, t, evaluations, wall_start);
   result.stats.linear_solves = solves;
-  result.stats.wall_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
 }
 

@@ -10,6 +10,7 @@
 #include "platoon/platoon_rhs.h"
 #include "platoon/rational_integrator.h"
 #include "platoon/validation.h"
+#include "step_loop.h"
 
 namespace platoon {
 namespace {
@@ -56,22 +57,6 @@ class Dopri5DenseStep final : public DenseStep {
   double t0_, t1_;
   int blocks_;
 };
-
-// max_i |z_0 - z_i|, or +inf when a position is not finite. Only positions are checked: a
-// non-finite velocity or acceleration reaches the positions within one step.
-double MaxSpacingError(const PlatoonParams& params, const Scenario& scenario, double t,
-                       const State& y) {
-  const std::int64_t m = params.vehicles();
-  const double z0 = params.topology == Topology::kPath ? scenario.Leader(t).z : y[0];
-  double worst = 0.0;
-  bool finite = std::isfinite(z0);
-  for (std::int64_t i = 1; i < m; ++i) {
-    const double d = std::abs(z0 - y[i]);
-    worst = d > worst ? d : worst;
-    finite &= d <= HUGE_VAL;  // false for NaN
-  }
-  return finite ? worst : HUGE_VAL;
-}
 
 }  // namespace
 
@@ -187,27 +172,18 @@ SimulationResult Simulate(const PlatoonParams& params, const Scenario& scenario,
       ++result.stats.steps;
       const Dopri5DenseStep step(controlled.stepper(), y, f, t, y_new, f_new, t_try, params.order);
       observer.OnStep(step);
-      const double worst = MaxSpacingError(params, scenario, t_try, y_new);
-      result.max_abs_spacing_error = std::max(result.max_abs_spacing_error, worst);
+      const double worst = detail::MaxSpacingError(params, scenario, t_try, y_new);
       std::swap(y, y_new);
       std::swap(f, f_new);
       t = t_try;
       h = clamped ? std::max(h, h_try) : h_try;
-      if (!(worst <= bound)) {
-        result.status = SimulationStatus::kDiverged;
-        stopped = true;
-        break;
-      }
-      if (observer.Done()) {
+      if (detail::StopAfterStep(result, worst, bound, observer)) {
         stopped = true;
         break;
       }
     }
   }
-  result.t_final = t;
-  result.stats.rhs_evaluations = evaluations;
-  result.stats.wall_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  detail::FinishRun(result, t, evaluations, wall_start);
   return result;
 }
 
