@@ -85,27 +85,31 @@ RationalMethod Derive() {
   return method;
 }
 
-// The follower block of the error dynamics y' = M y, y = (e, e'[, e'']) in blocks of N+1
-// whose entry 0 (the leader) is identically zero, and the solves with I - s M.
+// The linear dynamics y' = M y that the rational method integrates, and the solves with
+// I - s M. Path: the error dynamics, y = (e, e'[, e'']) in blocks of N+1 whose entry 0 (the
+// leader) is identically zero. Ring: the state (z, z'[, z'']) of all N+1 members itself.
 class ErrorDynamics {
  public:
   explicit ErrorDynamics(const PlatoonParams& params)
       : params_(params),
         n_(params.n),
         m_(params.vehicles()),
+        ring_(params.topology == Topology::kCircular),
         rest_(RestingLeader()),
         rhs_(params, rest_),
         lower_(static_cast<std::size_t>(m_)),
         inv_pivot_(static_cast<std::size_t>(m_)),
-        upper_(static_cast<std::size_t>(m_)) {}
+        upper_(static_cast<std::size_t>(m_)),
+        correction_(ring_ ? static_cast<std::size_t>(m_) : 0) {}
 
   std::int64_t vehicles() const { return m_; }
 
-  // f = M y: PlatoonRhs with a leader at rest is exactly the error dynamics.
+  // f = M y: PlatoonRhs with a leader at rest is exactly the path's error dynamics; on the
+  // ring it is the model itself.
   void Apply(const double* y, double* f) const { rhs_.Evaluate(y, f, 0.0); }
 
-  // Thomas factors of T(s) = alpha I + beta Lx + delta Lv on the followers: order 3 has
-  // (alpha, beta, delta) = (1 + s a, s^3 gx, s^2 gv), order 2 (1, s^2 gx, s gv).
+  // Factors T(s) = alpha I + beta Lx + delta Lv (followers of the path, all of the ring):
+  // order 3 has (alpha, beta, delta) = (1 + s a, s^3 gx, s^2 gv), order 2 (1, s^2 gx, s gv).
   void Factor(double s) {
     s_ = s;
     const bool third = params_.order == 3;
@@ -113,21 +117,21 @@ class ErrorDynamics {
                       (third ? s * s * s : s * s) * params_.gx, (third ? s * s : s) * params_.gv);
   }
 
-  // The spacing errors e_p of uniform acceleration a0 of the whole platoon: M y_p + b = 0
-  // with y_p = (e_p, 0, 0) and the forcing b of the leader's acceleration (a a0 in the
-  // z''' rows for order 3, a0 in the z'' rows for order 2), i.e. gx Lx e_p = b. Lx on the
-  // followers is an irreducibly diagonally dominant M-matrix, so Thomas needs no pivoting.
-  // Invalidates the factors of Factor(). Needs gx > 0.
+  // The spacing errors e_p of uniform acceleration a0 of the whole path platoon:
+  // M y_p + b = 0 with y_p = (e_p, 0, 0) and the forcing b of the leader's acceleration
+  // (a a0 in the z''' rows for order 3, a0 in the z'' rows for order 2), i.e.
+  // gx Lx e_p = b. Lx on the followers is an irreducibly diagonally dominant M-matrix, so
+  // Thomas needs no pivoting. Invalidates the factors of Factor(). Needs gx > 0.
   void SteadyErrors(double a0, double* ep) {
     const double forcing = params_.order == 3 ? params_.friction * a0 : a0;
     FactorTridiagonal(0.0, 1.0, 0.0);
     ep[0] = 0.0;
     for (std::int64_t i = 1; i <= n_; ++i) ep[i] = forcing / params_.gx;
-    ThomasInPlace(ep);
+    TridiagonalInPlace(ep);
   }
 
-  // x = (I - s M)^{-1} r with s from the last Factor(); r's leader entries must be zero.
-  // Order 3: with r = (r1, r2, r3) the last block solves
+  // x = (I - s M)^{-1} r with s from the last Factor(); on the path r's leader entries must
+  // be zero. Order 3: with r = (r1, r2, r3) the last block solves
   //   T(s) x3 = r3 - s gx Lx (r1 + s r2) - s gv Lv r2,
   // then x2 = r2 + s x3 and x1 = r1 + s x2 (no division by s, so small steps lose nothing).
   // Order 2: T(s) x2 = r2 - s gx Lx r1, x1 = r1 + s x2.
@@ -137,29 +141,41 @@ class ErrorDynamics {
     const double sgx = s * params_.gx, sgv = s * params_.gv;
     const double lx = 1.0 - params_.rho_x, rx = params_.rho_x;
     const double lv = 1.0 - params_.rho_v, rv = params_.rho_v;
+    const bool third = params_.order == 3;
     const double* r1 = r;
     const double* r2 = r + m;
+    const double* r3 = r + 2 * m;
     double* x1 = x;
     double* x2 = x + m;
-    if (params_.order == 3) {
-      const double* r3 = r + 2 * m;
-      double* x3 = x + 2 * m;
-      const auto q = [&](std::int64_t k) { return r1[k] + s * r2[k]; };
+    double* out = third ? x + 2 * m : x2;  // the block T(s) solves for
+    const auto q = [&](std::int64_t k) { return r1[k] + s * r2[k]; };
+    // Row i of the right-hand side with left and right neighbours il, ir.
+    const auto row = [&](std::int64_t i, std::int64_t il, std::int64_t ir) {
+      return third ? r3[i] - sgx * (q(i) - lx * q(il) - rx * q(ir)) -
+                         sgv * (r2[i] - lv * r2[il] - rv * r2[ir])
+                   : r2[i] - sgx * (r1[i] - lx * r1[il] - rx * r1[ir]);
+    };
+    if (third) {
       for (std::int64_t i = 1; i < n; ++i) {
-        x3[i] = r3[i] - sgx * (q(i) - lx * q(i - 1) - rx * q(i + 1)) -
-                sgv * (r2[i] - lv * r2[i - 1] - rv * r2[i + 1]);
+        out[i] = r3[i] - sgx * (q(i) - lx * q(i - 1) - rx * q(i + 1)) -
+                 sgv * (r2[i] - lv * r2[i - 1] - rv * r2[i + 1]);
       }
-      x3[n] = r3[n] - sgx * (q(n) - q(n - 1)) - sgv * (r2[n] - r2[n - 1]);
-      ThomasInPlace(x3);
-      x3[0] = 0.0;
-      for (std::int64_t i = 0; i <= n; ++i) x2[i] = r2[i] + s * x3[i];
     } else {
       for (std::int64_t i = 1; i < n; ++i) {
-        x2[i] = r2[i] - sgx * (r1[i] - lx * r1[i - 1] - rx * r1[i + 1]);
+        out[i] = r2[i] - sgx * (r1[i] - lx * r1[i - 1] - rx * r1[i + 1]);
       }
-      x2[n] = r2[n] - sgx * (r1[n] - r1[n - 1]);
-      ThomasInPlace(x2);
-      x2[0] = 0.0;
+    }
+    if (ring_) {
+      out[0] = row(0, n, 1);
+      out[n] = row(n, n - 1, 0);
+    } else {  // the tail row N has Lx = Lv = [-1, 1]
+      out[n] = third ? r3[n] - sgx * (q(n) - q(n - 1)) - sgv * (r2[n] - r2[n - 1])
+                     : r2[n] - sgx * (r1[n] - r1[n - 1]);
+    }
+    TridiagonalInPlace(out);
+    if (!ring_) out[0] = 0.0;
+    if (third) {
+      for (std::int64_t i = 0; i <= n; ++i) x2[i] = r2[i] + s * out[i];
     }
     for (std::int64_t i = 0; i <= n; ++i) x1[i] = r1[i] + s * x2[i];
   }
@@ -171,38 +187,85 @@ class ErrorDynamics {
     return rest;
   }
 
-  // alpha I + beta Lx + delta Lv on the followers; strictly diagonally dominant by rows
-  // when alpha > 0 (beta, delta >= 0, Lx and Lv have zero row sums).
+  // alpha I + beta Lx + delta Lv; strictly diagonally dominant by rows when alpha > 0
+  // (beta, delta >= 0, Lx and Lv have zero row sums), weakly but irreducibly for alpha = 0.
+  // Path: rows 1..N, the tail row N with [-1, 1]. Ring: the circulant on 0..N, written as
+  // T = T' + w v^T with T' tridiagonal (Sherman-Morrison; Press et al., Numerical Recipes,
+  // 2.7): w = (g, 0, .., 0, T[N][0]), v = (1, 0, .., 0, T[0][N] / g), g = -diag, so T' keeps
+  // its diagonal dominance.
   void FactorTridiagonal(double alpha, double beta, double delta) {
     const double diag = alpha + beta + delta;
     const double sup = -(beta * params_.rho_x + delta * params_.rho_v);
     const double sub = -(beta * (1.0 - params_.rho_x) + delta * (1.0 - params_.rho_v));
-    const double sub_tail = -(beta + delta);  // row N: Lx = Lv = [-1, 1]
-    double pivot = diag;
-    inv_pivot_[1] = 1.0 / pivot;
-    upper_[1] = sup * inv_pivot_[1];
-    for (std::int64_t i = 2; i <= n_; ++i) {
-      lower_[i] = (i == n_ ? sub_tail : sub) * inv_pivot_[i - 1];
-      pivot = diag - lower_[i] * sup;
+    if (!ring_) {
+      FactorRange(1, n_, diag, diag, diag, sub, -(beta + delta), sup);
+      return;
+    }
+    if (m_ == 2) {  // two members: each is the other's left and right neighbour
+      pair_diag_ = diag;
+      pair_off_ = sub + sup;
+      return;
+    }
+    // T[0][N] = sub (vehicle 0's left neighbour is N), T[N][0] = sup.
+    const double g = -diag;
+    FactorRange(0, n_, diag - g, diag, diag - sup * sub / g, sub, sub, sup);
+    std::fill(correction_.begin(), correction_.end(), 0.0);
+    correction_[0] = g;
+    correction_[n_] = sup;
+    ThomasRange(correction_.data(), 0, n_);
+    corner_ = sub / g;
+    denominator_ = 1.0 + correction_[0] + corner_ * correction_[n_];
+  }
+
+  // LU factors of the tridiagonal matrix on rows first..last: diagonal diag_first, diag
+  // (between) and diag_last; sub-diagonal sub (last row: sub_last); super-diagonal sup.
+  void FactorRange(std::int64_t first, std::int64_t last, double diag_first, double diag,
+                   double diag_last, double sub, double sub_last, double sup) {
+    double pivot = first == last ? diag_last : diag_first;
+    inv_pivot_[first] = 1.0 / pivot;
+    upper_[first] = sup * inv_pivot_[first];
+    for (std::int64_t i = first + 1; i <= last; ++i) {
+      const bool at_last = i == last;
+      lower_[i] = (at_last ? sub_last : sub) * inv_pivot_[i - 1];
+      pivot = (at_last ? diag_last : diag) - lower_[i] * sup;
       inv_pivot_[i] = 1.0 / pivot;
       upper_[i] = sup * inv_pivot_[i];
     }
   }
 
-  // Solves T(s) u = b in place on u[1..N]. Both sweeps are latency-bound recurrences, so
-  // the running value stays in a register instead of going through memory.
-  void ThomasInPlace(double* __restrict u) const {
+  // Solves T u = b in place (u[1..N] on the path, u[0..N] on the ring).
+  void TridiagonalInPlace(double* __restrict u) const {
+    if (!ring_) {
+      ThomasRange(u, 1, n_);
+      return;
+    }
+    if (m_ == 2) {
+      const double det = pair_diag_ * pair_diag_ - pair_off_ * pair_off_;
+      const double u0 = u[0], u1 = u[1];
+      u[0] = (pair_diag_ * u0 - pair_off_ * u1) / det;
+      u[1] = (pair_diag_ * u1 - pair_off_ * u0) / det;
+      return;
+    }
+    ThomasRange(u, 0, n_);
+    const double factor = (u[0] + corner_ * u[n_]) / denominator_;
+    const double* __restrict z = correction_.data();
+    for (std::int64_t i = 0; i <= n_; ++i) u[i] -= factor * z[i];
+  }
+
+  // Thomas' forward and back sweeps on u[first..last]. Both are latency-bound recurrences,
+  // so the running value stays in a register instead of going through memory.
+  void ThomasRange(double* __restrict u, std::int64_t first, std::int64_t last) const {
     const double* __restrict lower = lower_.data();
     const double* __restrict inv_pivot = inv_pivot_.data();
     const double* __restrict upper = upper_.data();
-    double g = u[1];
-    u[1] = g * inv_pivot[1];
-    for (std::int64_t i = 2; i <= n_; ++i) {
+    double g = u[first];
+    u[first] = g * inv_pivot[first];
+    for (std::int64_t i = first + 1; i <= last; ++i) {
       g = u[i] - lower[i] * g;
       u[i] = g * inv_pivot[i];
     }
-    double x = u[n_];
-    for (std::int64_t i = n_ - 1; i >= 1; --i) {
+    double x = u[last];
+    for (std::int64_t i = last - 1; i >= first; --i) {
       x = u[i] - upper[i] * x;
       u[i] = x;
     }
@@ -210,45 +273,77 @@ class ErrorDynamics {
 
   PlatoonParams params_;
   std::int64_t n_, m_;
+  bool ring_;
   Scenario rest_;
   PlatoonRhs rhs_;
   double s_ = 0.0;
-  std::vector<double> lower_, inv_pivot_, upper_;  // indexed by follower 1..N
+  std::vector<double> lower_, inv_pivot_, upper_;  // indexed by vehicle
+  // Ring: the correction T'^{-1} w, v's corner entry and 1 + v^T T'^{-1} w; two members:
+  // the 2x2 matrix [[pair_diag, pair_off], [pair_off, pair_diag]].
+  std::vector<double> correction_;
+  double corner_ = 0.0, denominator_ = 1.0;
+  double pair_diag_ = 0.0, pair_off_ = 0.0;
 };
 
 // The coordinates of one leader segment, on which the leader's acceleration a0 is constant:
-// the integrated state u relates to the user's state y by y_b = L_b(t) - u_b - p_b, with
-// L = (z_0(t), z_0'(t), a0) and p = (e_p, 0, 0) the steady spacing errors under a0 (zero
-// when a0 = 0), so u' = M u holds without forcing.
+// on the path the integrated state u relates to the user's state y by y_b = L_b(t) - u_b - p_b,
+// with L = (z_0(t), z_0'(t), a0) and p = (e_p, 0, 0) the steady spacing errors under a0 (zero
+// when a0 = 0), so u' = M u holds without forcing. On the ring y_b = mean_b(t) + u_b: the
+// members' mean moves on its own (L 1 = 0, so mean''' = -a mean'', order 2: mean'' = 0) and
+// is carried exactly, so the tolerances act on the deviations from it, as they act on the
+// spacing errors of the path.
 struct Frame {
   const Scenario* scenario = nullptr;
+  bool ring = false;
+  int order = 3;
+  double friction = 0.0;
   double a0 = 0.0;
-  std::vector<double> steady;  // e_p, N+1 entries, entry 0 zero
+  std::array<double, 3> mean0{};  // ring: the mean of z, z', z'' at t = 0
+  std::vector<double> steady;     // e_p, N+1 entries, entry 0 zero (all zero on the ring)
 
+  // y = Offset + Sign u - steady (block 0 only).
+  double Sign() const { return ring ? 1.0 : -1.0; }
   double Offset(double t, int block) const {
+    if (ring) return RingMean(t, block);
     if (block == 2) return a0;  // also at the segment's end, where Leader() has the next a0
     const LeaderState leader = scenario->Leader(t);
     return block == 0 ? leader.z : leader.v;
   }
 
-  // y = L(t) - u - p, all blocks.
+  // Order 3: mean'' = w0 e^{-a t}, mean' = v0 + w0 (1 - e^{-a t}) / a,
+  // mean = z0 + v0 t + w0 (a t - (1 - e^{-a t})) / a^2 (series for small a t, t^2/2 at a = 0).
+  double RingMean(double t, int block) const {
+    const double z0 = mean0[0], v0 = mean0[1], w0 = order == 3 ? mean0[2] : 0.0;
+    const double x = friction * t;
+    const double decay = std::exp(-x);
+    const double one_minus = -std::expm1(-x);                      // 1 - e^{-a t}
+    const double first = friction > 0 ? one_minus / friction : t;  // integral of e^{-a s}
+    const double second = std::abs(x) < 1e-3 ? t * t * (0.5 - x / 6.0 + x * x / 24.0)
+                                             : (x - one_minus) / (friction * friction);
+    if (block == 0) return z0 + v0 * t + w0 * second;
+    if (block == 1) return v0 + w0 * first;
+    return w0 * decay;
+  }
+
   void ToUser(double t, int order, std::int64_t m, const double* u, double* y) const {
+    const double sign = Sign();
     for (int b = 0; b < order; ++b) {
       const double offset = Offset(t, b);
       for (std::int64_t i = 0; i < m; ++i) {
-        y[b * m + i] = offset - u[b * m + i] - (b == 0 ? steady[i] : 0.0);
+        y[b * m + i] = offset + sign * u[b * m + i] - (b == 0 ? steady[i] : 0.0);
       }
     }
   }
 
-  // u = L(t) - y - p on the followers; the leader's entries are zero.
+  // The inverse of ToUser; on the path the leader's entries of u are zero.
   void FromUser(double t, int order, std::int64_t m, const double* y, double* u) const {
+    const double sign = Sign();
     for (int b = 0; b < order; ++b) {
       const double offset = Offset(t, b);
-      u[b * m] = 0.0;
-      for (std::int64_t i = 1; i < m; ++i) {
-        u[b * m + i] = offset - y[b * m + i] - (b == 0 ? steady[i] : 0.0);
+      for (std::int64_t i = 0; i < m; ++i) {
+        u[b * m + i] = sign * (y[b * m + i] - offset + (b == 0 ? steady[i] : 0.0));
       }
+      if (!ring) u[b * m] = 0.0;
     }
   }
 };
@@ -320,12 +415,14 @@ class RationalDenseStep final : public DenseStep {
     const double w0 = w[0], w1 = w[1] * h, w2 = w[2] * h * h;
     const double w3 = w[3], w4 = w[4] * h, w5 = w[5] * h * h;
     const double offset = frame_.Offset(t, b);
+    const double sign = frame_.Sign();
     const double* steady = frame_.steady.data();
     const double with_steady = b == 0 ? 1.0 : 0.0;
     const std::int64_t m = dynamics_.vehicles();
     for (std::int64_t i = 0; i < m; ++i) {
-      out[i] = offset - with_steady * steady[i] -
-               (w0 * p0[i] + w1 * d0[i] + w2 * dd0[i] + w3 * p1[i] + w4 * d1[i] + w5 * dd1[i]);
+      out[i] =
+          offset - with_steady * steady[i] +
+          sign * (w0 * p0[i] + w1 * d0[i] + w2 * dd0[i] + w3 * p1[i] + w4 * d1[i] + w5 * dd1[i]);
     }
   }
 
@@ -387,7 +484,7 @@ std::complex<double> RationalMethod::Stability(std::complex<double> z) const {
 bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scenario) {
   const bool gains_ok = params.friction >= 0 && params.gx >= 0 && params.gv >= 0;
   const bool steady_ok = scenario.kind != ScenarioKind::kProfile || params.gx > 0;
-  return params.topology == Topology::kPath && gains_ok && steady_ok;
+  return gains_ok && steady_ok;
 }
 
 SimulationResult SimulateRational(const PlatoonParams& params, const Scenario& scenario,
@@ -399,8 +496,7 @@ SimulationResult SimulateRational(const PlatoonParams& params, const Scenario& s
   RequirePositive("t_end", t_end);
   if (!RationalIntegratorApplies(params, scenario)) {
     ThrowInvalid("integrator", "\"rational\"",
-                 "needs topology \"path\", friction, gx, gv >= 0 and, for a profile, gx > 0; use "
-                 "\"dopri5\"");
+                 "needs friction, gx, gv >= 0 and, for a profile, gx > 0; use \"dopri5\"");
   }
   const auto wall_start = std::chrono::steady_clock::now();
   const RationalMethod& method = RationalMethod::Get();
@@ -429,6 +525,16 @@ SimulationResult SimulateRational(const PlatoonParams& params, const Scenario& s
 
   Frame frame;
   frame.scenario = &scenario;
+  frame.ring = params.topology == Topology::kCircular;
+  frame.order = params.order;
+  frame.friction = params.friction;
+  if (frame.ring) {
+    for (int b = 0; b < params.order; ++b) {
+      double sum = 0.0;
+      for (std::int64_t i = 0; i < m; ++i) sum += y[b * m + i];
+      frame.mean0[b] = sum / static_cast<double>(m);
+    }
+  }
   frame.steady.assign(static_cast<std::size_t>(m), 0.0);
   std::vector<double> stops = scenario.Breakpoints(t_end);
   stops.push_back(t_end);
@@ -440,7 +546,7 @@ SimulationResult SimulateRational(const PlatoonParams& params, const Scenario& s
   for (std::size_t segment = 0; segment < stops.size() && !stopped; ++segment) {
     const double t_stop = stops[segment];
     // A new leader segment starts at t (Leader(t) reports its acceleration): new frame.
-    frame.a0 = scenario.Leader(t).a;
+    frame.a0 = frame.ring ? 0.0 : scenario.Leader(t).a;
     if (frame.a0 != 0.0) {
       dynamics.SteadyErrors(frame.a0, frame.steady.data());
       factored_h = -1.0;

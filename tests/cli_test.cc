@@ -53,8 +53,8 @@ TEST(CliTest, BadInputExitsWithCode2AndWritesNoFile) {
       {{dir.file("missing.toml")}, "cannot be read"},
       {{"--bogus", "1"}, "--bogus"},
       {{"--integrator", "rk4"}, "integrator = \"rk4\" is invalid: must be \"auto\""},
-      {{"--integrator", "rational", "--topology", "circular"},
-       "integrator = \"rational\" is invalid: needs topology \"path\""},
+      {{"--integrator", "rational", "--friction", "-1"},
+       "integrator = \"rational\" is invalid: needs friction, gx, gv >= 0"},
   };
   for (const BadInput& c : cases) {
     std::vector<std::string> args = {"simulate", "--out", out};

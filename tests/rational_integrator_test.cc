@@ -71,7 +71,7 @@ TEST(RationalMethodTest, IsLStable) {
   EXPECT_LT(std::abs(m.Stability(-1e8)), 1e-7);
 }
 
-TEST(RationalIntegratorTest, AppliesToThePathWithNonNegativeGains) {
+TEST(RationalIntegratorTest, AppliesWithNonNegativeGains) {
   PlatoonParams p;
   p.n = 5;
   Scenario s;
@@ -100,11 +100,10 @@ TEST(RationalIntegratorTest, AppliesToThePathWithNonNegativeGains) {
   opt.integrator = Integrator::kRational;
   EXPECT_THROW(Simulate(p, s, 10.0, opt, null), std::invalid_argument);
   p.friction = 2.0;
-  p.topology = Topology::kCircular;
-  EXPECT_FALSE(RationalIntegratorApplies(p, s));
-  EXPECT_THROW(Simulate(p, s, 10.0, opt, null), std::invalid_argument);
+  p.topology = Topology::kCircular;  // the ring: circulant solves
+  EXPECT_TRUE(RationalIntegratorApplies(p, s));
   opt.integrator = Integrator::kAuto;
-  EXPECT_EQ(Simulate(p, s, 10.0, opt, null).stats.integrator, Integrator::kDopri5);
+  EXPECT_EQ(Simulate(p, s, 10.0, opt, null).stats.integrator, Integrator::kRational);
 }
 
 // Records the full state (all blocks) at given times through DenseStep::StateAt.
@@ -128,38 +127,41 @@ class FullStateRecorder : public StepObserver {
 // falls with the tolerance: at rtol = atol = tol the error stays below 100 tol (scaled by
 // max(1, |y|)), and tightening tol by 100 lowers it by at least 10.
 TEST(RationalIntegratorTest, DenseStateMatchesMatrixExponentialAndConverges) {
-  for (int order : {3, 2}) {
-    PlatoonParams p;
-    p.n = 20;
-    p.order = order;
-    Scenario s;
-    const std::vector<double> times = {0.37, 2.9, 13.3, 31.7, 77.1};
-    const std::vector<double> y0 = s.InitialState(p);
-    const Eigen::VectorXd y0v = Eigen::Map<const Eigen::VectorXd>(y0.data(), y0.size());
-    double last = 0;
-    for (double tol : {1e-6, 1e-8, 1e-10}) {
-      SolverOptions opt;
-      opt.integrator = Integrator::kRational;
-      opt.rtol = opt.atol = tol;
-      FullStateRecorder rec(times);
-      const SimulationResult r = Simulate(p, s, 80.0, opt, rec);
-      ASSERT_EQ(r.status, SimulationStatus::kCompleted);
-      ASSERT_EQ(rec.states.size(), times.size());
-      double worst = 0;
-      for (std::size_t k = 0; k < times.size(); ++k) {
-        const Eigen::VectorXd ref = ExpmSolution(p, y0v, times[k]);
-        const double scale = std::max(1.0, ref.cwiseAbs().maxCoeff());
-        for (Eigen::Index i = 0; i < ref.size(); ++i) {
-          worst = std::max(worst, std::abs(rec.states[k][i] - ref[i]) / scale);
+  for (int order : {3, 2})
+    for (Topology topology : {Topology::kPath, Topology::kCircular}) {
+      SCOPED_TRACE(std::string(TopologyName(topology)) + " order " + std::to_string(order));
+      PlatoonParams p;
+      p.n = 20;
+      p.order = order;
+      p.topology = topology;
+      Scenario s;
+      const std::vector<double> times = {0.37, 2.9, 13.3, 31.7, 77.1};
+      const std::vector<double> y0 = s.InitialState(p);
+      const Eigen::VectorXd y0v = Eigen::Map<const Eigen::VectorXd>(y0.data(), y0.size());
+      double last = 0;
+      for (double tol : {1e-6, 1e-8, 1e-10}) {
+        SolverOptions opt;
+        opt.integrator = Integrator::kRational;
+        opt.rtol = opt.atol = tol;
+        FullStateRecorder rec(times);
+        const SimulationResult r = Simulate(p, s, 80.0, opt, rec);
+        ASSERT_EQ(r.status, SimulationStatus::kCompleted);
+        ASSERT_EQ(rec.states.size(), times.size());
+        double worst = 0;
+        for (std::size_t k = 0; k < times.size(); ++k) {
+          const Eigen::VectorXd ref = ExpmSolution(p, y0v, times[k]);
+          const double scale = std::max(1.0, ref.cwiseAbs().maxCoeff());
+          for (Eigen::Index i = 0; i < ref.size(); ++i) {
+            worst = std::max(worst, std::abs(rec.states[k][i] - ref[i]) / scale);
+          }
         }
+        EXPECT_LT(worst, 100 * tol) << "order " << order << " tol " << tol;
+        if (last > 0) {
+          EXPECT_LT(worst, last / 10) << "order " << order << " tol " << tol;
+        }
+        last = worst;
       }
-      EXPECT_LT(worst, 100 * tol) << "order " << order << " tol " << tol;
-      if (last > 0) {
-        EXPECT_LT(worst, last / 10) << "order " << order << " tol " << tol;
-      }
-      last = worst;
     }
-  }
 }
 
 // A model that violates condition I (a gv < gx) grows at every N: both integrators stop it

@@ -70,7 +70,7 @@ std::vector<ExpmCase> ExpmCases() {
       for (int order : {2, 3}) {
         for (ScenarioKind k : {ScenarioKind::kLeaderStep, ScenarioKind::kInitial}) {
           cases.push_back({n, t, order, k, Integrator::kDopri5});
-          if (t == Topology::kPath) cases.push_back({n, t, order, k, Integrator::kRational});
+          cases.push_back({n, t, order, k, Integrator::kRational});
         }
       }
     }

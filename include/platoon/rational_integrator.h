@@ -1,12 +1,14 @@
 #pragma once
-// An L-stable integrator of order 6 for the linear error dynamics of the path platoon, exact
-// up to its error control and much faster than an explicit method on this problem.
+// An L-stable integrator of order 6 for the linear dynamics of the platoon (the spacing errors
+// of the path, the deviations from the mean on the ring), exact up to its error control and
+// much faster than an explicit method on this problem.
 //
 // Why: while the leader's acceleration a0 is constant (all of a leader step or an initial
 // displacement, each segment of a velocity profile), the spacing errors e_i = z_0 - z_i obey
 //   e''' = -a e'' - gx Lx e - gv Lv e' + a a0   (e_0 = 0; eq. overallSystemPath in error
 // form; order 2: e'' = -gx Lx e - gv Lv e' + a0), and u = y - y_p, y = (e, e', e''), about
 // the steady errors y_p = (e_p, 0, 0), gx Lx e_p = a a0 (order 2: a0), obeys u' = M u.
+// On the ring, u is the state minus the members' mean motion (known in closed form).
 // Explicit Runge-Kutta methods (dopri5) are held to h ~ 0.65 s by the oscillatory modes with
 // |nu| ~ 4.5, while the transient lasts ~10^4 s.
 //
@@ -19,7 +21,7 @@
 // Eliminating e and e' reduces each solve to one tridiagonal system of size N,
 //   (alpha I + beta Lx + delta Lv) u = r,  alpha > 0,
 // strictly diagonally dominant (Lx, Lv have zero row sums), so Thomas' algorithm without
-// pivoting is stable; a step costs O(N).
+// pivoting is stable (on the ring, the circulant via Sherman-Morrison); a step costs O(N).
 // Error estimate: the local error's leading term C_7 (hM)^7 y, evaluated as
 // C_7 gamma^-7 (W - I)^7 y (one more solve), which equals it to leading order and stays
 // bounded on stiff modes; its round-off floor is about 1e-14 max|y|, so tolerances below about
@@ -48,9 +50,9 @@ struct RationalMethod {
   std::complex<double> Stability(std::complex<double> z) const;
 };
 
-// True when the rational integrator can run this case: the path topology, friction, gx,
-// gv >= 0 (the diagonal dominance of the solves) and, for a profile, gx > 0 (e_p exists).
-// Every path scenario qualifies with the paper's gains; the ring is not covered.
+// True when the rational integrator can run this case: friction, gx, gv >= 0 (the diagonal
+// dominance of the solves) and, for a profile, gx > 0 (e_p exists). Every scenario of both
+// topologies qualifies with the paper's gains.
 bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scenario);
 
 // Simulate() with the rational integrator; same contract. Throws std::invalid_argument when
