@@ -1,5 +1,7 @@
 #include "platoon/rational_integrator.h"
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -53,34 +55,21 @@ RationalMethod Derive() {
     if (std::abs(dx) < 1e-18L * x) break;
   }
   const long double gamma = 1.0L / x;
-  long double a[kPoles][kPoles + 1];
+  using Matrix = Eigen::Matrix<long double, kPoles, kPoles>;
+  using Vector = Eigen::Matrix<long double, kPoles, 1>;
+  Matrix a;
+  Vector rhs;
   for (int k = 0; k < kPoles; ++k) {
-    for (int j = 1; j <= kPoles; ++j) a[k][j - 1] = Binomial(j + k - 1, k) * std::pow(gamma, k);
-    a[k][kPoles] = 1.0L / Factorial(k);
+    for (int j = 1; j <= kPoles; ++j) a(k, j - 1) = Binomial(j + k - 1, k) * std::pow(gamma, k);
+    rhs(k) = 1.0L / Factorial(k);
   }
-  for (int col = 0; col < kPoles; ++col) {  // Gaussian elimination, partial pivoting
-    int pivot = col;
-    for (int r = col + 1; r < kPoles; ++r) {
-      if (std::abs(a[r][col]) > std::abs(a[pivot][col])) pivot = r;
-    }
-    std::swap(a[col], a[pivot]);
-    for (int r = col + 1; r < kPoles; ++r) {
-      const long double f = a[r][col] / a[col][col];
-      for (int k = col; k <= kPoles; ++k) a[r][k] -= f * a[col][k];
-    }
-  }
-  long double c[kPoles];
-  for (int r = kPoles - 1; r >= 0; --r) {
-    long double sum = a[r][kPoles];
-    for (int k = r + 1; k < kPoles; ++k) sum -= a[r][k] * c[k];
-    c[r] = sum / a[r][r];
-  }
+  const Vector c = a.partialPivLu().solve(rhs);
   long double c7 = -1.0L / Factorial(kPoles + 1);
   for (int j = 1; j <= kPoles; ++j) {
-    c7 += c[j - 1] * Binomial(j + kPoles, kPoles + 1) * std::pow(gamma, kPoles + 1);
+    c7 += c(j - 1) * Binomial(j + kPoles, kPoles + 1) * std::pow(gamma, kPoles + 1);
   }
   method.gamma = static_cast<double>(gamma);
-  for (int j = 0; j < kPoles; ++j) method.c[j] = static_cast<double>(c[j]);
+  for (int j = 0; j < kPoles; ++j) method.c[j] = static_cast<double>(c(j));
   method.error_constant = static_cast<double>(c7);
   return method;
 }
@@ -148,6 +137,8 @@ class ErrorDynamics {
     double* x1 = x;
     double* x2 = x + m;
     double* out = third ? x + 2 * m : x2;  // the block T(s) solves for
+    // The right-hand side is fused here rather than built with PlatoonRhs: one pass over
+    // r, no temporaries, on the hottest loop of the method.
     const auto q = [&](std::int64_t k) { return r1[k] + s * r2[k]; };
     // Row i of the right-hand side with left and right neighbours il, ir.
     const auto row = [&](std::int64_t i, std::int64_t il, std::int64_t ir) {
@@ -441,9 +432,13 @@ class RationalDenseStep final : public DenseStep {
   mutable bool second_derivatives_ = false;
 };
 
-// next += c u, estimate += b u.
+// next += c u (unless next is null: the last power only enters the estimate), estimate += b u.
 void Accumulate(std::size_t size, const double* __restrict u, double c, double b,
                 double* __restrict next, double* __restrict estimate) {
+  if (next == nullptr) {
+    for (std::size_t k = 0; k < size; ++k) estimate[k] += b * u[k];
+    return;
+  }
   for (std::size_t k = 0; k < size; ++k) {
     next[k] += c * u[k];
     estimate[k] += b * u[k];
@@ -578,8 +573,9 @@ SimulationResult SimulateRational(const PlatoonParams& params, const Scenario& s
       for (int j = 1; j <= kPoles + 1; ++j) {
         double* cur = powers[j % 2].data();
         dynamics.Solve(prev, cur);
-        Accumulate(size, cur, j <= kPoles ? method.c[j - 1] : 0.0, est[j], next.data(),
-                   estimate.data());
+        const bool in_solution = j <= kPoles;
+        Accumulate(size, cur, in_solution ? method.c[j - 1] : 0.0, est[j],
+                   in_solution ? next.data() : nullptr, estimate.data());
         prev = cur;
       }
       solves += kPoles + 1;

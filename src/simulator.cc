@@ -124,7 +124,8 @@ SimulationResult Simulate(const PlatoonParams& params, const Scenario& scenario,
   RequirePositive("t_end", t_end);
   // auto avoids the rational method below its round-off floor (rational_integrator.h).
   const bool auto_rational = options.integrator == Integrator::kAuto &&
-                             RationalIntegratorApplies(params, scenario) && options.rtol >= 1e-11;
+                             RationalIntegratorApplies(params, scenario) &&
+                             options.rtol >= kRationalRtolFloor;
   if (options.integrator == Integrator::kRational || auto_rational) {
     return SimulateRational(params, scenario, t_end, options, observer);
   }

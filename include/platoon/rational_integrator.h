@@ -50,6 +50,10 @@ struct RationalMethod {
   std::complex<double> Stability(std::complex<double> z) const;
 };
 
+// Integrator::kAuto takes the rational method only for rtol at or above this floor; below
+// it the error estimate's round-off makes steps needlessly small.
+inline constexpr double kRationalRtolFloor = 1e-11;
+
 // True when the rational integrator can run this case: friction, gx, gv >= 0 (the diagonal
 // dominance of the solves) and, for a profile, gx > 0 (e_p exists). Every scenario of both
 // topologies qualifies with the paper's gains.
