@@ -48,7 +48,7 @@ nlohmann::json ToJson(const SimulationSpec& spec) {
 nlohmann::json ToJson(const SolverStats& stats) {
   const bool rational = stats.integrator == Integrator::kRational;
   return {{"integrator", std::string(IntegratorName(stats.integrator))},
-          {"method", rational ? "L-stable order-6 multiple-pole rational method on the error "
+          {"method", rational ? "L-stable order-6 multiple-pole rational method on the linear "
                                 "dynamics, quintic Hermite dense output"
                               : "dopri5 (Boost.Odeint runge_kutta_dopri5, controlled, dense "
                                 "output)"},
