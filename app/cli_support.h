@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "platoon/simulation_spec.h"
-#include "platoon/simulator.h"
+#include "platoon/simulation/simulation_spec.h"
+#include "platoon/simulation/simulator.h"
 
 namespace platoon::cli {
 

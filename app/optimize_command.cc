@@ -7,8 +7,8 @@
 #include "cli_support.h"
 #include "commands.h"
 
-#include "platoon/gain_optimizer.h"
-#include "platoon/validation.h"
+#include "platoon/design/gain_optimizer.h"
+#include "platoon/common/validation.h"
 
 namespace platoon::cli {
 namespace {

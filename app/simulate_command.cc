@@ -6,12 +6,12 @@
 
 #include "cli_support.h"
 #include "commands.h"
-#include "platoon/csv_writer.h"
-#include "platoon/json_report.h"
-#include "platoon/output_file.h"
-#include "platoon/simulation_spec.h"
-#include "platoon/simulator.h"
-#include "platoon/validation.h"
+#include "platoon/simulation/csv_writer.h"
+#include "platoon/analysis/json.h"
+#include "platoon/common/output_file.h"
+#include "platoon/simulation/simulation_spec.h"
+#include "platoon/simulation/simulator.h"
+#include "platoon/common/validation.h"
 
 namespace platoon::cli {
 namespace {

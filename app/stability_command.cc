@@ -12,10 +12,10 @@
 
 #include "cli_support.h"
 #include "commands.h"
-#include "platoon/circular_spectrum.h"
-#include "platoon/simulation_spec.h"
-#include "platoon/stability.h"
-#include "platoon/validation.h"
+#include "platoon/analysis/circular_spectrum.h"
+#include "platoon/simulation/simulation_spec.h"
+#include "platoon/analysis/stability.h"
+#include "platoon/common/validation.h"
 
 namespace platoon::cli {
 namespace {

@@ -6,10 +6,10 @@
 
 #include "cli_support.h"
 #include "commands.h"
-#include "platoon/csv_table.h"
-#include "platoon/json_report.h"
-#include "platoon/sweep.h"
-#include "platoon/validation.h"
+#include "platoon/common/csv_table.h"
+#include "platoon/analysis/json.h"
+#include "platoon/study/sweep.h"
+#include "platoon/common/validation.h"
 
 namespace platoon::cli {
 namespace {

@@ -8,11 +8,11 @@
 
 #include "cli_support.h"
 #include "commands.h"
-#include "platoon/json_report.h"
-#include "platoon/output_file.h"
-#include "platoon/sweep.h"
-#include "platoon/transient.h"
-#include "platoon/validation.h"
+#include "platoon/analysis/json.h"
+#include "platoon/common/output_file.h"
+#include "platoon/study/sweep.h"
+#include "platoon/analysis/transient.h"
+#include "platoon/common/validation.h"
 
 namespace platoon::cli {
 namespace {

@@ -11,11 +11,11 @@
 
 #include "cli_support.h"
 #include "commands.h"
-#include "platoon/circular_spectrum.h"
-#include "platoon/output_file.h"
-#include "platoon/simulation_spec.h"
-#include "platoon/validation.h"
-#include "platoon/wave_speeds.h"
+#include "platoon/analysis/circular_spectrum.h"
+#include "platoon/common/output_file.h"
+#include "platoon/simulation/simulation_spec.h"
+#include "platoon/common/validation.h"
+#include "platoon/analysis/wave_speeds.h"
 
 namespace platoon::cli {
 namespace {

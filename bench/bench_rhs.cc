@@ -6,7 +6,7 @@
 #include <random>
 #include <vector>
 
-#include "platoon/platoon_rhs.h"
+#include "platoon/simulation/platoon_rhs.h"
 
 namespace {
 

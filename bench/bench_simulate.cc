@@ -4,8 +4,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "platoon/simulator.h"
-#include "platoon/transient.h"
+#include "platoon/simulation/simulator.h"
+#include "platoon/analysis/transient.h"
 
 namespace {
 

@@ -4,7 +4,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "platoon/circular_spectrum.h"
+#include "platoon/analysis/circular_spectrum.h"
 
 namespace {
 

@@ -1,8 +1,9 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-file(GLOB PLATOON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+file(GLOB_RECURSE PLATOON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_executable(platoon_tests ${PLATOON_TEST_SOURCES})
+target_include_directories(platoon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(platoon_tests PRIVATE platoon::platoon GTest::gtest GTest::gmock
                                             GTest::gtest_main platoon_warnings)
 target_compile_definitions(platoon_tests PRIVATE

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "platoon/platoon_params.h"
-#include "platoon/scenario.h"
-#include "platoon/simulator.h"
+#include "platoon/model/platoon_params.h"
+#include "platoon/model/scenario.h"
+#include "platoon/simulation/simulator.h"
 
 namespace platoon::testing {
 

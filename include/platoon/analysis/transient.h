@@ -1,0 +1,63 @@
+#pragma once
+// Predicted and measured transients of the leader step (Section 6, Theorem
+// velocities-3rd-order; Section 7, eqs. totalAbsError and totalErrEst).
+
+#include <cstdint>
+#include <vector>
+
+#include "platoon/model/platoon_params.h"
+#include "platoon/simulation/simulator.h"
+#include "platoon/analysis/wave_speeds.h"
+
+namespace platoon {
+
+struct TransientOptions {
+  int amplitudes = 3;        // K: measure A_1..A_K
+  double error_rtol = 1e-6;  // relative accuracy asked of E (the tail criterion)
+  double horizon = 0.0;      // latest simulated time [s]; 0: 400 predicted half periods
+  SolverOptions solver;      // rtol = atol = 1e-8 by default
+
+  void Validate() const;
+};
+
+struct TransientMeasurement {
+  SimulationStatus status = SimulationStatus::kCompleted;
+  // Half period T: the smallest t > 0 with z_N(t) - z_0(t) = 0, the first root of the
+  // dense-output polynomial of e_N, located by bisection to the last bit of the step's theta.
+  bool half_period_found = false;
+  double half_period = 0.0;
+  // A_k = max over [(k-1) T, k T] of |z_0 - z_N|, maximized over the polynomial's critical
+  // points; only complete windows are reported.
+  std::vector<double> amplitudes;
+  std::vector<double> amplitude_ratios;  // A_{k+1} / A_k
+  // E = sum_{i=1..N} integral_0^t_final |e_i| dt: each step's continuous extension of e_i is a
+  // quintic that is integrated exactly in absolute value (split at its roots when its
+  // Bernstein coefficients change sign, so no sign change is missed).
+  double total_abs_error = 0.0;
+  // Estimate of the neglected integral beyond t_final: W r / (1 - r), W the last window's
+  // integral and r the larger of the last two window-to-window ratios (geometric decay).
+  double tail_estimate = 0.0;
+  bool converged = false;  // the tail estimate fell below error_rtol * E before the horizon
+  double t_final = 0.0;
+  SolverStats stats;
+};
+
+struct TransientRelativeErrors {
+  // eq. relative_error_verif: theta = ln |chi_pred / chi_meas - 1| (natural logarithm);
+  // NaN where the measurement is missing.
+  double first_amplitude = 0.0;
+  std::vector<double> amplitude_ratios;  // for A_2/A_1, A_3/A_2, ...
+  double half_period = 0.0;
+};
+
+struct TransientReport {
+  TransientPrediction predicted;
+  TransientMeasurement measured;
+  TransientRelativeErrors relative_errors;
+};
+
+// Simulates the leader step (unit velocity) of the path platoon and measures its transient.
+// The circular topology is rejected (its vehicle 0 is not a driven leader).
+TransientReport AnalyzeTransient(const PlatoonParams& params, const TransientOptions& options);
+
+}  // namespace platoon

@@ -1,0 +1,125 @@
+#pragma once
+// The coupling of the platoon, written once: every other part of the library (the right-hand
+// side, the implicit solves, the steady errors, the assembled matrices, the transfer
+// functions) derives its rows from here.
+//
+// Follower i (every member of the ring) obeys, in the error coordinates of Section 3,
+//   order 3:  z_i''' = -a_i z_i'' - gx_i (Lx z)_i - gv_i (Lv z')_i   (eq. overallSystemPath;
+//             eq. overallSystemCircle on the ring)
+//   order 2:  z_i''  =            - gx_i (Lx z)_i - gv_i (Lv z')_i   (double integrator)
+// where row i of Lx (Lv) is the nearest-neighbour Laplacian row with vehicle i's asymmetry
+// rho_x_i (rho_v_i):
+//   (L z)_i = z_i - left_i z_{i-1} - right_i z_{i+1},   left_i = 1 - rho_i, right_i = rho_i,
+// with the path's regular boundary row N = [-1, 1] (eqs. lx, lv), a zero row 0 (the leader
+// listens to nobody), and wrap-around indices on the ring (eq. lxc).
+
+#include <cstdint>
+#include <vector>
+
+#include "platoon/model/platoon_params.h"
+
+namespace platoon {
+
+// One row of a nearest-neighbour Laplacian: (L z)_i = diag z_i - left z_{i-1} - right z_{i+1}.
+// The rows of a platoon have zero row sums (diag = left + right): diag is 1 on every row that
+// has dynamics and 0 on the path leader's row.
+struct LaplacianWeights {
+  double left = 0.0;
+  double diag = 0.0;
+  double right = 0.0;
+};
+
+// Row i (0..n) of the Laplacian with asymmetry rho of eqs. lx, lv (path) or lxc (ring). This
+// is the only place in the library that spells out a row of Lx or Lv.
+LaplacianWeights LaplacianRow(Topology topology, std::int64_t n, std::int64_t i, double rho);
+
+// Row i of the coupled dynamics: vehicle i's gains and friction and its rows of Lx and Lv.
+struct CouplingRow {
+  double gx = 0.0, gv = 0.0, friction = 0.0;
+  LaplacianWeights x, v;
+};
+
+class Coupling {
+ public:
+  // Validates `params` (std::invalid_argument naming the field).
+  explicit Coupling(const PlatoonParams& params);
+
+  std::int64_t n() const { return n_; }
+  std::int64_t vehicles() const { return n_ + 1; }
+  bool ring() const { return ring_; }
+  int order() const { return order_; }
+  // Identical vehicles: all rows 1..N-1 (every ring row) are the same, so kernels hoist them.
+  bool uniform() const { return uniform_; }
+
+  // Row i in 0..N (see the file comment).
+  CouplingRow row(std::int64_t i) const;
+
+  // The rows with dynamics are 0..N on the ring and 1..N on the path. Of those, the rows
+  // 1..N-1 have their neighbours at i - 1 and i + 1 (on the path row 1's left neighbour is the
+  // leader, entry 0); the others, the boundary rows, have these neighbours (right = -1: none):
+  struct Neighbours {
+    std::int64_t i, left, right;
+  };
+  // Path: {N, N-1, -1}. Ring: {0, N, 1} and {N, N-1, 0}.
+  std::vector<Neighbours> BoundaryRows() const;
+
+  // Calls body(first, last, rows) once for the interior rows first..last (inclusive, within
+  // 1..N-1), where rows(i) returns CouplingRow i. For identical vehicles rows(i) returns one
+  // loop-invariant row, so the caller's loop is the same branch-free, vectorizable code that
+  // a hand-written uniform kernel would be.
+  template <class Body>
+  void ForInterior(std::int64_t first, std::int64_t last, Body&& body) const {
+    if (uniform_) {
+      const CouplingRow r = interior_;
+      body(first, last, [r](std::int64_t) { return r; });
+    } else {
+      const Arrays* a = &arrays_;
+      body(first, last, [a](std::int64_t i) { return a->Row(static_cast<std::size_t>(i)); });
+    }
+  }
+
+  // A matrix alpha_i I + bx_i Lx + dv_i Lv, one row per vehicle: terms(row) gives the row's
+  // diagonal term and the multipliers of its Lx and Lv rows (for example 1 + s a_i, s^3 gx_i,
+  // s^2 gv_i for the implicit integrator, or s^3 + a_i s^2, gx_i, s gv_i for a transfer
+  // function).
+  template <typename T>
+  struct BasicRowTerms {
+    T alpha, bx, dv;
+  };
+  using RowTerms = BasicRowTerms<double>;
+
+  // Writes the rows with dynamics (path: 1..N to index i - 1; ring: 0..N to index i) of that
+  // matrix as sub-diagonal, diagonal and super-diagonal, with the ring's corners A[0][N] in
+  // sub[0] and A[N][0] in sup[N], as linalg's cyclic solver reads them.
+  template <typename T, class Terms>
+  void Assemble(const Terms& terms, T* sub, T* diag, T* sup) const {
+    const std::int64_t first = ring_ ? 0 : 1;
+    for (std::int64_t i = first; i <= n_; ++i) {
+      const CouplingRow r = row(i);
+      const BasicRowTerms<T> t = terms(r);
+      const auto k = static_cast<std::size_t>(i - first);
+      diag[k] = t.alpha + t.bx * r.x.diag + t.dv * r.v.diag;
+      sub[k] = -(t.bx * r.x.left + t.dv * r.v.left);
+      sup[k] = -(t.bx * r.x.right + t.dv * r.v.right);
+    }
+  }
+
+ private:
+  struct Arrays {
+    std::vector<double> gx, gv, friction, xl, xr, vl, vr;
+    CouplingRow Row(std::size_t i) const {
+      return {gx[i], gv[i], friction[i], {xl[i], 1.0, xr[i]}, {vl[i], 1.0, vr[i]}};
+    }
+  };
+
+  std::int64_t n_;
+  bool ring_;
+  int order_;
+  bool uniform_;
+  Topology topology_;
+  VehicleParams scalars_;
+  CouplingRow interior_;  // identical vehicles: the row of every interior vehicle
+  Arrays arrays_;         // per-vehicle rows 0..N (empty for identical vehicles)
+};
+
+}  // namespace platoon

@@ -1,0 +1,70 @@
+#pragma once
+// The platoon model of Sections 2-3: a leader (vehicle 0) and N followers on a line,
+// nearest-neighbour coupling with position asymmetry rho_x and velocity asymmetry rho_v.
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace platoon {
+
+enum class Topology {
+  // Path graph with the regular boundary condition: vehicle N has no follower and the
+  // leader is driven independently (eqs. lx, lv; system matrix eq. overallSystemPath).
+  kPath,
+  // Ring of N+1 identical agents: circulant Laplacians (eq. lxc), system matrix
+  // eq. overallSystemCircle. Vehicle 0 obeys the same law as every other vehicle.
+  kCircular,
+};
+
+std::string_view TopologyName(Topology topology);
+// Accepts "path" and "circular"; anything else throws std::invalid_argument naming `field`.
+Topology ParseTopology(std::string_view text, std::string_view field = "topology");
+
+// Per-vehicle values of the followers 1..N (entry k belongs to vehicle k + 1). An empty array
+// means every follower takes the scalar of PlatoonParams; otherwise it holds exactly N values.
+// On the ring, vehicle 0 is a member too and takes the scalars.
+struct VehicleArrays {
+  std::vector<double> friction, gx, gv, rho_x, rho_v;
+  bool empty() const {
+    return friction.empty() && gx.empty() && gv.empty() && rho_x.empty() && rho_v.empty();
+  }
+};
+
+// The parameters of one vehicle.
+struct VehicleParams {
+  double friction = 0.0, gx = 0.0, gv = 0.0, rho_x = 0.0, rho_v = 0.0;
+};
+
+// Defaults are the paper's optimized platoon (Section 8): N = 250, a = 2, gx = 6.2, gv = 10,
+// rho_x = 1/2, rho_v = 0.4, path topology, third-order vehicles.
+struct PlatoonParams {
+  std::int64_t n = 250;   // number of followers N (vehicles 1..N), >= 1
+  double friction = 2.0;  // viscous friction a [1/s]; order 3 only
+  double gx = 6.2;        // position gain g_x [1/s^3] (order 3) or [1/s^2] (order 2)
+  double gv = 10.0;       // velocity gain g_v [1/s^2] (order 3) or [1/s] (order 2)
+  double rho_x = 0.5;     // position asymmetry: weight on the follower's spacing, in [0, 1]
+  double rho_v = 0.4;     // velocity asymmetry, in [0, 1]
+  Topology topology = Topology::kPath;
+  // 3: x'' = -a v + u with integral controller c' = eps, u = c (the paper's vehicle);
+  // 2: the double integrator x'' = eps of the earlier work the paper extends.
+  int order = 3;
+  // Optional per-vehicle values; the scalars above then describe only the vehicles (and array
+  // entries) not listed. Today's scalar options build a uniform platoon.
+  VehicleArrays per_vehicle;
+
+  // Throws std::invalid_argument "<field> = <value> is invalid: <rule>" on the first bad field.
+  void Validate() const;
+
+  std::int64_t vehicles() const { return n + 1; }
+  // The parameters of vehicle i in 0..N: its per-vehicle entries where given, else the scalars.
+  VehicleParams Vehicle(std::int64_t i) const;
+  // True when every vehicle has the scalar values (no per-vehicle entry differs from them): the
+  // analyses of the paper, which assume identical vehicles, apply.
+  bool identical() const;
+  // Dimension of the state (z, z', z'') or (z, z') of all N+1 vehicles.
+  std::int64_t state_size() const { return order * vehicles(); }
+};
+
+}  // namespace platoon

@@ -1,0 +1,16 @@
+#pragma once
+// JSON forms of simulation requests and results, for `--json` output and scripts.
+
+#include <nlohmann/json.hpp>
+
+#include "platoon/model/json.h"
+#include "platoon/simulation/simulation_spec.h"
+#include "platoon/simulation/simulator.h"
+
+namespace platoon {
+
+nlohmann::json ToJson(const SimulationSpec& spec);  // every field, typed
+nlohmann::json ToJson(const SolverStats& stats);
+nlohmann::json ToJson(const SimulationResult& result);
+
+}  // namespace platoon

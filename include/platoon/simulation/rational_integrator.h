@@ -1,0 +1,64 @@
+#pragma once
+// An L-stable integrator of order 6 for the linear dynamics of the platoon (the spacing errors
+// of the path, the deviations from the mean on the ring), exact up to its error control and
+// much faster than an explicit method on this problem.
+//
+// Why: while the leader's acceleration a0 is constant (all of a leader step or an initial
+// displacement, each segment of a velocity profile), the spacing errors e_i = z_0 - z_i obey
+//   e''' = -a e'' - gx Lx e - gv Lv e' + a a0   (e_0 = 0; eq. overallSystemPath in error
+// form; order 2: e'' = -gx Lx e - gv Lv e' + a0), and u = y - y_p, y = (e, e', e''), about
+// the steady errors y_p = (e_p, 0, 0), gx Lx e_p = a a0 (order 2: a0), obeys u' = M u.
+// On the ring, u is the state minus the members' mean motion (known in closed form).
+// Explicit Runge-Kutta methods (dopri5) are held to h ~ 0.65 s by the oscillatory modes with
+// |nu| ~ 4.5, while the transient lasts ~10^4 s.
+//
+// Method: one step is y(t + h) ~ R(h M) y(t) with the multiple-pole rational approximation
+// of exp (Norsett's restricted Pade approximant; Hairer & Wanner, Solving ODEs II, IV.6)
+//   R(z) = sum_{j=1..6} c_j (1 - gamma z)^{-j},
+// with gamma = 1/x_3 (x_3 the third root of the Laguerre polynomial L_6), which makes
+// R(z) - e^z = O(z^7) (order 6), R(inf) = 0 and |R(z)| <= 1 for Re z <= 0 (L-stability).
+// Applying it needs the powers W^j y, W = (I - gamma h M)^{-1}: six solves with one matrix.
+// Eliminating e and e' reduces each solve to one tridiagonal system of size N,
+//   (alpha I + beta Lx + delta Lv) u = r,  alpha > 0,
+// strictly diagonally dominant (Lx, Lv have zero row sums), so Thomas' algorithm without
+// pivoting is stable (on the ring, the circulant via Sherman-Morrison); a step costs O(N).
+// Error estimate: the local error's leading term C_7 (hM)^7 y, evaluated as
+// C_7 gamma^-7 (W - I)^7 y (one more solve), which equals it to leading order and stays
+// bounded on stiff modes; its round-off floor is about 1e-14 max|y|, so tolerances below about
+// 1e-11 cost many more steps (dopri5 is the better choice there). Dense output: on each step every
+// component is the quintic Hermite interpolant of its value, first and second derivative at both
+// ends (the first derivative is M y, and for e the derivatives e', e'' are state components).
+
+#include <array>
+#include <complex>
+
+#include "platoon/model/platoon_params.h"
+#include "platoon/model/scenario.h"
+
+namespace platoon {
+
+// The method's constants, derived once at first use (extended precision).
+struct RationalMethod {
+  static constexpr int kPoles = 6;  // multiplicity of the pole 1/gamma; also the order
+  double gamma = 0.0;               // 1/x_3, x_3 the third root of L_6
+  std::array<double, kPoles> c{};   // R(z) = sum_j c[j-1] (1 - gamma z)^-j
+  double error_constant = 0.0;      // C_7: R(z) - e^z = C_7 z^7 + O(z^8)
+
+  static const RationalMethod& Get();
+  // R(z) for complex z (for tests of the order and stability).
+  std::complex<double> Stability(std::complex<double> z) const;
+};
+
+// Integrator::kAuto takes the rational method only for rtol at or above this floor; below
+// it the error estimate's round-off makes steps needlessly small.
+inline constexpr double kRationalRtolFloor = 1e-11;
+
+// True when the rational integrator can run this case: friction, gx, gv >= 0 for every vehicle
+// (the diagonal dominance of the solves) and, for a profile, gx > 0 (e_p exists). Every scenario of both
+// topologies qualifies with the paper's gains.
+bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scenario);
+
+// The integrator itself is a Stepper (stepper.h: MakeRationalStepper), run by Simulate()'s
+// step loop like dopri5.
+
+}  // namespace platoon

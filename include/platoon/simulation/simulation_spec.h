@@ -1,0 +1,60 @@
+#pragma once
+// A complete simulation request (model, scenario, solver, output) and its named fields.
+// The same field names are used by TOML scenario files and, with '-' for '_', by the CLI.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "platoon/model/platoon_params.h"
+#include "platoon/model/scenario.h"
+#include "platoon/simulation/simulator.h"
+
+namespace platoon {
+
+enum class Quantity { kSpacingError, kPosition, kVelocity };
+std::string_view QuantityName(Quantity q);  // "e", "x", "v"
+
+struct SimulationSpec {
+  PlatoonParams model;
+  Scenario scenario;
+  SolverOptions solver;
+  double t_end = 1000.0;  // [s]
+  double dt = 1.0;        // sample interval of the output [s]
+  // Vehicles written to the output; empty means all of 0..N.
+  std::vector<std::int64_t> vehicles;
+  std::vector<Quantity> quantities = {Quantity::kSpacingError};
+  std::string out;  // CSV path; empty: none (the CLI writes to stdout)
+
+  void Validate() const;
+  // The chosen vehicles, expanded ("all" becomes 0..N).
+  std::vector<std::int64_t> SelectedVehicles() const;
+};
+
+enum class FieldGroup { kModel, kScenario, kSolver, kOutput };
+
+struct FieldInfo {
+  std::string_view name;  // snake_case key
+  FieldGroup group;
+  std::string_view help;  // meaning, unit and syntax
+};
+
+// Every settable field, in the order --help lists them.
+const std::vector<FieldInfo>& SimulationFields();
+
+// Sets the field `key` ('-' and '_' are the same) from its text form:
+// numbers as written, lists comma separated, profile as "t:v,t:v,...", vehicles as "all" or
+// a list. Throws std::invalid_argument naming the field, the text and the rule.
+void SetField(SimulationSpec& spec, std::string_view key, std::string_view text);
+
+// The current value of `key` as SetField would accept it.
+std::string GetField(const SimulationSpec& spec, std::string_view key);
+
+// Reads a TOML scenario file of top-level `key = value` pairs with the field names above
+// (`profile = [[t, v], ...]`, `vehicles = "all"` or `[i, ...]`, `quantities = ["e", ...]`).
+// Unknown keys, wrong types and an unreadable file throw std::invalid_argument.
+void LoadSpecFile(SimulationSpec& spec, const std::string& path);
+
+}  // namespace platoon

@@ -1,0 +1,57 @@
+#pragma once
+// The options, statistics and outcome of an integration, shared by every integrator.
+
+#include <cstdint>
+#include <string_view>
+
+#include "platoon/model/platoon_params.h"
+
+namespace platoon {
+
+enum class SimulationStatus {
+  kCompleted,  // reached t_end
+  kDiverged,   // max_i |e_i| exceeded the divergence bound, or the state became non-finite
+  kStepLimit,  // max_steps accepted steps were not enough to reach t_end
+};
+
+std::string_view StatusName(SimulationStatus status);
+
+enum class Integrator {
+  kAuto,      // rational where it applies (RationalIntegratorApplies) and rtol >= 1e-11,
+              // else dopri5
+  kDopri5,    // Boost.Odeint Dormand-Prince 5(4): any topology and scenario; the reference
+  kRational,  // L-stable order-6 rational method of rational_integrator.h: linear cases only
+};
+
+std::string_view IntegratorName(Integrator integrator);  // "auto", "dopri5", "rational"
+Integrator ParseIntegrator(std::string_view text, std::string_view field = "integrator");
+
+struct SolverOptions {
+  double rtol = 1e-8;
+  double atol = 1e-8;
+  // Stop as diverged once max_i |z_0 - z_i| exceeds this bound [m]; 0 means 1e6 N.
+  double divergence_bound = 0.0;
+  std::int64_t max_steps = 100'000'000;
+  Integrator integrator = Integrator::kAuto;
+
+  void Validate() const;
+  double EffectiveBound(const PlatoonParams& params) const;
+};
+
+struct SolverStats {
+  Integrator integrator = Integrator::kDopri5;  // the one that ran (never kAuto)
+  std::int64_t steps = 0;                       // accepted steps
+  std::int64_t rejected_steps = 0;              // steps rejected by the error control
+  std::int64_t rhs_evaluations = 0;             // applications of the right-hand side (or of M)
+  std::int64_t linear_solves = 0;               // tridiagonal solves (rational integrator only)
+  double wall_seconds = 0.0;
+};
+
+struct SimulationResult {
+  SimulationStatus status = SimulationStatus::kCompleted;
+  double t_final = 0.0;                // t_end, or the time at which the run stopped
+  double max_abs_spacing_error = 0.0;  // max over accepted steps and vehicles of |e_i|
+  SolverStats stats;
+};
+
+}  // namespace platoon

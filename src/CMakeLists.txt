@@ -1,0 +1,19 @@
+# The library, one target per layer; each line names the layers below it that it may use.
+platoon_layer(common PUBLIC_LIBS fmt::fmt)
+platoon_layer(model LAYERS common PUBLIC_LIBS Eigen3::Eigen nlohmann_json::nlohmann_json)
+platoon_layer(linalg LAYERS common)
+platoon_layer(simulation LAYERS common model linalg PRIVATE_LIBS Boost::headers
+              tomlplusplus::tomlplusplus)
+platoon_layer(analysis LAYERS common model linalg simulation)
+platoon_layer(design LAYERS common model linalg simulation analysis PRIVATE_LIBS NLopt::nlopt)
+platoon_layer(study LAYERS common model linalg simulation analysis design
+              PUBLIC_LIBS Threads::Threads)
+platoon_layer(reproduction LAYERS common model linalg simulation analysis design study)
+
+# platoon::platoon: every layer, for consumers that want the whole library.
+add_library(platoon INTERFACE)
+add_library(platoon::platoon ALIAS platoon)
+get_property(layer_targets GLOBAL PROPERTY PLATOON_LAYER_TARGETS)
+target_link_libraries(platoon INTERFACE ${layer_targets})
+target_include_directories(platoon INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -1,0 +1,59 @@
+#include "platoon/common/validation.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <stdexcept>
+
+namespace platoon {
+
+std::string FormatNumber(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  return fmt::format("{}", value);
+}
+
+void ThrowInvalid(std::string_view field, std::string_view value, std::string_view rule) {
+  throw std::invalid_argument(fmt::format("{} = {} is invalid: {}", field, value, rule));
+}
+
+void ThrowInvalid(std::string_view field, double value, std::string_view rule) {
+  ThrowInvalid(field, FormatNumber(value), rule);
+}
+
+double ParseNumber(std::string_view field, std::string_view text) {
+  const auto first = text.find_first_not_of(" \t");
+  const auto last = text.find_last_not_of(" \t");
+  const std::string s = first == std::string_view::npos
+                            ? std::string()
+                            : std::string(text.substr(first, last - first + 1));
+  char* end = nullptr;
+  const double value = s.empty() ? 0.0 : std::strtod(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size()) {
+    ThrowInvalid(field, fmt::format("\"{}\"", text), "must be a number");
+  }
+  return value;
+}
+
+void RequireFinite(std::string_view field, double value) {
+  if (!std::isfinite(value)) ThrowInvalid(field, value, "must be a finite number");
+}
+
+void RequirePositive(std::string_view field, double value) {
+  RequireFinite(field, value);
+  if (!(value > 0)) ThrowInvalid(field, value, "must be > 0");
+}
+
+void RequireInRange(std::string_view field, double value, double lo, double hi) {
+  RequireFinite(field, value);
+  if (value < lo || value > hi) {
+    ThrowInvalid(field, value, fmt::format("must be in [{}, {}]", lo, hi));
+  }
+}
+
+void RequireAtLeast(std::string_view field, std::int64_t value, std::int64_t min) {
+  if (value < min) ThrowInvalid(field, fmt::format("{}", value), fmt::format("must be >= {}", min));
+}
+
+}  // namespace platoon

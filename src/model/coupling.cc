@@ -1,0 +1,62 @@
+#include "platoon/model/coupling.h"
+
+namespace platoon {
+
+LaplacianWeights LaplacianRow(Topology topology, std::int64_t n, std::int64_t i, double rho) {
+  if (topology == Topology::kCircular) return {1.0 - rho, 1.0, rho};
+  if (i == 0) return {0.0, 0.0, 0.0};  // the leader listens to nobody
+  if (i == n) return {1.0, 1.0, 0.0};  // regular boundary condition: z_N - z_{N-1}
+  return {1.0 - rho, 1.0, rho};
+}
+
+Coupling::Coupling(const PlatoonParams& params)
+    : n_(params.n),
+      ring_(params.topology == Topology::kCircular),
+      order_(params.order),
+      uniform_(params.identical()),
+      topology_(params.topology),
+      scalars_{params.friction, params.gx, params.gv, params.rho_x, params.rho_v} {
+  params.Validate();
+  interior_ = {scalars_.gx,
+               scalars_.gv,
+               scalars_.friction,
+               {1.0 - scalars_.rho_x, 1.0, scalars_.rho_x},
+               {1.0 - scalars_.rho_v, 1.0, scalars_.rho_v}};
+  if (uniform_) return;
+  const auto m = static_cast<std::size_t>(n_ + 1);
+  for (auto* v : {&arrays_.gx, &arrays_.gv, &arrays_.friction, &arrays_.xl, &arrays_.xr,
+                  &arrays_.vl, &arrays_.vr}) {
+    v->resize(m);
+  }
+  for (std::int64_t i = 0; i <= n_; ++i) {
+    const VehicleParams p = params.Vehicle(i);
+    const LaplacianWeights x = LaplacianRow(topology_, n_, i, p.rho_x);
+    const LaplacianWeights v = LaplacianRow(topology_, n_, i, p.rho_v);
+    const auto k = static_cast<std::size_t>(i);
+    arrays_.gx[k] = p.gx;
+    arrays_.gv[k] = p.gv;
+    arrays_.friction[k] = p.friction;
+    arrays_.xl[k] = x.left;
+    arrays_.xr[k] = x.right;
+    arrays_.vl[k] = v.left;
+    arrays_.vr[k] = v.right;
+  }
+}
+
+CouplingRow Coupling::row(std::int64_t i) const {
+  if (!uniform_) {
+    CouplingRow r = arrays_.Row(static_cast<std::size_t>(i));
+    if (!ring_ && i == 0) r.x.diag = r.v.diag = 0.0;
+    return r;
+  }
+  return {scalars_.gx, scalars_.gv, scalars_.friction,
+          LaplacianRow(topology_, n_, i, scalars_.rho_x),
+          LaplacianRow(topology_, n_, i, scalars_.rho_v)};
+}
+
+std::vector<Coupling::Neighbours> Coupling::BoundaryRows() const {
+  if (!ring_) return {{n_, n_ - 1, -1}};
+  return {{0, n_, 1}, {n_, n_ - 1, 0}};
+}
+
+}  // namespace platoon

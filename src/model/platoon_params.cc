@@ -1,0 +1,70 @@
+#include "platoon/model/platoon_params.h"
+
+#include <fmt/format.h>
+
+#include "platoon/common/validation.h"
+
+namespace platoon {
+
+std::string_view TopologyName(Topology topology) {
+  return topology == Topology::kPath ? "path" : "circular";
+}
+
+Topology ParseTopology(std::string_view text, std::string_view field) {
+  if (text == "path") return Topology::kPath;
+  if (text == "circular") return Topology::kCircular;
+  ThrowInvalid(field, fmt::format("\"{}\"", text), "must be \"path\" or \"circular\"");
+}
+
+void PlatoonParams::Validate() const {
+  RequireAtLeast("n", n, 1);
+  if (order != 2 && order != 3) ThrowInvalid("order", fmt::format("{}", order), "must be 2 or 3");
+  RequireFinite("friction", friction);
+  RequireFinite("gx", gx);
+  RequireFinite("gv", gv);
+  RequireInRange("rho_x", rho_x, 0.0, 1.0);
+  RequireInRange("rho_v", rho_v, 0.0, 1.0);
+  const auto check = [&](std::string_view name, const std::vector<double>& values, double lo,
+                         double hi) {
+    if (values.empty()) return;
+    if (static_cast<std::int64_t>(values.size()) != n) {
+      ThrowInvalid(name, fmt::format("[{} values]", values.size()),
+                   fmt::format("must hold one value per follower, n = {}", n));
+    }
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      const std::string field = fmt::format("{}[vehicle {}]", name, k + 1);
+      if (lo <= hi) {
+        RequireInRange(field, values[k], lo, hi);
+      } else {
+        RequireFinite(field, values[k]);
+      }
+    }
+  };
+  check("friction", per_vehicle.friction, 1.0, 0.0);
+  check("gx", per_vehicle.gx, 1.0, 0.0);
+  check("gv", per_vehicle.gv, 1.0, 0.0);
+  check("rho_x", per_vehicle.rho_x, 0.0, 1.0);
+  check("rho_v", per_vehicle.rho_v, 0.0, 1.0);
+}
+
+VehicleParams PlatoonParams::Vehicle(std::int64_t i) const {
+  const auto pick = [i](const std::vector<double>& values, double scalar) {
+    return i >= 1 && !values.empty() ? values[static_cast<std::size_t>(i - 1)] : scalar;
+  };
+  return {pick(per_vehicle.friction, friction), pick(per_vehicle.gx, gx),
+          pick(per_vehicle.gv, gv), pick(per_vehicle.rho_x, rho_x), pick(per_vehicle.rho_v, rho_v)};
+}
+
+bool PlatoonParams::identical() const {
+  const auto same = [](const std::vector<double>& values, double scalar) {
+    for (double v : values) {
+      if (v != scalar) return false;
+    }
+    return true;
+  };
+  return same(per_vehicle.friction, friction) && same(per_vehicle.gx, gx) &&
+         same(per_vehicle.gv, gv) && same(per_vehicle.rho_x, rho_x) &&
+         same(per_vehicle.rho_v, rho_v);
+}
+
+}  // namespace platoon

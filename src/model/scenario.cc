@@ -1,0 +1,121 @@
+#include "platoon/model/scenario.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+#include "platoon/common/validation.h"
+
+namespace platoon {
+
+std::string_view ScenarioName(ScenarioKind kind) {
+  switch (kind) {
+    case ScenarioKind::kLeaderStep:
+      return "leader-step";
+    case ScenarioKind::kInitial:
+      return "initial";
+    case ScenarioKind::kProfile:
+      return "profile";
+  }
+  return "leader-step";
+}
+
+ScenarioKind ParseScenario(std::string_view text, std::string_view field) {
+  if (text == "leader-step") return ScenarioKind::kLeaderStep;
+  if (text == "initial") return ScenarioKind::kInitial;
+  if (text == "profile") return ScenarioKind::kProfile;
+  ThrowInvalid(field, fmt::format("\"{}\"", text),
+               "must be \"leader-step\", \"initial\" or \"profile\"");
+}
+
+void Scenario::Validate(const PlatoonParams& params) const {
+  RequireFinite("spacing", spacing);
+  switch (kind) {
+    case ScenarioKind::kLeaderStep:
+      RequireFinite("leader_velocity", leader_velocity);
+      break;
+    case ScenarioKind::kInitial:
+      RequireFinite("delta", delta);
+      if (vehicle < 0 || vehicle > params.n) {
+        ThrowInvalid("vehicle", fmt::format("{}", vehicle),
+                     fmt::format("must be a vehicle index in [0, n] = [0, {}]", params.n));
+      }
+      break;
+    case ScenarioKind::kProfile:
+      if (params.topology != Topology::kPath) {
+        ThrowInvalid("scenario", "\"profile\"",
+                     "needs topology \"path\" (a circular platoon has no driven leader)");
+      }
+      if (profile.empty()) ThrowInvalid("profile", "[]", "must hold at least one (t, v) point");
+      for (std::size_t i = 0; i < profile.size(); ++i) {
+        const std::string field_t = fmt::format("profile[{}].t", i);
+        RequireFinite(field_t, profile[i].t);
+        RequireFinite(fmt::format("profile[{}].v", i), profile[i].v);
+        if (profile[i].t < 0) ThrowInvalid(field_t, profile[i].t, "must be >= 0");
+        if (i > 0 && !(profile[i].t > profile[i - 1].t)) {
+          ThrowInvalid(field_t, profile[i].t,
+                       fmt::format("times must increase strictly (previous {})",
+                                   FormatNumber(profile[i - 1].t)));
+        }
+      }
+      break;
+  }
+}
+
+LeaderState Scenario::Leader(double t) const {
+  switch (kind) {
+    case ScenarioKind::kLeaderStep:
+      return {leader_velocity * t, leader_velocity, 0.0};
+    case ScenarioKind::kInitial:
+      return {vehicle == 0 ? delta : 0.0, 0.0, 0.0};
+    case ScenarioKind::kProfile:
+      break;
+  }
+  // Piecewise-linear velocity, integrated exactly; at a profile time the acceleration of
+  // the segment that starts there is reported (the integrator restarts at these times).
+  const ProfilePoint& first = profile.front();
+  if (t < first.t) return {first.v * t, first.v, 0.0};
+  double z = first.v * first.t;
+  for (std::size_t i = 1; i < profile.size(); ++i) {
+    const ProfilePoint& lo = profile[i - 1];
+    const ProfilePoint& hi = profile[i];
+    const double slope = (hi.v - lo.v) / (hi.t - lo.t);
+    if (t < hi.t) {
+      const double v = lo.v + slope * (t - lo.t);
+      return {z + 0.5 * (lo.v + v) * (t - lo.t), v, slope};
+    }
+    z += 0.5 * (lo.v + hi.v) * (hi.t - lo.t);
+  }
+  const ProfilePoint& last = profile.back();
+  return {z + last.v * (t - last.t), last.v, 0.0};
+}
+
+std::vector<double> Scenario::Breakpoints(double t_end) const {
+  std::vector<double> out;
+  if (kind != ScenarioKind::kProfile) return out;
+  for (const ProfilePoint& p : profile) {
+    if (p.t > 0 && p.t < t_end) out.push_back(p.t);
+  }
+  return out;
+}
+
+std::vector<double> Scenario::InitialState(const PlatoonParams& params) const {
+  const std::int64_t m = params.vehicles();
+  std::vector<double> y(static_cast<std::size_t>(params.state_size()), 0.0);
+  double* z = y.data();
+  double* v = y.data() + m;
+  switch (kind) {
+    case ScenarioKind::kLeaderStep:
+      v[0] = leader_velocity;
+      break;
+    case ScenarioKind::kInitial:
+      z[vehicle] = delta;
+      break;
+    case ScenarioKind::kProfile:
+      std::fill(v, v + m, Leader(0.0).v);
+      break;
+  }
+  return y;
+}
+
+}  // namespace platoon

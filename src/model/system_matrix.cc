@@ -1,0 +1,45 @@
+#include "platoon/model/system_matrix.h"
+
+#include "platoon/model/coupling.h"
+
+namespace platoon {
+
+Eigen::MatrixXd Laplacian(std::int64_t n, double rho, Topology topology) {
+  const Eigen::Index size = n + 1;
+  Eigen::MatrixXd l = Eigen::MatrixXd::Zero(size, size);
+  for (Eigen::Index i = 0; i < size; ++i) {
+    const LaplacianWeights w = LaplacianRow(topology, n, i, rho);
+    l(i, i) += w.diag;
+    if (w.left != 0.0) l(i, (i + size - 1) % size) -= w.left;
+    if (w.right != 0.0) l(i, (i + 1) % size) -= w.right;
+  }
+  return l;
+}
+
+Eigen::MatrixXd SystemMatrix(const PlatoonParams& params) {
+  const Coupling coupling(params);
+  const Eigen::Index m = params.vehicles();
+  Eigen::MatrixXd sys = Eigen::MatrixXd::Zero(params.order * m, params.order * m);
+  const Eigen::Index last = (params.order - 1) * m;  // the block row of the coupling
+  for (Eigen::Index i = 0; i < m; ++i) {
+    sys(i, m + i) = 1.0;
+    if (params.order == 3) sys(m + i, 2 * m + i) = 1.0;
+    const CouplingRow r = coupling.row(i);
+    // Every vehicle, the path leader included, has its friction; the leader has no coupling.
+    if (params.order == 3) sys(last + i, 2 * m + i) = -r.friction;
+    if (r.x.diag == 0.0) continue;
+    const Eigen::Index left = (i + m - 1) % m, right = (i + 1) % m;
+    sys(last + i, i) -= r.gx * r.x.diag;
+    sys(last + i, m + i) -= r.gv * r.v.diag;
+    // -gx_i (Lx)_{i,i-1} = gx_i left_i; the ring's wrap-around indices come from the modulo.
+    sys(last + i, left) += r.gx * r.x.left;
+    sys(last + i, m + left) += r.gv * r.v.left;
+    if (r.x.right != 0.0 || r.v.right != 0.0) {
+      sys(last + i, right) += r.gx * r.x.right;
+      sys(last + i, m + right) += r.gv * r.v.right;
+    }
+  }
+  return sys;
+}
+
+}  // namespace platoon

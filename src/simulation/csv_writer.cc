@@ -1,0 +1,40 @@
+#include "platoon/simulation/csv_writer.h"
+
+#include <fmt/format.h>
+
+#include <iterator>
+
+namespace platoon {
+
+CsvTrajectoryWriter::CsvTrajectoryWriter(std::ostream& out, std::vector<std::int64_t> vehicles,
+                                         std::vector<Quantity> quantities)
+    : out_(out), vehicles_(std::move(vehicles)), quantities_(std::move(quantities)) {}
+
+void CsvTrajectoryWriter::WriteHeader() {
+  line_.assign(1, 't');
+  for (std::int64_t i : vehicles_) {
+    for (Quantity q : quantities_)
+      fmt::format_to(std::back_inserter(line_), ",{}_{}", QuantityName(q), i);
+  }
+  line_ += '\n';
+  out_.write(line_.data(), static_cast<std::streamsize>(line_.size()));
+}
+
+void CsvTrajectoryWriter::WriteRow(const StateView& state) {
+  line_.clear();
+  auto it = std::back_inserter(line_);
+  fmt::format_to(it, "{}", state.t());
+  for (std::int64_t i : vehicles_) {
+    for (Quantity q : quantities_) {
+      const double value = q == Quantity::kSpacingError ? state.e(i)
+                           : q == Quantity::kPosition   ? state.x(i)
+                                                        : state.v(i);
+      fmt::format_to(it, ",{}", value);
+    }
+  }
+  line_ += '\n';
+  out_.write(line_.data(), static_cast<std::streamsize>(line_.size()));
+  ++rows_;
+}
+
+}  // namespace platoon

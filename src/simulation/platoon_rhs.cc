@@ -1,0 +1,89 @@
+#include "platoon/simulation/platoon_rhs.h"
+
+#include <algorithm>
+
+namespace platoon {
+namespace {
+
+// eps_i = -gx_i (Lx z)_i - gv_i (Lv v)_i for a row with both neighbours, distributed over the
+// neighbours as the interior loop computes it (so boundary and interior rows round alike).
+inline double Eps(const CouplingRow& r, double zl, double zc, double zr, double vl, double vc,
+                  double vr) {
+  return (r.gx * r.x.left) * zl - r.gx * zc + (r.gx * r.x.right) * zr + (r.gv * r.v.left) * vl -
+         r.gv * vc + (r.gv * r.v.right) * vr;
+}
+
+// The same for the path's tail row, which has no right neighbour.
+inline double TailEps(const CouplingRow& r, double zl, double zc, double vl, double vc) {
+  return r.gx * (r.x.left * zl - zc) + r.gv * (r.v.left * vl - vc);
+}
+
+}  // namespace
+
+PlatoonRhs::PlatoonRhs(const PlatoonParams& params, const Scenario& scenario)
+    : params_(params), coupling_(params), scenario_(&scenario) {}
+
+// AVX2 and baseline clones chosen at load time. Neither enables FMA, so both clones round
+// identically and results do not depend on the CPU.
+__attribute__((target_clones("avx2", "default"))) void PlatoonRhs::Evaluate(
+    const double* __restrict y, double* __restrict dydt, double t) const {
+  const std::int64_t n = params_.n;
+  const std::int64_t m = n + 1;
+  const bool third = params_.order == 3;
+  const double* __restrict z = y;
+  const double* __restrict v = y + m;
+  const double* __restrict w = y + 2 * m;  // z'' (order 3 only)
+  double* __restrict dz = dydt;
+  double* dv = dydt + m;  // may alias `out` for order 2
+  // The block that receives the coupling: z''' for order 3, z'' for order 2.
+  double* __restrict out = dydt + (params_.order - 1) * m;
+  const Coupling& c = coupling_;
+
+  std::copy(v, v + m, dz);
+  if (third) std::copy(w, w + m, dv);
+  const auto finish = [&](std::int64_t i, const CouplingRow& r, double eps) {
+    out[i] = third ? eps - r.friction * w[i] : eps;
+  };
+
+  double z0 = z[0], v0 = v[0];
+  if (!c.ring()) {
+    const LeaderState leader = scenario_->Leader(t);
+    z0 = leader.z;
+    v0 = leader.v;
+    dz[0] = leader.v;
+    if (third) {
+      dv[0] = leader.a;
+      out[0] = 0.0;
+    } else {
+      out[0] = leader.a;
+    }
+    // Row 1 reads the leader from the scenario, not from the state.
+    if (n >= 2) finish(1, c.row(1), Eps(c.row(1), z0, z[1], z[2], v0, v[1], v[2]));
+  }
+  for (const Coupling::Neighbours& b : c.BoundaryRows()) {
+    const CouplingRow r = c.row(b.i);
+    const double zl = !c.ring() && b.left == 0 ? z0 : z[b.left];
+    const double vl = !c.ring() && b.left == 0 ? v0 : v[b.left];
+    finish(b.i, r,
+           b.right < 0 ? TailEps(r, zl, z[b.i], vl, v[b.i])
+                       : Eps(r, zl, z[b.i], z[b.right], vl, v[b.i], v[b.right]));
+  }
+  if (c.ring() && n >= 2) finish(1, c.row(1), Eps(c.row(1), z[0], z[1], z[2], v[0], v[1], v[2]));
+
+  // Interior rows 2..N-1: the hot loop, branch-free and vectorizable.
+  c.ForInterior(2, n - 1, [&](std::int64_t first, std::int64_t last, const auto& rows) {
+    if (third) {
+      for (std::int64_t i = first; i <= last; ++i) {
+        const CouplingRow r = rows(i);
+        out[i] = Eps(r, z[i - 1], z[i], z[i + 1], v[i - 1], v[i], v[i + 1]) - r.friction * w[i];
+      }
+    } else {
+      for (std::int64_t i = first; i <= last; ++i) {
+        const CouplingRow r = rows(i);
+        out[i] = Eps(r, z[i - 1], z[i], z[i + 1], v[i - 1], v[i], v[i + 1]);
+      }
+    }
+  });
+}
+
+}  // namespace platoon

@@ -1,0 +1,209 @@
+#include "platoon/simulation/simulator.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "platoon/common/validation.h"
+#include "platoon/simulation/rational_integrator.h"
+#include "platoon/simulation/stepper.h"
+
+namespace platoon {
+namespace {
+
+// max_i |z_0 - z_i| of the user's state y at t, or +inf when a position is not finite. Only
+// positions are checked: a non-finite velocity or acceleration reaches them within one step.
+double MaxSpacingError(const PlatoonParams& params, const Scenario& scenario, double t,
+                       const std::vector<double>& y) {
+  const std::int64_t m = params.vehicles();
+  const double z0 = params.topology == Topology::kPath ? scenario.Leader(t).z : y[0];
+  double worst = 0.0;
+  bool finite = std::isfinite(z0);
+  for (std::int64_t i = 1; i < m; ++i) {
+    const double d = std::abs(z0 - y[i]);
+    worst = d > worst ? d : worst;
+    finite &= d <= HUGE_VAL;  // false for NaN
+  }
+  return finite ? worst : HUGE_VAL;
+}
+
+bool UseRational(const PlatoonParams& params, const Scenario& scenario,
+                 const SolverOptions& options) {
+  if (options.integrator == Integrator::kRational) return true;
+  // auto avoids the rational method below its round-off floor (rational_integrator.h).
+  return options.integrator == Integrator::kAuto && RationalIntegratorApplies(params, scenario) &&
+         options.rtol >= kRationalRtolFloor;
+}
+
+}  // namespace
+
+std::string_view StatusName(SimulationStatus status) {
+  switch (status) {
+    case SimulationStatus::kCompleted:
+      return "completed";
+    case SimulationStatus::kDiverged:
+      return "diverged";
+    case SimulationStatus::kStepLimit:
+      return "step_limit";
+  }
+  return "completed";
+}
+
+std::string_view IntegratorName(Integrator integrator) {
+  switch (integrator) {
+    case Integrator::kAuto:
+      return "auto";
+    case Integrator::kDopri5:
+      return "dopri5";
+    case Integrator::kRational:
+      return "rational";
+  }
+  return "auto";
+}
+
+Integrator ParseIntegrator(std::string_view text, std::string_view field) {
+  if (text == "auto") return Integrator::kAuto;
+  if (text == "dopri5") return Integrator::kDopri5;
+  if (text == "rational") return Integrator::kRational;
+  ThrowInvalid(field, fmt::format("\"{}\"", text), "must be \"auto\", \"dopri5\" or \"rational\"");
+}
+
+void SolverOptions::Validate() const {
+  RequirePositive("rtol", rtol);
+  RequirePositive("atol", atol);
+  RequireFinite("divergence_bound", divergence_bound);
+  if (divergence_bound < 0) ThrowInvalid("divergence_bound", divergence_bound, "must be >= 0");
+  RequireAtLeast("max_steps", max_steps, 1);
+}
+
+double SolverOptions::EffectiveBound(const PlatoonParams& params) const {
+  return divergence_bound > 0 ? divergence_bound : 1e6 * static_cast<double>(params.n);
+}
+
+// The one step loop of every integrator.
+SimulationResult Simulate(const PlatoonParams& params, const Scenario& scenario, double t_end,
+                          const SolverOptions& options, StepObserver& observer) {
+  params.Validate();
+  scenario.Validate(params);
+  options.Validate();
+  RequirePositive("t_end", t_end);
+  const auto wall_start = std::chrono::steady_clock::now();
+  const std::unique_ptr<Stepper> stepper =
+      UseRational(params, scenario, options) ? MakeRationalStepper(params, scenario, options)
+                                             : MakeDopri5Stepper(params, scenario, options);
+  SimulationResult result;
+  const double bound = options.EffectiveBound(params);
+  observer.OnStart(stepper->state());
+
+  std::vector<double> stops = scenario.Breakpoints(t_end);
+  stops.push_back(t_end);
+  double t = 0.0;
+  double h = std::min(1e-3, t_end);
+  bool stopped = false;
+  for (std::size_t segment = 0; segment < stops.size() && !stopped; ++segment) {
+    const double t_stop = stops[segment];
+    stepper->BeginSegment(t);
+    while (t < t_stop) {
+      if (result.stats.steps >= options.max_steps) {
+        result.status = SimulationStatus::kStepLimit;
+        stopped = true;
+        break;
+      }
+      const bool clamped = h >= t_stop - t;
+      const double h_try = clamped ? t_stop - t : h;
+      const double t_new = clamped ? t_stop : t + h_try;
+      const Stepper::Trial trial = stepper->TryStep(t, h_try, t_new);
+      if (!trial.accepted) {
+        ++result.stats.rejected_steps;
+        h = trial.h_next;
+        // A step size that no longer moves t (or is not a number) cannot recover: the error
+        // control has failed on this problem, so the run ends at the step limit.
+        if (!(h > 0) || t + h == t || observer.Done()) {
+          if (!observer.Done()) result.status = SimulationStatus::kStepLimit;
+          stopped = true;
+          break;
+        }
+        continue;
+      }
+      ++result.stats.steps;
+      observer.OnStep(stepper->step());
+      const double worst = MaxSpacingError(params, scenario, t_new, stepper->step().end_state());
+      stepper->Advance();
+      t = t_new;
+      h = clamped ? std::max(h, trial.h_next) : trial.h_next;
+      result.max_abs_spacing_error = std::max(result.max_abs_spacing_error, worst);
+      if (!(worst <= bound)) {
+        result.status = SimulationStatus::kDiverged;
+        stopped = true;
+        break;
+      }
+      if (observer.Done()) {
+        stopped = true;
+        break;
+      }
+    }
+  }
+  result.t_final = t;
+  stepper->Report(result.stats);
+  result.stats.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return result;
+}
+
+StateView::StateView(const PlatoonParams& params, const Scenario& scenario, double t,
+                     const double* y)
+    : t_(t), y_(y), m_(params.vehicles()), spacing_(scenario.spacing) {
+  if (params.topology == Topology::kPath) {
+    const LeaderState leader = scenario.Leader(t);
+    z0_ = leader.z;
+    v0_ = leader.v;
+  } else {
+    z0_ = y[0];
+    v0_ = y[m_];
+  }
+}
+
+std::vector<double> SampleTimes(double t_end, double dt) {
+  RequirePositive("t_end", t_end);
+  RequirePositive("dt", dt);
+  const double count = std::floor(t_end / dt * (1.0 + 1e-12));
+  if (count > 1e9) {
+    ThrowInvalid("dt", dt,
+                 fmt::format("gives more than 1e9 samples for t_end = {}", FormatNumber(t_end)));
+  }
+  std::vector<double> times;
+  times.reserve(static_cast<std::size_t>(count) + 2);
+  for (std::int64_t k = 0; k <= static_cast<std::int64_t>(count); ++k) {
+    times.push_back(std::min(static_cast<double>(k) * dt, t_end));
+  }
+  if (times.back() < t_end) times.push_back(t_end);
+  return times;
+}
+
+Sampler::Sampler(const PlatoonParams& params, const Scenario& scenario, std::vector<double> times,
+                 Sink sink)
+    : params_(params), scenario_(scenario), times_(std::move(times)), sink_(std::move(sink)) {}
+
+void Sampler::OnStart(const std::vector<double>& y0) {
+  while (next_ < times_.size() && times_[next_] <= 0.0) {
+    sink_(StateView(params_, scenario_, times_[next_], y0.data()));
+    ++next_;
+  }
+}
+
+void Sampler::OnStep(const DenseStep& step) {
+  while (next_ < times_.size() && times_[next_] <= step.t1()) {
+    const double t = times_[next_];
+    if (t >= step.t1()) {
+      sink_(StateView(params_, scenario_, t, step.end_state().data()));
+    } else {
+      step.StateAt(t, buffer_);
+      sink_(StateView(params_, scenario_, t, buffer_.data()));
+    }
+    ++next_;
+  }
+}
+
+}  // namespace platoon

@@ -1,0 +1,142 @@
+// End-to-end tests of `platoon stability` and `platoon waves`.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "platoon/analysis/circular_spectrum.h"
+#include "platoon/analysis/stability.h"
+#include "platoon/analysis/wave_speeds.h"
+#include "test_util.h"
+
+namespace platoon {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::RunCli;
+using testing::TempDir;
+
+std::set<std::string> Keys(const nlohmann::json& j) {
+  std::set<std::string> keys;
+  for (auto it = j.begin(); it != j.end(); ++it) keys.insert(it.key());
+  return keys;
+}
+
+TEST(AnalysisCliTest, StabilityJsonHasExactlyTheDocumentedKeys) {
+  const auto run = RunCli(
+      {"stability", "--json", "--n", "30", "--rho-v", "0.33", "--flock", "--flock-n", "10,20,40"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json j = nlohmann::json::parse(run.out);
+  EXPECT_EQ(Keys(j),
+            (std::set<std::string>{"stable", "conditions", "margin", "critical_friction",
+                                   "rho_v_range", "circular_max_real", "path_max_real", "flock"}));
+  EXPECT_TRUE(j["stable"].is_boolean());
+  EXPECT_FALSE(j["stable"].get<bool>());  // III fails for rho_v = 0.33 at a = 2
+  EXPECT_EQ(Keys(j["conditions"]), (std::set<std::string>{"I", "II", "III"}));
+  EXPECT_TRUE(j["conditions"]["I"].get<bool>());
+  EXPECT_TRUE(j["conditions"]["II"].get<bool>());
+  EXPECT_FALSE(j["conditions"]["III"].get<bool>());
+  // The numbers are the library's (full precision through JSON).
+  PlatoonParams p;
+  p.n = 30;
+  p.rho_v = 0.33;
+  const StabilityConditions c = CheckStability(p);
+  EXPECT_EQ(j["margin"].get<double>(), c.margin);
+  EXPECT_EQ(j["critical_friction"].get<double>(), *c.critical_friction);
+  ASSERT_TRUE(j["rho_v_range"].is_array());
+  EXPECT_EQ(j["rho_v_range"][0].get<double>(), c.rho_v_range->first);
+  EXPECT_EQ(j["rho_v_range"][1].get<double>(), c.rho_v_range->second);
+  EXPECT_EQ(j["circular_max_real"].get<double>(), CircularMaxReal(p));
+  EXPECT_TRUE(j["path_max_real"].is_number());
+  const nlohmann::json& f = j["flock"];
+  EXPECT_EQ(Keys(f), (std::set<std::string>{"n", "max_error", "growth", "exponential_rate",
+                                            "power_exponent"}));
+  EXPECT_EQ(f["n"], nlohmann::json::array({10, 20, 40}));
+  EXPECT_EQ(f["max_error"].size(), 3u);
+  EXPECT_TRUE(f["growth"].is_string());
+}
+
+TEST(AnalysisCliTest, StabilityAboveThePathCap) {
+  const auto json = RunCli({"stability", "--json", "--n", "30", "--path-cap", "10"});
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  const nlohmann::json j = nlohmann::json::parse(json.out);
+  EXPECT_TRUE(j["path_max_real"].is_null());
+  EXPECT_THAT(j["path_skipped"].get<std::string>(), HasSubstr("--path-cap 10"));
+  const auto text = RunCli({"stability", "--n", "30", "--path-cap", "10"});
+  EXPECT_EQ(text.exit_code, 2);
+  EXPECT_THAT(text.err, HasSubstr("n = 30 is invalid: must be <= 10 for the dense path spectrum"));
+  const auto skipped = RunCli({"stability", "--n", "30", "--path-cap", "10", "--no-path"});
+  EXPECT_EQ(skipped.exit_code, 0) << skipped.err;
+  EXPECT_THAT(skipped.out, HasSubstr("path spectrum: skipped"));
+}
+
+TEST(AnalysisCliTest, StabilityTextVerdictExitsZeroEvenWhenUnstable) {
+  const auto run = RunCli({"stability", "--friction", "1.7", "--rho-v", "0.33", "--n", "20"});
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.out, HasSubstr("condition III fails"));
+  EXPECT_THAT(run.out, HasSubstr("stable for friction a > 2.141"));
+}
+
+TEST(AnalysisCliTest, WavesWritesOneRowPerMode) {
+  TempDir dir;
+  const std::string out = dir.file("waves.csv");
+  const auto run = RunCli({"waves", "--n", "40", "--out", out, "--json"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json j = nlohmann::json::parse(run.out);
+  const WaveSpeeds w = SignalVelocities(PlatoonParams{});
+  EXPECT_EQ(j["c_plus"].get<double>(), w.c_plus);
+  EXPECT_EQ(j["c_minus"].get<double>(), w.c_minus);
+  EXPECT_EQ(j["n"].get<int>(), 40);
+  EXPECT_EQ(j["modes"].get<int>(), 41);
+  EXPECT_EQ(j["out"].get<std::string>(), out);
+  const testing::Csv csv = testing::ReadCsv(out);
+  EXPECT_EQ(csv.header,
+            (std::vector<std::string>{"m", "phi", "velocity_1", "damping_1", "velocity_2",
+                                      "damping_2", "velocity_3", "damping_3"}));
+  ASSERT_EQ(csv.rows.size(), 41u);
+  EXPECT_TRUE(std::isnan(csv.rows[0][2]));  // phi = 0: no phase velocity
+  // Row m against eq. wvgen applied to the roots computed here; "{}" round-trips exactly.
+  PlatoonParams p;
+  p.n = 40;
+  const std::vector<CircularMode> modes = CircularSpectrum(p);
+  for (std::size_t m = 1; m < csv.rows.size(); ++m) {
+    ASSERT_EQ(csv.rows[m].size(), 8u);
+    EXPECT_EQ(csv.rows[m][0], static_cast<double>(m));
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(csv.rows[m][2 + 2 * k], -modes[m].nu[k].imag() / modes[m].phi);
+      EXPECT_EQ(csv.rows[m][3 + 2 * k], modes[m].nu[k].real());
+    }
+  }
+  const auto text = RunCli({"waves", "--n", "40", "--out", out});
+  EXPECT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_THAT(text.out, HasSubstr("c+ = 1.84164"));
+  EXPECT_THAT(text.out, HasSubstr(out));
+}
+
+TEST(AnalysisCliTest, BadInputExitsWithCode2) {
+  TempDir dir;
+  const std::string out = dir.file("waves.csv");
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"stability", "--rho-x", "1.5"}, "rho_x = 1.5 is invalid"},
+      {{"stability", "--order", "2"}, "order = 2 is invalid"},
+      {{"stability", "--flock-n", "50,20"}, "flock_n = [50, 20] is invalid"},
+      {{"stability", "--path-cap", "0"}, "path_cap = 0 is invalid"},
+      {{"stability", "--n", "abc"}, "n"},
+      {{"waves", "--n", "0", "--out", out}, "n = 0 is invalid"},
+      {{"waves", "--gx", "inf", "--out", out}, "gx = inf is invalid"},
+      {{"waves", "--out", dir.file("missing/dir/w.csv")}, "out"},
+  };
+  for (const auto& [args, message] : cases) {
+    const auto run = RunCli(args);
+    EXPECT_EQ(run.exit_code, 2) << message << ": " << run.err;
+    EXPECT_THAT(run.err, HasSubstr(message));
+  }
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+}  // namespace
+}  // namespace platoon

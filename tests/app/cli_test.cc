@@ -1,0 +1,146 @@
+// End-to-end tests of the `platoon` executable: exit codes, messages, files.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "platoon/simulation/simulator.h"
+#include "test_util.h"
+
+namespace platoon {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::RunCli;
+using testing::TempDir;
+
+TEST(CliTest, HelpDocumentsOptionsWithUnits) {
+  const auto top = RunCli({"--help"});
+  EXPECT_EQ(top.exit_code, 0);
+  EXPECT_THAT(top.out, HasSubstr("simulate"));
+  const auto help = RunCli({"simulate", "--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  for (const char* text :
+       {"--n",       "--friction", "--gx",         "--gv",       "--rho-x",
+        "--rho-v",   "--topology", "--order",      "--scenario", "--leader-velocity",
+        "--vehicle", "--delta",    "--profile",    "--t-end",    "--dt",
+        "--rtol",    "--atol",     "--integrator", "--vehicles", "--quantities",
+        "--out",     "--json",     "[s]",          "[m/s]",      "[1/s]"}) {
+    EXPECT_THAT(help.out, HasSubstr(text));
+  }
+}
+
+struct BadInput {
+  std::vector<std::string> args;
+  std::string message;
+};
+
+TEST(CliTest, BadInputExitsWithCode2AndWritesNoFile) {
+  TempDir dir;
+  const std::string out = dir.file("out.csv");
+  const std::vector<BadInput> cases = {
+      {{"--n", "0"}, "n = 0 is invalid: must be >= 1"},
+      {{"--gx", "nan"}, "gx = nan is invalid: must be a finite number"},
+      {{"--rho-x", "1.2"}, "rho_x = 1.2 is invalid: must be in [0, 1]"},
+      {{"--t-end", "0"}, "t_end = 0 is invalid: must be > 0"},
+      {{"--dt", "-1"}, "dt = -1 is invalid: must be > 0"},
+      {{"--rtol", "0"}, "rtol = 0 is invalid: must be > 0"},
+      {{"--vehicles", "7,300"}, "vehicles = 300 is invalid"},
+      {{"--scenario", "initial", "--vehicle", "251"}, "vehicle = 251 is invalid"},
+      {{dir.file("missing.toml")}, "cannot be read"},
+      {{"--bogus", "1"}, "--bogus"},
+      {{"--integrator", "rk4"}, "integrator = \"rk4\" is invalid: must be \"auto\""},
+      {{"--integrator", "rational", "--friction", "-1"},
+       "integrator = \"rational\" is invalid: needs friction, gx, gv >= 0"},
+  };
+  for (const BadInput& c : cases) {
+    std::vector<std::string> args = {"simulate", "--out", out};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    const auto run = RunCli(args);
+    EXPECT_EQ(run.exit_code, 2) << c.message;
+    EXPECT_THAT(run.err, HasSubstr(c.message));
+    EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << c.message;
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+TEST(CliTest, UnknownTomlKeyIsRejected) {
+  TempDir dir;
+  const std::string toml = dir.file("s.toml");
+  std::ofstream(toml) << "n = 10\nfricton = 2\n";
+  const auto run = RunCli({"simulate", toml, "--out", dir.file("o.csv")});
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.err, HasSubstr("unknown key \"fricton\""));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("o.csv")));
+}
+
+// CSV and JSON written by the CLI parse back to exactly the library's numbers.
+TEST(CliTest, CsvAndJsonParseBackToTheSameNumbers) {
+  TempDir dir;
+  const std::string toml = dir.file("s.toml");
+  std::ofstream(toml) << "n = 15\nrho_v = 0.3\nt_end = 80\ndt = 0.5\nvehicles = [0, 7, 15]\n";
+  const std::string out = dir.file("run.csv");
+  const auto run = RunCli(
+      {"simulate", toml, "--rho-v", "0.35", "--quantities", "e,x,v", "--out", out, "--json"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto j = nlohmann::json::parse(run.out);
+  EXPECT_EQ(j["status"], "completed");
+  EXPECT_EQ(j["parameters"]["n"], 15);
+  EXPECT_EQ(j["parameters"]["rho_v"], 0.35);  // the command line overrides the file
+  EXPECT_EQ(j["parameters"]["t_end"], 80.0);
+  EXPECT_EQ(j["samples"], 161);
+  EXPECT_GT(j["solver"]["steps"].get<int>(), 0);
+
+  const testing::Csv csv = testing::ReadCsv(out);
+  const std::vector<std::string> header = {"t",   "e_0", "x_0",  "v_0",  "e_7",
+                                           "x_7", "v_7", "e_15", "x_15", "v_15"};
+  EXPECT_EQ(csv.header, header);
+  ASSERT_EQ(csv.rows.size(), 161u);
+
+  PlatoonParams p;
+  p.n = 15;
+  p.rho_v = 0.35;
+  Scenario s;
+  std::vector<std::vector<double>> expected;
+  Sampler sampler(p, s, SampleTimes(80, 0.5), [&](const StateView& st) {
+    std::vector<double> row = {st.t()};
+    for (std::int64_t i : {0, 7, 15}) {
+      row.insert(row.end(), {st.e(i), st.x(i), st.v(i)});
+    }
+    expected.push_back(row);
+  });
+  const SimulationResult r = Simulate(p, s, 80, SolverOptions{}, sampler);
+  EXPECT_EQ(csv.rows, expected);
+  EXPECT_EQ(j["solver"]["steps"], r.stats.steps);
+  EXPECT_EQ(j["max_abs_spacing_error"].get<double>(), r.max_abs_spacing_error);
+}
+
+TEST(CliTest, CsvGoesToStdoutWithoutOut) {
+  const auto run = RunCli({"simulate", "--n", "3", "--t-end", "2", "--vehicles", "3"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const testing::Csv csv = testing::ParseCsv(run.out);
+  EXPECT_EQ(csv.header, (std::vector<std::string>{"t", "e_3"}));
+  EXPECT_EQ(csv.rows.size(), 3u);
+  EXPECT_THAT(run.err, HasSubstr("completed"));
+}
+
+TEST(CliTest, DivergedRunExitsWithCode3) {
+  TempDir dir;
+  const auto run =
+      RunCli({"simulate", "--topology", "circular", "--n",     "30",    "--friction",
+              "3",        "--gx",       "2",        "--gv",    "3",     "--rho-x",
+              "0.33",     "--rho-v",    "0.33",     "--t-end", "1e6",   "--dt",
+              "100",      "--vehicles", "30",       "--json",  "--out", dir.file("d.csv")});
+  EXPECT_EQ(run.exit_code, 3) << run.err;
+  const auto j = nlohmann::json::parse(run.out);
+  EXPECT_EQ(j["status"], "diverged");
+  EXPECT_LT(j["t_final"].get<double>(), 1e6);
+  EXPECT_TRUE(std::filesystem::exists(dir.file("d.csv")));
+}
+
+}  // namespace
+}  // namespace platoon
