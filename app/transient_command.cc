@@ -1,6 +1,7 @@
 #include <fmt/format.h>
 
 #include <unistd.h>
+#include <cmath>
 #include <iostream>
 #include <limits>
 #include <memory>
@@ -9,10 +10,10 @@
 #include "cli_support.h"
 #include "commands.h"
 #include "platoon/analysis/json.h"
-#include "platoon/common/output_file.h"
-#include "platoon/study/sweep.h"
 #include "platoon/analysis/transient.h"
+#include "platoon/common/output_file.h"
 #include "platoon/common/validation.h"
+#include "platoon/study/sweep.h"
 
 namespace platoon::cli {
 namespace {
@@ -64,34 +65,45 @@ int RunTransient(const TransientArgs& args) {
     j["n"] = n;
     all.push_back(j);
     const auto& m = r.measured;
-    const auto at = [](const std::vector<double>& v, std::size_t k) {
-      return k < v.size() ? v[k] : std::numeric_limits<double>::quiet_NaN();
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const auto at = [nan](const std::vector<double>& v, std::size_t k) {
+      return k < v.size() ? v[k] : nan;
     };
+    // Empty where a value does not exist (no prediction, a window not reached).
+    const auto cell = [](double x) { return std::isfinite(x) ? FormatNumber(x) : std::string(); };
+    const TransientPrediction p =
+        r.predicted.value_or(TransientPrediction{nan, nan, nan, nan, nan, nan, nan});
+    const TransientRelativeErrors e =
+        r.relative_errors.value_or(TransientRelativeErrors{nan, {}, nan});
     table += fmt::format(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", n,
-        FormatNumber(r.predicted.first_amplitude), FormatNumber(at(m.amplitudes, 0)),
-        FormatNumber(r.predicted.amplitude_ratio), FormatNumber(at(m.amplitude_ratios, 0)),
-        FormatNumber(at(m.amplitude_ratios, 1)), FormatNumber(r.predicted.half_period),
-        FormatNumber(m.half_period), FormatNumber(r.predicted.total_abs_error),
-        FormatNumber(m.total_abs_error), FormatNumber(r.relative_errors.first_amplitude),
-        FormatNumber(at(r.relative_errors.amplitude_ratios, 0)),
-        FormatNumber(at(r.relative_errors.amplitude_ratios, 1)),
-        FormatNumber(r.relative_errors.half_period), m.converged ? "true" : "false");
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", n, cell(p.first_amplitude),
+        cell(at(m.amplitudes, 0)), cell(p.amplitude_ratio), cell(at(m.amplitude_ratios, 0)),
+        cell(at(m.amplitude_ratios, 1)), cell(p.half_period),
+        cell(m.half_period_found ? m.half_period : nan), cell(p.total_abs_error),
+        cell(m.total_abs_error), cell(e.first_amplitude), cell(at(e.amplitude_ratios, 0)),
+        cell(at(e.amplitude_ratios, 1)), cell(e.half_period), m.converged ? "true" : "false");
     if (!args.json) {
+      const auto num = [](double x, int digits) {
+        return std::isfinite(x) ? fmt::format("{:.{}g}", x, digits) : std::string("-");
+      };
+      if (r.predicted) {
+        fmt::print("N = {}: c+ = {:.6g}, c- = {:.6g} vehicles/s\n", n, p.c_plus, p.c_minus);
+      } else {
+        fmt::print("N = {}: predictions not applicable: {}\n", n, r.prediction_reason);
+      }
       fmt::print(
-          "N = {}: c+ = {:.6g}, c- = {:.6g} vehicles/s\n"
-          "  half period T      predicted {:<14.8g} measured {:.8g}\n"
-          "  first amplitude A1 predicted {:<14.8g} measured {:.8g}\n"
-          "  ratio A2/A1        predicted {:<14.8g} measured {:.8g}\n"
-          "  ratio A3/A2        predicted {:<14.8g} measured {:.8g}\n"
-          "  total abs error E  predicted {:<14.8g} measured {:.10g} (tail {:.2g}, {})\n"
+          "  half period T      predicted {:<14} measured {}\n"
+          "  first amplitude A1 predicted {:<14} measured {}\n"
+          "  ratio A2/A1        predicted {:<14} measured {}\n"
+          "  ratio A3/A2        predicted {:<14} measured {}\n"
+          "  total abs error E  predicted {:<14} measured {:.10g} (tail {:.2g}, {})\n"
           "  simulated to t = {:.6g} s: {}, {} steps, {:.3f} s\n",
-          n, r.predicted.c_plus, r.predicted.c_minus, r.predicted.half_period, m.half_period,
-          r.predicted.first_amplitude, at(m.amplitudes, 0), r.predicted.amplitude_ratio,
-          at(m.amplitude_ratios, 0), r.predicted.amplitude_ratio, at(m.amplitude_ratios, 1),
-          r.predicted.total_abs_error, m.total_abs_error, m.tail_estimate,
-          m.converged ? "converged" : "horizon reached", m.t_final, StatusName(m.status),
-          m.stats.steps, m.stats.wall_seconds);
+          num(p.half_period, 8), num(m.half_period_found ? m.half_period : nan, 8),
+          num(p.first_amplitude, 8), num(at(m.amplitudes, 0), 8), num(p.amplitude_ratio, 8),
+          num(at(m.amplitude_ratios, 0), 8), num(p.amplitude_ratio, 8),
+          num(at(m.amplitude_ratios, 1), 8), num(p.total_abs_error, 8), m.total_abs_error,
+          m.tail_estimate, m.converged ? "converged" : "horizon reached", m.t_final,
+          StatusName(m.status), m.stats.steps, m.stats.wall_seconds);
     }
   }
   if (file) {

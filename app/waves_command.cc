@@ -11,11 +11,12 @@
 
 #include "cli_support.h"
 #include "commands.h"
+#include "platoon/analysis/applicability.h"
 #include "platoon/analysis/circular_spectrum.h"
-#include "platoon/common/output_file.h"
-#include "platoon/simulation/simulation_spec.h"
-#include "platoon/common/validation.h"
 #include "platoon/analysis/wave_speeds.h"
+#include "platoon/common/output_file.h"
+#include "platoon/common/validation.h"
+#include "platoon/simulation/simulation_spec.h"
 
 namespace platoon::cli {
 namespace {
@@ -27,15 +28,18 @@ struct WavesArgs {
 };
 
 // One CSV row per mode: m, phi, then per root c = -Im(nu)/phi and alpha = Re(nu)
-// (eq. wvgen). At phi = 0 the velocity is undefined and written as nan.
-void WriteModes(std::ostream& os, const std::vector<CircularMode>& modes) {
-  os << "m,phi,velocity_1,damping_1,velocity_2,damping_2,velocity_3,damping_3\n";
-  const double nan = std::numeric_limits<double>::quiet_NaN();
+// (eq. wvgen); `roots` is 3 for order 3 and 2 for the double integrator. At phi = 0 the
+// velocity is undefined and its cell is empty.
+void WriteModes(std::ostream& os, const std::vector<CircularMode>& modes, int roots) {
+  os << "m,phi";
+  for (int r = 1; r <= roots; ++r) os << fmt::format(",velocity_{0},damping_{0}", r);
+  os << '\n';
   for (const CircularMode& mode : modes) {
-    os << fmt::format("{},{}", mode.m, mode.phi);
-    for (const std::complex<double>& nu : mode.nu) {
-      const double velocity = mode.phi == 0.0 ? nan : -nu.imag() / mode.phi;
-      os << fmt::format(",{},{}", velocity, nu.real());
+    os << fmt::format("{},{}", mode.m, FormatNumber(mode.phi));
+    for (int r = 0; r < roots; ++r) {
+      const std::complex<double>& nu = mode.nu[static_cast<std::size_t>(r)];
+      const std::string velocity = mode.phi == 0.0 ? "" : FormatNumber(-nu.imag() / mode.phi);
+      os << fmt::format(",{},{}", velocity, FormatNumber(nu.real()));
     }
     os << '\n';
   }
@@ -46,30 +50,37 @@ int RunWaves(const WavesArgs& args) {
   args.fields.Apply(spec);
   const PlatoonParams& p = spec.model;
   p.Validate();
+  RequireApplies(CircularSpectrumApplies(p), "the circular spectrum");
+  // eq. velc is derived for the third-order vehicle; where it does not apply, c+- are absent
+  // and the reason is reported instead.
+  const Applicability velocities = SignalVelocitiesApply(p);
+  const std::optional<WaveSpeeds> w =
+      velocities ? std::optional<WaveSpeeds>(SignalVelocities(p)) : std::nullopt;
   std::optional<OutputFile> file;
   if (!args.out.empty()) file.emplace(args.out);
-  // eq. velc is derived for the third-order vehicle; for order 2 it does not apply.
-  const WaveSpeeds w = p.order == 3 ? SignalVelocities(p) : WaveSpeeds{};
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  const double c_plus = p.order == 3 && w.real ? w.c_plus : nan;
-  const double c_minus = p.order == 3 && w.real ? w.c_minus : nan;
   const std::int64_t modes = p.vehicles();
   if (file) {
-    WriteModes(file->stream(), CircularSpectrum(p));
+    WriteModes(file->stream(), CircularSpectrum(p), p.order);
     file->Commit();
   }
   if (args.json) {
     nlohmann::json j;
-    j["c_plus"] = c_plus;  // NaN is written as null
-    j["c_minus"] = c_minus;
+    j["c_plus"] = w ? nlohmann::json(w->c_plus) : nlohmann::json(nullptr);
+    j["c_minus"] = w ? nlohmann::json(w->c_minus) : nlohmann::json(nullptr);
+    if (!w) j["c_reason"] = velocities.reason();
     j["n"] = p.n;
     j["modes"] = modes;
     j["out"] = file ? nlohmann::json(args.out) : nlohmann::json(nullptr);
     std::cout << j.dump(2) << '\n';
     return kExitOk;
   }
-  std::cout << fmt::format("signal velocities (eq. velc): c+ = {} vehicles/s, c- = {} vehicles/s\n",
-                           FormatNumber(c_plus), FormatNumber(c_minus));
+  if (w) {
+    std::cout << fmt::format(
+        "signal velocities (eq. velc): c+ = {} vehicles/s, c- = {} vehicles/s\n",
+        FormatNumber(w->c_plus), FormatNumber(w->c_minus));
+  } else {
+    std::cout << "signal velocities (eq. velc): not applicable: " << velocities.reason() << '\n';
+  }
   if (file) {
     std::cout << fmt::format("wrote {} modes (m = 0..{}) to {}\n", modes, p.n, args.out);
   } else {
@@ -94,8 +105,9 @@ Runner AddWavesCommand(CLI::App& app) {
                   "atomically)");
   cmd->footer(
       "Roots are listed per mode by real part, descending (not continued along branches). The "
-      "m = 0 row has velocity nan (phi = 0). Order 2 has two roots per mode (the third columns "
-      "are nan) and no c+-. The topology option is ignored (always the ring).");
+      "m = 0 row has empty velocity cells (phi = 0). Order 2 has two roots per mode (two pairs "
+      "of columns) and no c+- (c_plus, c_minus null with c_reason). The topology option is "
+      "ignored (always the ring).");
   return [args]() { return RunWaves(*args); };
 }
 

@@ -145,7 +145,11 @@ Csv ParseCsv(const std::string& text) {
       continue;
     }
     std::vector<double> row;
-    for (const std::string& c : cells) row.push_back(std::strtod(c.c_str(), nullptr));
+    // An empty cell is a missing value.
+    for (const std::string& c : cells) {
+      row.push_back(c.empty() ? std::numeric_limits<double>::quiet_NaN()
+                              : std::strtod(c.c_str(), nullptr));
+    }
     csv.rows.push_back(std::move(row));
   }
   return csv;

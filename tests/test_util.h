@@ -60,7 +60,7 @@ class TempDir {
 // The whole content of a file (empty when it cannot be read).
 std::string Slurp(const std::string& path);
 
-// Reads a CSV file into a header and rows of doubles.
+// Reads a CSV file into a header and rows of doubles (empty cells are NaN).
 struct Csv {
   std::vector<std::string> header;
   std::vector<std::vector<double>> rows;

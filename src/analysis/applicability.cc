@@ -1,48 +1,47 @@
 #include "platoon/analysis/applicability.h"
 
-#include <fmt/format.h>
-
-#include <cmath>
-#include <stdexcept>
+#include "platoon/common/validation.h"
 
 namespace platoon {
 namespace {
 
-constexpr const char* kIdentical =
-    "it assumes identical vehicles, and per-vehicle parameters differ from the scalars";
+Applicability NotIdentical() {
+  return Applicability::No("per_vehicle", "(per-vehicle parameters)",
+                           "it assumes identical vehicles, and some vehicle's parameters differ "
+                           "from the scalars");
+}
 
 }  // namespace
 
 Applicability StabilityTheoremApplies(const PlatoonParams& p) {
   if (p.order != 3) {
-    return Applicability::No(fmt::format(
-        "order = {}: Theorem stability-3rd-order is for the third-order vehicle (order 3)",
-        p.order));
+    return Applicability::No("order", std::to_string(p.order),
+                             "it is for the third-order vehicle (order 3)");
   }
-  if (!p.identical()) return Applicability::No(kIdentical);
+  if (!p.identical()) return NotIdentical();
   return Applicability::Yes();
 }
 
 Applicability SignalVelocitiesApply(const PlatoonParams& p) {
   if (p.order != 3) {
-    return Applicability::No(fmt::format(
-        "order = {}: eq. velc is derived for the third-order vehicle (order 3)", p.order));
+    return Applicability::No("order", std::to_string(p.order),
+                             "eq. velc is derived for the third-order vehicle (order 3)");
   }
-  if (!p.identical()) return Applicability::No(kIdentical);
+  if (!p.identical()) return NotIdentical();
   if (!(p.friction > 0)) {
-    return Applicability::No(
-        fmt::format("friction = {}: eq. velc divides by the friction a, which must be > 0",
-                    p.friction));
+    return Applicability::No("friction", FormatNumber(p.friction),
+                             "eq. velc divides by the friction a, which must be > 0");
   }
   const double gb = p.gv * (1.0 - 2.0 * p.rho_v);
   const double disc = gb * gb + 2.0 * p.friction * p.gx;
   if (!(disc >= 0)) {
-    return Applicability::No(fmt::format(
-        "gv^2 (1 - 2 rho_v)^2 + 2 a gx = {} < 0: the signal velocities of eq. velc are not real",
-        disc));
+    return Applicability::No("gx", FormatNumber(p.gx),
+                             "gv^2 (1 - 2 rho_v)^2 + 2 a gx = " + FormatNumber(disc) +
+                                 " < 0: the signal velocities of eq. velc are not real");
   }
   if (!(p.gx != 0)) {
-    return Applicability::No("gx = 0: then c- = 0 and the half period of eq. period is infinite");
+    return Applicability::No("gx", "0",
+                             "then c- = 0 and the half period of eq. period is infinite");
   }
   return Applicability::Yes();
 }
@@ -50,6 +49,7 @@ Applicability SignalVelocitiesApply(const PlatoonParams& p) {
 Applicability CircularSpectrumApplies(const PlatoonParams& p) {
   if (!p.identical()) {
     return Applicability::No(
+        "per_vehicle", "(per-vehicle parameters)",
         "the Fourier modes diagonalize only circulant Laplacians, i.e. identical vehicles");
   }
   return Applicability::Yes();
@@ -57,14 +57,14 @@ Applicability CircularSpectrumApplies(const PlatoonParams& p) {
 
 Applicability TransientApplies(const PlatoonParams& p) {
   if (p.topology != Topology::kPath) {
-    return Applicability::No(
-        "topology = \"circular\": the leader step needs a driven leader (topology \"path\")");
+    return Applicability::No("topology", "\"circular\"",
+                             "the leader step needs a driven leader (topology \"path\")");
   }
   return Applicability::Yes();
 }
 
 void RequireApplies(const Applicability& a, std::string_view analysis) {
-  if (!a) throw std::invalid_argument(fmt::format("{} does not apply: {}", analysis, a.reason));
+  if (!a) ThrowInvalid(a.field, a.value, std::string(analysis) + " does not apply: " + a.rule);
 }
 
 }  // namespace platoon

@@ -1,5 +1,7 @@
 #include "platoon/analysis/circular_spectrum.h"
 
+#include "platoon/analysis/applicability.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -154,6 +156,7 @@ std::array<std::complex<double>, 3> CubicRoots(double a, std::complex<double> lv
 
 std::vector<CircularMode> CircularSpectrum(const PlatoonParams& params) {
   params.Validate();
+  RequireApplies(CircularSpectrumApplies(params), "the circular spectrum");
   std::vector<CircularMode> modes;
   modes.reserve(static_cast<std::size_t>(params.vehicles()));
   for (std::int64_t m = 0; m <= params.n; ++m) {
@@ -165,6 +168,7 @@ std::vector<CircularMode> CircularSpectrum(const PlatoonParams& params) {
 
 double CircularMaxReal(const PlatoonParams& params) {
   params.Validate();
+  RequireApplies(CircularSpectrumApplies(params), "the circular spectrum");
   // Modes m and N+1-m have complex conjugate coefficients (a is real), hence conjugate roots
   // with the same real parts: half the modes suffice.
   const std::int64_t last = params.vehicles() / 2;

@@ -11,11 +11,11 @@
 #include <stdexcept>
 #include <tuple>
 
-#include "platoon/model/scenario.h"
-#include "platoon/simulation/simulator.h"
-#include "platoon/model/system_matrix.h"
-#include "platoon/common/validation.h"
 #include "platoon/analysis/wave_speeds.h"
+#include "platoon/common/validation.h"
+#include "platoon/model/scenario.h"
+#include "platoon/model/system_matrix.h"
+#include "platoon/simulation/simulator.h"
 
 namespace platoon {
 namespace {
@@ -138,10 +138,7 @@ class EndGapObserver : public StepObserver {
 
 StabilityConditions CheckStability(const PlatoonParams& p) {
   p.Validate();
-  if (p.order != 3) {
-    ThrowInvalid("order", fmt::format("{}", p.order),
-                 "must be 3: Theorem stability-3rd-order is for the third-order vehicle");
-  }
+  RequireApplies(StabilityTheoremApplies(p), "Theorem stability-3rd-order");
   StabilityConditions c;
   c.friction_positive = p.friction > 0;
   c.gx_positive = p.gx > 0;
@@ -227,11 +224,12 @@ FlockProbe ProbeFlockStability(const PlatoonParams& params,
     PlatoonParams p = params;
     p.n = n;
     p.topology = Topology::kPath;
-    const WaveSpeeds w = SignalVelocities(p);
     const double size = static_cast<double>(n);
-    const double horizon = (p.order == 3 && w.real && w.c_plus != 0 && w.c_minus != 0)
-                               ? 8.0 * size * (1.0 / std::abs(w.c_plus) + 1.0 / std::abs(w.c_minus))
-                               : 20.0 * size;
+    double horizon = 20.0 * size;
+    if (SignalVelocitiesApply(p)) {
+      const WaveSpeeds w = SignalVelocities(p);
+      horizon = 8.0 * size * (1.0 / std::abs(w.c_plus) + 1.0 / std::abs(w.c_minus));
+    }
     EndGapObserver observer(scenario, n);
     const SimulationResult result = Simulate(p, scenario, horizon, options, observer);
     const bool diverged =

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "platoon/analysis/applicability.h"
 #include "platoon/common/validation.h"
 #include "step_polynomial.h"
 
@@ -186,14 +187,15 @@ void TransientOptions::Validate() const {
 TransientReport AnalyzeTransient(const PlatoonParams& params, const TransientOptions& options) {
   params.Validate();
   options.Validate();
-  if (params.topology != Topology::kPath) {
-    ThrowInvalid("topology", "\"circular\"",
-                 "must be \"path\" for the transient analysis (the leader step needs a driven "
-                 "leader)");
-  }
+  RequireApplies(TransientApplies(params), "the leader-step transient");
   TransientReport report;
-  report.predicted = PredictTransient(params);
-  const double predicted_t = report.predicted.half_period;
+  const Applicability predictable = SignalVelocitiesApply(params);
+  if (predictable) {
+    report.predicted = PredictTransient(params);
+  } else {
+    report.prediction_reason = predictable.reason();
+  }
+  const double predicted_t = report.predicted ? report.predicted->half_period : 0.0;
   const double fallback_window = std::isfinite(predicted_t) && predicted_t > 0
                                      ? predicted_t
                                      : 10.0 * static_cast<double>(params.n);
@@ -208,8 +210,9 @@ TransientReport AnalyzeTransient(const PlatoonParams& params, const TransientOpt
   m.t_final = sim.t_final;
   m.stats = sim.stats;
 
-  TransientRelativeErrors& r = report.relative_errors;
-  const TransientPrediction& p = report.predicted;
+  if (!report.predicted) return report;
+  TransientRelativeErrors& r = report.relative_errors.emplace();
+  const TransientPrediction& p = *report.predicted;
   r.first_amplitude =
       m.amplitudes.empty() ? kNaN : RelativeError(p.first_amplitude, m.amplitudes[0]);
   for (double ratio : m.amplitude_ratios)

@@ -6,20 +6,17 @@
 namespace platoon {
 
 WaveSpeeds SignalVelocities(const PlatoonParams& p) {
+  p.Validate();
+  RequireApplies(SignalVelocitiesApply(p), "eq. velc (signal velocities)");
   WaveSpeeds w;
   w.beta_v = 1.0 - 2.0 * p.rho_v;
   const double gb = p.gv * w.beta_v;
   const double disc = gb * gb + 2.0 * p.friction * p.gx;
-  if (disc < 0 || p.friction == 0) {
-    w.c_plus = w.c_minus = std::numeric_limits<double>::quiet_NaN();
-    return w;
-  }
   const double root = std::sqrt(disc);
   w.c_plus = (gb + root) / (2.0 * p.friction);
   // c+ c- = -gx / (2a): the product form avoids cancellation when gb ~ -root.
   w.c_minus = -p.gx / (2.0 * p.friction) / w.c_plus;
   if (!std::isfinite(w.c_minus)) w.c_minus = (gb - root) / (2.0 * p.friction);
-  w.real = true;
   return w;
 }
 

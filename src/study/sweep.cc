@@ -9,15 +9,16 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <sstream>
 #include <thread>
 
 #include "platoon/analysis/circular_spectrum.h"
+#include "platoon/analysis/stability.h"
 #include "platoon/common/csv_table.h"
 #include "platoon/common/output_file.h"
-#include "platoon/analysis/stability.h"
 #include "platoon/common/validation.h"
 
 namespace platoon {
@@ -193,11 +194,16 @@ std::vector<std::string> EvaluateMetrics(const PlatoonParams& params,
              "amplitude_ratio_3_2", "converged", "status", "theta_first_amplitude",
              "theta_amplitude_ratio", "theta_amplitude_ratio_3_2", "theta_half_period"})) {
     report = AnalyzeTransient(params, transient);
-  } else {
+  } else if (SignalVelocitiesApply(params)) {
     report.predicted = PredictTransient(params);
   }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const TransientPrediction predicted =
+      report.predicted.value_or(TransientPrediction{nan, nan, nan, nan, nan, nan, nan});
+  const TransientRelativeErrors relative =
+      report.relative_errors.value_or(TransientRelativeErrors{nan, {}, nan});
   StabilityConditions stability;
-  if (needs({"stable", "margin", "critical_friction"}) && params.order == 3) {
+  if (needs({"stable", "margin", "critical_friction"}) && StabilityTheoremApplies(params)) {
     stability = CheckStability(params);
   }
   const TransientMeasurement& m = report.measured;
@@ -213,29 +219,34 @@ std::vector<std::string> EvaluateMetrics(const PlatoonParams& params,
     if (key == "amplitude_ratio") cells.push_back(Cell(at(m.amplitude_ratios, 0)));
     if (key == "amplitude_ratio_3_2") cells.push_back(Cell(at(m.amplitude_ratios, 1)));
     if (key == "theta_amplitude_ratio") {
-      cells.push_back(Cell(at(report.relative_errors.amplitude_ratios, 0)));
+      cells.push_back(Cell(at(relative.amplitude_ratios, 0)));
     }
     if (key == "theta_amplitude_ratio_3_2") {
-      cells.push_back(Cell(at(report.relative_errors.amplitude_ratios, 1)));
+      cells.push_back(Cell(at(relative.amplitude_ratios, 1)));
     }
     if (key == "converged") cells.push_back(m.converged ? "true" : "false");
     if (key == "status") cells.push_back(std::string(StatusName(m.status)));
-    if (key == "predicted_total_abs_error") cells.push_back(Cell(report.predicted.total_abs_error));
-    if (key == "predicted_half_period") cells.push_back(Cell(report.predicted.half_period));
-    if (key == "predicted_first_amplitude") cells.push_back(Cell(report.predicted.first_amplitude));
-    if (key == "predicted_amplitude_ratio") cells.push_back(Cell(report.predicted.amplitude_ratio));
-    if (key == "jhat") cells.push_back(Cell(report.predicted.jhat));
-    if (key == "c_plus") cells.push_back(Cell(report.predicted.c_plus));
-    if (key == "c_minus") cells.push_back(Cell(report.predicted.c_minus));
-    if (key == "theta_first_amplitude")
-      cells.push_back(Cell(report.relative_errors.first_amplitude));
-    if (key == "theta_half_period") cells.push_back(Cell(report.relative_errors.half_period));
-    if (key == "stable") cells.push_back(stability.stable ? "true" : "false");
-    if (key == "margin") cells.push_back(Cell(stability.margin));
+    if (key == "predicted_total_abs_error") cells.push_back(Cell(predicted.total_abs_error));
+    if (key == "predicted_half_period") cells.push_back(Cell(predicted.half_period));
+    if (key == "predicted_first_amplitude") cells.push_back(Cell(predicted.first_amplitude));
+    if (key == "predicted_amplitude_ratio") cells.push_back(Cell(predicted.amplitude_ratio));
+    if (key == "jhat") cells.push_back(Cell(predicted.jhat));
+    if (key == "c_plus") cells.push_back(Cell(predicted.c_plus));
+    if (key == "c_minus") cells.push_back(Cell(predicted.c_minus));
+    if (key == "theta_first_amplitude") cells.push_back(Cell(relative.first_amplitude));
+    if (key == "theta_half_period") cells.push_back(Cell(relative.half_period));
+    if (key == "stable") {
+      cells.push_back(!StabilityTheoremApplies(params) ? "" : stability.stable ? "true" : "false");
+    }
+    if (key == "margin") {
+      cells.push_back(StabilityTheoremApplies(params) ? Cell(stability.margin) : "");
+    }
     if (key == "critical_friction") {
       cells.push_back(stability.critical_friction ? Cell(*stability.critical_friction) : "");
     }
-    if (key == "circular_max_real") cells.push_back(Cell(CircularMaxReal(params)));
+    if (key == "circular_max_real") {
+      cells.push_back(CircularSpectrumApplies(params) ? Cell(CircularMaxReal(params)) : "");
+    }
   }
   return cells;
 }

@@ -8,8 +8,8 @@
 #include <random>
 
 #include "platoon/analysis/stability.h"
-#include "platoon/model/system_matrix.h"
 #include "platoon/analysis/wave_speeds.h"
+#include "platoon/model/system_matrix.h"
 #include "test_util.h"
 
 namespace platoon {
@@ -179,7 +179,7 @@ TEST(CubicRootsTest, SmallPhiRootsAreAccurate) {
     }
     ASSERT_EQ(small.size(), 2u);
     const WaveSpeeds w = SignalVelocities(p);
-    ASSERT_TRUE(w.real);
+    ASSERT_TRUE(SignalVelocitiesApply(p));
     const std::vector<Complex> taylor = {Complex(0.0, -w.c_plus * phi),
                                          Complex(0.0, -w.c_minus * phi)};
     const auto dist = MatchedDistances(taylor, small);

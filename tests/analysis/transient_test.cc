@@ -170,10 +170,11 @@ TEST(TransientTest, RelativeErrorsFallAsNGrows) {
     PlatoonParams p;
     p.n = n;
     const TransientReport r = AnalyzeTransient(p, TransientOptions{});
-    EXPECT_LT(r.relative_errors.first_amplitude, last_a1) << n;
-    EXPECT_LT(r.relative_errors.half_period, last_t) << n;
-    last_a1 = r.relative_errors.first_amplitude;
-    last_t = r.relative_errors.half_period;
+    ASSERT_TRUE(r.relative_errors.has_value());
+    EXPECT_LT(r.relative_errors->first_amplitude, last_a1) << n;
+    EXPECT_LT(r.relative_errors->half_period, last_t) << n;
+    last_a1 = r.relative_errors->first_amplitude;
+    last_t = r.relative_errors->half_period;
   }
   EXPECT_LT(last_a1, std::log(0.05));  // A_1 within 5% at N = 200
 }

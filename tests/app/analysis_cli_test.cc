@@ -98,7 +98,7 @@ TEST(AnalysisCliTest, WavesWritesOneRowPerMode) {
             (std::vector<std::string>{"m", "phi", "velocity_1", "damping_1", "velocity_2",
                                       "damping_2", "velocity_3", "damping_3"}));
   ASSERT_EQ(csv.rows.size(), 41u);
-  EXPECT_TRUE(std::isnan(csv.rows[0][2]));  // phi = 0: no phase velocity
+  EXPECT_TRUE(std::isnan(csv.rows[0][2]));  // phi = 0: no phase velocity (empty cell)
   // Row m against eq. wvgen applied to the roots computed here; "{}" round-trips exactly.
   PlatoonParams p;
   p.n = 40;

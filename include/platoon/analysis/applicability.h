@@ -5,6 +5,8 @@
 // transient report, a metric in a sweep) carry the reason instead of a number.
 
 #include <string>
+#include <string_view>
+#include <utility>
 
 #include "platoon/model/platoon_params.h"
 
@@ -12,10 +14,17 @@ namespace platoon {
 
 struct Applicability {
   bool applies = true;
-  std::string reason;  // why not; empty when it applies
+  // Why not: the input that rules it out (field and value as the user gave them) and the rule.
+  std::string field, value, rule;
+  // "<field> = <value>: <rule>"; empty when it applies.
+  std::string reason() const {
+    return applies ? std::string() : field + " = " + value + ": " + rule;
+  }
   explicit operator bool() const { return applies; }
   static Applicability Yes() { return {}; }
-  static Applicability No(std::string why) { return {false, std::move(why)}; }
+  static Applicability No(std::string field, std::string value, std::string rule) {
+    return {false, std::move(field), std::move(value), std::move(rule)};
+  }
 };
 
 // Theorem stability-3rd-order (conditions I-III, margin, critical friction, admissible rho_v):
@@ -36,7 +45,8 @@ Applicability CircularSpectrumApplies(const PlatoonParams& params);
 // driven.
 Applicability TransientApplies(const PlatoonParams& params);
 
-// Throws std::invalid_argument("<analysis> does not apply: <reason>") unless `a` applies.
+// Unless `a` applies, throws std::invalid_argument
+// "<field> = <value> is invalid: <analysis> does not apply: <rule>".
 void RequireApplies(const Applicability& a, std::string_view analysis);
 
 }  // namespace platoon

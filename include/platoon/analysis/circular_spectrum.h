@@ -44,7 +44,8 @@ struct CircularMode {
 // All N+1 modes m = 0..N of the circular system with the parameters of `params`
 // (params.topology is ignored: this is always the ring of eq. overallSystemCircle).
 // Mode m = 0 holds the trivial eigenvalues 0, 0 (and -a for order 3).
-// Throws std::invalid_argument for invalid parameters.
+// Throws std::invalid_argument for invalid parameters and, with the reason, for per-vehicle
+// parameters (CircularSpectrumApplies: only identical vehicles have circulant Laplacians).
 std::vector<CircularMode> CircularSpectrum(const PlatoonParams& params);
 
 // max Re(nu) over the non-trivial modes m = 1..N of CircularSpectrum(params), computed

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "platoon/analysis/applicability.h"
 #include "platoon/model/platoon_params.h"
 
 namespace platoon {
@@ -50,8 +51,8 @@ struct StabilityConditions {
 
 // Evaluates Theorem stability-3rd-order for `params` (the topology is irrelevant: the theorem
 // is about the circular system and, by Assumption flockUnstab, informs the path system).
-// The theorem is for the third-order vehicle; order 2 throws std::invalid_argument naming
-// `order`. Invalid parameters throw std::invalid_argument.
+// Where StabilityTheoremApplies() says no (order 2, per-vehicle parameters) it throws
+// std::invalid_argument with the reason; invalid parameters throw std::invalid_argument.
 StabilityConditions CheckStability(const PlatoonParams& params);
 
 struct PathSpectrum {

@@ -3,11 +3,13 @@
 // velocities-3rd-order; Section 7, eqs. totalAbsError and totalErrEst).
 
 #include <cstdint>
+#include <optional>
+#include <string>
 #include <vector>
 
+#include "platoon/analysis/wave_speeds.h"
 #include "platoon/model/platoon_params.h"
 #include "platoon/simulation/simulator.h"
-#include "platoon/analysis/wave_speeds.h"
 
 namespace platoon {
 
@@ -51,13 +53,18 @@ struct TransientRelativeErrors {
 };
 
 struct TransientReport {
-  TransientPrediction predicted;
+  // The predictions of Theorem velocities-3rd-order and eq. totalErrEst where they apply
+  // (SignalVelocitiesApply); otherwise absent, with the reason in prediction_reason.
+  std::optional<TransientPrediction> predicted;
+  std::string prediction_reason;
   TransientMeasurement measured;
-  TransientRelativeErrors relative_errors;
+  // Present with the predictions.
+  std::optional<TransientRelativeErrors> relative_errors;
 };
 
 // Simulates the leader step (unit velocity) of the path platoon and measures its transient.
-// The circular topology is rejected (its vehicle 0 is not a driven leader).
+// The circular topology is rejected with the reason of TransientApplies() (its vehicle 0 is
+// not a driven leader).
 TransientReport AnalyzeTransient(const PlatoonParams& params, const TransientOptions& options);
 
 }  // namespace platoon

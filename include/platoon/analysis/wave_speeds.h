@@ -1,6 +1,7 @@
 #pragma once
 // Closed-form wave quantities of the paper's asymptotic analysis (Sections 5-7).
 
+#include "platoon/analysis/applicability.h"
 #include "platoon/model/platoon_params.h"
 
 namespace platoon {
@@ -10,9 +11,9 @@ struct WaveSpeeds {
   // eq. velc: c± = (gv beta_v ± sqrt(gv^2 beta_v^2 + 2 a gx)) / (2 a)  [vehicles/s]
   double c_plus = 0.0;
   double c_minus = 0.0;
-  bool real = false;  // false when gv^2 beta_v^2 + 2 a gx < 0 or a = 0 (no real signal speeds)
 };
 
+// Throws std::invalid_argument with the reason where SignalVelocitiesApply() says no.
 WaveSpeeds SignalVelocities(const PlatoonParams& params);
 
 // eq. jhat: Jhat = 2 a sqrt(1/gx^2 + 2a / (gv^2 beta_v^2 gx)); +inf when beta_v = 0.
@@ -29,6 +30,7 @@ struct TransientPrediction {
   double total_abs_error = 0.0;  // eq. totalErrEst: E = Jhat/12 N (N+1) (4N-1)
 };
 
+// Throws std::invalid_argument with the reason where SignalVelocitiesApply() says no.
 TransientPrediction PredictTransient(const PlatoonParams& params);
 
 }  // namespace platoon
