@@ -6,6 +6,9 @@ packages=(
   libeigen3-dev libboost-dev libnlopt-cxx-dev libcli11-dev nlohmann-json3-dev
   libtomlplusplus-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox python3-numpy python3-scipy
+  pybind11-dev python3-dev python3-pytest python3-matplotlib
+  libopenmpi-dev openmpi-bin
+  libcmark-gfm-dev chromium
 )
 missing=()
 for p in "${packages[@]}"; do
