@@ -11,3 +11,10 @@ target_compile_definitions(platoon_tests PRIVATE
   PLATOON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(platoon_tests platoon_cli)
 gtest_discover_tests(platoon_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# find_package(platoon) from an installed tree, by a project outside this one.
+add_test(NAME InstallTest.FindPackageConsumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install-consumer -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
+set_tests_properties(InstallTest.FindPackageConsumer PROPERTIES TIMEOUT 600)

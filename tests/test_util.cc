@@ -17,35 +17,62 @@ namespace platoon::testing {
 
 Eigen::MatrixXd ReferenceSystemMatrix(const PlatoonParams& p) {
   const int m = static_cast<int>(p.n) + 1;
-  const auto laplacian = [&](double rho) {
+  // Vehicle i's value: its per-vehicle entry (followers 1..N) where given, else the scalar.
+  const auto value = [&](const std::vector<double>& values, double scalar, int i) {
+    return i >= 1 && !values.empty() ? values[static_cast<std::size_t>(i - 1)] : scalar;
+  };
+  // Row i of gain_i * L(rho_i), the paper's Laplacian rows of eqs. lx, lv, lxc.
+  const auto coupling = [&](const std::vector<double>& gains, double gain,
+                            const std::vector<double>& rhos, double rho) {
     Eigen::MatrixXd l = Eigen::MatrixXd::Zero(m, m);
     for (int i = 0; i < m; ++i) {
+      const double g = value(gains, gain, i), r = value(rhos, rho, i);
       const int prev = i - 1;
       const int next = i + 1;
       if (p.topology == Topology::kCircular) {
-        l(i, i) = 1;
-        l(i, (prev + m) % m) += -(1 - rho);
-        l(i, next % m) += -rho;
+        l(i, i) = g;
+        l(i, (prev + m) % m) += -g * (1 - r);
+        l(i, next % m) += -g * r;
       } else if (i == 0) {
         continue;  // the leader listens to nobody
       } else if (i == m - 1) {
-        l(i, prev) = -1;  // regular boundary condition
-        l(i, i) = 1;
+        l(i, prev) = -g;  // regular boundary condition
+        l(i, i) = g;
       } else {
-        l(i, prev) = -(1 - rho);
-        l(i, i) = 1;
-        l(i, next) = -rho;
+        l(i, prev) = -g * (1 - r);
+        l(i, i) = g;
+        l(i, next) = -g * r;
       }
     }
     return l;
   };
+  const VehicleArrays& a = p.per_vehicle;
   const int k = p.order;
   Eigen::MatrixXd sys = Eigen::MatrixXd::Zero(k * m, k * m);
   for (int b = 0; b + 1 < k; ++b) sys.block(b * m, (b + 1) * m, m, m).setIdentity();
-  sys.block((k - 1) * m, 0, m, m) = -p.gx * laplacian(p.rho_x);
-  sys.block((k - 1) * m, m, m, m) = -p.gv * laplacian(p.rho_v);
-  if (k == 3) sys.block(2 * m, 2 * m, m, m) = -p.friction * Eigen::MatrixXd::Identity(m, m);
+  sys.block((k - 1) * m, 0, m, m) = -coupling(a.gx, p.gx, a.rho_x, p.rho_x);
+  sys.block((k - 1) * m, m, m, m) = -coupling(a.gv, p.gv, a.rho_v, p.rho_v);
+  if (k == 3) {
+    for (int i = 0; i < m; ++i) sys(2 * m + i, 2 * m + i) = -value(a.friction, p.friction, i);
+  }
   return sys;
+}
+
+PlatoonParams Heterogeneous(PlatoonParams params, unsigned seed, double spread) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> factor(1.0 - spread, 1.0 + spread);
+  const auto draw = [&](double nominal, bool clip) {
+    std::vector<double> v(static_cast<std::size_t>(params.n));
+    for (double& x : v)
+      x = clip ? std::clamp(nominal * factor(rng), 0.0, 1.0) : nominal * factor(rng);
+    return v;
+  };
+  params.per_vehicle.friction = draw(params.friction, false);
+  params.per_vehicle.gx = draw(params.gx, false);
+  params.per_vehicle.gv = draw(params.gv, false);
+  params.per_vehicle.rho_x = draw(params.rho_x, true);
+  params.per_vehicle.rho_v = draw(params.rho_v, true);
+  return params;
 }
 
 Eigen::VectorXd ExpmSolution(const PlatoonParams& params, const Eigen::VectorXd& y0, double t) {

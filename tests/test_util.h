@@ -18,7 +18,8 @@ namespace platoon::testing {
 // assembled here from the paper's Laplacians independently of the library's SystemMatrix.
 Eigen::VectorXd ExpmSolution(const PlatoonParams& params, const Eigen::VectorXd& y0, double t);
 
-// The dense system matrix of eq. overallSystemPath / overallSystemCircle, built in the test.
+// The dense system matrix of eq. overallSystemPath / overallSystemCircle, built in the test
+// (per-vehicle parameters included: row i uses vehicle i's gains, friction and asymmetries).
 Eigen::MatrixXd ReferenceSystemMatrix(const PlatoonParams& params);
 
 struct Samples {
@@ -35,6 +36,10 @@ Samples Sample(const PlatoonParams& params, const Scenario& scenario,
 // Simulate() with default solver options but `integrator`, observing nothing.
 SimulationResult SimulateWith(const PlatoonParams& params, const Scenario& scenario, double t_end,
                               Integrator integrator);
+
+// Per-vehicle parameters drawn uniformly around the scalars of `params` (factor in
+// [1 - spread, 1 + spread], rho clipped to [0, 1]) with a fixed seed.
+PlatoonParams Heterogeneous(PlatoonParams params, unsigned seed, double spread = 0.3);
 
 struct CliRun {
   int exit_code = -1;

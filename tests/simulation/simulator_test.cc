@@ -21,11 +21,13 @@ struct ExpmCase {
   int order;
   ScenarioKind scenario;
   Integrator integrator;
+  bool heterogeneous = false;  // per-vehicle parameters (testing::Heterogeneous, seed n)
 };
 
 void PrintTo(const ExpmCase& c, std::ostream* os) {
   *os << TopologyName(c.topology) << " order " << c.order << " N " << c.n << " "
-      << ScenarioName(c.scenario) << " " << IntegratorName(c.integrator);
+      << ScenarioName(c.scenario) << " " << IntegratorName(c.integrator)
+      << (c.heterogeneous ? " heterogeneous" : "");
 }
 
 class SimulatorExpmTest : public ::testing::TestWithParam<ExpmCase> {};
@@ -38,6 +40,7 @@ TEST_P(SimulatorExpmTest, MatchesMatrixExponential) {
   p.n = c.n;
   p.topology = c.topology;
   p.order = c.order;
+  if (c.heterogeneous) p = testing::Heterogeneous(p, static_cast<unsigned>(c.n));
   Scenario s;
   s.kind = c.scenario;
   s.vehicle = c.n / 2;
@@ -71,6 +74,10 @@ std::vector<ExpmCase> ExpmCases() {
         for (ScenarioKind k : {ScenarioKind::kLeaderStep, ScenarioKind::kInitial}) {
           cases.push_back({n, t, order, k, Integrator::kDopri5});
           cases.push_back({n, t, order, k, Integrator::kRational});
+          if (n >= 7) {
+            cases.push_back({n, t, order, k, Integrator::kDopri5, true});
+            cases.push_back({n, t, order, k, Integrator::kRational, true});
+          }
         }
       }
     }
@@ -84,7 +91,8 @@ INSTANTIATE_TEST_SUITE_P(AllModels, SimulatorExpmTest, ::testing::ValuesIn(ExpmC
                            return std::string(TopologyName(c.topology)) + "_order" +
                                   std::to_string(c.order) + "_n" + std::to_string(c.n) + "_" +
                                   (c.scenario == ScenarioKind::kInitial ? "initial" : "step") +
-                                  "_" + std::string(IntegratorName(c.integrator));
+                                  "_" + std::string(IntegratorName(c.integrator)) +
+                                  (c.heterogeneous ? "_heterogeneous" : "");
                          });
 
 TEST(SimulatorTest, LeaderIsExactlyAtVelocityTimesTime) {
@@ -184,10 +192,11 @@ TEST(SimulatorTest, SolverStatisticsAreConsistent) {
 // A piecewise-linear leader velocity against an independent truth: on each segment the leader
 // has constant acceleration, which the matrix exponential carries exactly when the leader's
 // z'' row is replaced by z_0''' = 0 and z_0'' is set to the segment's acceleration.
-void ExpectProfileMatchesExpm(Integrator integrator, int order) {
+void ExpectProfileMatchesExpm(Integrator integrator, int order, bool heterogeneous) {
   PlatoonParams p;
   p.n = 8;
   p.order = order;
+  if (heterogeneous) p = testing::Heterogeneous(p, 3);
   Scenario s;
   s.kind = ScenarioKind::kProfile;
   s.profile = {{0.0, 1.0}, {5.0, 1.0}, {12.0, 0.0}, {20.0, 0.5}};
@@ -226,12 +235,15 @@ void ExpectProfileMatchesExpm(Integrator integrator, int order) {
 }
 
 // Both integrators and both orders (the rational one integrates each segment about the
-// steady errors of the leader's acceleration).
+// steady errors of the leader's acceleration), identical and per-vehicle parameters.
 TEST(SimulatorTest, ProfileMatchesSegmentwiseMatrixExponential) {
   for (Integrator integrator : {Integrator::kDopri5, Integrator::kRational}) {
     for (int order : {3, 2}) {
-      SCOPED_TRACE(std::string(IntegratorName(integrator)) + " order " + std::to_string(order));
-      ExpectProfileMatchesExpm(integrator, order);
+      for (bool heterogeneous : {false, true}) {
+        SCOPED_TRACE(std::string(IntegratorName(integrator)) + " order " + std::to_string(order) +
+                     (heterogeneous ? " heterogeneous" : ""));
+        ExpectProfileMatchesExpm(integrator, order, heterogeneous);
+      }
     }
   }
 }

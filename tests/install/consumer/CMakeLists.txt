@@ -1,0 +1,10 @@
+# A project outside the platoon tree that uses an installed platoon through find_package.
+cmake_minimum_required(VERSION 3.22)
+project(platoon_consumer LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+find_package(platoon 0.2 REQUIRED)
+add_executable(consumer main.cc)
+target_link_libraries(consumer PRIVATE platoon::platoon)
+# A single layer is enough for a program that only simulates.
+add_executable(consumer_simulation_only simulation_only.cc)
+target_link_libraries(consumer_simulation_only PRIVATE platoon::simulation)
