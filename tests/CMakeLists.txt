@@ -2,6 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 file(GLOB_RECURSE PLATOON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+# tests/install/consumer is a separate project, built against an installed platoon.
+list(FILTER PLATOON_TEST_SOURCES EXCLUDE REGEX "/install/consumer/")
 add_executable(platoon_tests ${PLATOON_TEST_SOURCES})
 target_include_directories(platoon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(platoon_tests PRIVATE platoon::platoon GTest::gtest GTest::gmock

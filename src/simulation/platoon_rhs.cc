@@ -18,6 +18,26 @@ inline double TailEps(const CouplingRow& r, double zl, double zc, double vl, dou
   return r.gx * (r.x.left * zl - zc) + r.gv * (r.v.left * vl - vc);
 }
 
+// Rows first..last of the coupling block; inlined into each clone of Evaluate with its own
+// restrict-qualified copies of the pointers, so the loop vectorizes without alias checks.
+template <class Rows>
+[[gnu::always_inline]] inline void Interior(const Rows& rows, std::int64_t first,
+                                            std::int64_t last, bool third,
+                                            const double* __restrict z, const double* __restrict v,
+                                            const double* __restrict w, double* __restrict out) {
+  if (third) {
+    for (std::int64_t i = first; i <= last; ++i) {
+      const CouplingRow r = rows(i);
+      out[i] = Eps(r, z[i - 1], z[i], z[i + 1], v[i - 1], v[i], v[i + 1]) - r.friction * w[i];
+    }
+  } else {
+    for (std::int64_t i = first; i <= last; ++i) {
+      const CouplingRow r = rows(i);
+      out[i] = Eps(r, z[i - 1], z[i], z[i + 1], v[i - 1], v[i], v[i + 1]);
+    }
+  }
+}
+
 }  // namespace
 
 PlatoonRhs::PlatoonRhs(const PlatoonParams& params, const Scenario& scenario)
@@ -71,19 +91,10 @@ __attribute__((target_clones("avx2", "default"))) void PlatoonRhs::Evaluate(
   if (c.ring() && n >= 2) finish(1, c.row(1), Eps(c.row(1), z[0], z[1], z[2], v[0], v[1], v[2]));
 
   // Interior rows 2..N-1: the hot loop, branch-free and vectorizable.
-  c.ForInterior(2, n - 1, [&](std::int64_t first, std::int64_t last, const auto& rows) {
-    if (third) {
-      for (std::int64_t i = first; i <= last; ++i) {
-        const CouplingRow r = rows(i);
-        out[i] = Eps(r, z[i - 1], z[i], z[i + 1], v[i - 1], v[i], v[i + 1]) - r.friction * w[i];
-      }
-    } else {
-      for (std::int64_t i = first; i <= last; ++i) {
-        const CouplingRow r = rows(i);
-        out[i] = Eps(r, z[i - 1], z[i], z[i + 1], v[i - 1], v[i], v[i + 1]);
-      }
-    }
-  });
+  c.ForInterior(2, n - 1, [&](std::int64_t first, std::int64_t last, const auto& rows)
+                              __attribute__((always_inline)) {
+                                Interior(rows, first, last, third, z, v, w, out);
+                              });
 }
 
 }  // namespace platoon

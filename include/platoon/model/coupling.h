@@ -67,8 +67,11 @@ class Coupling {
   // 1..N-1), where rows(i) returns CouplingRow i. For identical vehicles rows(i) returns one
   // loop-invariant row, so the caller's loop is the same branch-free, vectorizable code that
   // a hand-written uniform kernel would be.
+  // Always inlined, so that the caller's loop is compiled for the caller's target (the AVX2
+  // clone of a kernel) and keeps its restrict-qualified pointers.
   template <class Body>
-  void ForInterior(std::int64_t first, std::int64_t last, Body&& body) const {
+  [[gnu::always_inline]] inline void ForInterior(std::int64_t first, std::int64_t last,
+                                                 Body&& body) const {
     if (uniform_) {
       const CouplingRow r = interior_;
       body(first, last, [r](std::int64_t) { return r; });
