@@ -1,12 +1,13 @@
 #include "platoon/simulation/rational_integrator.h"
 
+#include <fmt/format.h>
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <stdexcept>
-#include <cmath>
 #include <utility>
 #include <vector>
 
@@ -111,8 +112,7 @@ class ErrorDynamics {
     const bool third = third_;
     coupling().Assemble(
         [&](const CouplingRow& r) {
-          return Coupling::RowTerms{third ? 1.0 + s * r.friction : 1.0, beta * r.gx,
-                                    delta * r.gv};
+          return Coupling::RowTerms{third ? 1.0 + s * r.friction : 1.0, beta * r.gx, delta * r.gv};
         },
         rows_.sub.data(), rows_.diag.data(), rows_.sup.data());
     FactorRows();
@@ -125,8 +125,11 @@ class ErrorDynamics {
   // dominant M-matrix, so Thomas needs no pivoting. Invalidates the factors of Factor().
   // Needs gx_i > 0.
   void SteadyErrors(double a0, double* ep) {
-    coupling().Assemble([](const CouplingRow&) { return Coupling::RowTerms{0.0, 1.0, 0.0}; },
-                        rows_.sub.data(), rows_.diag.data(), rows_.sup.data());
+    coupling().Assemble(
+        [](const CouplingRow&) {
+          return Coupling::RowTerms{0.0, 1.0, 0.0};
+        },
+        rows_.sub.data(), rows_.diag.data(), rows_.sup.data());
     FactorRows();
     ep[0] = 0.0;
     for (std::int64_t i = 1; i <= n_; ++i) {
@@ -431,6 +434,31 @@ bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scen
   return true;
 }
 
+double RationalSteadyOffset(const PlatoonParams& params, const Scenario& scenario) {
+  params.Validate();
+  scenario.Validate(params);
+  if (params.topology == Topology::kCircular || scenario.kind != ScenarioKind::kProfile ||
+      !RationalIntegratorApplies(params, scenario)) {
+    return 0.0;
+  }
+  double max_a0 = 0.0;
+  for (const ProfilePoint& point : scenario.profile)
+    max_a0 = std::max(max_a0, std::abs(scenario.Leader(point.t).a));
+  if (max_a0 == 0.0) return 0.0;
+  // e_p is linear in a0.
+  ErrorDynamics dynamics(params);
+  std::vector<double> ep(static_cast<std::size_t>(params.vehicles()));
+  dynamics.SteadyErrors(1.0, ep.data());
+  double worst = 0.0;
+  for (double e : ep) worst = std::max(worst, std::abs(e));
+  return std::isfinite(worst) ? worst * max_a0 : HUGE_VAL;
+}
+
+bool RationalIntegratorAccurate(const PlatoonParams& params, const Scenario& scenario,
+                                const SolverOptions& options) {
+  return kRationalOffsetRounding * RationalSteadyOffset(params, scenario) <= options.atol;
+}
+
 namespace {
 
 // The rational method behind the driver's Stepper interface. The state it integrates is u of
@@ -569,13 +597,22 @@ class RationalStepper final : public Stepper {
 
 }  // namespace
 
-std::unique_ptr<Stepper> MakeRationalStepper(const PlatoonParams& params,
-                                             const Scenario& scenario,
+std::unique_ptr<Stepper> MakeRationalStepper(const PlatoonParams& params, const Scenario& scenario,
                                              const SolverOptions& options) {
   if (!RationalIntegratorApplies(params, scenario)) {
     ThrowInvalid("integrator", "\"rational\"",
                  "needs friction, gx, gv >= 0 for every vehicle and, for a profile, gx > 0; use "
                  "\"dopri5\"");
+  }
+  if (!RationalIntegratorAccurate(params, scenario, options)) {
+    const double offset = RationalSteadyOffset(params, scenario);
+    ThrowInvalid("integrator", "\"rational\"",
+                 fmt::format("cannot meet atol = {}: the steady spacing errors under the leader's "
+                             "acceleration reach {} m, so rounding of about {} m enters every "
+                             "value (rho_x > 1/2 makes them grow geometrically with N); use "
+                             "\"dopri5\"",
+                             FormatNumber(options.atol), FormatNumber(offset),
+                             FormatNumber(kRationalOffsetRounding * offset)));
   }
   return std::make_unique<RationalStepper>(params, scenario, options);
 }

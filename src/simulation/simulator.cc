@@ -34,7 +34,8 @@ bool UseRational(const PlatoonParams& params, const Scenario& scenario,
   if (options.integrator == Integrator::kRational) return true;
   // auto avoids the rational method below its round-off floor (rational_integrator.h).
   return options.integrator == Integrator::kAuto && RationalIntegratorApplies(params, scenario) &&
-         options.rtol >= kRationalRtolFloor;
+         options.rtol >= kRationalRtolFloor &&
+         RationalIntegratorAccurate(params, scenario, options);
 }
 
 }  // namespace

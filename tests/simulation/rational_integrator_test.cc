@@ -1,5 +1,7 @@
 #include "platoon/simulation/rational_integrator.h"
 
+#include <unsupported/Eigen/MatrixFunctions>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -197,6 +199,62 @@ TEST(RationalIntegratorTest, SameInputGivesBitwiseSameOutput) {
   Simulate(p, Scenario{}, 100.0, opt, a);
   Simulate(p, Scenario{}, 100.0, opt, b);
   EXPECT_EQ(a.states, b.states);
+}
+
+}  // namespace
+}  // namespace platoon
+
+namespace platoon {
+namespace {
+
+// A profile on a path with rho_x > 1/2: the steady errors under the leader's acceleration grow
+// geometrically with N, and the rational method's frame would return a small difference of
+// huge numbers (it gave e_25 = 0.000194 instead of -2.0716 here). auto takes dopri5, which
+// agrees with the segment-wise matrix exponential; the rational integrator refuses the case.
+TEST(RationalIntegratorTest, ProfileWithLargeSteadyOffsetUsesTheReference) {
+  PlatoonParams p;
+  p.n = 48;
+  p.order = 2;
+  p.rho_x = 0.636;
+  p.rho_v = 0.5742;
+  p.gx = 4.626;
+  p.gv = 5.813;
+  Scenario s;
+  s.kind = ScenarioKind::kProfile;
+  s.profile = {{0.0, -0.183}, {48.35, -1.936}};
+  SolverOptions opt;
+  opt.rtol = opt.atol = 1e-10;
+  EXPECT_GT(RationalSteadyOffset(p, s), 1e6);
+  EXPECT_FALSE(RationalIntegratorAccurate(p, s, opt));
+  const auto samples = testing::Sample(p, s, {0.0, 10.69}, opt);
+  ASSERT_EQ(samples.result.status, SimulationStatus::kCompleted);
+  EXPECT_EQ(samples.result.stats.integrator, Integrator::kDopri5);
+  // Order 2 with constant leader acceleration a0 on [0, 48.35): an extra state c' = 0 drives
+  // z_0'' = c, so exp of the augmented matrix carries the leader exactly.
+  const std::int64_t m = p.vehicles();
+  const Eigen::MatrixXd base = testing::ReferenceSystemMatrix(p);
+  Eigen::MatrixXd sys = Eigen::MatrixXd::Zero(base.rows() + 1, base.cols() + 1);
+  sys.topLeftCorner(base.rows(), base.cols()) = base;
+  sys.row(m).setZero();
+  sys(m, 2 * m) = 1.0;
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(2 * m + 1);
+  const std::vector<double> y0 = s.InitialState(p);
+  y.head(2 * m) = Eigen::Map<const Eigen::VectorXd>(y0.data(), 2 * m);
+  y[2 * m] = s.Leader(0.0).a;
+  y = (sys * 10.69).exp() * y;
+  const double e25 = y[0] - y[25];
+  EXPECT_NEAR(e25, -2.0716, 1e-4);
+  EXPECT_NEAR(samples.z[1][0] - samples.z[1][25], e25, 1e-8);
+  opt.integrator = Integrator::kRational;
+  NullObserver null;
+  EXPECT_THROW(Simulate(p, s, 10.69, opt, null), std::invalid_argument);
+  // The paper's braking manoeuvre keeps the rational method: its offsets are moderate.
+  PlatoonParams paper;
+  paper.n = 100;
+  Scenario braking;
+  braking.kind = ScenarioKind::kProfile;
+  braking.profile = {{0, 25}, {30, 25}, {40, 15}, {200, 15}, {220, 25}};
+  EXPECT_TRUE(RationalIntegratorAccurate(paper, braking, SolverOptions{}));
 }
 
 }  // namespace

@@ -34,6 +34,7 @@
 
 #include "platoon/model/platoon_params.h"
 #include "platoon/model/scenario.h"
+#include "platoon/simulation/solver.h"
 
 namespace platoon {
 
@@ -54,9 +55,22 @@ struct RationalMethod {
 inline constexpr double kRationalRtolFloor = 1e-11;
 
 // True when the rational integrator can run this case: friction, gx, gv >= 0 for every vehicle
-// (the diagonal dominance of the solves) and, for a profile, gx > 0 (e_p exists). Every scenario of both
-// topologies qualifies with the paper's gains.
+// (the diagonal dominance of the solves) and, for a profile, gx > 0 (e_p exists). Every scenario of
+// both topologies qualifies with the paper's gains.
 bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scenario);
+
+// On a leader segment with acceleration a0 the method integrates u about the steady errors
+// e_p (gx_i (Lx e_p)_i = a_i a0), and the user's errors are y = (leader) - u - e_p: every value
+// carries the rounding of e_p, about eps |e_p|. For rho_x > 1/2, |e_p| grows geometrically
+// with N (|Lx^-1 1| ~ 1e10 at N = 28, rho_x = 0.69) while the errors themselves stay moderate,
+// so the result would be a small difference of huge numbers. RationalSteadyOffset() is
+// max_i |e_p,i| over the scenario's segments (0 without leader acceleration);
+// RationalIntegratorAccurate() requires kRationalOffsetRounding * that <= atol. auto takes
+// dopri5 otherwise, and the rational integrator, when asked for, refuses the case.
+inline constexpr double kRationalOffsetRounding = 64.0 * 2.220446049250313e-16;
+double RationalSteadyOffset(const PlatoonParams& params, const Scenario& scenario);
+bool RationalIntegratorAccurate(const PlatoonParams& params, const Scenario& scenario,
+                                const SolverOptions& options);
 
 // The integrator itself is a Stepper (stepper.h: MakeRationalStepper), run by Simulate()'s
 // step loop like dopri5.
