@@ -270,3 +270,34 @@ TEST(SimulatorTest, SampleTimesCoverTheIntervalOnAFixedGrid) {
 
 }  // namespace
 }  // namespace platoon
+
+namespace platoon {
+namespace {
+
+// Inputs whose error estimate is not finite from the first step: the step size shrinks to
+// nothing. The driver ends the run (step limit or diverged) instead of retrying forever, for
+// both integrators.
+TEST(SimulatorTest, NonFiniteErrorEstimatesEndTheRun) {
+  PlatoonParams p;
+  p.n = 5;
+  std::vector<Scenario> cases(3);
+  cases[0].leader_velocity = 1e308;
+  cases[1].kind = ScenarioKind::kInitial;
+  cases[1].vehicle = 2;
+  cases[1].delta = 1e308;
+  cases[2].kind = ScenarioKind::kProfile;
+  cases[2].profile = {{0.0, 1.0}, {5e-324, 0.0}};
+  for (Integrator integrator : {Integrator::kAuto, Integrator::kDopri5}) {
+    for (const Scenario& s : cases) {
+      SolverOptions opt;
+      opt.integrator = integrator;
+      NullObserver null;
+      const SimulationResult r = Simulate(p, s, 10.0, opt, null);
+      EXPECT_NE(r.status, SimulationStatus::kCompleted) << ScenarioName(s.kind);
+      EXPECT_LT(r.stats.rejected_steps, 5000) << ScenarioName(s.kind);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace platoon
