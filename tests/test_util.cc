@@ -43,6 +43,10 @@ Eigen::MatrixXd ReferenceSystemMatrix(const PlatoonParams& p) {
         l(i, i) = g;
         l(i, next) = -g * r;
       }
+      if (p.topology == Topology::kPath && i > 0) {  // W (z_i - z_0)
+        l(i, i) += g * p.leader_coupling;
+        l(i, 0) -= g * p.leader_coupling;
+      }
     }
     return l;
   };
@@ -207,6 +211,37 @@ std::vector<double> MatchedDistances(const std::vector<std::complex<double>>& ex
     dist[i] = std::abs(actual[best] - expected[i]);
   }
   return dist;
+}
+
+Eigen::VectorXcd ReferencePositions(const PlatoonParams& params, int disturbance_vehicle,
+                                    std::complex<double> s) {
+  const Eigen::MatrixXd a = ReferenceSystemMatrix(params);
+  const int m = static_cast<int>(params.n) + 1;
+  const int k = params.order;
+  const Eigen::MatrixXcd ac = a.cast<std::complex<double>>();
+  if (disturbance_vehicle < 0) {
+    // The followers' states driven by the leader's (Z_0, s Z_0, s^2 Z_0) with Z_0 = 1.
+    std::vector<int> followers, leader;
+    for (int b = 0; b < k; ++b) {
+      leader.push_back(b * m);
+      for (int i = 1; i < m; ++i) followers.push_back(b * m + i);
+    }
+    const Eigen::MatrixXcd aff = ac(followers, followers);
+    const Eigen::MatrixXcd afl = ac(followers, leader);
+    Eigen::VectorXcd xl(k);
+    for (int b = 0; b < k; ++b) xl(b) = std::pow(s, b);
+    const Eigen::MatrixXcd lhs = s * Eigen::MatrixXcd::Identity(aff.rows(), aff.cols()) - aff;
+    const Eigen::VectorXcd xf = lhs.partialPivLu().solve(afl * xl);
+    Eigen::VectorXcd z(m);
+    z(0) = 1.0;
+    for (int i = 1; i < m; ++i) z(i) = xf(i - 1);
+    return z;
+  }
+  Eigen::VectorXcd b = Eigen::VectorXcd::Zero(k * m);
+  b((k - 1) * m + disturbance_vehicle) = k == 3 ? s : std::complex<double>(1.0);
+  const Eigen::MatrixXcd lhs = s * Eigen::MatrixXcd::Identity(k * m, k * m) - ac;
+  const Eigen::VectorXcd x = lhs.partialPivLu().solve(b);
+  return x.head(m);
 }
 
 }  // namespace platoon::testing

@@ -11,6 +11,17 @@ Applicability NotIdentical() {
                            "from the scalars");
 }
 
+// The paper's analyses are for identical vehicles coupled to their nearest neighbours only.
+Applicability PaperModel(const PlatoonParams& p) {
+  if (p.leader_coupling != 0) {
+    return Applicability::No("leader_coupling", FormatNumber(p.leader_coupling),
+                             "the paper's analysis is for nearest-neighbour coupling "
+                             "(leader_coupling = 0)");
+  }
+  if (!p.identical()) return NotIdentical();
+  return Applicability::Yes();
+}
+
 }  // namespace
 
 Applicability StabilityTheoremApplies(const PlatoonParams& p) {
@@ -18,8 +29,7 @@ Applicability StabilityTheoremApplies(const PlatoonParams& p) {
     return Applicability::No("order", std::to_string(p.order),
                              "it is for the third-order vehicle (order 3)");
   }
-  if (!p.identical()) return NotIdentical();
-  return Applicability::Yes();
+  return PaperModel(p);
 }
 
 Applicability SignalVelocitiesApply(const PlatoonParams& p) {
@@ -27,7 +37,7 @@ Applicability SignalVelocitiesApply(const PlatoonParams& p) {
     return Applicability::No("order", std::to_string(p.order),
                              "eq. velc is derived for the third-order vehicle (order 3)");
   }
-  if (!p.identical()) return NotIdentical();
+  if (const Applicability model = PaperModel(p); !model) return model;
   if (!(p.friction > 0)) {
     return Applicability::No("friction", FormatNumber(p.friction),
                              "eq. velc divides by the friction a, which must be > 0");
@@ -47,6 +57,7 @@ Applicability SignalVelocitiesApply(const PlatoonParams& p) {
 }
 
 Applicability CircularSpectrumApplies(const PlatoonParams& p) {
+  if (p.leader_coupling != 0) return PaperModel(p);
   if (!p.identical()) {
     return Applicability::No(
         "per_vehicle", "(per-vehicle parameters)",

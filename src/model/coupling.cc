@@ -2,11 +2,13 @@
 
 namespace platoon {
 
-LaplacianWeights LaplacianRow(Topology topology, std::int64_t n, std::int64_t i, double rho) {
-  if (topology == Topology::kCircular) return {1.0 - rho, 1.0, rho};
-  if (i == 0) return {0.0, 0.0, 0.0};  // the leader listens to nobody
-  if (i == n) return {1.0, 1.0, 0.0};  // regular boundary condition: z_N - z_{N-1}
-  return {1.0 - rho, 1.0, rho};
+LaplacianWeights LaplacianRow(Topology topology, std::int64_t n, std::int64_t i, double rho,
+                              double leader) {
+  if (topology == Topology::kCircular) return {1.0 - rho, 1.0, rho, 0.0};
+  if (i == 0) return {0.0, 0.0, 0.0, 0.0};  // the leader listens to nobody
+  const double diag = 1.0 + leader;
+  if (i == n) return {1.0, diag, 0.0, leader};  // regular boundary condition: z_N - z_{N-1}
+  return {1.0 - rho, diag, rho, leader};
 }
 
 Coupling::Coupling(const PlatoonParams& params)
@@ -15,13 +17,18 @@ Coupling::Coupling(const PlatoonParams& params)
       order_(params.order),
       uniform_(params.identical()),
       topology_(params.topology),
+      leader_(params.leader_coupling),
       scalars_{params.friction, params.gx, params.gv, params.rho_x, params.rho_v} {
   params.Validate();
-  interior_ = {scalars_.gx,
-               scalars_.gv,
-               scalars_.friction,
-               {1.0 - scalars_.rho_x, 1.0, scalars_.rho_x},
-               {1.0 - scalars_.rho_v, 1.0, scalars_.rho_v}};
+  interior_ = {scalars_.gx, scalars_.gv, scalars_.friction,
+               LaplacianRow(topology_, n_, n_ > 2 ? 1 : 0, scalars_.rho_x, leader_),
+               LaplacianRow(topology_, n_, n_ > 2 ? 1 : 0, scalars_.rho_v, leader_)};
+  if (n_ <= 2) {  // no interior rows; keep the interior row well defined all the same
+    interior_.x = {1.0 - scalars_.rho_x, 1.0 + leader_, scalars_.rho_x, leader_};
+    interior_.v = {1.0 - scalars_.rho_v, 1.0 + leader_, scalars_.rho_v, leader_};
+  }
+  arrays_.diag = 1.0 + leader_;
+  arrays_.leader = leader_;
   if (uniform_) return;
   const auto m = static_cast<std::size_t>(n_ + 1);
   for (auto* v : {&arrays_.gx, &arrays_.gv, &arrays_.friction, &arrays_.xl, &arrays_.xr,
@@ -30,8 +37,8 @@ Coupling::Coupling(const PlatoonParams& params)
   }
   for (std::int64_t i = 0; i <= n_; ++i) {
     const VehicleParams p = params.Vehicle(i);
-    const LaplacianWeights x = LaplacianRow(topology_, n_, i, p.rho_x);
-    const LaplacianWeights v = LaplacianRow(topology_, n_, i, p.rho_v);
+    const LaplacianWeights x = LaplacianRow(topology_, n_, i, p.rho_x, leader_);
+    const LaplacianWeights v = LaplacianRow(topology_, n_, i, p.rho_v, leader_);
     const auto k = static_cast<std::size_t>(i);
     arrays_.gx[k] = p.gx;
     arrays_.gv[k] = p.gv;
@@ -46,12 +53,12 @@ Coupling::Coupling(const PlatoonParams& params)
 CouplingRow Coupling::row(std::int64_t i) const {
   if (!uniform_) {
     CouplingRow r = arrays_.Row(static_cast<std::size_t>(i));
-    if (!ring_ && i == 0) r.x.diag = r.v.diag = 0.0;
+    if (!ring_ && i == 0) r.x = r.v = LaplacianWeights{};
     return r;
   }
   return {scalars_.gx, scalars_.gv, scalars_.friction,
-          LaplacianRow(topology_, n_, i, scalars_.rho_x),
-          LaplacianRow(topology_, n_, i, scalars_.rho_v)};
+          LaplacianRow(topology_, n_, i, scalars_.rho_x, leader_),
+          LaplacianRow(topology_, n_, i, scalars_.rho_v, leader_)};
 }
 
 std::vector<Coupling::Neighbours> Coupling::BoundaryRows() const {

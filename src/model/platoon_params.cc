@@ -24,6 +24,12 @@ void PlatoonParams::Validate() const {
   RequireFinite("gv", gv);
   RequireInRange("rho_x", rho_x, 0.0, 1.0);
   RequireInRange("rho_v", rho_v, 0.0, 1.0);
+  RequireFinite("leader_coupling", leader_coupling);
+  if (leader_coupling < 0) ThrowInvalid("leader_coupling", leader_coupling, "must be >= 0");
+  if (leader_coupling != 0 && topology != Topology::kPath) {
+    ThrowInvalid("leader_coupling", leader_coupling,
+                 "needs topology \"path\" (a ring has no leader to measure)");
+  }
   const auto check = [&](std::string_view name, const std::vector<double>& values, double lo,
                          double hi) {
     if (values.empty()) return;
@@ -51,8 +57,8 @@ VehicleParams PlatoonParams::Vehicle(std::int64_t i) const {
   const auto pick = [i](const std::vector<double>& values, double scalar) {
     return i >= 1 && !values.empty() ? values[static_cast<std::size_t>(i - 1)] : scalar;
   };
-  return {pick(per_vehicle.friction, friction), pick(per_vehicle.gx, gx),
-          pick(per_vehicle.gv, gv), pick(per_vehicle.rho_x, rho_x), pick(per_vehicle.rho_v, rho_v)};
+  return {pick(per_vehicle.friction, friction), pick(per_vehicle.gx, gx), pick(per_vehicle.gv, gv),
+          pick(per_vehicle.rho_x, rho_x), pick(per_vehicle.rho_v, rho_v)};
 }
 
 bool PlatoonParams::identical() const {

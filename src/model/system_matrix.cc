@@ -34,6 +34,9 @@ Eigen::MatrixXd SystemMatrix(const PlatoonParams& params) {
     // -gx_i (Lx)_{i,i-1} = gx_i left_i; the ring's wrap-around indices come from the modulo.
     sys(last + i, left) += r.gx * r.x.left;
     sys(last + i, m + left) += r.gv * r.v.left;
+    // The leader-coupling column: -gx_i (-W) z_0.
+    sys(last + i, 0) += r.gx * r.x.leader;
+    sys(last + i, m) += r.gv * r.v.leader;
     if (r.x.right != 0.0 || r.v.right != 0.0) {
       sys(last + i, right) += r.gx * r.x.right;
       sys(last + i, m + right) += r.gv * r.v.right;

@@ -9,22 +9,22 @@ namespace {
 // neighbours as the interior loop computes it (so boundary and interior rows round alike).
 inline double Eps(const CouplingRow& r, double zl, double zc, double zr, double vl, double vc,
                   double vr) {
-  return (r.gx * r.x.left) * zl - r.gx * zc + (r.gx * r.x.right) * zr + (r.gv * r.v.left) * vl -
-         r.gv * vc + (r.gv * r.v.right) * vr;
+  return (r.gx * r.x.left) * zl - (r.gx * r.x.diag) * zc + (r.gx * r.x.right) * zr +
+         (r.gv * r.v.left) * vl - (r.gv * r.v.diag) * vc + (r.gv * r.v.right) * vr;
 }
 
 // The same for the path's tail row, which has no right neighbour.
 inline double TailEps(const CouplingRow& r, double zl, double zc, double vl, double vc) {
-  return r.gx * (r.x.left * zl - zc) + r.gv * (r.v.left * vl - vc);
+  return r.gx * (r.x.left * zl - r.x.diag * zc) + r.gv * (r.v.left * vl - r.v.diag * vc);
 }
 
 // Rows first..last of the coupling block; inlined into each clone of Evaluate with its own
 // restrict-qualified copies of the pointers, so the loop vectorizes without alias checks.
 template <class Rows>
-[[gnu::always_inline]] inline void Interior(const Rows& rows, std::int64_t first,
-                                            std::int64_t last, bool third,
-                                            const double* __restrict z, const double* __restrict v,
-                                            const double* __restrict w, double* __restrict out) {
+[[gnu::always_inline]] inline void Interior(const Rows& rows, std::int64_t first, std::int64_t last,
+                                            bool third, const double* __restrict z,
+                                            const double* __restrict v, const double* __restrict w,
+                                            double* __restrict out) {
   if (third) {
     for (std::int64_t i = first; i <= last; ++i) {
       const CouplingRow r = rows(i);
@@ -91,10 +91,18 @@ __attribute__((target_clones("avx2", "default"))) void PlatoonRhs::Evaluate(
   if (c.ring() && n >= 2) finish(1, c.row(1), Eps(c.row(1), z[0], z[1], z[2], v[0], v[1], v[2]));
 
   // Interior rows 2..N-1: the hot loop, branch-free and vectorizable.
-  c.ForInterior(2, n - 1, [&](std::int64_t first, std::int64_t last, const auto& rows)
-                              __attribute__((always_inline)) {
-                                Interior(rows, first, last, third, z, v, w, out);
-                              });
+  c.ForInterior(
+      2, n - 1,
+      [&](std::int64_t first, std::int64_t last, const auto& rows)
+          __attribute__((always_inline)) { Interior(rows, first, last, third, z, v, w, out); });
+  // Leader coupling: the z_0 term of every follower row, W (gx_i z_0 + gv_i z_0'), after all
+  // rows are written.
+  if (c.leader_coupling() != 0.0) {
+    for (std::int64_t i = 1; i <= n; ++i) {
+      const CouplingRow r = c.row(i);
+      out[i] += (r.gx * r.x.leader) * z0 + (r.gv * r.v.leader) * v0;
+    }
+  }
 }
 
 }  // namespace platoon

@@ -161,26 +161,27 @@ class ErrorDynamics {
     const auto row = [&](const CouplingRow& c, std::int64_t i, std::int64_t il, std::int64_t ir) {
       const double sgx = s * c.gx, sgv = s * c.gv;
       if (ir < 0) {
-        return third ? r3[i] - sgx * (q(i) - c.x.left * q(il)) - sgv * (r2[i] - c.v.left * r2[il])
-                     : r2[i] - sgx * (r1[i] - c.x.left * r1[il]);
+        return third ? r3[i] - sgx * (c.x.diag * q(i) - c.x.left * q(il)) -
+                           sgv * (c.v.diag * r2[i] - c.v.left * r2[il])
+                     : r2[i] - sgx * (c.x.diag * r1[i] - c.x.left * r1[il]);
       }
-      return third ? r3[i] - sgx * (q(i) - c.x.left * q(il) - c.x.right * q(ir)) -
-                         sgv * (r2[i] - c.v.left * r2[il] - c.v.right * r2[ir])
-                   : r2[i] - sgx * (r1[i] - c.x.left * r1[il] - c.x.right * r1[ir]);
+      return third ? r3[i] - sgx * (c.x.diag * q(i) - c.x.left * q(il) - c.x.right * q(ir)) -
+                         sgv * (c.v.diag * r2[i] - c.v.left * r2[il] - c.v.right * r2[ir])
+                   : r2[i] - sgx * (c.x.diag * r1[i] - c.x.left * r1[il] - c.x.right * r1[ir]);
     };
     coupling().ForInterior(1, n - 1, [&](std::int64_t first, std::int64_t last, const auto& rows) {
       if (third) {
         for (std::int64_t i = first; i <= last; ++i) {
           const CouplingRow c = rows(i);
           const double sgx = s * c.gx, sgv = s * c.gv;
-          out[i] = r3[i] - sgx * (q(i) - c.x.left * q(i - 1) - c.x.right * q(i + 1)) -
-                   sgv * (r2[i] - c.v.left * r2[i - 1] - c.v.right * r2[i + 1]);
+          out[i] = r3[i] - sgx * (c.x.diag * q(i) - c.x.left * q(i - 1) - c.x.right * q(i + 1)) -
+                   sgv * (c.v.diag * r2[i] - c.v.left * r2[i - 1] - c.v.right * r2[i + 1]);
         }
       } else {
         for (std::int64_t i = first; i <= last; ++i) {
           const CouplingRow c = rows(i);
           const double sgx = s * c.gx;
-          out[i] = r2[i] - sgx * (r1[i] - c.x.left * r1[i - 1] - c.x.right * r1[i + 1]);
+          out[i] = r2[i] - sgx * (c.x.diag * r1[i] - c.x.left * r1[i - 1] - c.x.right * r1[i + 1]);
         }
       }
     });

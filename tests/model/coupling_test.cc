@@ -39,6 +39,7 @@ TEST(CouplingTest, PerVehicleSystemMatrixMatchesReferenceAssembly) {
       p.topology = topology;
       p.order = order;
       p = testing::Heterogeneous(p, 17);
+      if (topology == Topology::kPath) p.leader_coupling = 0.4;
       const Coupling coupling(p);
       EXPECT_FALSE(coupling.uniform());
       const Eigen::MatrixXd diff = SystemMatrix(p) - testing::ReferenceSystemMatrix(p);
@@ -58,14 +59,19 @@ TEST(CouplingTest, PerVehicleRightHandSideMatchesMatrix) {
         p.topology = topology;
         p.order = order;
         p = testing::Heterogeneous(p, 5 + static_cast<unsigned>(n));
+        if (topology == Topology::kPath && n != 2) p.leader_coupling = 0.25;
+        // The leader at a nonzero position and velocity, so its coupling terms count.
         Scenario rest;
-        rest.leader_velocity = 0.0;
+        rest.kind = ScenarioKind::kInitial;
+        rest.vehicle = 0;
+        rest.delta = 0.8;
         const PlatoonRhs rhs(p, rest);
         std::vector<double> y(static_cast<std::size_t>(p.state_size()));
         for (std::size_t k = 0; k < y.size(); ++k) y[k] = std::sin(1.0 + 0.7 * k);
         const std::int64_t m = p.vehicles();
-        if (topology == Topology::kPath) {
+        if (topology == Topology::kPath) {  // the driven leader: z_0 = 0.8, at rest
           for (int b = 0; b < order; ++b) y[static_cast<std::size_t>(b * m)] = 0.0;
+          y[0] = 0.8;
         }
         std::vector<double> f(y.size());
         rhs.Evaluate(y.data(), f.data(), 0.0);
@@ -112,6 +118,25 @@ TEST(CouplingTest, EqualArraysReproduceScalarsBitwise) {
     b.Evaluate(y.data(), fb.data(), 2.5);
     EXPECT_EQ(fa, fb) << order;
   }
+}
+
+TEST(CouplingTest, LeaderCouplingAddsTheLeaderToEveryFollowerRow) {
+  PlatoonParams p;
+  p.n = 6;
+  p.leader_coupling = 0.5;
+  const Coupling c(p);
+  for (std::int64_t i = 1; i <= p.n; ++i) {
+    const CouplingRow r = c.row(i);
+    EXPECT_EQ(r.x.diag, 1.5) << i;
+    EXPECT_EQ(r.x.leader, 0.5) << i;
+    EXPECT_EQ(r.x.diag, r.x.left + r.x.right + r.x.leader) << i;  // zero row sum
+  }
+  EXPECT_EQ(c.row(0).x.diag, 0.0);
+  p.topology = Topology::kCircular;
+  EXPECT_THROW(Coupling{p}, std::invalid_argument);
+  p.topology = Topology::kPath;
+  p.leader_coupling = -0.1;
+  EXPECT_THROW(Coupling{p}, std::invalid_argument);
 }
 
 TEST(CouplingTest, RejectsBadPerVehicleArrays) {

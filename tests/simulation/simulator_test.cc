@@ -22,12 +22,14 @@ struct ExpmCase {
   ScenarioKind scenario;
   Integrator integrator;
   bool heterogeneous = false;  // per-vehicle parameters (testing::Heterogeneous, seed n)
+  double leader_coupling = 0.0;
 };
 
 void PrintTo(const ExpmCase& c, std::ostream* os) {
   *os << TopologyName(c.topology) << " order " << c.order << " N " << c.n << " "
       << ScenarioName(c.scenario) << " " << IntegratorName(c.integrator)
-      << (c.heterogeneous ? " heterogeneous" : "");
+      << (c.heterogeneous ? " heterogeneous" : "")
+      << (c.leader_coupling != 0 ? " leader-coupled" : "");
 }
 
 class SimulatorExpmTest : public ::testing::TestWithParam<ExpmCase> {};
@@ -41,6 +43,7 @@ TEST_P(SimulatorExpmTest, MatchesMatrixExponential) {
   p.topology = c.topology;
   p.order = c.order;
   if (c.heterogeneous) p = testing::Heterogeneous(p, static_cast<unsigned>(c.n));
+  p.leader_coupling = c.leader_coupling;
   Scenario s;
   s.kind = c.scenario;
   s.vehicle = c.n / 2;
@@ -78,6 +81,10 @@ std::vector<ExpmCase> ExpmCases() {
             cases.push_back({n, t, order, k, Integrator::kDopri5, true});
             cases.push_back({n, t, order, k, Integrator::kRational, true});
           }
+          if (t == Topology::kPath && n != 2) {
+            cases.push_back({n, t, order, k, Integrator::kDopri5, n >= 7, 0.35});
+            cases.push_back({n, t, order, k, Integrator::kRational, n >= 7, 0.35});
+          }
         }
       }
     }
@@ -92,7 +99,8 @@ INSTANTIATE_TEST_SUITE_P(AllModels, SimulatorExpmTest, ::testing::ValuesIn(ExpmC
                                   std::to_string(c.order) + "_n" + std::to_string(c.n) + "_" +
                                   (c.scenario == ScenarioKind::kInitial ? "initial" : "step") +
                                   "_" + std::string(IntegratorName(c.integrator)) +
-                                  (c.heterogeneous ? "_heterogeneous" : "");
+                                  (c.heterogeneous ? "_heterogeneous" : "") +
+                                  (c.leader_coupling != 0 ? "_leader" : "");
                          });
 
 TEST(SimulatorTest, LeaderIsExactlyAtVelocityTimesTime) {

@@ -28,13 +28,13 @@ struct Applicability {
 };
 
 // Theorem stability-3rd-order (conditions I-III, margin, critical friction, admissible rho_v):
-// the third-order vehicle and identical vehicles.
+// the third-order vehicle, identical vehicles, no leader coupling.
 Applicability StabilityTheoremApplies(const PlatoonParams& params);
 
 // The signal velocities c+- of eq. velc and everything built on them (the predictions of
 // Theorem velocities-3rd-order and eq. totalErrEst, the wave analysis): the third-order
-// vehicle, identical vehicles, a > 0 and real velocities (gv^2 beta_v^2 + 2 a gx >= 0, c+- not
-// zero).
+// vehicle, identical vehicles, no leader coupling, a > 0 and real velocities (gv^2 beta_v^2 + 2 a
+// gx >= 0, c+- not zero).
 Applicability SignalVelocitiesApply(const PlatoonParams& params);
 
 // The circular spectrum (eq. chareqNoPlug, one cubic per Fourier mode): circulant Laplacians,

@@ -11,7 +11,9 @@
 // rho_x_i (rho_v_i):
 //   (L z)_i = z_i - left_i z_{i-1} - right_i z_{i+1},   left_i = 1 - rho_i, right_i = rho_i,
 // with the path's regular boundary row N = [-1, 1] (eqs. lx, lv), a zero row 0 (the leader
-// listens to nobody), and wrap-around indices on the ring (eq. lxc).
+// listens to nobody), and wrap-around indices on the ring (eq. lxc). With leader coupling W
+// (PlatoonParams::leader_coupling, path only) every follower row also holds W (z_i - z_0):
+//   (L z)_i = (1 + W) z_i - left_i z_{i-1} - right_i z_{i+1} - W z_0.
 
 #include <cstdint>
 #include <vector>
@@ -20,18 +22,24 @@
 
 namespace platoon {
 
-// One row of a nearest-neighbour Laplacian: (L z)_i = diag z_i - left z_{i-1} - right z_{i+1}.
-// The rows of a platoon have zero row sums (diag = left + right): diag is 1 on every row that
-// has dynamics and 0 on the path leader's row.
+// One row of the platoon's Laplacian:
+//   (L z)_i = diag z_i - left z_{i-1} - right z_{i+1} - leader z_0.
+// The rows have zero row sums (diag = left + right + leader): diag is 1 + W on every row that
+// has dynamics and 0 on the path leader's row. In the error coordinates e = z_0 - z of the
+// path, e_0 = 0 and the leader term drops out, so the operator on the followers stays
+// tridiagonal.
 struct LaplacianWeights {
   double left = 0.0;
   double diag = 0.0;
   double right = 0.0;
+  double leader = 0.0;
 };
 
-// Row i (0..n) of the Laplacian with asymmetry rho of eqs. lx, lv (path) or lxc (ring). This
-// is the only place in the library that spells out a row of Lx or Lv.
-LaplacianWeights LaplacianRow(Topology topology, std::int64_t n, std::int64_t i, double rho);
+// Row i (0..n) of the Laplacian with asymmetry rho of eqs. lx, lv (path) or lxc (ring), with
+// leader coupling `leader` (path only). This is the only place in the library that spells out a
+// row of Lx or Lv.
+LaplacianWeights LaplacianRow(Topology topology, std::int64_t n, std::int64_t i, double rho,
+                              double leader = 0.0);
 
 // Row i of the coupled dynamics: vehicle i's gains and friction and its rows of Lx and Lv.
 struct CouplingRow {
@@ -50,6 +58,8 @@ class Coupling {
   int order() const { return order_; }
   // Identical vehicles: all rows 1..N-1 (every ring row) are the same, so kernels hoist them.
   bool uniform() const { return uniform_; }
+  // The leader coupling W: every follower row has the extra term -W z_0 (user coordinates).
+  double leader_coupling() const { return leader_; }
 
   // Row i in 0..N (see the file comment).
   CouplingRow row(std::int64_t i) const;
@@ -110,8 +120,10 @@ class Coupling {
  private:
   struct Arrays {
     std::vector<double> gx, gv, friction, xl, xr, vl, vr;
+    double diag = 1.0, leader = 0.0;  // 1 + W and W on the follower rows
     CouplingRow Row(std::size_t i) const {
-      return {gx[i], gv[i], friction[i], {xl[i], 1.0, xr[i]}, {vl[i], 1.0, vr[i]}};
+      return {
+          gx[i], gv[i], friction[i], {xl[i], diag, xr[i], leader}, {vl[i], diag, vr[i], leader}};
     }
   };
 
@@ -120,6 +132,7 @@ class Coupling {
   int order_;
   bool uniform_;
   Topology topology_;
+  double leader_;
   VehicleParams scalars_;
   CouplingRow interior_;  // identical vehicles: the row of every interior vehicle
   Arrays arrays_;         // per-vehicle rows 0..N (empty for identical vehicles)

@@ -53,6 +53,11 @@ struct PlatoonParams {
   // Optional per-vehicle values; the scalars above then describe only the vehicles (and array
   // entries) not listed. Today's scalar options build a uniform platoon.
   VehicleArrays per_vehicle;
+  // Leader coupling W >= 0 (path only): every follower also measures its error to the leader,
+  // eps_i += W gx_i (z_0 - z_i) + W gv_i (z_0' - z_i') (the predecessor-leader and
+  // bidirectional-leader topologies; e.g. Zheng et al., IEEE T-ITS 2016). 0: the paper's
+  // nearest-neighbour platoon.
+  double leader_coupling = 0.0;
 
   // Throws std::invalid_argument "<field> = <value> is invalid: <rule>" on the first bad field.
   void Validate() const;
