@@ -14,30 +14,17 @@ volatile std::sig_atomic_t g_interrupted = 0;
 
 void OnSignal(int) { g_interrupted = 1; }
 
+}  // namespace
+
 std::string OptionName(std::string_view field) {
   std::string name(field);
   std::replace(name.begin(), name.end(), '_', '-');
   return "--" + name;
 }
 
-}  // namespace
-
 void FieldOptions::Register(CLI::App& app, const std::vector<FieldGroup>& groups,
                             const std::vector<std::string_view>& extra) {
   const SimulationSpec defaults;
-  const auto group_name = [](FieldGroup g) {
-    switch (g) {
-      case FieldGroup::kModel:
-        return "Model";
-      case FieldGroup::kScenario:
-        return "Scenario";
-      case FieldGroup::kSolver:
-        return "Solver";
-      case FieldGroup::kOutput:
-        return "Output";
-    }
-    return "Options";
-  };
   for (const FieldInfo& info : SimulationFields()) {
     if (std::find(groups.begin(), groups.end(), info.group) == groups.end() &&
         std::find(extra.begin(), extra.end(), info.name) == extra.end()) {
@@ -47,7 +34,7 @@ void FieldOptions::Register(CLI::App& app, const std::vector<FieldGroup>& groups
     CLI::Option* opt = app.add_option(OptionName(info.name), values_[key], std::string(info.help));
     std::string default_text = GetField(defaults, info.name);
     if (default_text.empty()) default_text = "none";
-    opt->default_str(default_text)->group(group_name(info.group));
+    opt->default_str(default_text)->group(std::string(FieldGroupName(info.group)));
     options_.emplace_back(key, opt);
   }
 }

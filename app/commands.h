@@ -12,6 +12,7 @@ using Runner = std::function<int()>;
 Runner AddSimulateCommand(CLI::App& app);
 Runner AddStabilityCommand(CLI::App& app);
 Runner AddWavesCommand(CLI::App& app);
+Runner AddFrequencyCommand(CLI::App& app);
 Runner AddTransientCommand(CLI::App& app);
 Runner AddOptimizeCommand(CLI::App& app);
 Runner AddSweepCommand(CLI::App& app);

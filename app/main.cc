@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   runners["simulate"] = AddSimulateCommand(app);
   runners["stability"] = AddStabilityCommand(app);
   runners["waves"] = AddWavesCommand(app);
+  runners["frequency"] = AddFrequencyCommand(app);
   runners["transient"] = AddTransientCommand(app);
   runners["optimize"] = AddOptimizeCommand(app);
   runners["sweep"] = AddSweepCommand(app);

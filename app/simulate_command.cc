@@ -6,26 +6,24 @@
 
 #include "cli_support.h"
 #include "commands.h"
-#include "platoon/simulation/csv_writer.h"
-#include "platoon/analysis/json.h"
+#include "platoon/commands/simulate.h"
 #include "platoon/common/output_file.h"
-#include "platoon/simulation/simulation_spec.h"
-#include "platoon/simulation/simulator.h"
 #include "platoon/common/validation.h"
+#include "platoon/simulation/csv_writer.h"
+#include "platoon/simulation/simulator.h"
 
 namespace platoon::cli {
 namespace {
 
 struct SimulateArgs {
-  FieldOptions fields;
-  std::string scenario_file;
+  CommandOptions<commands::SimulateRequest> options;
   bool json = false;
 };
 
 int RunSimulate(const SimulateArgs& args) {
-  SimulationSpec spec;
-  if (!args.scenario_file.empty()) LoadSpecFile(spec, args.scenario_file);
-  args.fields.Apply(spec);
+  commands::SimulateRequest request;
+  args.options.Apply(request);
+  const SimulationSpec& spec = request.spec;
   spec.Validate();
 
   const std::vector<double> times = SampleTimes(spec.t_end, spec.dt);
@@ -53,11 +51,7 @@ int RunSimulate(const SimulateArgs& args) {
 
   const std::int64_t rows = writer ? writer->rows() : 0;
   if (args.json) {
-    nlohmann::json j = ToJson(result);
-    j["command"] = "simulate";
-    j["parameters"] = ToJson(spec);
-    j["samples"] = rows;
-    std::cout << j.dump(2) << '\n';
+    std::cout << commands::SimulateJson(spec, result, rows).dump(2) << '\n';
   } else {
     std::cerr << fmt::format("simulate: {} at t = {} s; {}, {} steps ({} rejected), {:.3f} s{}\n",
                              StatusName(result.status), FormatNumber(result.t_final),
@@ -72,21 +66,16 @@ int RunSimulate(const SimulateArgs& args) {
 
 Runner AddSimulateCommand(CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
+  const commands::CommandHelp& help = commands::SimulateHelp();
   CLI::App* cmd = app.add_subcommand(
-      "simulate",
-      "Simulate a platoon scenario with adaptive error control and write sampled trajectories "
-      "as CSV.\nExit status: 0 completed, 2 bad input, 3 diverged or step limit.");
-  cmd->add_option("scenario_file", args->scenario_file,
-                  "TOML scenario file with the same field names (rho_x = 0.5, t_end = 500, "
-                  "profile = [[0, 1], [60, 0]], ...); command-line options override it");
-  args->fields.Register(
-      *cmd, {FieldGroup::kModel, FieldGroup::kScenario, FieldGroup::kSolver, FieldGroup::kOutput});
+      std::string(help.name), std::string(help.summary) +
+                                  "\nExit status: 0 completed, 2 bad input, 3 diverged or step "
+                                  "limit.");
+  args->options.Register(*cmd, commands::SimulateOptions());
   cmd->add_flag("--json", args->json,
                 "print a JSON summary (parameters as used, status, solver statistics) on stdout; "
                 "the CSV then needs --out");
-  cmd->footer(
-      "Without --out the CSV goes to stdout. CSV columns: t [s], then for each vehicle i the "
-      "chosen quantities e_<i> (z_0 - z_i [m]), x_<i> [m], v_<i> [m/s].");
+  cmd->footer(std::string(help.footer));
   return [args, cmd]() { return RunSimulate(*args); };
 }
 

@@ -3,7 +3,6 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
-#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <iostream>
@@ -12,21 +11,16 @@
 
 #include "cli_support.h"
 #include "commands.h"
-#include "platoon/analysis/circular_spectrum.h"
-#include "platoon/simulation/simulation_spec.h"
 #include "platoon/analysis/stability.h"
+#include "platoon/commands/stability.h"
 #include "platoon/common/validation.h"
 
 namespace platoon::cli {
 namespace {
 
 struct StabilityArgs {
-  FieldOptions fields;
+  CommandOptions<commands::StabilityRequest> options;
   bool json = false;
-  bool flock = false;
-  std::vector<std::int64_t> flock_n;
-  std::int64_t path_cap = 2000;
-  bool no_path = false;
 };
 
 const char* Holds(bool ok) { return ok ? "holds" : "FAILS"; }
@@ -34,61 +28,23 @@ const char* Holds(bool ok) { return ok ? "holds" : "FAILS"; }
 // Six significant digits for reading; --json carries the full precision.
 std::string Num(double x) { return std::isfinite(x) ? fmt::format("{:.6g}", x) : FormatNumber(x); }
 
-nlohmann::json Nullable(const std::optional<double>& x) {
-  return x ? nlohmann::json(*x) : nlohmann::json(nullptr);
-}
-
 int RunStability(const StabilityArgs& args) {
-  SimulationSpec spec;
-  args.fields.Apply(spec);
-  const PlatoonParams& p = spec.model;
-  p.Validate();
-  RequireAtLeast("path_cap", args.path_cap, 1);
-  const std::vector<std::int64_t> ladder =
-      args.flock_n.empty() ? DefaultFlockLadder() : args.flock_n;
-  const bool flock = args.flock || !args.flock_n.empty();
-
-  const StabilityConditions c = CheckStability(p);
-  // Above the cap the dense solve would take minutes: text mode refuses (exit 2, the message
-  // names the way out), JSON mode reports the path spectrum as skipped so scripts still get
-  // the rest.
-  std::optional<std::string> path_skipped;
-  if (args.no_path) {
-    path_skipped = "--no-path";
-  } else if (p.n > args.path_cap) {
-    if (!args.json) ComputePathSpectrum(p, args.path_cap);  // throws the cap error
-    path_skipped = fmt::format("n = {} exceeds --path-cap {}", p.n, args.path_cap);
-  }
-  // The probe checks its ladder before simulating, so bad --flock-n fails before the
-  // dense path solve.
-  std::optional<FlockProbe> probe;
-  if (flock) probe = ProbeFlockStability(p, ladder);
-  const double circular_max_real = CircularMaxReal(p);
-  std::optional<PathSpectrum> path;
-  if (!path_skipped) path = ComputePathSpectrum(p, args.path_cap);
-
+  commands::StabilityRequest request;
+  args.options.Apply(request);
+  // Text mode refuses an N above the path cap (exit 2, the message names the way out); JSON
+  // mode reports the path spectrum as skipped so that scripts still get the rest.
+  const commands::StabilityReport report =
+      commands::RunStability(request, /*cap_is_error=*/!args.json);
   if (args.json) {
-    nlohmann::json j;
-    j["stable"] = c.stable;
-    j["conditions"] = {{"I", c.condition_i}, {"II", c.condition_ii}, {"III", c.condition_iii}};
-    j["margin"] = c.margin;  // NaN (gv <= 0) is written as null
-    j["critical_friction"] = Nullable(c.critical_friction);
-    j["rho_v_range"] = c.rho_v_range
-                           ? nlohmann::json::array({c.rho_v_range->first, c.rho_v_range->second})
-                           : nlohmann::json(nullptr);
-    j["circular_max_real"] = circular_max_real;
-    j["path_max_real"] = path ? nlohmann::json(path->max_real) : nlohmann::json(nullptr);
-    if (path_skipped) j["path_skipped"] = *path_skipped;
-    if (probe) {
-      j["flock"] = {{"n", probe->n},
-                    {"max_error", probe->max_error},
-                    {"growth", probe->growth},
-                    {"exponential_rate", probe->exponential_rate},
-                    {"power_exponent", probe->power_exponent}};
-    }
-    std::cout << j.dump(2) << '\n';
+    std::cout << commands::ToJson(report).dump(2) << '\n';
     return kExitOk;
   }
+  const PlatoonParams& p = report.params;
+  const StabilityConditions& c = report.conditions;
+  const double circular_max_real = report.circular_max_real;
+  const std::optional<PathSpectrum>& path = report.path;
+  const std::optional<std::string>& path_skipped = report.path_skipped;
+  const std::optional<FlockProbe>& probe = report.flock;
 
   std::cout << fmt::format(
       "platoon stability: N = {}, a = {}, gx = {}, gv = {}, rho_x = {}, rho_v = {}\n", p.n,
@@ -138,33 +94,19 @@ int RunStability(const StabilityArgs& args) {
 
 Runner AddStabilityCommand(CLI::App& app) {
   auto args = std::make_shared<StabilityArgs>();
+  const commands::CommandHelp& help = commands::StabilityHelp();
   CLI::App* cmd = app.add_subcommand(
-      "stability",
-      "Check Theorem stability-3rd-order (conditions I-III, margin, critical friction), the "
-      "circular and path spectra and optionally probe flock stability by simulation.\n"
-      "Exit status: 0 whatever the verdict (the verdict is data), 2 bad input.");
-  args->fields.Register(*cmd, {FieldGroup::kModel});
+      std::string(help.name),
+      std::string(help.summary) +
+          "\nExit status: 0 whatever the verdict (the verdict is data), 2 bad input.");
+  const auto model = [](const OptionInfo& o) { return !o.group.empty(); };
+  const auto own = [](const OptionInfo& o) { return o.group.empty(); };
+  args->options.Register(*cmd, commands::StabilityOptions(), model);
   cmd->add_flag("--json", args->json,
                 "print stable, conditions {I, II, III}, margin, critical_friction, rho_v_range, "
                 "circular_max_real, path_max_real [, path_skipped] [, flock] as JSON");
-  cmd->add_flag("--flock", args->flock,
-                "simulate the leader step for a ladder of N and classify the growth of "
-                "max_t |z_0 - z_N| as exponential or sub-exponential");
-  cmd->add_option("--flock-n", args->flock_n,
-                  "platoon sizes of the flock probe, comma separated and increasing (implies "
-                  "--flock)")
-      ->delimiter(',')
-      ->default_str("25,50,100,200,400");
-  cmd->add_option("--path-cap", args->path_cap,
-                  "largest N for the dense path spectrum; its cost grows like (3N)^3: about "
-                  "1 s at N = 250, 10 s at N = 500, many minutes at N = 2000")
-      ->default_str("2000");
-  cmd->add_flag("--no-path", args->no_path, "skip the dense path spectrum");
-  cmd->footer(
-      "The topology option is irrelevant here: the theorem and circular spectrum are for the "
-      "ring, the path spectrum and flock probe for the path. With N above --path-cap and no "
-      "--no-path, text mode exits 2; --json reports path_max_real = null and a path_skipped "
-      "reason.");
+  args->options.Register(*cmd, commands::StabilityOptions(), own);
+  cmd->footer(std::string(help.footer));
   return [args]() { return RunStability(*args); };
 }
 

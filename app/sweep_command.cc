@@ -6,10 +6,10 @@
 
 #include "cli_support.h"
 #include "commands.h"
-#include "platoon/common/csv_table.h"
 #include "platoon/analysis/json.h"
-#include "platoon/study/sweep.h"
+#include "platoon/common/csv_table.h"
 #include "platoon/common/validation.h"
+#include "platoon/study/sweep.h"
 
 namespace platoon::cli {
 namespace {
@@ -63,14 +63,24 @@ int RunSweepCommand(const SweepArgs& args) {
   const SweepOutcome o =
       RunSweep(spec, args.out, args.resume, progress, [] { return Interrupted(); });
   if (tty) fmt::print(stderr, "\n");
+  for (const auto& [metric, reason] : o.not_applicable)
+    fmt::print(stderr, "sweep: {} left empty where it does not apply: {}\n", metric, reason);
+  for (const PointFailure& f : o.failed)
+    fmt::print(stderr, "sweep: point {} failed: {}\n", f.point, f.message);
   if (args.json) {
+    nlohmann::json failed = nlohmann::json::array();
+    for (const PointFailure& f : o.failed)
+      failed.push_back({{"index", f.index}, {"point", f.point}, {"error", f.message}});
     nlohmann::json j = {{"total", o.total},
                         {"computed", o.computed},
                         {"reused", o.reused},
                         {"interrupted", o.interrupted},
                         {"wall_seconds", o.wall_seconds},
                         {"out", args.out},
-                        {"threads", spec.threads}};
+                        {"threads", spec.threads},
+                        {"workers", o.workers},
+                        {"not_applicable", o.not_applicable},
+                        {"failed", failed}};
     std::cout << j.dump(2) << '\n';
   } else {
     fmt::print(stderr, "sweep: {} of {} points in {} ({} computed, {} reused), {:.2f} s\n",
@@ -80,6 +90,11 @@ int RunSweepCommand(const SweepArgs& args) {
     fmt::print(stderr, "sweep: interrupted; run again with --resume to finish\n");
     return kExitInterrupted;
   }
+  if (!o.failed.empty()) {
+    fmt::print(stderr, "sweep: {} points failed; run again with --resume to retry them\n",
+               o.failed.size());
+    return kExitFailure;
+  }
   return kExitOk;
 }
 
@@ -87,24 +102,29 @@ int RunSweepCommand(const SweepArgs& args) {
 
 Runner AddSweepCommand(CLI::App& app) {
   auto args = std::make_shared<SweepArgs>();
-  std::string metric_help = "comma-separated metrics per point:";
-  for (const MetricInfo& m : SweepMetrics())
-    metric_help += fmt::format("\n  {}: {}", m.name, m.help);
+  std::string metric_help =
+      "comma-separated metrics per point (a metric that does not apply "
+      "to a point leaves its cell empty):";
+  for (const Metric& m : MetricTable()) {
+    metric_help += fmt::format("\n  {} [{}]: {} ({})", m.name, m.unit, m.help, NeedsText(m.needs));
+  }
+  std::string param_help = "parameter to sweep (repeat with --values for a grid):";
+  for (const SweepableParam& p : SweepableParams())
+    param_help += fmt::format("\n  {}: {}", p.name, p.help);
   CLI::App* cmd = app.add_subcommand(
       "sweep",
       "Sweep model parameters over a grid and compute transient and stability metrics at every "
       "point, in parallel; the CSV is appended point by point and --resume completes an "
       "interrupted sweep.");
-  cmd->add_option("--param", args->params,
-                  "parameter to sweep: friction, rho_v, rho_x, gx, gv or n (repeat with --values "
-                  "for a grid)")
-      ->required();
+  cmd->add_option("--param", args->params, param_help)->required();
   cmd->add_option("--values", args->values,
                   "values of the matching --param: start:stop:count (e.g. 1.4:2.8:29) or a list "
                   "(0.34,0.36,0.38)")
       ->required();
   cmd->add_option("--metrics", args->metrics, metric_help)->capture_default_str();
-  cmd->add_option("--threads", args->threads, "worker threads (0: all cores)")
+  cmd->add_option("--threads", args->threads,
+                  fmt::format("worker threads (0: all cores; at most the number of points and {})",
+                              ThreadPoolEvaluator::kMaxThreads))
       ->capture_default_str();
   cmd->add_option("--out", args->out, "CSV file: header = swept parameters, then the metrics")
       ->required();

@@ -9,3 +9,6 @@ target_link_libraries(platoon_bench_simulate PRIVATE platoon::platoon benchmark:
 add_executable(platoon_bench_spectrum bench_spectrum.cc)
 target_link_libraries(platoon_bench_spectrum PRIVATE platoon::platoon benchmark::benchmark
                                                      benchmark::benchmark_main platoon_warnings)
+# The C++ side of bench/python_overhead.py.
+add_executable(platoon_bench_python_overhead python_overhead.cc)
+target_link_libraries(platoon_bench_python_overhead PRIVATE platoon::platoon platoon_warnings)

@@ -8,7 +8,7 @@ packages=(
   gnuplot-nox python3-numpy python3-scipy
   pybind11-dev python3-dev python3-pytest python3-matplotlib
   libopenmpi-dev openmpi-bin
-  libcmark-gfm-dev chromium
+  libcmark-gfm-dev libcmark-gfm-extensions-dev chromium
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -9,6 +9,8 @@ platoon_layer(design LAYERS common model linalg simulation analysis PRIVATE_LIBS
 platoon_layer(study LAYERS common model linalg simulation analysis design
               PUBLIC_LIBS Threads::Threads)
 platoon_layer(reproduction LAYERS common model linalg simulation analysis design study)
+# The commands of the CLI and the Python module as library calls: option tables, runs, --json.
+platoon_layer(commands LAYERS common model linalg simulation analysis design study reproduction)
 
 # platoon::platoon: every layer, for consumers that want the whole library.
 add_library(platoon INTERFACE)

@@ -20,3 +20,24 @@ add_test(NAME InstallTest.FindPackageConsumer
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install-consumer -P
                  ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
 set_tests_properties(InstallTest.FindPackageConsumer PROPERTIES TIMEOUT 600)
+
+# cmark-gfm, GitHub's CommonMark library with its table extension (Debian libcmark-gfm-dev,
+# libcmark-gfm-extensions-dev), reads the Markdown report in the tests as a forge would.
+find_path(CMARK_GFM_INCLUDE_DIR cmark-gfm-core-extensions.h)
+find_library(CMARK_GFM_LIBRARY cmark-gfm)
+find_library(CMARK_GFM_EXTENSIONS_LIBRARY cmark-gfm-extensions)
+if(NOT CMARK_GFM_INCLUDE_DIR OR NOT CMARK_GFM_LIBRARY OR NOT CMARK_GFM_EXTENSIONS_LIBRARY)
+  message(FATAL_ERROR "cmark-gfm not found: install libcmark-gfm-dev and "
+                      "libcmark-gfm-extensions-dev (scripts/install-deps.sh)")
+endif()
+target_include_directories(platoon_tests SYSTEM PRIVATE ${CMARK_GFM_INCLUDE_DIR})
+target_link_libraries(platoon_tests PRIVATE ${CMARK_GFM_EXTENSIONS_LIBRARY} ${CMARK_GFM_LIBRARY})
+
+# report.html in headless chromium (skipped, exit 77, only where chromium is not installed).
+find_program(PLATOON_PYTHON3 python3 REQUIRED)
+add_test(NAME ReportBrowserTest.RendersInHeadlessChromium
+         COMMAND ${PLATOON_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/reproduction/report_browser_test.py
+                 --platoon $<TARGET_FILE:platoon_cli>
+                 --screenshot ${CMAKE_CURRENT_BINARY_DIR}/report.png)
+set_tests_properties(ReportBrowserTest.RendersInHeadlessChromium
+                     PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)

@@ -213,35 +213,60 @@ std::vector<double> MatchedDistances(const std::vector<std::complex<double>>& ex
   return dist;
 }
 
-Eigen::VectorXcd ReferencePositions(const PlatoonParams& params, int disturbance_vehicle,
-                                    std::complex<double> s) {
-  const Eigen::MatrixXd a = ReferenceSystemMatrix(params);
-  const int m = static_cast<int>(params.n) + 1;
-  const int k = params.order;
-  const Eigen::MatrixXcd ac = a.cast<std::complex<double>>();
-  if (disturbance_vehicle < 0) {
-    // The followers' states driven by the leader's (Z_0, s Z_0, s^2 Z_0) with Z_0 = 1.
+ReferenceTransfer::ReferenceTransfer(const PlatoonParams& params, int disturbance_vehicle)
+    : m_(static_cast<int>(params.n) + 1), order_(params.order), disturbance_(disturbance_vehicle) {
+  const Eigen::MatrixXcd a = ReferenceSystemMatrix(params).cast<std::complex<double>>();
+  a_ = a;
+  if (disturbance_ < 0) {
+    // The followers' states, driven by the leader's (Z_0, s Z_0, s^2 Z_0) with Z_0 = 1.
     std::vector<int> followers, leader;
-    for (int b = 0; b < k; ++b) {
-      leader.push_back(b * m);
-      for (int i = 1; i < m; ++i) followers.push_back(b * m + i);
+    for (int b = 0; b < order_; ++b) {
+      leader.push_back(b * m_);
+      for (int i = 1; i < m_; ++i) followers.push_back(b * m_ + i);
     }
-    const Eigen::MatrixXcd aff = ac(followers, followers);
-    const Eigen::MatrixXcd afl = ac(followers, leader);
-    Eigen::VectorXcd xl(k);
-    for (int b = 0; b < k; ++b) xl(b) = std::pow(s, b);
-    const Eigen::MatrixXcd lhs = s * Eigen::MatrixXcd::Identity(aff.rows(), aff.cols()) - aff;
-    const Eigen::VectorXcd xf = lhs.partialPivLu().solve(afl * xl);
-    Eigen::VectorXcd z(m);
-    z(0) = 1.0;
-    for (int i = 1; i < m; ++i) z(i) = xf(i - 1);
-    return z;
+    a_ = a(followers, followers);
+    drive_ = a(followers, leader);
   }
-  Eigen::VectorXcd b = Eigen::VectorXcd::Zero(k * m);
-  b((k - 1) * m + disturbance_vehicle) = k == 3 ? s : std::complex<double>(1.0);
-  const Eigen::MatrixXcd lhs = s * Eigen::MatrixXcd::Identity(k * m, k * m) - ac;
-  const Eigen::VectorXcd x = lhs.partialPivLu().solve(b);
-  return x.head(m);
+  const Eigen::ComplexSchur<Eigen::MatrixXcd> schur(a_);
+  u_ = schur.matrixU();
+  t_ = schur.matrixT();
+}
+
+Eigen::VectorXcd ReferenceTransfer::Rhs(std::complex<double> s) const {
+  Eigen::VectorXcd b = Eigen::VectorXcd::Zero(a_.rows());
+  if (disturbance_ < 0) {
+    for (int k = 0; k < order_; ++k) b += drive_.col(k) * std::pow(s, k);
+  } else {
+    b((order_ - 1) * m_ + disturbance_) = order_ == 3 ? s : std::complex<double>(1.0);
+  }
+  return b;
+}
+
+Eigen::VectorXcd ReferenceTransfer::ToPositions(const Eigen::VectorXcd& x) const {
+  Eigen::VectorXcd z(m_);
+  if (disturbance_ < 0) {
+    z(0) = 1.0;
+    for (int i = 1; i < m_; ++i) z(i) = x(i - 1);
+  } else {
+    z = x.head(m_);
+  }
+  return z;
+}
+
+Eigen::VectorXcd ReferenceTransfer::Positions(std::complex<double> s) const {
+  const Eigen::MatrixXcd lhs = s * Eigen::MatrixXcd::Identity(a_.rows(), a_.cols()) - a_;
+  return ToPositions(lhs.partialPivLu().solve(Rhs(s)));
+}
+
+Eigen::VectorXcd ReferenceTransfer::PositionsFast(std::complex<double> s) const {
+  // (s I - T) y = U^* b, back substitution by columns of T.
+  Eigen::VectorXcd y = u_.adjoint() * Rhs(s);
+  const Eigen::Index n = y.size();
+  for (Eigen::Index j = n - 1; j >= 0; --j) {
+    y(j) /= s - t_(j, j);
+    y.head(j) += t_.col(j).head(j) * y(j);
+  }
+  return ToPositions(u_ * y);
 }
 
 }  // namespace platoon::testing

@@ -79,4 +79,26 @@ Csv ParseCsv(const std::string& text);
 std::vector<double> MatchedDistances(const std::vector<std::complex<double>>& expected,
                                      const std::vector<std::complex<double>>& actual);
 
+// Laplace transforms of every vehicle's position Z_0..Z_N from the dense state-space model
+// x' = A x + B u with A = ReferenceSystemMatrix(params): G(s) = C (sI - A)^{-1} B. Input: the
+// leader's position (path; Z_0 = 1, whose derivatives s, s^2 drive the followers' rows) when
+// `disturbance_vehicle` < 0, else the force d_J on vehicle J, which enters the last
+// derivative's equation as d_J (order 2) or d_J' = s D_J (order 3, through the integrator).
+class ReferenceTransfer {
+ public:
+  ReferenceTransfer(const PlatoonParams& params, int disturbance_vehicle);
+  // Eigen's LU with partial pivoting of s I - A: O(n^3) per s, the most accurate.
+  Eigen::VectorXcd Positions(std::complex<double> s) const;
+  // Through the complex Schur form A = U T U^* computed once (unitary, backward stable): one
+  // O(n^2) triangular solve per s, for fine frequency grids. Accurate normwise.
+  Eigen::VectorXcd PositionsFast(std::complex<double> s) const;
+
+ private:
+  Eigen::VectorXcd Rhs(std::complex<double> s) const;
+  Eigen::VectorXcd ToPositions(const Eigen::VectorXcd& x) const;
+  int m_ = 0, order_ = 3, disturbance_ = -1;
+  Eigen::MatrixXcd a_, u_, t_;
+  Eigen::MatrixXcd drive_;  // leader input: columns multiplying 1, s, s^2
+};
+
 }  // namespace platoon::testing

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 #include <tuple>
@@ -108,7 +109,8 @@ std::pair<double, double> FitLine(const std::vector<double>& x, const std::vecto
 // of an oscillation falls inside a step, at three interior points of the dense output.
 class EndGapObserver : public StepObserver {
  public:
-  EndGapObserver(const Scenario& scenario, std::int64_t n) : scenario_(scenario), n_(n) {}
+  EndGapObserver(const Scenario& scenario, std::int64_t n, const std::function<bool()>& stop)
+      : scenario_(scenario), n_(n), stop_(stop) {}
   void OnStart(const std::vector<double>& y0) override { Record(0.0, y0); }
   void OnStep(const DenseStep& step) override {
     for (int k = 1; k < kInterior + 1; ++k) {
@@ -118,6 +120,7 @@ class EndGapObserver : public StepObserver {
     }
     Record(step.t1(), step.end_state());
   }
+  bool Done() const override { return stop_ && stop_(); }
   double max_gap() const { return max_gap_; }
 
  private:
@@ -130,6 +133,7 @@ class EndGapObserver : public StepObserver {
   }
   const Scenario& scenario_;
   std::int64_t n_;
+  const std::function<bool()>& stop_;
   double max_gap_ = 0.0;
   std::vector<double> buffer_;
 };
@@ -200,8 +204,8 @@ PathSpectrum ComputePathSpectrum(const PlatoonParams& params, std::int64_t size_
 
 std::vector<std::int64_t> DefaultFlockLadder() { return {25, 50, 100, 200, 400}; }
 
-FlockProbe ProbeFlockStability(const PlatoonParams& params,
-                               const std::vector<std::int64_t>& ladder) {
+FlockProbe ProbeFlockStability(const PlatoonParams& params, const std::vector<std::int64_t>& ladder,
+                               const std::function<bool()>& stop) {
   params.Validate();
   if (ladder.size() < 2) {
     ThrowInvalid("flock_n", fmt::format("[{}]", fmt::join(ladder, ", ")),
@@ -230,7 +234,8 @@ FlockProbe ProbeFlockStability(const PlatoonParams& params,
       const WaveSpeeds w = SignalVelocities(p);
       horizon = 8.0 * size * (1.0 / std::abs(w.c_plus) + 1.0 / std::abs(w.c_minus));
     }
-    EndGapObserver observer(scenario, n);
+    if (stop && stop()) break;
+    EndGapObserver observer(scenario, n, stop);
     const SimulationResult result = Simulate(p, scenario, horizon, options, observer);
     const bool diverged =
         result.status == SimulationStatus::kDiverged || !std::isfinite(observer.max_gap());

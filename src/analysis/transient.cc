@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include "platoon/analysis/applicability.h"
@@ -29,10 +30,12 @@ struct CompensatedSum {
 class TransientObserver : public StepObserver {
  public:
   TransientObserver(const PlatoonParams& params, const Scenario& scenario,
-                    const TransientOptions& options, double fallback_window)
+                    const TransientOptions& options, double fallback_window,
+                    const std::function<bool()>& stop)
       : params_(params),
         scenario_(scenario),
         options_(options),
+        stop_(stop),
         n_(params.n),
         fallback_window_(fallback_window) {
     for (auto& z : nodes_) z.resize(static_cast<std::size_t>(n_ + 1));
@@ -71,7 +74,7 @@ class TransientObserver : public StepObserver {
     CheckTail(t1);
   }
 
-  bool Done() const override { return done_; }
+  bool Done() const override { return done_ || (stop_ && stop_()); }
 
   void Fill(TransientMeasurement& m) const {
     m.half_period_found = half_period_found_;
@@ -154,6 +157,7 @@ class TransientObserver : public StepObserver {
   const PlatoonParams& params_;
   const Scenario& scenario_;
   const TransientOptions& options_;
+  const std::function<bool()>& stop_;
   std::int64_t n_;
   double fallback_window_;
   std::array<std::vector<double>, 6> nodes_;
@@ -184,7 +188,8 @@ void TransientOptions::Validate() const {
   solver.Validate();
 }
 
-TransientReport AnalyzeTransient(const PlatoonParams& params, const TransientOptions& options) {
+TransientReport AnalyzeTransient(const PlatoonParams& params, const TransientOptions& options,
+                                 const std::function<bool()>& stop) {
   params.Validate();
   options.Validate();
   RequireApplies(TransientApplies(params), "the leader-step transient");
@@ -202,7 +207,7 @@ TransientReport AnalyzeTransient(const PlatoonParams& params, const TransientOpt
   const double horizon = options.horizon > 0 ? options.horizon : 400.0 * fallback_window;
 
   Scenario scenario;  // leader step with unit velocity (eq. initCond)
-  TransientObserver observer(params, scenario, options, fallback_window);
+  TransientObserver observer(params, scenario, options, fallback_window, stop);
   const SimulationResult sim = Simulate(params, scenario, horizon, options.solver, observer);
   TransientMeasurement& m = report.measured;
   observer.Fill(m);

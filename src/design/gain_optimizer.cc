@@ -9,8 +9,8 @@
 #include <nlopt.hpp>
 
 #include "platoon/analysis/transient.h"
-#include "platoon/common/validation.h"
 #include "platoon/analysis/wave_speeds.h"
+#include "platoon/common/validation.h"
 
 namespace platoon {
 namespace {
@@ -221,7 +221,7 @@ GainDesign OptimizeGains(const GainDesignProblem& problem) {
 }
 
 SimulatedDesign OptimizeSimulated(const GainDesignProblem& problem, std::int64_t n,
-                                  int max_evaluations) {
+                                  int max_evaluations, const std::function<bool()>& stop) {
   RequireAtLeast("n", n, 1);
   RequireAtLeast("max_evaluations", max_evaluations, 1);
   SimulatedDesign out;
@@ -240,7 +240,7 @@ SimulatedDesign OptimizeSimulated(const GainDesignProblem& problem, std::int64_t
     d.beta_v = x[2];
     d.rho_v = (1.0 - x[2]) / 2.0;
     ++out.evaluations;
-    const TransientReport r = AnalyzeTransient(d.Params(base), TransientOptions{});
+    const TransientReport r = AnalyzeTransient(d.Params(base), TransientOptions{}, stop);
     if (r.measured.status != SimulationStatus::kCompleted)
       return std::numeric_limits<double>::max();
     return r.measured.total_abs_error;
@@ -253,7 +253,14 @@ SimulatedDesign OptimizeSimulated(const GainDesignProblem& problem, std::int64_t
   const double lower_gain = std::max(problem.epsilon, 1e-9);
   opt.set_lower_bounds({lower_gain, lower_gain, std::max(problem.epsilon, 1e-9)});
   opt.set_upper_bounds({problem.gain_max, problem.gain_max, 1.0});
-  NloptCallback objective{[&](const double* x, double*) { return simulated_e(x); }};
+  if (stop && stop()) {
+    out.best = out.proxy;
+    return out;
+  }
+  NloptCallback objective{[&](const double* x, double*) {
+    if (stop && stop()) throw nlopt::forced_stop();
+    return simulated_e(x);
+  }};
   opt.set_min_objective(
       [](unsigned k, const double* x, double* g, void* d) { return Trampoline(k, x, g, d); },
       &objective);

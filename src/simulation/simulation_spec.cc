@@ -72,6 +72,33 @@ Field RealField(std::string_view name, FieldGroup group, std::string_view help, 
           }};
 }
 
+// A model parameter that is either one value for every vehicle or, given as a comma list,
+// one value per follower 1..N (PlatoonParams::per_vehicle). A single value clears the list.
+Field VehicleField(std::string_view name, std::string_view help, double PlatoonParams::*scalar,
+                   std::vector<double> VehicleArrays::*array) {
+  return {{name, FieldGroup::kModel, help},
+          [name, scalar, array](SimulationSpec& s, std::string_view text) {
+            std::vector<double>& values = s.model.per_vehicle.*array;
+            if (text.find(',') == std::string_view::npos) {
+              s.model.*scalar = ParseNumber(name, text);
+              values.clear();
+              return;
+            }
+            std::vector<double> parsed;
+            for (const std::string& item : SplitList(text, ',')) {
+              parsed.push_back(ParseNumber(name, item));
+            }
+            values = std::move(parsed);
+          },
+          [scalar, array](const SimulationSpec& s) {
+            const std::vector<double>& values = s.model.per_vehicle.*array;
+            if (values.empty()) return FormatNumber(s.model.*scalar);
+            std::vector<std::string> items;
+            for (double v : values) items.push_back(FormatNumber(v));
+            return fmt::format("{}", fmt::join(items, ","));
+          }};
+}
+
 template <typename Member>
 Field IntegerField(std::string_view name, FieldGroup group, std::string_view help, Member member) {
   return {{name, group, help},
@@ -92,21 +119,21 @@ const std::vector<Field>& Fields() {
     f.push_back(IntegerField(
         "n", G::kModel, "number of followers N (vehicles 1..N), >= 1",
         [](SimulationSpec & s) -> auto& { return s.model.n; }));
-    f.push_back(RealField(
-        "friction", G::kModel, "viscous friction a [1/s] (order 3)",
-        [](SimulationSpec & s) -> auto& { return s.model.friction; }));
-    f.push_back(RealField(
-        "gx", G::kModel, "position gain g_x [1/s^3]",
-        [](SimulationSpec & s) -> auto& { return s.model.gx; }));
-    f.push_back(RealField(
-        "gv", G::kModel, "velocity gain g_v [1/s^2]",
-        [](SimulationSpec & s) -> auto& { return s.model.gv; }));
-    f.push_back(RealField(
-        "rho_x", G::kModel, "position asymmetry rho_x in [0, 1]",
-        [](SimulationSpec & s) -> auto& { return s.model.rho_x; }));
-    f.push_back(RealField(
-        "rho_v", G::kModel, "velocity asymmetry rho_v in [0, 1]",
-        [](SimulationSpec & s) -> auto& { return s.model.rho_v; }));
+    f.push_back(VehicleField(
+        "friction", "viscous friction a [1/s] (order 3); a comma list: one value per follower 1..N",
+        &PlatoonParams::friction, &VehicleArrays::friction));
+    f.push_back(VehicleField("gx",
+                             "position gain g_x [1/s^3]; a comma list: one value per follower 1..N",
+                             &PlatoonParams::gx, &VehicleArrays::gx));
+    f.push_back(VehicleField("gv",
+                             "velocity gain g_v [1/s^2]; a comma list: one value per follower 1..N",
+                             &PlatoonParams::gv, &VehicleArrays::gv));
+    f.push_back(VehicleField(
+        "rho_x", "position asymmetry rho_x in [0, 1]; a comma list: one value per follower 1..N",
+        &PlatoonParams::rho_x, &VehicleArrays::rho_x));
+    f.push_back(VehicleField(
+        "rho_v", "velocity asymmetry rho_v in [0, 1]; a comma list: one value per follower 1..N",
+        &PlatoonParams::rho_v, &VehicleArrays::rho_v));
     f.push_back(
         {{"topology", G::kModel, "path (regular boundary) or circular (ring)"},
          [](SimulationSpec& s, std::string_view t) { s.model.topology = ParseTopology(Trim(t)); },
@@ -276,6 +303,20 @@ std::string_view QuantityName(Quantity q) {
       return "v";
   }
   return "e";
+}
+
+std::string_view FieldGroupName(FieldGroup group) {
+  switch (group) {
+    case FieldGroup::kModel:
+      return "Model";
+    case FieldGroup::kScenario:
+      return "Scenario";
+    case FieldGroup::kSolver:
+      return "Solver";
+    case FieldGroup::kOutput:
+      return "Output";
+  }
+  return "Options";
 }
 
 const std::vector<FieldInfo>& SimulationFields() {

@@ -1,25 +1,35 @@
 // `platoon reproduce --quick`: every figure, CSV and report entry exists, parses, and agrees
-// with the library.
+// with the library; the checks that run pass and the others say why they did not; the Markdown
+// report reads (with cmark-gfm, the GitHub Flavored Markdown library) into the same tables as
+// the HTML one; a bad --out is refused before anything runs.
 
+#include <cmark-gfm-core-extensions.h>
+#include <cmark-gfm.h>
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include "platoon/analysis/circular_spectrum.h"
-#include "platoon/study/sweep.h"
+#include "platoon/analysis/stability.h"
 #include "platoon/analysis/wave_speeds.h"
+#include "platoon/reproduction/document.h"
+#include "platoon/study/sweep.h"
 #include "test_util.h"
 
 namespace platoon {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 namespace fs = std::filesystem;
 
 class ReproduceTest : public ::testing::Test {
@@ -104,7 +114,7 @@ TEST_F(ReproduceTest, ReportMarksAreComputed) {
   int numeric = 0;
   for (const auto& c : report["checks"]) {
     const std::string tol = c["tolerance"];
-    if (tol.rfind("+-", 0) != 0) continue;
+    if (tol.rfind("+-", 0) != 0 || c["status"] == "not checked") continue;
     const double t = std::stod(tol.substr(2));
     const double paper = std::stod(c["paper"].get<std::string>());
     const double computed = std::stod(c["computed"].get<std::string>());
@@ -132,6 +142,262 @@ TEST_F(ReproduceTest, SecondRunReusesFiguresUnlessForced) {
       testing::RunCli({"reproduce", "--quick", "--force", "--out", dir_->file("r")});
   ASSERT_EQ(forced.exit_code, 0) << forced.err;
   EXPECT_THAT(forced.err, HasSubstr("sigVel ... done"));
+}
+
+// Under --quick the checks that need the paper's sizes are labelled, never passed or failed.
+TEST_F(ReproduceTest, ChecksThatRunUnderQuickPassAndTheOthersAreLabelled) {
+  ASSERT_EQ(run_->exit_code, 0) << run_->err;
+  const auto report = nlohmann::json::parse(testing::Slurp(Out("report.json").string()));
+  ASSERT_EQ(report["checks"].size(), 18u);
+  EXPECT_TRUE(report["quick"].get<bool>());
+  std::set<std::string> not_checked;
+  int passed = 0;
+  for (const auto& c : report["checks"]) {
+    const std::string status = c["status"];
+    ASSERT_TRUE(status == "pass" || status == "not checked") << c["what"] << ": " << status;
+    EXPECT_EQ(c["pass"].get<bool>(), status == "pass") << c["what"];
+    EXPECT_FALSE(c["figure"].get<std::string>().empty()) << c["what"];
+    if (status == "pass") {
+      ++passed;
+      EXPECT_FALSE(c.contains("reason")) << c["what"];
+    } else {
+      not_checked.insert(c["what"]);
+      EXPECT_THAT(c["reason"].get<std::string>(), HasSubstr("paper's")) << c["what"];
+    }
+  }
+  EXPECT_EQ(passed, 13);
+  EXPECT_EQ(not_checked,
+            (std::set<std::string>{
+                "friction of min E(a): E turns up at low friction (a < 1.514 flock unstable)",
+                "E(a = 1.4) / min E(a): growth below the critical friction",
+                "argmin of E(rho_v) (gx = 8.3): near rho_v* = 0.37",
+                "E(rho_v = 0.34) / min E: sharp growth below 0.36",
+                "log-log slope of E(N) for rho = (0.4, 0.4): exponential (far above cubic)"}));
+  EXPECT_EQ(report["summary"],
+            (nlohmann::json{{"total", 18}, {"passed", 13}, {"failed", 0}, {"not_checked", 5}}));
+  EXPECT_THAT(run_->out, HasSubstr("13 of 13 checks pass, 5 not checked"));
+  const std::string md = testing::Slurp(Out("report.md").string());
+  EXPECT_THAT(md, HasSubstr("**✔ 13 of 13 checks pass**; 5 more not checked"));
+  // Each not-checked row says so, with its reason, in the overview and in its figure.
+  std::size_t rows = 0;
+  for (std::size_t p = md.find("– not checked: "); p != std::string::npos;
+       p = md.find("– not checked: ", p + 1)) {
+    ++rows;
+  }
+  EXPECT_EQ(rows, 10u);
+  const std::string html = testing::Slurp(Out("report.html").string());
+  EXPECT_THAT(html, HasSubstr("<p id=\"summary\" class=\"summary pass\"><strong>✔ 13 of 13 "
+                              "checks pass</strong>"));
+}
+
+// report.json keeps the computed values to the last bit; the pages round them.
+TEST_F(ReproduceTest, ReportJsonKeepsFullPrecision) {
+  ASSERT_EQ(run_->exit_code, 0) << run_->err;
+  const auto report = nlohmann::json::parse(testing::Slurp(Out("report.json").string()));
+  const double critical = CheckStability(PlatoonParams{}).critical_friction.value();
+  bool found = false;
+  for (const auto& c : report["checks"]) {
+    if (c["what"].get<std::string>().rfind("critical friction", 0) != 0) continue;
+    found = true;
+    EXPECT_EQ(std::strtod(c["computed"].get<std::string>().c_str(), nullptr), critical);
+    EXPECT_EQ(c["figure"], "sensitivityToFric");
+  }
+  EXPECT_TRUE(found);
+  for (const char* key : {"checks", "figures", "total_seconds", "quick", "summary"}) {
+    EXPECT_TRUE(report.contains(key)) << key;
+  }
+  const std::string md = testing::Slurp(Out("report.md").string());
+  EXPECT_THAT(md, HasSubstr("| 1.514 | 1.514427 | +-0.0005 | ✔ pass |"));
+  EXPECT_THAT(md, Not(HasSubstr("| nan")));
+  EXPECT_THAT(md, Not(HasSubstr("| -0 |")));
+}
+
+// What cmark-gfm (GitHub's Markdown library) reads from a Markdown text.
+struct GfmDocument {
+  std::vector<std::pair<int, int>> tables;  // (rows with the header row, columns)
+  int images = 0;
+  std::string html;  // cmark-gfm's own HTML rendering
+};
+
+GfmDocument ParseGfm(const std::string& markdown) {
+  cmark_gfm_core_extensions_ensure_registered();
+  cmark_parser* parser = cmark_parser_new(CMARK_OPT_DEFAULT);
+  for (const char* ext : {"table", "strikethrough", "autolink"}) {
+    cmark_parser_attach_syntax_extension(parser, cmark_find_syntax_extension(ext));
+  }
+  cmark_parser_feed(parser, markdown.data(), markdown.size());
+  cmark_node* root = cmark_parser_finish(parser);
+  GfmDocument out;
+  cmark_iter* it = cmark_iter_new(root);
+  for (cmark_event_type ev; (ev = cmark_iter_next(it)) != CMARK_EVENT_DONE;) {
+    if (ev != CMARK_EVENT_ENTER) continue;
+    cmark_node* node = cmark_iter_get_node(it);
+    const std::string type = cmark_node_get_type_string(node);
+    if (type == "table") {
+      int rows = 0;
+      for (cmark_node* r = cmark_node_first_child(node); r != nullptr; r = cmark_node_next(r)) {
+        ++rows;
+      }
+      out.tables.emplace_back(rows, cmark_gfm_extensions_get_table_columns(node));
+    } else if (type == "image") {
+      ++out.images;
+    }
+  }
+  cmark_iter_free(it);
+  char* html =
+      cmark_render_html(root, CMARK_OPT_DEFAULT, cmark_parser_get_syntax_extensions(parser));
+  out.html = html;
+  std::free(html);
+  cmark_node_free(root);
+  cmark_parser_free(parser);
+  return out;
+}
+
+// Rows (<tr>, the header's included) and header cells of each <table> of an HTML text.
+std::vector<std::pair<int, int>> HtmlTables(const std::string& html) {
+  std::vector<std::pair<int, int>> tables;
+  for (std::size_t p = html.find("<table"); p != std::string::npos;
+       p = html.find("<table", p + 1)) {
+    const std::string t = html.substr(p, html.find("</table>", p) - p);
+    int rows = 0, columns = 0;
+    for (std::size_t q = t.find("<tr"); q != std::string::npos; q = t.find("<tr", q + 1)) ++rows;
+    const std::string head = t.substr(0, t.find("</tr>"));
+    for (const char* cell : {"<th>", "<th "}) {
+      for (std::size_t q = head.find(cell); q != std::string::npos; q = head.find(cell, q + 1)) {
+        ++columns;
+      }
+    }
+    tables.emplace_back(rows, columns);
+  }
+  return tables;
+}
+
+// The text a reader sees: tags dropped, the usual references decoded.
+std::string VisibleText(std::string html) {
+  for (const char* tag : {"<style", "<script"}) {
+    const std::string close = std::string("</") + (tag + 1) + ">";
+    for (std::size_t p = html.find(tag); p != std::string::npos; p = html.find(tag)) {
+      html.erase(p, html.find(close, p) + close.size() - p);
+    }
+  }
+  std::string tagless;
+  bool in_tag = false;
+  for (const char c : html) {
+    if (c == '<') in_tag = true;
+    if (!in_tag) tagless += c;
+    if (c == '>') in_tag = false;
+  }
+  const std::map<std::string, std::string> refs = {
+      {"&lt;", "<"}, {"&gt;", ">"}, {"&quot;", "\""}, {"&#39;", "'"}, {"&amp;", "&"}};
+  std::string text;
+  for (std::size_t i = 0; i < tagless.size();) {
+    bool decoded = false;
+    for (const auto& [ref, ch] : refs) {
+      if (tagless.compare(i, ref.size(), ref) == 0) {
+        text += ch;
+        i += ref.size();
+        decoded = true;
+        break;
+      }
+    }
+    if (!decoded) text += tagless[i++];
+  }
+  return text;
+}
+
+TEST_F(ReproduceTest, MarkdownReportReadsIntoTheSameTablesAsTheHtml) {
+  ASSERT_EQ(run_->exit_code, 0) << run_->err;
+  const GfmDocument md = ParseGfm(testing::Slurp(Out("report.md").string()));
+  const std::string html = testing::Slurp(Out("report.html").string());
+  const auto tables = HtmlTables(html);
+  // Checks, predictions, a parameter table per figure, checks of five figures, run times.
+  ASSERT_EQ(tables.size(), 1u + 1u + 8u + 5u + 1u);
+  EXPECT_EQ(md.tables, tables);
+  EXPECT_EQ(tables[0], std::make_pair(19, 7));  // header and the 18 checks
+  const testing::Csv rel = testing::ReadCsv(Out("relative_erros_comp.csv").string());
+  EXPECT_EQ(tables[1].first, static_cast<int>(rel.rows.size()) + 1);
+  EXPECT_EQ(md.images, 9);
+  int images = 0;
+  for (std::size_t p = html.find("<img src=\"data:image/png;base64,iVBORw0KGgo");
+       p != std::string::npos; p = html.find("<img src=\"data:image/png;base64,", p + 1)) {
+    ++images;
+  }
+  EXPECT_EQ(images, 9);
+  // Neither page shows Markdown syntax as text.
+  for (const std::string& text : {VisibleText(md.html), VisibleText(html)}) {
+    for (const char* raw : {"|---", "## ", "**", "![", "](", "\\_", "\\*"}) {
+      EXPECT_THAT(text, Not(HasSubstr(raw))) << raw;
+    }
+  }
+  EXPECT_THAT(VisibleText(md.html), HasSubstr("optimized rho_v* (epsilon = 0)"));
+  EXPECT_THAT(VisibleText(html), HasSubstr("optimized rho_v* (epsilon = 0)"));
+}
+
+// Text with every character Markdown could take for markup comes back from cmark-gfm as it was.
+TEST(MarkdownRenderTest, EscapedTextReadsBackLiterally) {
+  const std::string nasty =
+      "rho_v* = 0.37 <= a_1 * b_2 | c ~x~ $m$ [l](u) `c` &amp; \\ #h 1. x -y +z > q";
+  reproduction::Document doc;
+  doc.title = "T";
+  reproduction::Block p;
+  p.text = {reproduction::Text(nasty)};
+  reproduction::Block t;
+  t.kind = reproduction::Block::Kind::kTable;
+  t.table.header = {"h|1", "h_2"};
+  t.table.rows = {{{reproduction::Text(nasty)}, {reproduction::Code("a|b`c")}}};
+  for (const char* start : {"# no heading", "- no list", "1. no list", "+ no", "= no"}) {
+    reproduction::Block b;
+    b.text = {reproduction::Text(start)};
+    doc.preamble.push_back(b);
+  }
+  doc.preamble.push_back(p);
+  doc.preamble.push_back(t);
+  const GfmDocument md = ParseGfm(reproduction::RenderMarkdown(doc));
+  const std::string text = VisibleText(md.html);
+  EXPECT_THAT(text, HasSubstr(nasty + "\n"));
+  for (const char* start : {"# no heading", "- no list", "1. no list", "+ no", "= no"}) {
+    EXPECT_THAT(text, HasSubstr(std::string(start) + "\n"));
+  }
+  EXPECT_THAT(md.html, Not(HasSubstr("<h1>no")));
+  EXPECT_THAT(md.html, Not(HasSubstr("<li>")));
+  EXPECT_THAT(md.html, Not(HasSubstr("<em>")));
+  EXPECT_THAT(md.html, HasSubstr("<code>a|b`c</code>"));
+  ASSERT_EQ(md.tables.size(), 1u);
+  EXPECT_EQ(md.tables[0], std::make_pair(2, 2));
+  EXPECT_THAT(text, HasSubstr("h|1"));
+  EXPECT_THAT(text, HasSubstr("h_2"));
+}
+
+TEST(ReproduceCliTest, OutThatIsAnExistingFileIsRejectedUpFront) {
+  testing::TempDir dir;
+  const std::string file = dir.file("existing");
+  std::ofstream(file) << "keep me\n";
+  const auto run = testing::RunCli({"reproduce", "--quick", "--out", file});
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("out = \"" + file + "\" is invalid: "));
+  EXPECT_THAT(run.err, HasSubstr("must be a directory"));
+  EXPECT_THAT(run.err, Not(HasSubstr("[1/8]")));
+  EXPECT_EQ(testing::Slurp(file), "keep me\n");
+  const auto below = testing::RunCli({"reproduce", "--quick", "--out", file + "/sub"});
+  EXPECT_EQ(below.exit_code, 2) << below.err;
+  EXPECT_THAT(below.err, HasSubstr("out = \"" + file + "/sub\" is invalid: cannot create"));
+}
+
+TEST(ReproduceCliTest, OutThatCannotBeWrittenIsRejectedUpFront) {
+  // /proc takes no new files, not even from root; /proc/<new> cannot be created.
+  const auto run = testing::RunCli({"reproduce", "--quick", "--out", "/proc"});
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("out = \"/proc\" is invalid: the directory cannot be written"));
+  EXPECT_THAT(run.err, Not(HasSubstr("[1/8]")));
+  const auto create = testing::RunCli({"reproduce", "--quick", "--out", "/proc/platoon-out"});
+  EXPECT_EQ(create.exit_code, 2) << create.err;
+  EXPECT_THAT(create.err, HasSubstr("out = \"/proc/platoon-out\" is invalid: cannot create"));
+}
+
+TEST(ReproduceCliTest, HelpDocumentsTheExitStatus) {
+  const auto run = testing::RunCli({"reproduce", "--help"});
+  EXPECT_EQ(run.exit_code, 0);
+  EXPECT_THAT(run.out, HasSubstr("4 a check failed"));
 }
 
 }  // namespace

@@ -2,11 +2,16 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
+#include <stdexcept>
 
+#include "platoon/analysis/circular_spectrum.h"
+#include "platoon/common/csv_table.h"
 #include "test_util.h"
 
 namespace platoon {
@@ -20,29 +25,6 @@ SweepSpec SmallSweep() {
   s.axes = {ParseSweepAxis("friction", "1.6:2.4:3"), ParseSweepAxis("rho_v", "0.38,0.42")};
   s.metrics = {"total_abs_error", "half_period", "stable", "c_plus"};
   return s;
-}
-
-TEST(SweepTest, ParsesRangesAndLists) {
-  EXPECT_EQ(ParseSweepAxis("friction", "1.4:2.8:8").values,
-            (std::vector<double>{1.4, 1.6, 1.8, 2.0, 2.2, 2.4, 2.6, 2.8}));
-  EXPECT_EQ(ParseSweepAxis("rho-v", "0.34,0.36").values, (std::vector<double>{0.34, 0.36}));
-  EXPECT_EQ(ParseSweepAxis("n", "10:1000:1").values, (std::vector<double>{10}));
-  const auto error = [](const char* p, const char* v) {
-    try {
-      ParseSweepAxis(p, v);
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
-  };
-  EXPECT_THAT(error("speed", "1,2"), HasSubstr("param = \"speed\" is invalid"));
-  EXPECT_THAT(error("gx", ""), HasSubstr("must not be empty"));
-  EXPECT_THAT(error("gx", "1,x"), HasSubstr("must be a number"));
-  EXPECT_THAT(error("gx", "1:2:0"), HasSubstr("count must be an integer >= 1"));
-  EXPECT_THAT(error("gx", "1:2"), HasSubstr("start:stop:count"));
-  EXPECT_THAT(error("rho_v", "0.2,1.5"), HasSubstr("must be in [0, 1]"));
-  EXPECT_THAT(error("n", "10,2.5"), HasSubstr("integer"));
-  EXPECT_THAT(error("gv", "1,nan"), HasSubstr("finite"));
 }
 
 // The grid point's metrics equal a direct evaluation (no mix-up of points between threads),
@@ -125,6 +107,157 @@ TEST(SweepTest, CliWritesCsvAndRejectsBadInput) {
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_THAT(bad.err, HasSubstr("count must be an integer >= 1"));
   EXPECT_FALSE(std::filesystem::exists(dir.file("bad.csv")));
+}
+
+// Order 2 is outside Theorem stability-3rd-order: its columns are empty and the outcome says
+// why, while the transient is measured.
+TEST(SweepTest, InapplicableMetricsLeaveEmptyCellsAndGiveTheReason) {
+  testing::TempDir dir;
+  SweepSpec s;
+  s.base.order = 2;
+  s.axes = {ParseSweepAxis("n", "10,20")};
+  s.metrics = {"stable", "margin", "total_abs_error"};
+  const SweepOutcome o = RunSweep(s, dir.file("o2.csv"), false);
+  const CsvTable csv = ReadCsvTable(dir.file("o2.csv"));
+  ASSERT_EQ(csv.rows.size(), 2u);
+  for (const auto& row : csv.rows) {
+    EXPECT_EQ(row[1], "");
+    EXPECT_EQ(row[2], "");
+    EXPECT_GT(std::strtod(row[3].c_str(), nullptr), 0.0);
+  }
+  const std::string reason = "order = 2: it is for the third-order vehicle (order 3)";
+  EXPECT_EQ(o.not_applicable,
+            (std::map<std::string, std::string>{{"margin", reason}, {"stable", reason}}));
+  // A metric of the transient and the predictions: the run applies, the predictions do not.
+  s.metrics = {"theta_half_period", "half_period"};
+  const SweepOutcome theta = RunSweep(s, dir.file("theta.csv"), false);
+  EXPECT_THAT(theta.not_applicable.at("theta_half_period"),
+              HasSubstr("order = 2: eq. velc is derived for the third-order vehicle"));
+  EXPECT_EQ(theta.not_applicable.count("half_period"), 0u);
+  // One reason per field and rule, with the values that hit it.
+  s = SweepSpec{};
+  s.base.n = 10;
+  s.axes = {ParseSweepAxis("friction", "-2,-1,0,1,2,3,-3,-4")};
+  s.metrics = {"c_plus", "stable"};
+  EXPECT_EQ(RunSweep(s, dir.file("a.csv"), false).not_applicable.at("c_plus"),
+            "friction = -2, -1, 0, -3, ...: eq. velc divides by the friction a, which must be > 0");
+}
+
+// The ring's spectrum is a metric of the ring; the transient's metrics are not.
+TEST(SweepTest, RingComputesItsSpectrumAndRejectsTransientMetricsUpFront) {
+  testing::TempDir dir;
+  SweepSpec s;
+  s.base.topology = Topology::kCircular;
+  s.axes = {ParseSweepAxis("n", "5,10")};
+  s.metrics = {"circular_max_real", "stable"};
+  const SweepOutcome o = RunSweep(s, dir.file("ring.csv"), false);
+  EXPECT_TRUE(o.not_applicable.empty());
+  const CsvTable csv = ReadCsvTable(dir.file("ring.csv"));
+  ASSERT_EQ(csv.rows.size(), 2u);
+  PlatoonParams p = s.base;
+  for (const auto& row : csv.rows) {
+    p.n = std::stoll(row[0]);
+    EXPECT_EQ(std::strtod(row[1].c_str(), nullptr), CircularMaxReal(p));
+    EXPECT_EQ(row[2], "true");
+  }
+  s.metrics = {"stable", "total_abs_error"};
+  std::ofstream(dir.file("keep.csv")) << "old\n";
+  try {
+    RunSweep(s, dir.file("keep.csv"), false);
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("topology = \"circular\" is invalid: metric total_abs_error"));
+    EXPECT_THAT(e.what(), HasSubstr("driven leader"));
+  }
+  EXPECT_EQ(testing::Slurp(dir.file("keep.csv")), "old\n");
+  EXPECT_THROW(s.Validate(), std::invalid_argument);
+}
+
+// A diverging run is a result (status "diverged", no E); the sweep goes on.
+TEST(SweepTest, DivergingPointIsRecordedAndTheSweepGoesOn) {
+  testing::TempDir dir;
+  SweepSpec s;
+  s.base.n = 10;
+  s.axes = {ParseSweepAxis("friction", "-1,2")};
+  s.metrics = {"status", "total_abs_error", "converged"};
+  const SweepOutcome o = RunSweep(s, dir.file("d.csv"), false);
+  EXPECT_TRUE(o.complete());
+  EXPECT_TRUE(o.failed.empty());
+  const CsvTable csv = ReadCsvTable(dir.file("d.csv"));
+  ASSERT_EQ(csv.rows.size(), 2u);
+  EXPECT_EQ(csv.rows[0], (std::vector<std::string>{"-1", "diverged", "", "false"}));
+  EXPECT_EQ(csv.rows[1][1], "completed");
+  EXPECT_GT(std::strtod(csv.rows[1][2].c_str(), nullptr), 0.0);
+}
+
+// Runs the sweep's task through another evaluator, failing at one point.
+class FailingAt final : public SweepEvaluator {
+ public:
+  explicit FailingAt(std::int64_t index) : index_(index) {}
+  void Evaluate(const std::vector<std::int64_t>& pending, const PointTask& task,
+                const RowHandler& deliver, const StopRequest& stop) override {
+    inner_.Evaluate(
+        pending,
+        [&](std::int64_t i) {
+          if (i == index_) throw std::runtime_error("out of memory");
+          return task(i);
+        },
+        deliver, stop);
+  }
+  int workers() const override { return inner_.workers(); }
+
+ private:
+  std::int64_t index_;
+  ThreadPoolEvaluator inner_{2};
+};
+
+// A point whose evaluation throws is reported and left for a resume; the others are kept.
+TEST(SweepTest, FailingPointIsRecordedAndTheSweepGoesOn) {
+  testing::TempDir dir;
+  const SweepSpec s = SmallSweep();
+  RunSweep(s, dir.file("full.csv"), false);
+  FailingAt failing(4);
+  CsvJournalSink sink(dir.file("f.csv"), false);
+  const SweepOutcome o = RunSweep(s, failing, sink);
+  EXPECT_FALSE(o.complete());
+  EXPECT_FALSE(o.interrupted);
+  EXPECT_EQ(o.computed, 5);
+  ASSERT_EQ(o.failed.size(), 1u);
+  EXPECT_EQ(o.failed[0].index, 4);
+  EXPECT_EQ(o.failed[0].point, "friction = 2.4, rho_v = 0.38");
+  EXPECT_EQ(o.failed[0].message, "out of memory");
+  const SweepOutcome retried = RunSweep(s, dir.file("f.csv"), true);
+  EXPECT_EQ(retried.computed, 1);
+  EXPECT_EQ(testing::Slurp(dir.file("f.csv")), testing::Slurp(dir.file("full.csv")));
+}
+
+TEST(SweepTest, CliListsInapplicableMetricsInJson) {
+  testing::TempDir dir;
+  const auto run =
+      testing::RunCli({"sweep", "--order", "2", "--param", "n", "--values", "10,20", "--metrics",
+                       "stable,margin,total_abs_error", "--out", dir.file("x.csv"), "--json"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto j = nlohmann::json::parse(run.out);
+  EXPECT_EQ(j.at("not_applicable").at("stable"),
+            "order = 2: it is for the third-order vehicle (order 3)");
+  EXPECT_EQ(j.at("not_applicable").at("margin"), j.at("not_applicable").at("stable"));
+  EXPECT_FALSE(j.at("not_applicable").contains("total_abs_error"));
+  EXPECT_EQ(j.at("failed").size(), 0u);
+  const CsvTable csv = ReadCsvTable(dir.file("x.csv"));
+  EXPECT_EQ(csv.rows.at(0).at(1), "");
+  EXPECT_EQ(csv.rows.at(0).at(2), "");
+  EXPECT_THAT(run.err, HasSubstr("stable left empty where it does not apply"));
+}
+
+TEST(SweepTest, CliRejectsTransientMetricsOnARingBeforeWriting) {
+  testing::TempDir dir;
+  const auto run =
+      testing::RunCli({"sweep", "--topology", "circular", "--param", "n", "--values", "10,20",
+                       "--metrics", "total_abs_error", "--out", dir.file("ring.csv")});
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.err, HasSubstr("topology = \"circular\" is invalid"));
+  EXPECT_THAT(run.err, HasSubstr("driven leader"));
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
 }
 
 }  // namespace

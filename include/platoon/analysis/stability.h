@@ -5,6 +5,7 @@
 
 #include <complex>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -118,7 +119,10 @@ std::vector<std::int64_t> DefaultFlockLadder();  // 25, 50, 100, 200, 400
 //
 // The ladder needs at least two sizes, strictly increasing, each >= 1; otherwise
 // std::invalid_argument naming `flock_n`. Order 2 is accepted (the double integrator).
+// `stop` (may be empty) is polled after every step; once it returns true the probe ends early
+// with the sizes done so far (its verdict then means nothing).
 FlockProbe ProbeFlockStability(const PlatoonParams& params,
-                               const std::vector<std::int64_t>& ladder = DefaultFlockLadder());
+                               const std::vector<std::int64_t>& ladder = DefaultFlockLadder(),
+                               const std::function<bool()>& stop = {});
 
 }  // namespace platoon

@@ -3,6 +3,7 @@
 // velocities-3rd-order; Section 7, eqs. totalAbsError and totalErrEst).
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -64,7 +65,9 @@ struct TransientReport {
 
 // Simulates the leader step (unit velocity) of the path platoon and measures its transient.
 // The circular topology is rejected with the reason of TransientApplies() (its vehicle 0 is
-// not a driven leader).
-TransientReport AnalyzeTransient(const PlatoonParams& params, const TransientOptions& options);
+// not a driven leader). `stop` (may be empty) is polled after every step; when it returns true
+// the run ends there and the report holds what was measured up to then (converged false).
+TransientReport AnalyzeTransient(const PlatoonParams& params, const TransientOptions& options,
+                                 const std::function<bool()>& stop = {});
 
 }  // namespace platoon

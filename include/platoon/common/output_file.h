@@ -3,14 +3,18 @@
 // directory, which is renamed over the target only by Commit().
 
 #include <fstream>
+#include <memory>
+#include <ostream>
 #include <string>
 
 namespace platoon {
 
 class OutputFile {
  public:
-  // Opens "<path>.tmp-<pid>"; throws std::invalid_argument naming `field` when the directory
-  // cannot be written.
+  // Creates a new temporary file "<path>.tmp-<random>" beside the target, exclusively
+  // (O_CREAT | O_EXCL, retried under another name if taken), so several OutputFiles for the
+  // same target, in one process or in several, each write their own. Throws
+  // std::invalid_argument naming `field` when the directory cannot be written.
   explicit OutputFile(std::string path, std::string field = "out");
   OutputFile(const OutputFile&) = delete;
   OutputFile& operator=(const OutputFile&) = delete;
@@ -19,13 +23,19 @@ class OutputFile {
 
   std::ostream& stream() { return stream_; }
   const std::string& path() const { return path_; }
-  // Flushes, closes and renames onto the target; throws std::runtime_error on I/O failure.
+  // Flushes, closes and renames onto the target (the last Commit of several for one target
+  // wins, whole); throws std::runtime_error on I/O failure. The rename is atomic for readers
+  // and against a killed process; there is no fsync (it costs milliseconds per file), so after
+  // a power loss the file system's own ordering decides.
   void Commit();
 
  private:
+  class Buffer;  // the stream's buffer, writing to the temporary file's descriptor
+
   std::string path_;
   std::string temp_path_;
-  std::ofstream stream_;
+  std::unique_ptr<Buffer> buffer_;
+  std::ostream stream_;
   bool committed_ = false;
 };
 

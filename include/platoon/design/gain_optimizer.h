@@ -2,6 +2,7 @@
 // Gain and asymmetry design (Sections 7-8): the paper's proxy criterion and a simulation-based
 // refinement, both under the Theorem's stability conditions tightened by a margin epsilon.
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -52,7 +53,9 @@ struct SimulatedDesign {
 
 // Minimizes the simulated total absolute error E(N) (eq. totalAbsError) of the leader step with
 // NLopt's derivative-free COBYLA under the same constraints, starting from the proxy optimum.
+// `stop` (may be empty) is polled after every simulation step; once it returns true the
+// search ends early and the result means nothing.
 SimulatedDesign OptimizeSimulated(const GainDesignProblem& problem, std::int64_t n,
-                                  int max_evaluations = 60);
+                                  int max_evaluations = 60, const std::function<bool()>& stop = {});
 
 }  // namespace platoon

@@ -7,6 +7,7 @@
 
 namespace platoon {
 
+// The scalars, and "per_vehicle" {field: [one value per follower]} when any are given.
 nlohmann::json ToJson(const PlatoonParams& params);
 
 }  // namespace platoon

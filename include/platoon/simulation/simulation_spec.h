@@ -34,6 +34,7 @@ struct SimulationSpec {
 };
 
 enum class FieldGroup { kModel, kScenario, kSolver, kOutput };
+std::string_view FieldGroupName(FieldGroup group);  // "Model", "Scenario", "Solver", "Output"
 
 struct FieldInfo {
   std::string_view name;  // snake_case key
@@ -46,7 +47,10 @@ const std::vector<FieldInfo>& SimulationFields();
 
 // Sets the field `key` ('-' and '_' are the same) from its text form:
 // numbers as written, lists comma separated, profile as "t:v,t:v,...", vehicles as "all" or
-// a list. Throws std::invalid_argument naming the field, the text and the rule.
+// a list. friction, gx, gv, rho_x and rho_v take one number (every vehicle; clears the
+// per-vehicle values) or a comma list of one number per follower 1..N
+// (PlatoonParams::per_vehicle). Throws std::invalid_argument naming the field, the text and the
+// rule.
 void SetField(SimulationSpec& spec, std::string_view key, std::string_view text);
 
 // The current value of `key` as SetField would accept it.

@@ -1,0 +1,60 @@
+#pragma once
+// `sweep`: parameter grids with transient and stability metrics at every point, into the
+// crash-safe CSV journal or into memory, with the --json summary.
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+#include "platoon/commands/options.h"
+#include "platoon/simulation/simulation_spec.h"
+#include "platoon/study/sweep.h"
+
+namespace platoon::commands {
+
+struct SweepRequest {
+  std::vector<std::string> params;  // one per axis
+  std::vector<std::string> values;  // one per axis: start:stop:count or a list
+  std::string metrics = "total_abs_error,half_period,stable";
+  int threads = 0;
+  std::string out;  // the CSV; empty: the table is kept in memory only
+  bool resume = false;
+  TransientOptions transient;  // error_rtol
+  SimulationSpec spec;         // the fixed model fields and the integrator
+};
+
+const CommandHelp& SweepHelp();
+const OptionTable<SweepRequest>& SweepOptions();
+
+// The request as a sweep: every --param paired with its --values, validated
+// (SweepSpec::Validate).
+SweepSpec MakeSweepSpec(const SweepRequest& request);
+
+// One column of the table, in grid order.
+struct SweepColumnData {
+  enum Kind { kNumber, kFlag, kText };
+  std::string name;
+  Kind kind = kNumber;
+  bool integer = false;            // an axis of integers (n)
+  std::vector<double> numbers;     // kNumber: NaN where the cell is empty
+  std::vector<std::string> texts;  // kFlag ("true", "false", "") and kText
+};
+
+struct SweepRun {
+  SweepSpec spec;
+  SweepOutcome outcome;
+  std::vector<SweepColumnData> columns;  // the axes, then the metrics
+};
+
+// Runs the sweep on spec.threads threads into request.out (resumable, as `platoon sweep`) and
+// into memory; the table comes back by column (a point not computed, because it failed or the
+// run was stopped, or reused by an incomplete resume, has empty cells). `stop` is polled
+// before every point.
+SweepRun RunSweepRequest(const SweepRequest& request, const Stop& stop = {});
+
+// The --json summary: total, computed, reused, interrupted, wall_seconds, out, threads,
+// workers, not_applicable, failed [{index, point, error}].
+nlohmann::json SweepJson(const SweepRequest& request, const SweepOutcome& outcome);
+
+}  // namespace platoon::commands

@@ -1,0 +1,113 @@
+#pragma once
+// Result sinks: where the rows of a sweep go. The crash-safe CSV journal (the file behind
+// `platoon sweep --out`) and an in-memory table of columns (for bindings to other languages).
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "platoon/study/evaluator.h"
+#include "platoon/study/metric_table.h"
+#include "platoon/study/sweep_plan.h"
+
+namespace platoon {
+
+// What a sweep stores: one column per axis (the coordinates), then one per metric.
+// The references stay valid until the sink's Close().
+struct SweepLayout {
+  const SweepPlan& plan;
+  const std::vector<const Metric*>& metrics;
+
+  // The axis parameters, then the metric names.
+  std::vector<std::string> Header() const;
+};
+
+class ResultSink {
+ public:
+  virtual ~ResultSink() = default;
+  // Called once, before any row. Returns, per point index, whether the sink already holds the
+  // point's row (a resumed file); those points are not computed again. When the sink cannot
+  // take this sweep it throws and leaves what it found unchanged.
+  virtual std::vector<bool> Open(const SweepLayout& layout) = 0;
+  // One successfully computed point, in any order; never two calls at once.
+  virtual void Add(const PointRow& row) = 0;
+  // Called once after the last row; `complete`: every point of the grid has its row.
+  virtual void Close(bool complete) = 0;
+};
+
+// The CSV file of a sweep, kept crash-safe as a journal:
+//  - Open writes the header (and, with `resume`, the finished rows found in the file) to a
+//    fresh file that atomically replaces `path`;
+//  - Add appends the row and hands it to the system at once, so killing the process loses no
+//    finished point (at worst a torn last line, which a resume drops);
+//  - Close(true) rewrites the file atomically in grid order, so its bytes do not depend on the
+//    order in which the points finished (thread count, evaluator). Close(false) leaves the
+//    journal for a resume.
+// With `resume` the rows already in `path` are kept when they belong to this sweep; a file
+// with another header, or a row that is not a point of this grid, throws
+// std::invalid_argument naming `field` and leaves the file alone.
+// While open, the journal holds an exclusive lock (flock): a second sweep into the same file,
+// from this process or another, is refused with std::invalid_argument instead of interleaving
+// its rows. Temporary files are unique (OutputFile), so sweeps writing beside each other in
+// one directory do not collide.
+class CsvJournalSink final : public ResultSink {
+ public:
+  CsvJournalSink(std::string path, bool resume, std::string field = "out");
+  ~CsvJournalSink() override;
+  CsvJournalSink(const CsvJournalSink&) = delete;
+  CsvJournalSink& operator=(const CsvJournalSink&) = delete;
+
+  std::vector<bool> Open(const SweepLayout& layout) override;
+  // Throws std::runtime_error when the row cannot be appended.
+  void Add(const PointRow& row) override;
+  void Close(bool complete) override;
+
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  std::string field_;
+  bool resume_ = false;
+  const SweepPlan* plan_ = nullptr;
+  std::string header_;
+  std::vector<std::string> rows_;  // the finished lines by point index, without '\n'
+  int journal_ = -1;               // the open, locked file the rows are appended to
+};
+
+// One column of a MemorySink.
+struct SweepColumn {
+  std::string name;  // the CSV header's
+  std::string unit;  // the metric's unit; empty for an axis
+  MetricKind kind = MetricKind::kNumber;
+  bool axis = false;
+  // kNumber (and every axis): one value per point in grid order, NaN where the cell is empty.
+  std::vector<double> numbers;
+  // kFlag and kText: the CSV cell of each point ("true", "false", a word, or "" where empty).
+  std::vector<std::string> texts;
+};
+
+// The sweep's table in memory, in grid order: the same cells as the CSV, by column.
+// Points that were not computed (an interrupted or failed sweep) have empty metric cells and
+// finished() false.
+class MemorySink final : public ResultSink {
+ public:
+  std::vector<bool> Open(const SweepLayout& layout) override;
+  void Add(const PointRow& row) override;
+  void Close(bool complete) override { complete_ = complete; }
+
+  const std::vector<SweepColumn>& columns() const { return columns_; }
+  // The first column called `name`; throws std::invalid_argument when there is none.
+  const SweepColumn& column(std::string_view name) const;
+  const std::vector<bool>& finished() const { return finished_; }
+  std::int64_t size() const { return static_cast<std::int64_t>(finished_.size()); }
+  bool complete() const { return complete_; }
+
+ private:
+  std::size_t axes_ = 0;
+  std::vector<SweepColumn> columns_;
+  std::vector<bool> finished_;
+  bool complete_ = false;
+};
+
+}  // namespace platoon

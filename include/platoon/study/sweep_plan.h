@@ -1,0 +1,95 @@
+#pragma once
+// The grid of a parameter sweep: axes of model parameters, the grid size, and the map from a
+// point index to its parameters and coordinates (mixed radix, last axis fastest).
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "platoon/model/platoon_params.h"
+
+namespace platoon {
+
+// A model parameter a sweep can vary.
+struct SweepableParam {
+  std::string_view name;  // as in --param and the CSV header
+  std::string_view help;
+  bool integer = false;  // coordinates are written without a decimal point
+  void (*set)(PlatoonParams& params, double value) = nullptr;
+};
+
+// friction, rho_v, rho_x, gx, gv and n, in this order.
+const std::vector<SweepableParam>& SweepableParams();
+
+struct SweepAxis {
+  std::string param;  // friction, rho_v, rho_x, gx, gv or n
+  std::vector<double> values;
+};
+
+// `spec` is "start:stop:count" (count >= 1 evenly spaced values, both ends included) or a
+// comma-separated list. Throws std::invalid_argument naming `field` (default
+// "values (<param>)"), the value and the rule.
+SweepAxis ParseSweepAxis(std::string_view param, std::string_view spec,
+                         std::string_view field = {});
+
+// The most points a sweep may have (every point keeps its finished row in memory).
+inline constexpr std::int64_t kMaxSweepPoints = 1'000'000'000;
+
+// The number of grid points, the product of the axis lengths (1 for no axes). Throws
+// std::invalid_argument "grid size = <size> is invalid: must be at most 1000000000 points ..."
+// when the product exceeds kMaxSweepPoints, also where it would overflow std::int64_t.
+std::int64_t GridSize(const std::vector<SweepAxis>& axes);
+
+// One grid point.
+struct SweepPoint {
+  std::int64_t index = 0;
+  std::vector<double> coordinates;  // the value of each axis, in axis order
+  PlatoonParams params;             // the base with the swept fields set
+};
+
+// The grid: `base` with the fields of `axes` varied over the Cartesian product of their
+// values. Point `index` has the axis positions i_0 .. i_{K-1} with
+//   index = sum_k i_k * prod_{j > k} len_j,
+// so the last axis runs fastest and the order is the same on every machine and thread.
+class SweepPlan {
+ public:
+  // Checks the axes: at least one, each a sweepable parameter swept once with at least one
+  // value, and the grid size (GridSize). Throws std::invalid_argument naming the field.
+  // The points' parameters are checked by ValidatePoints().
+  SweepPlan(PlatoonParams base, std::vector<SweepAxis> axes);
+
+  const PlatoonParams& base() const { return base_; }
+  const std::vector<SweepAxis>& axes() const { return axes_; }
+  std::int64_t size() const { return size_; }
+
+  // The point's axis positions i_k; throws std::out_of_range unless 0 <= index < size().
+  std::vector<std::int64_t> Positions(std::int64_t index) const;
+  // The inverse of Positions(); throws std::out_of_range for a position outside its axis.
+  std::int64_t Index(const std::vector<std::int64_t>& positions) const;
+  std::vector<double> Coordinates(std::int64_t index) const;
+  PlatoonParams Params(std::int64_t index) const;
+  SweepPoint Point(std::int64_t index) const;
+  // Sets the swept fields of `params` to those of point `index` and leaves the others, so that
+  // one copy of the base serves a pass over many points.
+  void Apply(std::int64_t index, PlatoonParams& params) const;
+
+  // The coordinates as CSV cells ("n" as an integer, others as shortest round-trip numbers),
+  // joined by commas: the key of the point's row.
+  std::string CoordinateKey(std::int64_t index) const;
+  // The point for people: "friction = 1.6, n = 100".
+  std::string Describe(std::int64_t index) const;
+
+  // PlatoonParams::Validate() at every point (O(size) cheap checks); the first failure is
+  // rethrown as std::invalid_argument, its message followed by the point's coordinates.
+  void ValidatePoints() const;
+
+ private:
+  PlatoonParams base_;
+  std::vector<SweepAxis> axes_;
+  std::vector<const SweepableParam*> params_;  // per axis
+  std::vector<std::int64_t> strides_;          // per axis: prod_{j > k} len_j
+  std::int64_t size_ = 1;
+};
+
+}  // namespace platoon

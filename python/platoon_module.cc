@@ -1,0 +1,562 @@
+// platoon._core: every command of the CLI as a Python function. Keyword arguments are the
+// command's options (platoon/commands: the same option tables as the CLI, with '_' for '-'),
+// each call returns the dict that the command's --json prints, plus numpy arrays of the
+// computed data. The library runs without the GIL; Ctrl-C stops it within ~50 ms.
+
+#include <Python.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <filesystem>
+#include <future>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "gnuplot.h"
+#include "platoon/commands/optimize.h"
+#include "platoon/commands/reproduce.h"
+#include "platoon/commands/simulate.h"
+#include "platoon/commands/stability.h"
+#include "platoon/commands/sweep.h"
+#include "platoon/commands/transient.h"
+#include "platoon/commands/waves.h"
+#include "platoon/common/validation.h"
+
+namespace py = pybind11;
+
+namespace platoon::python {
+namespace {
+
+using commands::Stop;
+
+// ---------------------------------------------------------------------------------------------
+// Results: the --json tree as Python objects, arrays as numpy arrays owning their C++ buffer.
+
+// Non-finite numbers become None, as the CLI's JSON writes them (null).
+py::object ToPython(const nlohmann::json& j) {
+  using T = nlohmann::json::value_t;
+  switch (j.type()) {
+    case T::boolean:
+      return py::bool_(j.get<bool>());
+    case T::number_integer:
+      return py::int_(j.get<std::int64_t>());
+    case T::number_unsigned:
+      return py::int_(j.get<std::uint64_t>());
+    case T::number_float: {
+      const double x = j.get<double>();
+      return std::isfinite(x) ? py::object(py::float_(x)) : py::object(py::none());
+    }
+    case T::string:
+      return py::str(j.get_ref<const std::string&>());
+    case T::array: {
+      py::list list;
+      for (const nlohmann::json& item : j) list.append(ToPython(item));
+      return list;
+    }
+    case T::object: {
+      py::dict dict;
+      for (auto it = j.begin(); it != j.end(); ++it) dict[py::str(it.key())] = ToPython(*it);
+      return dict;
+    }
+    default:
+      return py::none();
+  }
+}
+
+py::dict ToDict(const nlohmann::json& j) { return ToPython(j).cast<py::dict>(); }
+
+// A numpy array of `shape` over the vector's own buffer: the vector moves into a capsule that
+// the array keeps alive, so the data is never copied.
+template <typename T>
+py::array_t<T> OwnedArray(std::vector<T>&& data, std::vector<py::ssize_t> shape) {
+  auto* owned = new std::vector<T>(std::move(data));
+  py::capsule owner(owned, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  return py::array_t<T>(std::move(shape), owned->data(), owner);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Keyword arguments: Python values to the text the option tables parse.
+
+bool IsNumpyScalar(const py::handle& value) {
+  static PyObject* generic = [] {
+    py::object type = py::module_::import("numpy").attr("generic");
+    return type.release().ptr();
+  }();
+  return PyObject_IsInstance(value.ptr(), generic) == 1;
+}
+
+std::string ScalarText(const py::handle& value);
+
+// A list, tuple or array: items joined by ',' (an item that is itself a pair, a profile point,
+// by ':').
+std::string SequenceText(const py::handle& value) {
+  std::string text;
+  for (const py::handle item : value) {
+    if (!text.empty()) text += ',';
+    const bool nested = !py::isinstance<py::str>(item) &&
+                        (py::isinstance<py::list>(item) || py::isinstance<py::tuple>(item) ||
+                         py::isinstance<py::array>(item));
+    if (nested) {
+      std::string pair;
+      for (const py::handle part : item) {
+        if (!pair.empty()) pair += ':';
+        pair += ScalarText(part);
+      }
+      text += pair;
+    } else {
+      text += ScalarText(item);
+    }
+  }
+  return text;
+}
+
+std::string ScalarText(const py::handle& raw) {
+  py::object value = py::reinterpret_borrow<py::object>(raw);
+  if (IsNumpyScalar(value)) value = value.attr("item")();
+  if (py::isinstance<py::bool_>(value)) return value.cast<bool>() ? "true" : "false";
+  if (py::isinstance<py::int_>(value)) return py::str(value).cast<std::string>();
+  if (py::isinstance<py::float_>(value)) return FormatNumber(value.cast<double>());
+  if (py::isinstance<py::str>(value)) return value.cast<std::string>();
+  if (py::hasattr(value, "__fspath__")) {
+    return py::module_::import("os").attr("fspath")(value).cast<std::string>();
+  }
+  if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value) ||
+      py::isinstance<py::array>(value)) {
+    return SequenceText(value);
+  }
+  throw py::type_error(
+      fmt::format("cannot use a value of type {} as an option",
+                  py::str(py::type::handle_of(value).attr("__name__")).cast<std::string>()));
+}
+
+// The items of a repeated option: a string or a flat list of numbers is one item, a list of
+// strings or of lists is one item per element.
+std::vector<std::string> RepeatedTexts(const py::handle& value) {
+  const bool sequence = !py::isinstance<py::str>(value) &&
+                        (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value));
+  if (sequence) {
+    bool each = true;
+    for (const py::handle item : value) {
+      each = each && (py::isinstance<py::str>(item) || py::isinstance<py::list>(item) ||
+                      py::isinstance<py::tuple>(item) || py::isinstance<py::array>(item));
+    }
+    if (each && py::len(value) > 0) {
+      std::vector<std::string> items;
+      for (const py::handle item : value) items.push_back(ScalarText(item));
+      return items;
+    }
+  }
+  return {ScalarText(value)};
+}
+
+// Builds a request from keyword arguments: None means "not given"; the positional option (a
+// scenario file) is applied first, so that the others override it. An unknown keyword raises
+// TypeError naming it.
+template <typename Request>
+Request BuildRequest(const char* command, const OptionTable<Request>& table,
+                     const py::kwargs& kwargs) {
+  Request request;
+  using Entry = typename OptionTable<Request>::Entry;
+  std::vector<std::pair<const Entry*, py::handle>> given;
+  for (const auto& [key, value] : kwargs) {
+    const std::string name = py::cast<std::string>(key);
+    const Entry* entry = name.find('-') == std::string::npos ? table.Find(name) : nullptr;
+    if (!entry) {
+      std::vector<std::string> names;
+      for (const Entry& e : table.entries()) names.push_back(e.info.name);
+      throw py::type_error(
+          fmt::format("{}() got an unexpected keyword argument '{}'; its options are {}", command,
+                      name, fmt::join(names, ", ")));
+    }
+    if (!value.is_none()) given.emplace_back(entry, value);
+  }
+  for (bool positional : {true, false}) {
+    for (const auto& [entry, value] : given) {
+      if ((entry->info.kind == OptionKind::kPositional) != positional) continue;
+      if (entry->info.kind == OptionKind::kRepeated) {
+        for (const std::string& item : RepeatedTexts(value)) entry->set(request, item);
+      } else {
+        entry->set(request, ScalarText(value));
+      }
+    }
+  }
+  return request;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Running without the GIL, interruptible by Ctrl-C.
+
+// The `stop` of a library call: on the main thread it re-acquires the GIL at most every 50 ms
+// and runs the signal handlers (PyErr_CheckSignals); a handler that raises (KeyboardInterrupt)
+// stops the run and leaves its exception set for the caller to raise. Other threads, where
+// Python runs no signal handlers, only read the flag.
+class InterruptPoll {
+ public:
+  InterruptPoll() {
+    const py::object main = py::module_::import("threading").attr("main_thread")();
+    on_main_ = main.attr("ident").cast<unsigned long>() == PyThread_get_thread_ident();
+    owner_ = std::this_thread::get_id();
+  }
+
+  bool operator()() {
+    if (interrupted_.load(std::memory_order_relaxed)) return true;
+    if (!on_main_ || std::this_thread::get_id() != owner_) return false;
+    const auto now = std::chrono::steady_clock::now();
+    if (now < next_) return false;
+    next_ = now + std::chrono::milliseconds(50);
+    return CheckNow();
+  }
+
+  // Runs the signal handlers now (main thread only).
+  bool CheckNow() {
+    // Once a handler raised, its exception is pending: no handler runs again.
+    if (!on_main_ || interrupted_) return interrupted_;
+    py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) interrupted_ = true;
+    return interrupted_;
+  }
+
+  bool interrupted() const { return interrupted_; }
+  bool on_main() const { return on_main_; }
+
+ private:
+  bool on_main_ = false;
+  std::thread::id owner_;
+  std::chrono::steady_clock::time_point next_{};
+  std::atomic<bool> interrupted_{false};
+};
+
+[[noreturn]] void RaiseInterrupt() {
+  if (!PyErr_Occurred()) PyErr_SetNone(PyExc_KeyboardInterrupt);
+  throw py::error_already_set();
+}
+
+// Runs `f(stop)` without the GIL. An interruption raises the handler's exception (after the
+// library has returned), whatever `f` returned or threw.
+template <typename F>
+auto Released(F&& f) {
+  InterruptPoll poll;
+  const Stop stop = [&poll] { return poll(); };
+  using Result = decltype(f(stop));
+  std::optional<Result> result;
+  std::exception_ptr error;
+  {
+    py::gil_scoped_release release;
+    try {
+      result.emplace(f(stop));
+    } catch (...) {
+      error = std::current_exception();
+    }
+  }
+  if (poll.interrupted()) RaiseInterrupt();
+  if (error) std::rethrow_exception(error);
+  return std::move(*result);
+}
+
+// As Released, for library calls that poll `stop` only from their own worker threads (the
+// sweep): `f` runs on a helper thread while this one watches for signals every 50 ms.
+template <typename F>
+auto ReleasedWatched(F&& f) {
+  InterruptPoll poll;
+  std::atomic<bool> stop_flag{false};
+  const Stop stop = [&stop_flag] { return stop_flag.load(); };
+  using Result = decltype(f(stop));
+  std::optional<Result> result;
+  std::exception_ptr error;
+  {
+    py::gil_scoped_release release;
+    std::packaged_task<void()> task([&] {
+      try {
+        result.emplace(f(stop));
+      } catch (...) {
+        error = std::current_exception();
+      }
+    });
+    std::future<void> done = task.get_future();
+    std::thread worker(std::move(task));
+    while (done.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready) {
+      if (poll.on_main() && poll.CheckNow()) stop_flag = true;
+    }
+    worker.join();
+  }
+  if (poll.interrupted()) RaiseInterrupt();
+  if (error) std::rethrow_exception(error);
+  return std::move(*result);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The commands.
+
+py::dict Simulate(const py::kwargs& kwargs) {
+  const commands::SimulateRequest request =
+      BuildRequest("simulate", commands::SimulateOptions(), kwargs);
+  commands::SampledRun run =
+      Released([&](const Stop& stop) { return commands::SimulateSampled(request.spec, stop); });
+  commands::SampledTrajectories& s = run.samples;
+  const auto rows = static_cast<py::ssize_t>(s.t.size());
+  py::dict out = ToDict(commands::SimulateJson(request.spec, run.result, rows));
+  const auto columns = static_cast<py::ssize_t>(s.vehicles.size());
+  out["t"] = OwnedArray(std::move(s.t), {rows});
+  out["vehicles"] = OwnedArray(std::move(s.vehicles), {columns});
+  for (std::size_t q = 0; q < s.quantities.size(); ++q) {
+    out[py::str(std::string(QuantityName(s.quantities[q])))] =
+        OwnedArray(std::move(s.values[q]), {rows, columns});
+  }
+  return out;
+}
+
+py::dict Stability(const py::kwargs& kwargs) {
+  const commands::StabilityRequest request =
+      BuildRequest("stability", commands::StabilityOptions(), kwargs);
+  const commands::StabilityReport report = Released([&](const Stop& stop) {
+    return commands::RunStability(request, /*cap_is_error=*/false, stop);
+  });
+  return ToDict(commands::ToJson(report));
+}
+
+py::dict Waves(const py::kwargs& kwargs) {
+  const commands::WavesRequest request = BuildRequest("waves", commands::WavesOptions(), kwargs);
+  commands::WavesReport report =
+      Released([&](const Stop&) { return commands::RunWaves(request, /*spectrum=*/true); });
+  py::dict out = ToDict(commands::ToJson(request, report));
+  const auto modes = static_cast<py::ssize_t>(report.spectrum.size());
+  const auto roots = static_cast<py::ssize_t>(report.roots);
+  std::vector<std::int64_t> m(static_cast<std::size_t>(modes));
+  std::vector<double> phi(m.size()), velocity(m.size() * roots), damping(m.size() * roots);
+  for (std::size_t k = 0; k < m.size(); ++k) {
+    const CircularMode& mode = report.spectrum[k];
+    m[k] = mode.m;
+    phi[k] = mode.phi;
+    for (py::ssize_t r = 0; r < roots; ++r) {
+      const std::complex<double>& nu = mode.nu[static_cast<std::size_t>(r)];
+      // eq. wvgen; at phi = 0 the phase velocity is undefined (the CSV's empty cell).
+      velocity[k * roots + r] =
+          mode.phi == 0.0 ? std::numeric_limits<double>::quiet_NaN() : -nu.imag() / mode.phi;
+      damping[k * roots + r] = nu.real();
+    }
+  }
+  out["m"] = OwnedArray(std::move(m), {modes});
+  out["phi"] = OwnedArray(std::move(phi), {modes});
+  out["velocity"] = OwnedArray(std::move(velocity), {modes, roots});
+  out["damping"] = OwnedArray(std::move(damping), {modes, roots});
+  return out;
+}
+
+py::object Transient(const py::kwargs& kwargs) {
+  const commands::TransientRequest request =
+      BuildRequest("transient", commands::TransientOptionsTable(), kwargs);
+  const commands::TransientRun run =
+      Released([&](const Stop& stop) { return commands::RunTransient(request, stop); });
+  return ToPython(commands::ToJson(request, run));
+}
+
+py::dict Optimize(const py::kwargs& kwargs) {
+  const commands::OptimizeRequest request =
+      BuildRequest("optimize", commands::OptimizeOptions(), kwargs);
+  const commands::OptimizeReport report =
+      Released([&](const Stop& stop) { return commands::RunOptimize(request, stop); });
+  return ToDict(commands::ToJson(request, report));
+}
+
+py::dict Sweep(const py::kwargs& kwargs) {
+  const commands::SweepRequest request = BuildRequest("sweep", commands::SweepOptions(), kwargs);
+  commands::SweepRun run =
+      ReleasedWatched([&](const Stop& stop) { return commands::RunSweepRequest(request, stop); });
+  py::dict out = ToDict(commands::SweepJson(request, run.outcome));
+  for (commands::SweepColumnData& column : run.columns) {
+    const auto rows = static_cast<py::ssize_t>(column.numbers.size() + column.texts.size());
+    if (column.integer) {
+      std::vector<std::int64_t> integers(column.numbers.begin(), column.numbers.end());
+      out[py::str(column.name)] = OwnedArray(std::move(integers), {rows});
+    } else if (column.kind == commands::SweepColumnData::kNumber) {
+      out[py::str(column.name)] = OwnedArray(std::move(column.numbers), {rows});
+    } else if (column.kind == commands::SweepColumnData::kFlag &&
+               std::find(column.texts.begin(), column.texts.end(), "") == column.texts.end()) {
+      py::array_t<bool> flags(rows);
+      auto view = flags.mutable_unchecked<1>();
+      for (py::ssize_t i = 0; i < rows; ++i) view(i) = column.texts[i] == "true";
+      out[py::str(column.name)] = flags;
+    } else if (column.kind == commands::SweepColumnData::kFlag) {
+      // Some cells are empty (not applicable, not computed): True, False or None.
+      py::list cells;
+      for (const std::string& c : column.texts) {
+        cells.append(c.empty() ? py::object(py::none()) : py::object(py::bool_(c == "true")));
+      }
+      out[py::str(column.name)] = py::module_::import("numpy").attr("array")(cells, "object");
+    } else {
+      py::list words;
+      for (const std::string& w : column.texts) words.append(w);
+      out[py::str(column.name)] = py::module_::import("numpy").attr("array")(words, "object");
+    }
+  }
+  return out;
+}
+
+py::dict Reproduce(const py::kwargs& kwargs) {
+  const reproduction::ReproductionOptions options =
+      BuildRequest("reproduce", commands::ReproduceOptions(), kwargs);
+  // The figures are drawn by gnuplot, as on the command line (the same code, app/gnuplot.cc).
+  const commands::DrawPlot draw = [](const std::filesystem::path& dir,
+                                     const reproduction::Plot& plot) {
+    cli::RenderFigure(dir, plot.stem, plot.label, plot.gnuplot, plot.width, plot.height);
+  };
+  const commands::ReproduceRun run = ReleasedWatched(
+      [&](const Stop& stop) { return commands::RunReproduce(options, draw, stop); });
+  py::dict out = ToDict(run.report);
+  out["out"] = options.out;
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Docstrings and option listings, from the option tables.
+
+template <typename Request>
+std::string Docstring(const commands::CommandHelp& help, const OptionTable<Request>& table,
+                      const std::string& returns) {
+  std::string doc =
+      fmt::format("{}(**options) -> {}\n\n{}\n", help.name,
+                  help.name == "transient" ? "dict | list[dict]" : "dict", help.summary);
+  if (!help.footer.empty()) doc += fmt::format("\n{}\n", help.footer);
+  doc += fmt::format("\nReturns {}\n", returns);
+  doc += fmt::format(
+      "\nKeyword arguments are the options of `platoon {} --help` with '_' for '-'; lists are "
+      "accepted where the command line takes a comma list, numpy arrays included. A bad value "
+      "raises ValueError with the command line's message, an unknown keyword TypeError; "
+      "Ctrl-C raises KeyboardInterrupt.\n",
+      help.name);
+  std::string group = "-";
+  for (const auto& entry : table.entries()) {
+    const OptionInfo& o = entry.info;
+    const std::string heading = o.group.empty() ? "Options" : o.group + " options";
+    if (heading != group) {
+      doc += fmt::format("\n{}:\n", heading);
+      group = heading;
+    }
+    std::string kind;
+    if (o.kind == OptionKind::kFlag) kind = " (True/False)";
+    if (o.kind == OptionKind::kRepeated) kind = " (one or a list of several)";
+    // A help of several lines (a list of choices) keeps its first line beside the name and
+    // the default, the rest indented below.
+    const std::size_t newline = o.help.find('\n');
+    doc += fmt::format("  {}{}: {}", o.name, kind, o.help.substr(0, newline));
+    if (!o.default_text.empty()) doc += fmt::format(" (default: {})", o.default_text);
+    doc += "\n";
+    if (newline != std::string::npos) {
+      std::string rest = o.help.substr(newline + 1);
+      std::size_t pos = 0;
+      while (pos <= rest.size()) {
+        const std::size_t end = rest.find('\n', pos);
+        doc += "    " + rest.substr(pos, end - pos) + "\n";
+        if (end == std::string::npos) break;
+        pos = end + 1;
+      }
+    }
+  }
+  return doc;
+}
+
+template <typename Request>
+py::list OptionList(const OptionTable<Request>& table) {
+  py::list list;
+  for (const auto& entry : table.entries()) {
+    const OptionInfo& o = entry.info;
+    const char* kind = o.kind == OptionKind::kFlag         ? "flag"
+                       : o.kind == OptionKind::kRepeated   ? "repeated"
+                       : o.kind == OptionKind::kPositional ? "positional"
+                                                           : "value";
+    list.append(py::make_tuple(o.name, o.group, o.help, kind, o.default_text));
+  }
+  return list;
+}
+
+}  // namespace
+}  // namespace platoon::python
+
+PYBIND11_MODULE(_core, m) {
+  using namespace platoon;
+  using namespace platoon::python;
+  py::options options;
+  options.disable_function_signatures();
+  m.doc() =
+      "platoon: simulate, analyse and design vehicular platoons with different position and "
+      "velocity asymmetries (Herman, Martinec, Veerman, Systems & Control Letters 2016). Every "
+      "command of the `platoon` command line is a function here.";
+
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const std::invalid_argument& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+
+  m.def("simulate", &python::Simulate,
+        Docstring(commands::SimulateHelp(), commands::SimulateOptions(),
+                  "the dict of `platoon simulate --json` (status, t_final, "
+                  "max_abs_spacing_error, solver, command, parameters, samples) and numpy "
+                  "arrays: t (samples,) [s]; vehicles (the chosen vehicle of each column); one "
+                  "(samples, vehicles) array per chosen quantity: e (z_0 - z_i [m]), x [m], v "
+                  "[m/s]. A diverged run is a result with status 'diverged', its arrays ending "
+                  "where it stopped.")
+            .c_str());
+  m.def("stability", &python::Stability,
+        Docstring(commands::StabilityHelp(), commands::StabilityOptions(),
+                  "the dict of `platoon stability --json` (above path_cap the path spectrum is "
+                  "skipped with path_skipped, as with --json).")
+            .c_str());
+  m.def("waves", &python::Waves,
+        Docstring(commands::WavesHelp(), commands::WavesOptions(),
+                  "the dict of `platoon waves --json` (c_plus, c_minus, n, modes, out) and the "
+                  "branches as numpy arrays: m and phi (modes,), velocity -Im(nu)/phi "
+                  "[vehicles/s] (NaN at phi = 0) and damping Re(nu) [1/s] (modes, roots), roots "
+                  "sorted by real part, descending.")
+            .c_str());
+  m.def("transient", &python::Transient,
+        Docstring(commands::TransientHelp(), commands::TransientOptionsTable(),
+                  "the dict of `platoon transient --json` ({predicted, measured, "
+                  "relative_errors, n}), or with n_list the list of them.")
+            .c_str());
+  m.def("optimize", &python::Optimize,
+        Docstring(commands::OptimizeHelp(), commands::OptimizeOptions(),
+                  "the dict of `platoon optimize --json`; an infeasible problem gives "
+                  "{feasible: False, message}.")
+            .c_str());
+  m.def("sweep", &python::Sweep,
+        Docstring(commands::SweepHelp(), commands::SweepOptions(),
+                  "the dict of `platoon sweep --json` and one numpy array per CSV column, keyed "
+                  "by its header (the swept parameters, then the metrics): numbers as float "
+                  "(NaN where the cell is empty), n as int, flags as bool (an object array of "
+                  "True, False and None where some cells are empty), words as object arrays. "
+                  "Without `out` the table is kept in memory only.")
+            .c_str());
+
+  m.def("reproduce", &python::Reproduce,
+        Docstring(commands::ReproduceHelp(), commands::ReproduceOptions(),
+                  "report.json as a dict (checks with full-precision computed values and their "
+                  "status, figures with their run times, total_seconds, quick, summary), and "
+                  "out, the directory that holds the figures and report.md / report.html.")
+            .c_str());
+
+  py::dict tables;
+  tables["simulate"] = OptionList(commands::SimulateOptions());
+  tables["stability"] = OptionList(commands::StabilityOptions());
+  tables["waves"] = OptionList(commands::WavesOptions());
+  tables["transient"] = OptionList(commands::TransientOptionsTable());
+  tables["optimize"] = OptionList(commands::OptimizeOptions());
+  tables["sweep"] = OptionList(commands::SweepOptions());
+  tables["reproduce"] = OptionList(commands::ReproduceOptions());
+  m.attr("_options") = tables;
+}

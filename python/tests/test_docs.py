@@ -1,0 +1,66 @@
+"""Docstrings and signatures come from the same option tables as the CLI's --help."""
+
+import inspect
+import re
+
+import pytest
+
+import platoon
+
+COMMANDS = ["simulate", "stability", "waves", "transient", "optimize", "sweep", "reproduce"]
+
+
+def items(doc):
+    """The docstring's option items, name -> text, continuation lines joined."""
+    found, name = {}, None
+    for line in doc.splitlines():
+        match = re.match(r"  (\w+)[: ]", line)
+        if match:
+            name = match.group(1)
+            found[name] = line.strip()
+        elif name and line.startswith("      "):
+            found[name] += " " + line.strip()
+        else:
+            name = None
+    return found
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_help_lists_every_cli_option_with_its_default(cli, command):
+    doc = items(getattr(platoon, command).__doc__)
+    help_text = cli(command, "--help").stdout
+    options = re.findall(r"^  (--[a-z][a-z-]*|scenario_file)(?: ([A-Z]+)(?:=(\S+))?)?",
+                         help_text, re.M)
+    assert options
+    for name, _type, default in options:
+        if name in ("--help", "--json"):
+            continue
+        key = name.lstrip("-").replace("-", "_")
+        line = doc.get(key)
+        assert line is not None, f"{command}: {key} missing from the docstring"
+        if default:
+            assert f"(default: {default})" in line, line
+
+
+def test_units_are_in_the_help():
+    doc = " ".join(items(platoon.simulate.__doc__).values())
+    for text in ["friction: viscous friction a [1/s]", "t_end: end of the simulated interval [s]",
+                 "leader_velocity: leader-step: leader velocity after t = 0 [m/s]",
+                 "(default: 250)", "(default: 1e-08)"]:
+        assert text in doc, text
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_signature_is_keyword_only_with_defaults(command):
+    signature = inspect.signature(getattr(platoon, command))
+    assert all(p.kind is inspect.Parameter.KEYWORD_ONLY for p in signature.parameters.values())
+    if command == "simulate":
+        p = signature.parameters
+        assert p["n"].default == 250 and p["rho_v"].default == 0.4
+        assert p["vehicles"].default == "all" and p["out"].default is None
+
+
+def test_help_function_shows_the_options(capsys):
+    help(platoon.transient)
+    shown = capsys.readouterr().out
+    assert "error_rtol" in shown and "(default: 1e-06)" in shown

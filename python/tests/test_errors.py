@@ -1,0 +1,78 @@
+"""Bad input raises ValueError with the command line's message (field, value, rule); an unknown
+keyword raises TypeError naming it."""
+
+import numpy as np
+import pytest
+
+import platoon
+
+
+@pytest.mark.parametrize("command, options, message", [
+    ("simulate", dict(n=0), "n = 0 is invalid: must be >= 1"),
+    ("simulate", dict(gx=float("nan")), "gx = nan is invalid: must be a finite number"),
+    ("simulate", dict(rho_x=1.2), "rho_x = 1.2 is invalid: must be in [0, 1]"),
+    ("simulate", dict(t_end=0), "t_end = 0 is invalid: must be > 0"),
+    ("simulate", dict(dt=-1), "dt = -1 is invalid: must be > 0"),
+    ("simulate", dict(vehicles=[7, 300]), "vehicles = 300 is invalid"),
+    ("simulate", dict(scenario="initial", vehicle=251), "vehicle = 251 is invalid"),
+    ("simulate", dict(integrator="rk4"), 'integrator = "rk4" is invalid: must be "auto"'),
+    ("simulate", dict(n="abc"), 'n = "abc" is invalid: must be an integer'),
+    ("simulate", dict(n=3, gx=np.array([6.0, 6.2])),
+     "gx = [2 values] is invalid: must hold one value per follower, n = 3"),
+    ("simulate", dict(n=3, rho_v=[0.4, 1.5, 0.4]), "rho_v[vehicle 2] = 1.5 is invalid"),
+    ("simulate", dict(quantities="e,q"), 'quantities = "q" is invalid'),
+    ("simulate", dict(scenario_file="/nonexistent/s.toml"), "cannot be read"),
+    ("stability", dict(rho_x=1.5), "rho_x = 1.5 is invalid"),
+    ("stability", dict(order=2), "order = 2 is invalid"),
+    ("stability", dict(flock_n=[50, 20]), "flock_n = [50, 20] is invalid"),
+    ("stability", dict(path_cap=0), "path_cap = 0 is invalid"),
+    ("stability", dict(flock=1), 'flock = "1" is invalid: must be true or false'),
+    ("waves", dict(n=0), "n = 0 is invalid"),
+    ("waves", dict(gx=float("inf")), "gx = inf is invalid"),
+    ("waves", dict(out="/nonexistent/dir/w.csv"), "out"),
+    ("transient", dict(n_list="10,0"), "n_list = 0 is invalid"),
+    ("transient", dict(amplitudes=0), "amplitudes = 0 is invalid"),
+    ("transient", dict(topology="circular"), 'topology = "circular" is invalid'),
+    ("optimize", dict(objective="foo"), 'objective = "foo" is invalid'),
+    ("optimize", dict(friction=-1), "friction = -1 is invalid"),
+    ("sweep", dict(param="mass", values="1,2"), 'param = "mass" is invalid'),
+    ("sweep", dict(param="friction", values="1:2:x"), "values (friction)"),
+    ("sweep", dict(param="friction", values="1,2", metrics="e_max"), "metrics"),
+    ("sweep", dict(param="friction"), "param = 1 times is invalid"),
+])
+def test_bad_input_raises_value_error_with_the_cli_message(command, options, message):
+    with pytest.raises(ValueError) as error:
+        getattr(platoon, command)(**options)
+    assert message in str(error.value)
+
+
+def test_messages_are_the_cli_messages(cli):
+    for args, options in [(["--n", "0"], dict(n=0)), (["--rho-v", "2"], dict(rho_v=2.0)),
+                          (["--vehicles", "1,99"], dict(n=10, vehicles=[1, 99]))]:
+        if "vehicles" in options:
+            args = ["--n", "10"] + args
+        done = cli("simulate", *args)
+        assert done.returncode == 2
+        with pytest.raises(ValueError) as error:
+            platoon.simulate(**options)
+        assert done.stderr.strip() == f"platoon: error: {error.value}"
+
+
+@pytest.mark.parametrize("command", ["simulate", "stability", "waves", "transient", "optimize",
+                                     "sweep", "reproduce"])
+def test_unknown_keyword_raises_type_error_naming_it(command):
+    with pytest.raises(TypeError, match="fricton"):
+        getattr(platoon, command)(fricton=2)
+    with pytest.raises(TypeError, match="json"):
+        getattr(platoon, command)(json=True)
+
+
+def test_positional_arguments_are_refused():
+    with pytest.raises(TypeError):
+        platoon.simulate(20)
+
+
+def test_none_means_the_default():
+    a = platoon.stability(n=20, rho_v=None)
+    b = platoon.stability(n=20)
+    assert a == b

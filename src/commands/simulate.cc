@@ -1,0 +1,116 @@
+#include "platoon/commands/simulate.h"
+
+#include <optional>
+
+#include "platoon/common/output_file.h"
+#include "platoon/simulation/csv_writer.h"
+#include "platoon/simulation/json.h"
+
+namespace platoon::commands {
+namespace {
+
+// Forwards to `inner` and stops the run once `stop` says so.
+class StoppableObserver : public StepObserver {
+ public:
+  StoppableObserver(StepObserver& inner, const Stop& stop) : inner_(inner), stop_(stop) {}
+  void OnStart(const std::vector<double>& y0) override { inner_.OnStart(y0); }
+  void OnStep(const DenseStep& step) override { inner_.OnStep(step); }
+  bool Done() const override {
+    if (!stopped_ && stop_ && stop_()) stopped_ = true;
+    return stopped_ || inner_.Done();
+  }
+  bool stopped() const { return stopped_; }
+
+ private:
+  StepObserver& inner_;
+  const Stop& stop_;
+  mutable bool stopped_ = false;
+};
+
+}  // namespace
+
+const CommandHelp& SimulateHelp() {
+  static const CommandHelp help{
+      "simulate",
+      "Simulate a platoon scenario with adaptive error control and write sampled trajectories "
+      "as CSV.",
+      "Without --out the CSV goes to stdout. CSV columns: t [s], then for each vehicle i the "
+      "chosen quantities e_<i> (z_0 - z_i [m]), x_<i> [m], v_<i> [m/s]."};
+  return help;
+}
+
+const OptionTable<SimulateRequest>& SimulateOptions() {
+  static const OptionTable<SimulateRequest> table = [] {
+    OptionTable<SimulateRequest> t;
+    t.Add({"scenario_file", "",
+           "TOML scenario file with the same field names (rho_x = 0.5, "
+           "t_end = 500, profile = [[0, 1], [60, 0]], ...); command-line options override it",
+           OptionKind::kPositional, ""},
+          [](SimulateRequest& r, std::string_view path) {
+            r.scenario_file = std::string(path);
+            LoadSpecFile(r.spec, r.scenario_file);
+          });
+    AddSimulationFields(
+        t, &SimulateRequest::spec,
+        {FieldGroup::kModel, FieldGroup::kScenario, FieldGroup::kSolver, FieldGroup::kOutput});
+    return t;
+  }();
+  return table;
+}
+
+nlohmann::json SimulateJson(const SimulationSpec& spec, const SimulationResult& result,
+                            std::int64_t samples) {
+  nlohmann::json j = ToJson(result);
+  j["command"] = "simulate";
+  j["parameters"] = ToJson(spec);
+  j["samples"] = samples;
+  return j;
+}
+
+SampledRun SimulateSampled(const SimulationSpec& spec, const Stop& stop) {
+  spec.Validate();
+  SampledRun run;
+  SampledTrajectories& s = run.samples;
+  const std::vector<double> times = SampleTimes(spec.t_end, spec.dt);
+  s.vehicles = spec.SelectedVehicles();
+  s.quantities = spec.quantities;
+  const std::size_t columns = s.vehicles.size();
+  s.t.reserve(times.size());
+  s.values.resize(s.quantities.size());
+  for (std::vector<double>& v : s.values) v.resize(times.size() * columns);
+
+  std::optional<OutputFile> file;
+  std::optional<CsvTrajectoryWriter> writer;
+  if (!spec.out.empty()) {
+    file.emplace(spec.out);
+    writer.emplace(file->stream(), s.vehicles, s.quantities);
+    writer->WriteHeader();
+  }
+  Sampler sampler(spec.model, spec.scenario, times, [&](const StateView& state) {
+    const std::size_t row = s.t.size();
+    s.t.push_back(state.t());
+    for (std::size_t q = 0; q < s.quantities.size(); ++q) {
+      double* out = s.values[q].data() + row * columns;
+      switch (s.quantities[q]) {
+        case Quantity::kSpacingError:
+          for (std::size_t c = 0; c < columns; ++c) out[c] = state.e(s.vehicles[c]);
+          break;
+        case Quantity::kPosition:
+          for (std::size_t c = 0; c < columns; ++c) out[c] = state.x(s.vehicles[c]);
+          break;
+        case Quantity::kVelocity:
+          for (std::size_t c = 0; c < columns; ++c) out[c] = state.v(s.vehicles[c]);
+          break;
+      }
+    }
+    if (writer) writer->WriteRow(state);
+  });
+  StoppableObserver observer(sampler, stop);
+  run.result = Simulate(spec.model, spec.scenario, spec.t_end, spec.solver, observer);
+  run.stopped = observer.stopped();
+  for (std::vector<double>& v : s.values) v.resize(s.t.size() * columns);
+  if (file && !run.stopped) file->Commit();
+  return run;
+}
+
+}  // namespace platoon::commands

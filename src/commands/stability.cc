@@ -1,0 +1,114 @@
+#include "platoon/commands/stability.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "platoon/analysis/circular_spectrum.h"
+
+namespace platoon::commands {
+namespace {
+
+nlohmann::json Nullable(const std::optional<double>& x) {
+  return x ? nlohmann::json(*x) : nlohmann::json(nullptr);
+}
+
+}  // namespace
+
+const CommandHelp& StabilityHelp() {
+  static const CommandHelp help{
+      "stability",
+      "Check Theorem stability-3rd-order (conditions I-III, margin, critical friction), the "
+      "circular and path spectra and optionally probe flock stability by simulation.",
+      "The topology option is irrelevant here: the theorem and circular spectrum are for the "
+      "ring, the path spectrum and flock probe for the path. With N above --path-cap and no "
+      "--no-path, text mode exits 2; --json reports path_max_real = null and a path_skipped "
+      "reason."};
+  return help;
+}
+
+const OptionTable<StabilityRequest>& StabilityOptions() {
+  static const OptionTable<StabilityRequest> table = [] {
+    OptionTable<StabilityRequest> t;
+    AddSimulationFields(t, &StabilityRequest::spec, {FieldGroup::kModel});
+    AddFlag(t, "flock",
+            "simulate the leader step for a ladder of N and classify the growth of "
+            "max_t |z_0 - z_N| as exponential or sub-exponential",
+            [](StabilityRequest& r) -> bool& { return r.flock; });
+    t.Add({"flock_n", "",
+           "platoon sizes of the flock probe, comma separated and increasing (implies --flock)",
+           OptionKind::kValue, fmt::format("{}", fmt::join(DefaultFlockLadder(), ",")),
+           ValueType::kInteger},
+          [](StabilityRequest& r, std::string_view text) {
+            r.flock_n.clear();
+            std::size_t start = 0;
+            while (true) {
+              const std::size_t comma = text.find(',', start);
+              r.flock_n.push_back(ParseInteger("flock_n", text.substr(start, comma - start)));
+              if (comma == std::string_view::npos) break;
+              start = comma + 1;
+            }
+          });
+    AddInteger(t, "path_cap",
+               "largest N for the dense path spectrum; its cost grows like (3N)^3: about 1 s at "
+               "N = 250, 10 s at N = 500, many minutes at N = 2000",
+               [](StabilityRequest& r) -> std::int64_t& { return r.path_cap; });
+    AddFlag(t, "no_path", "skip the dense path spectrum",
+            [](StabilityRequest& r) -> bool& { return r.no_path; });
+    return t;
+  }();
+  return table;
+}
+
+StabilityReport RunStability(const StabilityRequest& request, bool cap_is_error, const Stop& stop) {
+  StabilityReport report;
+  report.params = request.spec.model;
+  const PlatoonParams& p = report.params;
+  p.Validate();
+  RequireAtLeast("path_cap", request.path_cap, 1);
+  const std::vector<std::int64_t> ladder =
+      request.flock_n.empty() ? DefaultFlockLadder() : request.flock_n;
+  const bool flock = request.flock || !request.flock_n.empty();
+
+  report.conditions = CheckStability(p);
+  // Above the cap the dense solve would take minutes: either refused (the message names the
+  // way out) or reported as skipped, so that a script still gets the rest.
+  if (request.no_path) {
+    report.path_skipped = "--no-path";
+  } else if (p.n > request.path_cap) {
+    if (cap_is_error) ComputePathSpectrum(p, request.path_cap);  // throws the cap error
+    report.path_skipped = fmt::format("n = {} exceeds --path-cap {}", p.n, request.path_cap);
+  }
+  // The probe checks its ladder before simulating, so a bad flock_n fails before the dense
+  // path solve.
+  if (flock) report.flock = ProbeFlockStability(p, ladder, stop);
+  if (stop && stop()) return report;
+  report.circular_max_real = CircularMaxReal(p);
+  if (!report.path_skipped) report.path = ComputePathSpectrum(p, request.path_cap);
+  return report;
+}
+
+nlohmann::json ToJson(const StabilityReport& r) {
+  const StabilityConditions& c = r.conditions;
+  nlohmann::json j;
+  j["stable"] = c.stable;
+  j["conditions"] = {{"I", c.condition_i}, {"II", c.condition_ii}, {"III", c.condition_iii}};
+  j["margin"] = c.margin;  // NaN (gv <= 0) is written as null
+  j["critical_friction"] = Nullable(c.critical_friction);
+  j["rho_v_range"] = c.rho_v_range
+                         ? nlohmann::json::array({c.rho_v_range->first, c.rho_v_range->second})
+                         : nlohmann::json(nullptr);
+  j["circular_max_real"] = r.circular_max_real;
+  j["path_max_real"] = r.path ? nlohmann::json(r.path->max_real) : nlohmann::json(nullptr);
+  if (r.path_skipped) j["path_skipped"] = *r.path_skipped;
+  if (r.flock) {
+    const FlockProbe& f = *r.flock;
+    j["flock"] = {{"n", f.n},
+                  {"max_error", f.max_error},
+                  {"growth", f.growth},
+                  {"exponential_rate", f.exponential_rate},
+                  {"power_exponent", f.power_exponent}};
+  }
+  return j;
+}
+
+}  // namespace platoon::commands

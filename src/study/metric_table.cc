@@ -1,0 +1,221 @@
+#include "platoon/study/metric_table.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "platoon/analysis/circular_spectrum.h"
+#include "platoon/common/validation.h"
+
+namespace platoon {
+namespace {
+
+MetricCell Number(double x) {
+  if (std::isnan(x)) return std::nullopt;
+  return x;
+}
+
+MetricCell At(const std::vector<double>& values, std::size_t i) {
+  if (i >= values.size()) return std::nullopt;
+  return Number(values[i]);
+}
+
+const TransientMeasurement& Measured(const PointAnalyses& a) { return a.transient->measured; }
+const TransientPrediction& Predicted(const PointAnalyses& a) { return *a.prediction; }
+// Present whenever the prediction is: AnalyzeTransient fills both where SignalVelocitiesApply.
+const TransientRelativeErrors& Relative(const PointAnalyses& a) {
+  return *a.transient->relative_errors;
+}
+
+constexpr MetricNeeds kTransient{.transient = true};
+constexpr MetricNeeds kPrediction{.prediction = true};
+constexpr MetricNeeds kTransientAndPrediction{.transient = true, .prediction = true};
+constexpr MetricNeeds kStability{.stability_theorem = true};
+constexpr MetricNeeds kCircular{.circular_spectrum = true};
+
+constexpr MetricKind kNumber = MetricKind::kNumber;
+constexpr MetricKind kFlag = MetricKind::kFlag;
+constexpr MetricKind kText = MetricKind::kText;
+
+}  // namespace
+
+std::string NeedsText(const MetricNeeds& needs) {
+  std::vector<std::string_view> parts;
+  if (needs.transient) parts.push_back("transient run");
+  if (needs.prediction) parts.push_back("prediction");
+  if (needs.stability_theorem) parts.push_back("stability theorem");
+  if (needs.circular_spectrum) parts.push_back("circular spectrum");
+  return fmt::format("{}", fmt::join(parts, " + "));
+}
+
+const std::vector<Metric>& MetricTable() {
+  static const std::vector<Metric> table = {
+      {"total_abs_error",
+       "measured E = sum_i integral |e_i| dt (eq. totalAbsError); empty when the run did not "
+       "complete",
+       "m s", kNumber, kTransient,
+       [](const PointAnalyses& a) -> MetricCell {
+         const TransientMeasurement& m = Measured(a);
+         if (m.status != SimulationStatus::kCompleted) return std::nullopt;
+         return Number(m.total_abs_error);
+       }},
+      {"half_period", "measured half period T, the first zero of z_N - z_0", "s", kNumber,
+       kTransient,
+       [](const PointAnalyses& a) -> MetricCell {
+         const TransientMeasurement& m = Measured(a);
+         if (!m.half_period_found) return std::nullopt;
+         return Number(m.half_period);
+       }},
+      {"first_amplitude", "measured A_1", "m", kNumber, kTransient,
+       [](const PointAnalyses& a) { return At(Measured(a).amplitudes, 0); }},
+      {"amplitude_ratio", "measured A_2/A_1", "1", kNumber, kTransient,
+       [](const PointAnalyses& a) { return At(Measured(a).amplitude_ratios, 0); }},
+      {"amplitude_ratio_3_2", "measured A_3/A_2", "1", kNumber, kTransient,
+       [](const PointAnalyses& a) { return At(Measured(a).amplitude_ratios, 1); }},
+      {"converged", "E's tail criterion was met before the horizon", "-", kFlag, kTransient,
+       [](const PointAnalyses& a) -> MetricCell { return Measured(a).converged; }},
+      {"status", "simulation status: completed, diverged, step_limit", "-", kText, kTransient,
+       [](const PointAnalyses& a) -> MetricCell {
+         return std::string(StatusName(Measured(a).status));
+       }},
+      {"predicted_total_abs_error", "predicted E (eq. totalErrEst)", "m s", kNumber, kPrediction,
+       [](const PointAnalyses& a) { return Number(Predicted(a).total_abs_error); }},
+      {"predicted_half_period", "predicted T (eq. period)", "s", kNumber, kPrediction,
+       [](const PointAnalyses& a) { return Number(Predicted(a).half_period); }},
+      {"predicted_first_amplitude", "predicted A_1 (eq. time)", "m", kNumber, kPrediction,
+       [](const PointAnalyses& a) { return Number(Predicted(a).first_amplitude); }},
+      {"predicted_amplitude_ratio", "predicted A_{k+1}/A_k (eq. amplDecay)", "1", kNumber,
+       kPrediction, [](const PointAnalyses& a) { return Number(Predicted(a).amplitude_ratio); }},
+      {"jhat", "Jhat of eq. jhat, E per N (N+1) (4N-1)/12", "m s", kNumber, kPrediction,
+       [](const PointAnalyses& a) { return Number(Predicted(a).jhat); }},
+      {"c_plus", "signal velocity c+ (eq. velc)", "vehicles/s", kNumber, kPrediction,
+       [](const PointAnalyses& a) { return Number(Predicted(a).c_plus); }},
+      {"c_minus", "signal velocity c- (eq. velc)", "vehicles/s", kNumber, kPrediction,
+       [](const PointAnalyses& a) { return Number(Predicted(a).c_minus); }},
+      {"theta_first_amplitude", "ln |A1_pred/A1_meas - 1| (eq. relative_error_verif)", "1", kNumber,
+       kTransientAndPrediction,
+       [](const PointAnalyses& a) { return Number(Relative(a).first_amplitude); }},
+      {"theta_amplitude_ratio", "ln |(A2/A1)_pred/(A2/A1)_meas - 1|", "1", kNumber,
+       kTransientAndPrediction,
+       [](const PointAnalyses& a) { return At(Relative(a).amplitude_ratios, 0); }},
+      {"theta_amplitude_ratio_3_2", "ln |(A3/A2)_pred/(A3/A2)_meas - 1|", "1", kNumber,
+       kTransientAndPrediction,
+       [](const PointAnalyses& a) { return At(Relative(a).amplitude_ratios, 1); }},
+      {"theta_half_period", "ln |T_pred/T_meas - 1|", "1", kNumber, kTransientAndPrediction,
+       [](const PointAnalyses& a) { return Number(Relative(a).half_period); }},
+      {"stable", "conditions I-III of Theorem stability-3rd-order hold", "-", kFlag, kStability,
+       [](const PointAnalyses& a) -> MetricCell { return a.stability->stable; }},
+      {"margin", "(a gv - gx)/sqrt(2 gv^3), the bound of condition III", "1", kNumber, kStability,
+       [](const PointAnalyses& a) { return Number(a.stability->margin); }},
+      {"critical_friction", "smallest a for which I-III hold; empty when no a does", "1/s", kNumber,
+       kStability,
+       [](const PointAnalyses& a) -> MetricCell {
+         if (!a.stability->critical_friction) return std::nullopt;
+         return Number(*a.stability->critical_friction);
+       }},
+      {"circular_max_real", "largest real part of the non-trivial circular modes", "1/s", kNumber,
+       kCircular, [](const PointAnalyses& a) { return Number(*a.circular_max_real); }},
+  };
+  return table;
+}
+
+const Metric* FindMetric(std::string_view name) {
+  for (const Metric& m : MetricTable()) {
+    if (m.name == name) return &m;
+  }
+  return nullptr;
+}
+
+std::vector<const Metric*> SelectMetrics(const std::vector<std::string>& names) {
+  if (names.empty()) ThrowInvalid("metrics", "\"\"", "must name at least one metric");
+  std::vector<const Metric*> selected;
+  for (const std::string& name : names) {
+    const Metric* m = FindMetric(name);
+    if (!m) {
+      std::vector<std::string_view> known;
+      for (const Metric& k : MetricTable()) known.push_back(k.name);
+      ThrowInvalid("metrics", fmt::format("\"{}\"", name),
+                   fmt::format("must be among {}", fmt::join(known, ", ")));
+    }
+    selected.push_back(m);
+  }
+  return selected;
+}
+
+Applicability MetricApplies(const Metric& metric, const PlatoonParams& params) {
+  const MetricNeeds& n = metric.needs;
+  if (n.transient) {
+    if (Applicability a = TransientApplies(params); !a) return a;
+  }
+  if (n.prediction) {
+    if (Applicability a = SignalVelocitiesApply(params); !a) return a;
+  }
+  if (n.stability_theorem) {
+    if (Applicability a = StabilityTheoremApplies(params); !a) return a;
+  }
+  if (n.circular_spectrum) {
+    if (Applicability a = CircularSpectrumApplies(params); !a) return a;
+  }
+  return Applicability::Yes();
+}
+
+std::vector<MetricCell> EvaluatePoint(const PlatoonParams& params,
+                                      const std::vector<const Metric*>& metrics,
+                                      const TransientOptions& transient) {
+  MetricNeeds wanted;
+  for (const Metric* m : metrics) {
+    wanted.transient |= m->needs.transient;
+    wanted.prediction |= m->needs.prediction;
+    wanted.stability_theorem |= m->needs.stability_theorem;
+    wanted.circular_spectrum |= m->needs.circular_spectrum;
+  }
+  PointAnalyses analyses;
+  // The transient report carries the prediction (and the relative errors built on it) where
+  // the signal velocities apply, so the theta metrics need it from there.
+  if (wanted.transient && TransientApplies(params)) {
+    analyses.transient = AnalyzeTransient(params, transient);
+    analyses.prediction = analyses.transient->predicted;
+  } else if (wanted.prediction && SignalVelocitiesApply(params)) {
+    analyses.prediction = PredictTransient(params);
+  }
+  if (wanted.stability_theorem && StabilityTheoremApplies(params)) {
+    analyses.stability = CheckStability(params);
+  }
+  if (wanted.circular_spectrum && CircularSpectrumApplies(params)) {
+    analyses.circular_max_real = CircularMaxReal(params);
+  }
+  std::vector<MetricCell> cells;
+  cells.reserve(metrics.size());
+  for (const Metric* m : metrics) {
+    cells.push_back(MetricApplies(*m, params) ? m->extract(analyses) : std::nullopt);
+  }
+  return cells;
+}
+
+std::string FormatCell(const MetricCell& cell) {
+  if (!cell) return {};
+  if (const double* x = std::get_if<double>(&*cell)) {
+    return std::isnan(*x) ? std::string() : FormatNumber(*x);
+  }
+  if (const bool* b = std::get_if<bool>(&*cell)) return *b ? "true" : "false";
+  return std::get<std::string>(*cell);
+}
+
+MetricCell ParseCell(MetricKind kind, const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  switch (kind) {
+    case MetricKind::kNumber:
+      return ParseNumber("cell", text);
+    case MetricKind::kFlag:
+      if (text == "true") return true;
+      if (text == "false") return false;
+      ThrowInvalid("cell", fmt::format("\"{}\"", text), "must be true, false or empty");
+    case MetricKind::kText:
+      break;
+  }
+  return text;
+}
+
+}  // namespace platoon

@@ -1,0 +1,267 @@
+#include "platoon/study/result_sink.h"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "platoon/common/csv_table.h"
+#include "platoon/common/output_file.h"
+#include "platoon/common/validation.h"
+
+namespace platoon {
+namespace {
+
+// A file descriptor closed on scope exit (closing also releases its flock).
+class Descriptor {
+ public:
+  explicit Descriptor(int fd = -1) : fd_(fd) {}
+  Descriptor(const Descriptor&) = delete;
+  Descriptor& operator=(const Descriptor&) = delete;
+  ~Descriptor() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  int get() const { return fd_; }
+  int release() {
+    const int fd = fd_;
+    fd_ = -1;
+    return fd;
+  }
+
+ private:
+  int fd_;
+};
+
+std::string Quoted(const std::string& path) { return fmt::format("\"{}\"", path); }
+
+// Takes the exclusive lock without waiting; false when another open file holds it.
+bool TryLock(int fd) {
+  while (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    if (errno == EINTR) continue;
+    if (errno == EWOULDBLOCK) return false;
+    return true;  // a file system without flock: no protection, but no reason to refuse
+  }
+  return true;
+}
+
+std::string ReadAll(int fd, const std::string& field, const std::string& path) {
+  std::string content;
+  char buffer[1 << 16];
+  while (true) {
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (n == 0) return content;
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      ThrowInvalid(field, Quoted(path), fmt::format("cannot be read ({})", std::strerror(errno)));
+    }
+    content.append(buffer, static_cast<std::size_t>(n));
+  }
+}
+
+void WriteAll(int fd, const std::string& text, const std::string& path) {
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error(
+          fmt::format("appending to \"{}\" failed: {}", path, std::strerror(errno)));
+    }
+    done += static_cast<std::size_t>(n);
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> SweepLayout::Header() const {
+  std::vector<std::string> header;
+  for (const SweepAxis& a : plan.axes()) header.push_back(a.param);
+  for (const Metric* m : metrics) header.emplace_back(m->name);
+  return header;
+}
+
+CsvJournalSink::CsvJournalSink(std::string path, bool resume, std::string field)
+    : path_(std::move(path)), field_(std::move(field)), resume_(resume) {}
+
+CsvJournalSink::~CsvJournalSink() {
+  if (journal_ >= 0) ::close(journal_);
+}
+
+std::vector<bool> CsvJournalSink::Open(const SweepLayout& layout) {
+  if (journal_ >= 0) throw std::logic_error("CsvJournalSink::Open called twice");
+  plan_ = &layout.plan;
+  const std::vector<std::string> header = layout.Header();
+  header_ = fmt::format("{}", fmt::join(header, ","));
+  const std::int64_t total = plan_->size();
+  rows_.assign(static_cast<std::size_t>(total), std::string());
+  std::vector<bool> done(static_cast<std::size_t>(total), false);
+
+  // The file there now: locked while it is read and replaced, so that a sweep still writing
+  // it is not overwritten.
+  Descriptor existing(::open(path_.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC));
+  const int open_error = errno;
+  struct stat st {};
+  const bool regular =
+      existing.get() >= 0 && ::fstat(existing.get(), &st) == 0 && S_ISREG(st.st_mode);
+  if (regular && !TryLock(existing.get())) {
+    ThrowInvalid(field_, Quoted(path_),
+                 "is being written by another sweep (its journal is locked)");
+  }
+  if (resume_ && existing.get() >= 0) {
+    if (S_ISDIR(st.st_mode)) ThrowInvalid(field_, Quoted(path_), "is a directory");
+    std::unordered_map<std::string, std::int64_t> index_of;
+    index_of.reserve(static_cast<std::size_t>(total));
+    for (std::int64_t i = 0; i < total; ++i) index_of.emplace(plan_->CoordinateKey(i), i);
+    const std::string content = ReadAll(existing.get(), field_, path_);
+    const std::size_t axes = plan_->axes().size();
+    std::size_t pos = 0;
+    bool first = true;
+    while (pos < content.size()) {
+      const auto nl = content.find('\n', pos);
+      if (nl == std::string::npos) break;  // a torn last line: its point is computed again
+      const std::string line = content.substr(pos, nl - pos);
+      pos = nl + 1;
+      if (first) {
+        if (line != header_) {
+          throw std::invalid_argument(fmt::format(
+              "resume = \"{}\" is invalid: its header \"{}\" is not this sweep's \"{}\"", path_,
+              line, header_));
+        }
+        first = false;
+        continue;
+      }
+      const std::vector<std::string> cells = SplitCsvLine(line);
+      if (cells.size() != header.size()) continue;
+      const std::vector<std::string> key_cells(cells.begin(),
+                                               cells.begin() + static_cast<std::ptrdiff_t>(axes));
+      const auto it = index_of.find(fmt::format("{}", fmt::join(key_cells, ",")));
+      if (it == index_of.end()) {
+        throw std::invalid_argument(fmt::format(
+            "resume = \"{}\" is invalid: row \"{}\" is not a point of this sweep", path_, line));
+      }
+      const auto i = static_cast<std::size_t>(it->second);
+      done[i] = true;
+      rows_[i] = line;
+    }
+  } else if (resume_ && open_error != ENOENT) {
+    ThrowInvalid(field_, Quoted(path_),
+                 fmt::format("cannot be read ({})", std::strerror(open_error)));
+  }
+
+  // The fresh journal: the header and the kept rows, in grid order, replacing the file at once.
+  {
+    OutputFile fresh(path_, field_);
+    fresh.stream() << header_ << '\n';
+    for (std::int64_t i = 0; i < total; ++i) {
+      if (done[static_cast<std::size_t>(i)])
+        fresh.stream() << rows_[static_cast<std::size_t>(i)] << '\n';
+    }
+    fresh.Commit();
+  }
+  Descriptor journal(::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC));
+  if (journal.get() < 0) {
+    throw std::runtime_error(
+        fmt::format("cannot append to \"{}\": {}", path_, std::strerror(errno)));
+  }
+  // Between the rename and the lock another sweep may have replaced or locked the new file;
+  // then it is that sweep's, and this one stops.
+  struct stat mine {
+  }, now{};
+  if (!TryLock(journal.get()) || ::fstat(journal.get(), &mine) != 0 ||
+      ::stat(path_.c_str(), &now) != 0 || mine.st_dev != now.st_dev || mine.st_ino != now.st_ino) {
+    throw std::runtime_error(
+        fmt::format("\"{}\" was taken over by another sweep while this one opened it", path_));
+  }
+  journal_ = journal.release();
+  return done;
+}
+
+void CsvJournalSink::Add(const PointRow& row) {
+  if (journal_ < 0) throw std::logic_error("CsvJournalSink::Add before Open");
+  std::string line = plan_->CoordinateKey(row.index);
+  for (const MetricCell& cell : row.cells) {
+    line += ',';
+    line += FormatCell(cell);
+  }
+  WriteAll(journal_, line + '\n', path_);
+  rows_[static_cast<std::size_t>(row.index)] = std::move(line);
+}
+
+void CsvJournalSink::Close(bool complete) {
+  if (journal_ < 0) return;
+  Descriptor journal(journal_);  // the lock is held until the sorted file has replaced it
+  journal_ = -1;
+  if (!complete) return;
+  OutputFile sorted(path_, field_);
+  sorted.stream() << header_ << '\n';
+  for (const std::string& row : rows_) sorted.stream() << row << '\n';
+  sorted.Commit();
+}
+
+std::vector<bool> MemorySink::Open(const SweepLayout& layout) {
+  const SweepPlan& plan = layout.plan;
+  const auto total = static_cast<std::size_t>(plan.size());
+  axes_ = plan.axes().size();
+  columns_.clear();
+  for (std::size_t k = 0; k < axes_; ++k) {
+    SweepColumn c;
+    c.name = plan.axes()[k].param;
+    c.axis = true;
+    c.numbers.resize(total);
+    columns_.push_back(std::move(c));
+  }
+  std::vector<std::int64_t> positions;
+  for (std::size_t i = 0; i < total; ++i) {
+    positions = plan.Positions(static_cast<std::int64_t>(i));
+    for (std::size_t k = 0; k < axes_; ++k)
+      columns_[k].numbers[i] = plan.axes()[k].values[static_cast<std::size_t>(positions[k])];
+  }
+  for (const Metric* m : layout.metrics) {
+    SweepColumn c;
+    c.name = std::string(m->name);
+    c.unit = std::string(m->unit);
+    c.kind = m->kind;
+    if (m->kind == MetricKind::kNumber) {
+      c.numbers.assign(total, std::numeric_limits<double>::quiet_NaN());
+    } else {
+      c.texts.assign(total, std::string());
+    }
+    columns_.push_back(std::move(c));
+  }
+  finished_.assign(total, false);
+  complete_ = false;
+  return finished_;
+}
+
+void MemorySink::Add(const PointRow& row) {
+  const auto i = static_cast<std::size_t>(row.index);
+  for (std::size_t m = 0; m < row.cells.size(); ++m) {
+    SweepColumn& c = columns_[axes_ + m];
+    const MetricCell& cell = row.cells[m];
+    if (c.kind == MetricKind::kNumber) {
+      const double* x = cell ? std::get_if<double>(&*cell) : nullptr;
+      c.numbers[i] = x ? *x : std::numeric_limits<double>::quiet_NaN();
+    } else {
+      c.texts[i] = FormatCell(cell);
+    }
+  }
+  finished_[i] = true;
+}
+
+const SweepColumn& MemorySink::column(std::string_view name) const {
+  for (const SweepColumn& c : columns_) {
+    if (c.name == name) return c;
+  }
+  ThrowInvalid("column", fmt::format("\"{}\"", name), "is not a column of this sweep");
+}
+
+}  // namespace platoon

@@ -1,0 +1,240 @@
+#include "platoon/study/sweep_plan.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "platoon/common/validation.h"
+
+namespace platoon {
+namespace {
+
+const SweepableParam* FindParam(std::string_view name) {
+  for (const SweepableParam& p : SweepableParams()) {
+    if (p.name == name) return &p;
+  }
+  return nullptr;
+}
+
+std::string ParamNames() {
+  std::vector<std::string_view> names;
+  for (const SweepableParam& p : SweepableParams()) names.push_back(p.name);
+  return fmt::format("{}", fmt::join(names, ", "));
+}
+
+}  // namespace
+
+const std::vector<SweepableParam>& SweepableParams() {
+  static const std::vector<SweepableParam> params = {
+      {"friction", "viscous friction a [1/s]", false,
+       [](PlatoonParams& p, double v) { p.friction = v; }},
+      {"rho_v", "velocity asymmetry rho_v, in [0, 1]", false,
+       [](PlatoonParams& p, double v) { p.rho_v = v; }},
+      {"rho_x", "position asymmetry rho_x, in [0, 1]", false,
+       [](PlatoonParams& p, double v) { p.rho_x = v; }},
+      {"gx", "position gain g_x", false, [](PlatoonParams& p, double v) { p.gx = v; }},
+      {"gv", "velocity gain g_v", false, [](PlatoonParams& p, double v) { p.gv = v; }},
+      {"n", "number of followers N, an integer >= 1", true,
+       [](PlatoonParams& p, double v) { p.n = static_cast<std::int64_t>(v); }},
+  };
+  return params;
+}
+
+SweepAxis ParseSweepAxis(std::string_view param, std::string_view spec,
+                         std::string_view field_name) {
+  SweepAxis axis;
+  axis.param = std::string(param);
+  std::replace(axis.param.begin(), axis.param.end(), '-', '_');
+  if (!FindParam(axis.param)) {
+    ThrowInvalid("param", fmt::format("\"{}\"", param), "must be one of " + ParamNames());
+  }
+  const std::string field =
+      field_name.empty() ? fmt::format("values ({})", axis.param) : std::string(field_name);
+  const std::string text(spec);
+  const auto parse = [&](const std::string& item) {
+    const double v = ParseNumber(field, item);
+    RequireFinite(field, v);
+    return v;
+  };
+  if (text.find(':') != std::string::npos) {
+    std::vector<std::string> parts;
+    std::stringstream ss(text);
+    std::string part;
+    while (std::getline(ss, part, ':')) parts.push_back(part);
+    if (parts.size() != 3)
+      ThrowInvalid(field, fmt::format("\"{}\"", text), "must be start:stop:count or a list a,b,c");
+    const double start = parse(parts[0]), stop = parse(parts[1]);
+    const double count = parse(parts[2]);
+    if (count < 1 || count != std::floor(count) || count > 1e7) {
+      ThrowInvalid(field, fmt::format("\"{}\"", text), "count must be an integer >= 1");
+    }
+    const auto k = static_cast<std::int64_t>(count);
+    for (std::int64_t i = 0; i < k; ++i) {
+      const double v =
+          k == 1 ? start
+                 : start + (stop - start) * static_cast<double>(i) / static_cast<double>(k - 1);
+      // 1.4:2.8:8 should give 1.6, not 1.5999999999999999: keep 15 significant digits.
+      axis.values.push_back(std::strtod(fmt::format("{:.15g}", v).c_str(), nullptr));
+    }
+  } else {
+    std::stringstream ss(text);
+    std::string item;
+    while (std::getline(ss, item, ',')) axis.values.push_back(parse(item));
+  }
+  if (axis.values.empty()) ThrowInvalid(field, "\"\"", "must not be empty");
+  for (double v : axis.values) {
+    if (axis.param == "n" && (v < 1 || v != std::floor(v)))
+      ThrowInvalid(field, v, "n must be an integer >= 1");
+    if ((axis.param == "rho_v" || axis.param == "rho_x") && (v < 0 || v > 1)) {
+      ThrowInvalid(field, v, "must be in [0, 1]");
+    }
+  }
+  return axis;
+}
+
+std::int64_t GridSize(const std::vector<SweepAxis>& axes) {
+  std::int64_t total = 1;
+  bool overflow = false;
+  std::vector<std::string> lengths;
+  for (const SweepAxis& a : axes) {
+    const auto len = static_cast<std::int64_t>(a.values.size());
+    lengths.push_back(fmt::format("{} {}", a.param, len));
+    if (overflow) continue;
+    if (len != 0 && total > std::numeric_limits<std::int64_t>::max() / len) {
+      overflow = true;
+    } else {
+      total *= len;
+    }
+  }
+  if (overflow || total > kMaxSweepPoints) {
+    const std::string size =
+        overflow ? fmt::format("more than {}", std::numeric_limits<std::int64_t>::max())
+                 : fmt::format("{}", total);
+    ThrowInvalid("grid size", size,
+                 fmt::format("must be at most {} points (axes: {})", kMaxSweepPoints,
+                             fmt::join(lengths, " x ")));
+  }
+  return total;
+}
+
+SweepPlan::SweepPlan(PlatoonParams base, std::vector<SweepAxis> axes)
+    : base_(std::move(base)), axes_(std::move(axes)) {
+  if (axes_.empty())
+    ThrowInvalid("param", "(none)", "give at least one --param NAME --values SPEC pair");
+  for (std::size_t i = 0; i < axes_.size(); ++i) {
+    const SweepableParam* param = FindParam(axes_[i].param);
+    if (!param) {
+      ThrowInvalid("param", fmt::format("\"{}\"", axes_[i].param),
+                   "must be one of " + ParamNames());
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (axes_[i].param == axes_[j].param) ThrowInvalid("param", axes_[i].param, "is swept twice");
+    }
+    if (axes_[i].values.empty())
+      ThrowInvalid(fmt::format("values ({})", axes_[i].param), "\"\"", "must not be empty");
+    params_.push_back(param);
+  }
+  size_ = GridSize(axes_);
+  strides_.assign(axes_.size(), 1);
+  for (std::size_t k = axes_.size() - 1; k-- > 0;) {
+    strides_[k] = strides_[k + 1] * static_cast<std::int64_t>(axes_[k + 1].values.size());
+  }
+}
+
+std::vector<std::int64_t> SweepPlan::Positions(std::int64_t index) const {
+  if (index < 0 || index >= size_) {
+    throw std::out_of_range(fmt::format("sweep point {} is not in [0, {})", index, size_));
+  }
+  std::vector<std::int64_t> positions(axes_.size());
+  for (std::size_t k = 0; k < axes_.size(); ++k) {
+    positions[k] = index / strides_[k];
+    index %= strides_[k];
+  }
+  return positions;
+}
+
+std::int64_t SweepPlan::Index(const std::vector<std::int64_t>& positions) const {
+  if (positions.size() != axes_.size()) {
+    throw std::out_of_range(
+        fmt::format("{} axis positions for a grid of {} axes", positions.size(), axes_.size()));
+  }
+  std::int64_t index = 0;
+  for (std::size_t k = 0; k < axes_.size(); ++k) {
+    const auto len = static_cast<std::int64_t>(axes_[k].values.size());
+    if (positions[k] < 0 || positions[k] >= len) {
+      throw std::out_of_range(fmt::format("position {} on axis {} is not in [0, {})", positions[k],
+                                          axes_[k].param, len));
+    }
+    index += positions[k] * strides_[k];
+  }
+  return index;
+}
+
+std::vector<double> SweepPlan::Coordinates(std::int64_t index) const {
+  const std::vector<std::int64_t> positions = Positions(index);
+  std::vector<double> coords(axes_.size());
+  for (std::size_t k = 0; k < axes_.size(); ++k) {
+    coords[k] = axes_[k].values[static_cast<std::size_t>(positions[k])];
+  }
+  return coords;
+}
+
+void SweepPlan::Apply(std::int64_t index, PlatoonParams& params) const {
+  const std::vector<double> coords = Coordinates(index);
+  for (std::size_t k = 0; k < axes_.size(); ++k) params_[k]->set(params, coords[k]);
+}
+
+PlatoonParams SweepPlan::Params(std::int64_t index) const {
+  PlatoonParams p = base_;
+  Apply(index, p);
+  return p;
+}
+
+SweepPoint SweepPlan::Point(std::int64_t index) const {
+  SweepPoint point;
+  point.index = index;
+  point.coordinates = Coordinates(index);
+  point.params = base_;
+  for (std::size_t k = 0; k < axes_.size(); ++k)
+    params_[k]->set(point.params, point.coordinates[k]);
+  return point;
+}
+
+std::string SweepPlan::CoordinateKey(std::int64_t index) const {
+  const std::vector<double> coords = Coordinates(index);
+  std::string key;
+  for (std::size_t k = 0; k < axes_.size(); ++k) {
+    if (k > 0) key += ',';
+    key += params_[k]->integer ? fmt::format("{}", static_cast<std::int64_t>(coords[k]))
+                               : FormatNumber(coords[k]);
+  }
+  return key;
+}
+
+std::string SweepPlan::Describe(std::int64_t index) const {
+  const std::vector<double> coords = Coordinates(index);
+  std::vector<std::string> parts;
+  for (std::size_t k = 0; k < axes_.size(); ++k)
+    parts.push_back(fmt::format("{} = {}", axes_[k].param, FormatNumber(coords[k])));
+  return fmt::format("{}", fmt::join(parts, ", "));
+}
+
+void SweepPlan::ValidatePoints() const {
+  PlatoonParams p = base_;
+  for (std::int64_t i = 0; i < size_; ++i) {
+    Apply(i, p);
+    try {
+      p.Validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(fmt::format("{} (at the grid point {})", e.what(), Describe(i)));
+    }
+  }
+}
+
+}  // namespace platoon

@@ -1,0 +1,155 @@
+#include "platoon/study/metric_table.h"
+
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <set>
+#include <string>
+
+#include "platoon/analysis/circular_spectrum.h"
+#include "platoon/analysis/stability.h"
+#include "platoon/analysis/transient.h"
+#include "platoon/analysis/wave_speeds.h"
+#include "test_util.h"
+
+namespace platoon {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::vector<std::string> AllNames() {
+  std::vector<std::string> names;
+  for (const Metric& m : MetricTable()) names.emplace_back(m.name);
+  return names;
+}
+
+TEST(MetricTableTest, EveryMetricHasHelpUnitNeedAndExtraction) {
+  std::set<std::string_view> names;
+  for (const Metric& m : MetricTable()) {
+    SCOPED_TRACE(std::string(m.name));
+    EXPECT_FALSE(m.name.empty());
+    EXPECT_TRUE(names.insert(m.name).second) << "duplicate name";
+    EXPECT_FALSE(m.help.empty());
+    EXPECT_FALSE(m.unit.empty());
+    EXPECT_NE(m.extract, nullptr);
+    EXPECT_FALSE(NeedsText(m.needs).empty()) << "needs nothing";
+    EXPECT_EQ(FindMetric(m.name), &m);
+    // Flags and words have no unit; numbers have one ("1" when dimensionless).
+    EXPECT_EQ(m.unit == "-", m.kind != MetricKind::kNumber);
+  }
+  EXPECT_EQ(FindMetric("speed"), nullptr);
+  try {
+    SelectMetrics({"stable", "speed"});
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("metrics = \"speed\" is invalid"));
+    for (const std::string& name : AllNames()) EXPECT_THAT(e.what(), HasSubstr(name));
+  }
+}
+
+// The sweep's help is built from the table: every metric with its unit.
+TEST(MetricTableTest, CliHelpListsEveryMetric) {
+  const auto run = testing::RunCli({"sweep", "--help"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  for (const Metric& m : MetricTable()) {
+    EXPECT_THAT(run.out, HasSubstr(fmt::format("{} [{}]: {}", m.name, m.unit, m.help)));
+  }
+}
+
+// All metrics at one point agree with the analyses called directly, and each value has the
+// type its kind says.
+TEST(MetricTableTest, EvaluatesEveryMetricAsTheAnalysesDo) {
+  PlatoonParams p;
+  p.n = 10;
+  const std::vector<const Metric*> all = SelectMetrics(AllNames());
+  const std::vector<MetricCell> cells = EvaluatePoint(p, all, TransientOptions{});
+  ASSERT_EQ(cells.size(), all.size());
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    SCOPED_TRACE(std::string(all[k]->name));
+    ASSERT_TRUE(cells[k].has_value());
+    switch (all[k]->kind) {
+      case MetricKind::kNumber:
+        EXPECT_TRUE(std::holds_alternative<double>(*cells[k]));
+        break;
+      case MetricKind::kFlag:
+        EXPECT_TRUE(std::holds_alternative<bool>(*cells[k]));
+        break;
+      case MetricKind::kText:
+        EXPECT_TRUE(std::holds_alternative<std::string>(*cells[k]));
+        break;
+    }
+  }
+  const auto value = [&](std::string_view name) {
+    for (std::size_t k = 0; k < all.size(); ++k) {
+      if (all[k]->name == name) return *cells[k];
+    }
+    return MetricValue{};
+  };
+  const TransientReport r = AnalyzeTransient(p, TransientOptions{});
+  EXPECT_EQ(std::get<double>(value("total_abs_error")), r.measured.total_abs_error);
+  EXPECT_EQ(std::get<double>(value("half_period")), r.measured.half_period);
+  EXPECT_EQ(std::get<double>(value("amplitude_ratio_3_2")), r.measured.amplitude_ratios[1]);
+  EXPECT_EQ(std::get<std::string>(value("status")), "completed");
+  EXPECT_EQ(std::get<double>(value("theta_half_period")), r.relative_errors->half_period);
+  EXPECT_EQ(std::get<double>(value("c_minus")), SignalVelocities(p).c_minus);
+  EXPECT_EQ(std::get<double>(value("jhat")), Jhat(p));
+  const StabilityConditions s = CheckStability(p);
+  EXPECT_EQ(std::get<bool>(value("stable")), s.stable);
+  EXPECT_EQ(std::get<double>(value("margin")), s.margin);
+  EXPECT_EQ(std::get<double>(value("critical_friction")), *s.critical_friction);
+  EXPECT_EQ(std::get<double>(value("circular_max_real")), CircularMaxReal(p));
+}
+
+TEST(MetricTableTest, NotApplicableMetricsGiveEmptyCellsAndTheirReason) {
+  PlatoonParams p;
+  p.n = 10;
+  p.order = 2;
+  p.gx = 1;
+  p.gv = 2;
+  const Metric& stable = *FindMetric("stable");
+  const Applicability a = MetricApplies(stable, p);
+  EXPECT_FALSE(a);
+  EXPECT_EQ(a.reason(), "order = 2: it is for the third-order vehicle (order 3)");
+  const auto cells = EvaluatePoint(p, SelectMetrics({"stable", "c_plus", "half_period"}), {});
+  EXPECT_FALSE(cells[0].has_value());
+  EXPECT_FALSE(cells[1].has_value());
+  EXPECT_TRUE(cells[2].has_value());  // the transient runs for order 2
+  // theta needs the transient and the prediction: the prediction's reason.
+  EXPECT_THAT(MetricApplies(*FindMetric("theta_half_period"), p).reason(), HasSubstr("eq. velc"));
+  // On the ring the transient's reason comes first.
+  p.topology = Topology::kCircular;
+  EXPECT_THAT(MetricApplies(*FindMetric("theta_half_period"), p).reason(),
+              HasSubstr("topology = \"circular\""));
+  EXPECT_TRUE(MetricApplies(*FindMetric("circular_max_real"), p));
+}
+
+TEST(MetricTableTest, CellsRoundTripThroughText) {
+  const std::vector<std::pair<MetricKind, MetricCell>> cells = {
+      {MetricKind::kNumber, 0.1},
+      {MetricKind::kNumber, -1.5144271909999159},
+      {MetricKind::kNumber, 1e-300},
+      {MetricKind::kNumber, std::numeric_limits<double>::infinity()},
+      {MetricKind::kNumber, std::nullopt},
+      {MetricKind::kFlag, true},
+      {MetricKind::kFlag, false},
+      {MetricKind::kFlag, std::nullopt},
+      {MetricKind::kText, std::string("diverged")},
+      {MetricKind::kText, std::nullopt},
+  };
+  for (const auto& [kind, cell] : cells) {
+    const std::string text = FormatCell(cell);
+    SCOPED_TRACE(text);
+    EXPECT_EQ(ParseCell(kind, text), cell);
+  }
+  EXPECT_EQ(FormatCell(std::numeric_limits<double>::quiet_NaN()), "");
+  EXPECT_EQ(FormatCell(true), "true");
+  EXPECT_EQ(FormatCell(0.30000000000000004), "0.30000000000000004");
+  EXPECT_THROW(ParseCell(MetricKind::kFlag, "yes"), std::invalid_argument);
+  EXPECT_THROW(ParseCell(MetricKind::kNumber, "1x"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace platoon

@@ -1,0 +1,219 @@
+#include "platoon/study/result_sink.h"
+
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "platoon/common/csv_table.h"
+#include "platoon/common/output_file.h"
+#include "platoon/study/sweep.h"
+#include "test_util.h"
+
+namespace platoon {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+std::vector<std::string> Names(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// Numbers, flags, words and empty cells (rho_x = 0.4 has no critical friction; the run
+// at a = 0.5 diverges, so it has no E).
+SweepSpec MixedSweep() {
+  SweepSpec s;
+  s.base.n = 8;
+  s.axes = {ParseSweepAxis("friction", "0.5,2"), ParseSweepAxis("rho_x", "0.4,0.5")};
+  s.metrics = {"total_abs_error", "stable", "status", "c_plus", "critical_friction", "converged"};
+  return s;
+}
+
+TEST(MemorySinkTest, HoldsTheSameCellsAsTheCsv) {
+  testing::TempDir dir;
+  const SweepSpec s = MixedSweep();
+  RunSweep(s, dir.file("s.csv"), false);
+  const CsvTable csv = ReadCsvTable(dir.file("s.csv"));
+  SerialEvaluator serial;
+  MemorySink memory;
+  const SweepOutcome o = RunSweep(s, serial, memory);
+  EXPECT_TRUE(o.complete());
+  EXPECT_TRUE(memory.complete());
+  ASSERT_EQ(memory.size(), 4);
+  ASSERT_EQ(memory.columns().size(), csv.header.size());
+  bool some_empty = false;
+  for (std::size_t c = 0; c < csv.header.size(); ++c) {
+    const SweepColumn& col = memory.columns()[c];
+    EXPECT_EQ(col.name, csv.header[c]);
+    EXPECT_EQ(&memory.column(col.name), &col);
+    for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+      SCOPED_TRACE(fmt::format("{} row {}", col.name, r));
+      const std::string& cell = csv.rows[r][c];
+      some_empty |= cell.empty();
+      if (col.axis || col.kind == MetricKind::kNumber) {
+        ASSERT_EQ(col.numbers.size(), csv.rows.size());
+        if (cell.empty()) {
+          EXPECT_TRUE(std::isnan(col.numbers[r]));
+        } else {
+          EXPECT_EQ(col.numbers[r], std::strtod(cell.c_str(), nullptr));
+        }
+      } else {
+        EXPECT_EQ(col.texts.at(r), cell);
+      }
+    }
+  }
+  EXPECT_TRUE(some_empty);
+  EXPECT_EQ(memory.column("status").texts[0], "diverged");
+  EXPECT_EQ(memory.column("critical_friction").unit, "1/s");
+  EXPECT_THROW(memory.column("speed"), std::invalid_argument);
+}
+
+// A kill can leave the journal ending inside a row; resuming drops that row, computes it and
+// the rest, and ends with the bytes of the uninterrupted sweep.
+TEST(CsvJournalSinkTest, ResumeAfterAKillMidRowGivesIdenticalBytes) {
+  testing::TempDir dir;
+  SweepSpec s = MixedSweep();
+  s.axes.push_back(ParseSweepAxis("n", "6,9"));
+  s.threads = 1;
+  RunSweep(s, dir.file("full.csv"), false);
+  const std::string full = testing::Slurp(dir.file("full.csv"));
+
+  s.threads = 2;
+  std::atomic<int> started{0};
+  const SweepOutcome part =
+      RunSweep(s, dir.file("part.csv"), false, {}, [&] { return started++ >= 3; });
+  EXPECT_TRUE(part.interrupted);
+  std::string journal = testing::Slurp(dir.file("part.csv"));
+  const auto rows = std::count(journal.begin(), journal.end(), '\n') - 1;
+  ASSERT_GE(rows, 2);
+  // Cut the last row in the middle.
+  const auto last = journal.rfind('\n', journal.size() - 2);
+  journal.resize(last + 1 + (journal.size() - last) / 2);
+  std::ofstream(dir.file("part.csv"), std::ios::binary | std::ios::trunc) << journal;
+
+  s.threads = 3;
+  const SweepOutcome resumed = RunSweep(s, dir.file("part.csv"), true);
+  EXPECT_EQ(resumed.reused, rows - 1);
+  EXPECT_EQ(resumed.computed, 8 - (rows - 1));
+  EXPECT_TRUE(resumed.complete());
+  EXPECT_EQ(testing::Slurp(dir.file("part.csv")), full);
+  EXPECT_EQ(Names(dir.path()), (std::vector<std::string>{"full.csv", "part.csv"}));
+}
+
+TEST(CsvJournalSinkTest, RefusesRowsOfAnotherGrid) {
+  testing::TempDir dir;
+  const SweepSpec s = MixedSweep();
+  const std::string text =
+      "friction,rho_x,total_abs_error,stable,status,c_plus,critical_friction,converged\n"
+      "3,0.5,1,true,completed,1,1,true\n";
+  std::ofstream(dir.file("other.csv")) << text;
+  try {
+    RunSweep(s, dir.file("other.csv"), true);
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("is not a point of this sweep"));
+  }
+  EXPECT_EQ(testing::Slurp(dir.file("other.csv")), text);
+}
+
+// A second journal on the same file is refused while the first is open, instead of both
+// appending to it.
+TEST(CsvJournalSinkTest, SecondSweepIntoTheSameFileIsRefused) {
+  testing::TempDir dir;
+  const SweepSpec s = MixedSweep();
+  const SweepPlan plan = s.plan();
+  const std::vector<const Metric*> metrics = SelectMetrics(s.metrics);
+  const SweepLayout layout{plan, metrics};
+  CsvJournalSink first(dir.file("s.csv"), false);
+  first.Open(layout);
+  for (bool resume : {false, true}) {
+    CsvJournalSink second(dir.file("s.csv"), resume);
+    try {
+      second.Open(layout);
+      ADD_FAILURE() << "no error";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(e.what(), HasSubstr("is being written by another sweep"));
+    }
+  }
+  PointRow row;
+  row.index = 1;
+  row.cells = EvaluatePoint(plan.Params(1), metrics, s.transient);
+  first.Add(row);
+  first.Close(false);
+  const std::string journal = testing::Slurp(dir.file("s.csv"));
+  EXPECT_THAT(journal, HasSubstr("\n0.5,0.5,"));
+  // Closed: the file is free for a resume, which keeps the row.
+  CsvJournalSink third(dir.file("s.csv"), true);
+  const std::vector<bool> done = third.Open(layout);
+  EXPECT_EQ(done, (std::vector<bool>{false, true, false, false}));
+}
+
+TEST(OutputFileTest, TwoForOneTargetInOneProcessDoNotCollide) {
+  testing::TempDir dir;
+  const std::string target = dir.file("out.txt");
+  {
+    OutputFile a(target);
+    OutputFile b(target);
+    a.stream() << "from a\n";
+    b.stream() << "from b\n";
+    EXPECT_EQ(Names(dir.path()).size(), 2u);  // two temporaries, nothing else yet
+    {
+      OutputFile dropped(target);
+      dropped.stream() << "never\n";
+    }
+    EXPECT_EQ(Names(dir.path()).size(), 2u);  // the dropped one removed only its own
+    a.Commit();
+    EXPECT_EQ(testing::Slurp(target), "from a\n");
+    b.Commit();
+    EXPECT_EQ(testing::Slurp(target), "from b\n");
+  }
+  EXPECT_EQ(Names(dir.path()), (std::vector<std::string>{"out.txt"}));
+}
+
+// The temporary's name cannot be guessed: a link planted under the old predictable name
+// "<path>.tmp-<pid>" is neither followed nor touched.
+TEST(OutputFileTest, DoesNotFollowALinkAtThePredictableName) {
+  testing::TempDir dir;
+  const std::string target = dir.file("out.txt");
+  std::ofstream(dir.file("victim.txt")) << "keep me\n";
+  const std::string planted = fmt::format("{}.tmp-{}", target, ::getpid());
+  fs::create_symlink(dir.file("victim.txt"), planted);
+  OutputFile f(target);
+  f.stream() << "data\n";
+  f.Commit();
+  EXPECT_EQ(testing::Slurp(target), "data\n");
+  EXPECT_EQ(testing::Slurp(dir.file("victim.txt")), "keep me\n");
+  EXPECT_TRUE(fs::is_symlink(planted));
+}
+
+TEST(OutputFileTest, GetsTheUsualPermissionsAndNamesTheFieldOnFailure) {
+  testing::TempDir dir;
+  const mode_t mask = ::umask(022);
+  ::umask(mask);
+  OutputFile f(dir.file("p.txt"));
+  f.stream() << std::string(200000, 'x');  // more than the buffer holds
+  f.Commit();
+  struct stat st {};
+  ASSERT_EQ(::stat(dir.file("p.txt").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0666 & ~mask);
+  EXPECT_EQ(fs::file_size(dir.file("p.txt")), 200000u);
+  try {
+    OutputFile g(dir.file("missing/p.txt"), "figure");
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("figure = \""));
+    EXPECT_THAT(e.what(), HasSubstr("cannot be written"));
+  }
+}
+
+}  // namespace
+}  // namespace platoon
