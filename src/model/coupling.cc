@@ -20,6 +20,8 @@ Coupling::Coupling(const PlatoonParams& params)
       leader_(params.leader_coupling),
       scalars_{params.friction, params.gx, params.gv, params.rho_x, params.rho_v} {
   params.Validate();
+  boundary_ = ring_ ? std::vector<Neighbours>{{0, n_, 1}, {n_, n_ - 1, 0}}
+                    : std::vector<Neighbours>{{n_, n_ - 1, -1}};
   interior_ = {scalars_.gx, scalars_.gv, scalars_.friction,
                LaplacianRow(topology_, n_, n_ > 2 ? 1 : 0, scalars_.rho_x, leader_),
                LaplacianRow(topology_, n_, n_ > 2 ? 1 : 0, scalars_.rho_v, leader_)};
@@ -59,11 +61,6 @@ CouplingRow Coupling::row(std::int64_t i) const {
   return {scalars_.gx, scalars_.gv, scalars_.friction,
           LaplacianRow(topology_, n_, i, scalars_.rho_x, leader_),
           LaplacianRow(topology_, n_, i, scalars_.rho_v, leader_)};
-}
-
-std::vector<Coupling::Neighbours> Coupling::BoundaryRows() const {
-  if (!ring_) return {{n_, n_ - 1, -1}};
-  return {{0, n_, 1}, {n_, n_ - 1, 0}};
 }
 
 }  // namespace platoon

@@ -71,7 +71,7 @@ class Coupling {
     std::int64_t i, left, right;
   };
   // Path: {N, N-1, -1}. Ring: {0, N, 1} and {N, N-1, 0}.
-  std::vector<Neighbours> BoundaryRows() const;
+  const std::vector<Neighbours>& BoundaryRows() const { return boundary_; }
 
   // Calls body(first, last, rows) once for the interior rows first..last (inclusive, within
   // 1..N-1), where rows(i) returns CouplingRow i. For identical vehicles rows(i) returns one
@@ -136,6 +136,7 @@ class Coupling {
   VehicleParams scalars_;
   CouplingRow interior_;  // identical vehicles: the row of every interior vehicle
   Arrays arrays_;         // per-vehicle rows 0..N (empty for identical vehicles)
+  std::vector<Neighbours> boundary_;
 };
 
 }  // namespace platoon
