@@ -80,6 +80,12 @@ class CommandOptions {
     }
   }
 
+  // The CLI option registered for `name` (to mark it required, say), or nullptr.
+  CLI::Option* option(const std::string& name) const {
+    const auto found = slots_.find(name);
+    return found == slots_.end() ? nullptr : found->second.option;
+  }
+
   // Applies the options given on the command line, the positional first (a scenario file that
   // the other options override), then in table order.
   void Apply(Request& request) const {

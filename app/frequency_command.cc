@@ -2,8 +2,8 @@
 // H-infinity norms, local string stability, and the growth of the norm with N.
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdlib>
@@ -180,8 +180,7 @@ void RenderBode(const std::string& path, const std::string& title,
     gp << phase << "\nunset multiplot\nunset output\n";
   }
   const std::string log_path = temp_image + ".log";
-  const std::string command =
-      fmt::format("gnuplot '{}' > '{}' 2>&1", script_path, log_path);
+  const std::string command = fmt::format("gnuplot '{}' > '{}' 2>&1", script_path, log_path);
   const int status = std::system(command.c_str());
   std::string log;
   {
@@ -211,9 +210,9 @@ nlohmann::json NormJson(const VehicleNorm& v, bool present) {
 }
 
 std::string NormText(const VehicleNorm& v) {
-  const std::string norm = v.hinf_norm ? FormatNumber(*v.hinf_norm)
-                                       : fmt::format("e^{:.6g} (beyond the double range)",
-                                                     v.log_hinf_norm);
+  const std::string norm = v.hinf_norm
+                               ? FormatNumber(*v.hinf_norm)
+                               : fmt::format("e^{:.6g} (beyond the double range)", v.log_hinf_norm);
   const std::string at = std::isinf(v.peak_frequency)
                              ? "the limit omega -> inf"
                              : fmt::format("omega = {} rad/s", FormatNumber(v.peak_frequency));
@@ -285,10 +284,10 @@ int RunGrowth(const FrequencyArgs& args, const PlatoonParams& model, const Frequ
       std::cout << fmt::format("  N = {}: no norm: {}\n", p.n, p.reason);
       continue;
     }
-    std::cout << fmt::format("  N = {}: {} (omega = {} rad/s)\n", p.n,
-                             p.hinf_norm ? FormatNumber(*p.hinf_norm)
-                                         : fmt::format("e^{:.6g}", p.log_hinf_norm),
-                             FormatNumber(p.peak_frequency));
+    std::cout << fmt::format(
+        "  N = {}: {} (omega = {} rad/s)\n", p.n,
+        p.hinf_norm ? FormatNumber(*p.hinf_norm) : fmt::format("e^{:.6g}", p.log_hinf_norm),
+        FormatNumber(p.peak_frequency));
   }
   if (g.growth) {
     std::cout << fmt::format(

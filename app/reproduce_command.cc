@@ -11,6 +11,7 @@
 #include "cli_support.h"
 #include "commands.h"
 #include "gnuplot.h"
+#include "platoon/commands/reproduce.h"
 #include "platoon/common/validation.h"
 #include "platoon/reproduction/report.h"
 #include "platoon/reproduction/reproduction.h"
@@ -65,23 +66,19 @@ int RunReproduce(const reproduction::ReproductionOptions& options) {
 }  // namespace
 
 Runner AddReproduceCommand(CLI::App& app) {
-  auto options = std::make_shared<reproduction::ReproductionOptions>();
+  auto options = std::make_shared<CommandOptions<reproduction::ReproductionOptions>>();
+  const commands::CommandHelp& help = commands::ReproduceHelp();
   CLI::App* cmd = app.add_subcommand(
-      "reproduce",
-      "Reproduce every figure (PNG, SVG, CSV, gnuplot script) and stated number of the paper, "
-      "with a report (report.md, self-contained report.html, report.json) of paper vs computed "
-      "values and pass/fail marks.\nExit status: 0 every check that ran passes, 2 rejected input "
-      "(e.g. --out names a file or an unwritable directory), 4 a check failed, 130 interrupted.");
-  cmd->add_option("--out", options->out, "output directory (created if missing)")
-      ->capture_default_str();
-  cmd->add_flag("--quick", options->quick,
-                "small sizes: every figure in seconds; the checks that need the paper's sizes "
-                "are reported as not checked");
-  cmd->add_flag("--force", options->force,
-                "recompute figures even when their parameters are unchanged");
-  cmd->add_option("--threads", options->threads, "threads for the sweeps (0: all cores)")
-      ->capture_default_str();
-  return [options]() { return RunReproduce(*options); };
+      std::string(help.name),
+      std::string(help.summary) +
+          "\nExit status: 0 every check that ran passes, 2 rejected input (e.g. --out names a "
+          "file or an unwritable directory), 4 a check failed, 130 interrupted.");
+  options->Register(*cmd, commands::ReproduceOptions());
+  return [options]() {
+    reproduction::ReproductionOptions request;
+    options->Apply(request);
+    return RunReproduce(request);
+  };
 }
 
 }  // namespace platoon::cli

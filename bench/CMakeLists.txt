@@ -12,3 +12,6 @@ target_link_libraries(platoon_bench_spectrum PRIVATE platoon::platoon benchmark:
 # The C++ side of bench/python_overhead.py.
 add_executable(platoon_bench_python_overhead python_overhead.cc)
 target_link_libraries(platoon_bench_python_overhead PRIVATE platoon::platoon platoon_warnings)
+add_executable(platoon_bench_frequency bench_frequency.cc)
+target_link_libraries(platoon_bench_frequency PRIVATE platoon::platoon benchmark::benchmark
+                                                      benchmark::benchmark_main platoon_warnings)

@@ -12,6 +12,9 @@ set_target_properties(platoon_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT
 target_sources(platoon_python PRIVATE ${PROJECT_SOURCE_DIR}/app/gnuplot.cc)
 target_include_directories(platoon_python PRIVATE ${PROJECT_SOURCE_DIR}/app)
 target_link_libraries(platoon_python PRIVATE platoon::platoon platoon_warnings)
+# The library's symbols are not exported from the module (archives linked as local), so its calls
+# bind directly instead of through the PLT, as in the executables.
+target_link_options(platoon_python PRIVATE -Wl,--exclude-libs,ALL)
 
 # The pure-Python layer is copied beside the extension at build time, so edits need no
 # reconfiguration.
@@ -64,11 +67,10 @@ if(PLATOON_BUILD_TESTS)
       add_test(NAME Python.${test_name}
                COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file}
                WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-      set_tests_properties(
-        Python.${test_name}
-        PROPERTIES ENVIRONMENT
-                   "PYTHONPATH=${PLATOON_PYTHON_DIR};PLATOON_CLI=${cli};PLATOON_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg"
-                   TIMEOUT 600)
+      set(environment PYTHONPATH=${PLATOON_PYTHON_DIR} PLATOON_CLI=${cli}
+                      PLATOON_SOURCE_DIR=${PROJECT_SOURCE_DIR} MPLBACKEND=Agg)
+      set_tests_properties(Python.${test_name} PROPERTIES ENVIRONMENT "${environment}"
+                                                          TIMEOUT 600)
       if(test_name STREQUAL "test_gil")
         set_tests_properties(Python.${test_name} PROPERTIES RUN_SERIAL ON)
       endif()

@@ -100,9 +100,36 @@ bool IsNumpyScalar(const py::handle& value) {
 
 std::string ScalarText(const py::handle& value);
 
+// A numeric numpy array: its values joined by ',' (rows of a 2-D array, profile points, by
+// ':' within a row), without a Python object per element.
+std::string NumericArrayText(const py::array& array) {
+  const char kind = array.dtype().kind();
+  if (array.ndim() < 1 || array.ndim() > 2) {
+    throw py::value_error("an option takes a 1-D array (or a 2-D array of pairs)");
+  }
+  const auto values = py::array_t<double, py::array::c_style | py::array::forcecast>(array);
+  const py::ssize_t rows = values.shape(0), columns = values.ndim() == 2 ? values.shape(1) : 1;
+  const double* data = values.data();
+  std::string text;
+  for (py::ssize_t r = 0; r < rows; ++r) {
+    if (r > 0) text += ',';
+    for (py::ssize_t c = 0; c < columns; ++c) {
+      if (c > 0) text += ':';
+      const double v = data[r * columns + c];
+      text += kind == 'f' ? FormatNumber(v) : fmt::format("{}", static_cast<std::int64_t>(v));
+    }
+  }
+  return text;
+}
+
 // A list, tuple or array: items joined by ',' (an item that is itself a pair, a profile point,
 // by ':').
 std::string SequenceText(const py::handle& value) {
+  if (py::isinstance<py::array>(value)) {
+    const auto array = py::reinterpret_borrow<py::array>(value);
+    const char kind = array.dtype().kind();
+    if (kind == 'f' || kind == 'i' || kind == 'u') return NumericArrayText(array);
+  }
   std::string text;
   for (const py::handle item : value) {
     if (!text.empty()) text += ',';

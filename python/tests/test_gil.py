@@ -1,6 +1,8 @@
 """The library runs without the GIL: two transients on two threads take about the time of one.
 A timing test: it runs alone (CTest RUN_SERIAL), takes the best of a few tries, and is skipped
-with PLATOON_SKIP_TIMING=1 or on fewer than two cores."""
+with PLATOON_SKIP_TIMING=1, on fewer than two cores, or when other work (other processes, or
+the hypervisor's steal time, from /proc/stat) took more than a fifth of the machine during
+every try; test_python_runs_while_the_library_computes checks the release without timing."""
 
 import os
 import threading
@@ -10,8 +12,9 @@ import pytest
 
 import platoon
 
+CORES = len(os.sched_getaffinity(0))
 pytestmark = pytest.mark.skipif(
-    os.environ.get("PLATOON_SKIP_TIMING") == "1" or len(os.sched_getaffinity(0)) < 2,
+    os.environ.get("PLATOON_SKIP_TIMING") == "1" or CORES < 2,
     reason="timing test skipped (PLATOON_SKIP_TIMING=1 or fewer than two cores)")
 
 OPTIONS = dict(n=1200, error_rtol=1e-7)
@@ -22,35 +25,51 @@ def work():
     assert r["measured"]["converged"]
 
 
+def machine_busy():
+    """Busy jiffies of all CPUs (steal included) from /proc/stat, or None."""
+    try:
+        with open("/proc/stat") as stat:
+            fields = [int(x) for x in stat.readline().split()[1:]]
+    except OSError:
+        return None
+    user, nice, system, idle, iowait, irq, softirq, steal = (fields + [0] * 8)[:8]
+    return user + nice + system + irq + softirq + steal
+
+
+def timed(run):
+    """Wall time of run() and the share of the machine that other work took meanwhile."""
+    tick = os.sysconf("SC_CLK_TCK")
+    busy, cpu, start = machine_busy(), time.process_time(), time.perf_counter()
+    run()
+    wall = time.perf_counter() - start
+    cpu = time.process_time() - cpu
+    if busy is None:
+        return wall, 0.0
+    others = (machine_busy() - busy) / tick - cpu
+    return wall, max(0.0, others) / (wall * CORES)
+
+
 def two_threads():
     threads = [threading.Thread(target=work) for _ in range(2)]
-    start = time.perf_counter()
     for t in threads:
         t.start()
     for t in threads:
         t.join()
-    return time.perf_counter() - start
-
-
-def one_after_the_other():
-    start = time.perf_counter()
-    work()
-    work()
-    return time.perf_counter() - start
 
 
 def test_two_threads_are_faster_than_one_after_the_other():
     work()  # warm up
-    best = 0.0
-    for _ in range(5):
-        serial, parallel = one_after_the_other(), two_threads()
-        best = max(best, serial / parallel)
+    best, quiet = 0.0, False
+    for _ in range(6):
+        serial, load_serial = timed(lambda: (work(), work()))
+        parallel, load_parallel = timed(two_threads)
+        if max(load_serial, load_parallel) < 0.2:
+            quiet = True
+            best = max(best, serial / parallel)
         if best >= 1.6:
             break
-    if best < 1.4 and os.getloadavg()[0] > 1.5:
-        pytest.skip(f"speed-up {best:.2f}x with other work on the machine (load "
-                    f"{os.getloadavg()[0]:.1f}); test_python_runs_while_the_library_computes "
-                    "checks the GIL release without timing")
+    if not quiet:
+        pytest.skip("other work took more than a fifth of the machine during every try")
     assert best >= 1.4, f"speed-up of two threads {best:.2f}x (serial / parallel)"
 
 

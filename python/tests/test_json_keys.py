@@ -1,6 +1,7 @@
 """Every key of every command's --json is in the dict the function returns, at every level,
 with the same values where they are deterministic."""
 
+import json
 import math
 
 import numpy as np
@@ -84,7 +85,6 @@ def test_every_json_key_is_in_the_dict(cli, cli_json, tmp_path, command, options
         args += ["--out", tmp_path / "sweep.csv"]
     done = cli(command, *args, "--json")
     assert done.returncode in (0, 3), done.stderr
-    import json
     expected = json.loads(done.stdout) if done.stdout.strip() else None
     result = getattr(platoon, command)(**options)
     if expected is None:  # the simulated objective prints no JSON when infeasible

@@ -137,6 +137,13 @@ std::string_view FrequencyOutputName(FrequencyOutput output) {
 }
 
 Applicability FrequencyResponseApplies(const PlatoonParams& params, const FrequencyInput& input) {
+  if (params.leader_coupling != 0.0) {
+    return Applicability::No(
+        "leader_coupling", FormatNumber(params.leader_coupling),
+        "the transfer functions are derived for nearest-neighbour coupling (leader_coupling = "
+        "0): their recurrences use that each row's diagonal balances its two neighbours' "
+        "weights, and the leader then enters row 1 only");
+  }
   if (params.topology == Topology::kCircular) {
     if (input.kind == FrequencyInput::Kind::kLeader) {
       return Applicability::No("input", "\"leader\"",
@@ -174,8 +181,7 @@ void FrequencyOptions::Validate() const {
 
 TransferFunction::TransferFunction(const PlatoonParams& params, FrequencyInput input,
                                    FrequencyOutput output)
-    : params_(params), input_(input), output_(output) {
-  params.Validate();
+    : params_(params), coupling_(params), input_(input), output_(output) {
   RequireApplies(FrequencyResponseApplies(params, input), "the transfer function");
   ring_ = params.topology == Topology::kCircular;
   order_ = params.order;
@@ -187,7 +193,7 @@ TransferFunction::TransferFunction(const PlatoonParams& params, FrequencyInput i
                    fmt::format("the disturbance vehicle J must be in {}..N = {}..{}", lo, lo, n));
     }
   }
-  const Coupling coupling(params);
+  const Coupling& coupling = coupling_;
   uniform_ = coupling.uniform();
   const std::size_t rows = static_cast<std::size_t>(ring_ ? n + 1 : n);
   const auto assemble = [&](auto terms, std::vector<double>& sub, std::vector<double>& diag,
@@ -198,22 +204,31 @@ TransferFunction::TransferFunction(const PlatoonParams& params, FrequencyInput i
     coupling.Assemble<double>(terms, sub.data(), diag.data(), sup.data());
   };
   std::vector<double> unused_sub, unused_sup;
-  assemble([](const CouplingRow& r) { return Coupling::RowTerms{0.0, r.gx, 0.0}; }, rows_.kx_sub,
-           rows_.kx_diag, rows_.kx_sup);
-  assemble([](const CouplingRow& r) { return Coupling::RowTerms{0.0, 0.0, r.gv}; }, rows_.kv_sub,
-           rows_.kv_diag, rows_.kv_sup);
-  assemble([](const CouplingRow& r) { return Coupling::RowTerms{r.friction, 0.0, 0.0}; },
-           unused_sub, rows_.friction, unused_sup);
+  assemble(
+      [](const CouplingRow& r) {
+        return Coupling::RowTerms{0.0, r.gx, 0.0};
+      },
+      rows_.kx_sub, rows_.kx_diag, rows_.kx_sup);
+  assemble(
+      [](const CouplingRow& r) {
+        return Coupling::RowTerms{0.0, 0.0, r.gv};
+      },
+      rows_.kv_sub, rows_.kv_diag, rows_.kv_sup);
+  assemble(
+      [](const CouplingRow& r) {
+        return Coupling::RowTerms{r.friction, 0.0, 0.0};
+      },
+      unused_sub, rows_.friction, unused_sup);
 
   // Pole bound: for |s| > R, ||s^-order (P(s) - s^order I)||_inf <= alpha / |s| + beta / |s|^2
   // + gamma / |s|^3 < 1 (order 3; order 2 without the friction), so P(s) is nonsingular.
   double fa = 0.0, fb = 0.0, fc = 0.0;
   for (std::size_t k = 0; k < rows; ++k) {
     fa = std::max(fa, std::abs(rows_.friction[k]));
-    fb = std::max(fb, std::abs(rows_.kv_sub[k]) + std::abs(rows_.kv_diag[k]) +
-                          std::abs(rows_.kv_sup[k]));
-    fc = std::max(fc, std::abs(rows_.kx_sub[k]) + std::abs(rows_.kx_diag[k]) +
-                          std::abs(rows_.kx_sup[k]));
+    fb = std::max(
+        fb, std::abs(rows_.kv_sub[k]) + std::abs(rows_.kv_diag[k]) + std::abs(rows_.kv_sup[k]));
+    fc = std::max(
+        fc, std::abs(rows_.kx_sub[k]) + std::abs(rows_.kx_diag[k]) + std::abs(rows_.kx_sup[k]));
   }
   pole_bound_ = order_ == 3 ? std::max({3.0 * fa, std::sqrt(3.0 * fb), std::cbrt(3.0 * fc)})
                             : std::max(2.0 * fb, std::sqrt(2.0 * fc));
@@ -235,8 +250,8 @@ TransferFunction::TransferFunction(const PlatoonParams& params, FrequencyInput i
       unit_minus_one_[k] = {-2.0 * half * half, std::sin(phi)};
     }
     for (std::size_t k = 0; k < m; ++k) {
-      const cd up = unit_minus_one_[k];                  // e^{i phi} - 1
-      const cd down = unit_minus_one_[(m - k) % m];      // e^{-i phi} - 1
+      const cd up = unit_minus_one_[k];              // e^{i phi} - 1
+      const cd down = unit_minus_one_[(m - k) % m];  // e^{-i phi} - 1
       lambda_x_[k] = rows_.kx_sub[0] * down + rows_.kx_sup[0] * up;
       lambda_v_[k] = rows_.kv_sub[0] * down + rows_.kv_sup[0] * up;
     }
@@ -254,16 +269,25 @@ cd TransferFunction::HighFrequencyLimit(std::int64_t vehicle) const {
 
 bool TransferFunction::EvaluateAll(cd s, std::vector<cd>& out) const {
   const std::int64_t n = params_.n;
-  const Coupling coupling(params_);
   const int order = order_;
   const auto terms = [s, order](const CouplingRow& r) {
     return Coupling::BasicRowTerms<cd>{AlphaOf(order, r.friction, s), r.gx, s * r.gv};
   };
-  linalg::TridiagonalRows<cd> p;
+  // Per-thread workspace: the factorizations keep their storage between calls, so a sweep over
+  // frequencies does not allocate (and page-fault) megabytes per point at large N.
+  struct Workspace {
+    linalg::TridiagonalRows<cd> p;
+    std::vector<cd> z;
+    linalg::PivotedTridiagonalLu<cd> lu;
+    linalg::CyclicTridiagonalLu<cd, linalg::PivotedTridiagonalLu> cyclic;
+  };
+  thread_local Workspace w;
+  linalg::TridiagonalRows<cd>& p = w.p;
+  std::vector<cd>& z = w.z;
   const std::int64_t size = ring_ ? n + 1 : n;
   p.Resize(size);
-  coupling.Assemble<cd>(terms, p.sub.data(), p.diag.data(), p.sup.data());
-  std::vector<cd> z(static_cast<std::size_t>(size), 0.0);
+  coupling_.Assemble<cd>(terms, p.sub.data(), p.diag.data(), p.sup.data());
+  z.assign(static_cast<std::size_t>(size), 0.0);
   out.assign(static_cast<std::size_t>(size), 0.0);
   const cd sigma = Sigma(s);
   if (!ring_) {
@@ -274,9 +298,8 @@ bool TransferFunction::EvaluateAll(cd s, std::vector<cd>& out) const {
     } else {
       z[static_cast<std::size_t>(input_.vehicle - 1)] = sigma;
     }
-    linalg::PivotedTridiagonalLu<cd> lu;
-    if (!lu.Factor(p.sub.data(), p.diag.data(), p.sup.data(), size)) return false;
-    lu.Solve(z.data());
+    if (!w.lu.Factor(p.sub.data(), p.diag.data(), p.sup.data(), size)) return false;
+    w.lu.Solve(z.data());
     const cd z0 = leader ? 1.0 : 0.0;
     for (std::int64_t i = 1; i <= n; ++i) {
       const cd zi = z[static_cast<std::size_t>(i - 1)];
@@ -301,9 +324,8 @@ bool TransferFunction::EvaluateAll(cd s, std::vector<cd>& out) const {
     const cd mean = sigma / static_cast<double>(size);
     for (cd& v : z) v = -mean;
     z[static_cast<std::size_t>(input_.vehicle)] += sigma;
-    linalg::CyclicTridiagonalLu<cd, linalg::PivotedTridiagonalLu> lu;
-    if (!lu.Factor(p.sub.data(), p.diag.data(), p.sup.data(), size)) return false;
-    lu.Solve(z.data());
+    if (!w.cyclic.Factor(p.sub.data(), p.diag.data(), p.sup.data(), size)) return false;
+    w.cyclic.Solve(z.data());
     const cd alpha = AlphaOf(order_, params_.friction, s);
     const cd mean_mode = mean / alpha;
     for (std::int64_t i = 0; i <= n; ++i) {
@@ -349,10 +371,13 @@ namespace {
 
 // The sweeps run kLanes frequencies in lockstep: independent recurrences interleave, so the
 // loop is bound by arithmetic throughput instead of the latency of one complex recurrence.
+// GCC's vector extension maps a lane group onto SSE2 pairs or one AVX register.
 constexpr int kLanes = 4;
+typedef double Vec __attribute__((vector_size(8 * kLanes)));
+typedef long long Mask __attribute__((vector_size(8 * kLanes)));
 
 struct Lanes {
-  double re[kLanes], im[kLanes];
+  Vec re, im;
 };
 
 // Row values of P(s) per lane.
@@ -368,29 +393,30 @@ inline void RowLanes(const TransferFunction::Rows& r, int order, std::size_t k, 
                      LaneRow& out) {
   const double a = order == 3 ? r.friction[k] : 0.0;
   const double xs = r.kx_sub[k], vs = r.kv_sub[k], xu = r.kx_sup[k], vu = r.kv_sup[k];
-  for (int l = 0; l < kLanes; ++l) {
-    // alpha = s^3 + a s^2 (order 3) or s^2.
-    out.alpha.re[l] = order == 3 ? s.s3.re[l] + a * s.s2.re[l] : s.s2.re[l];
-    out.alpha.im[l] = order == 3 ? s.s3.im[l] + a * s.s2.im[l] : s.s2.im[l];
-    out.sub.re[l] = xs + s.s.re[l] * vs;
-    out.sub.im[l] = s.s.im[l] * vs;
-    out.sup.re[l] = xu + s.s.re[l] * vu;
-    out.sup.im[l] = s.s.im[l] * vu;
-  }
+  // alpha = s^3 + a s^2 (order 3) or s^2.
+  out.alpha.re = order == 3 ? s.s3.re + a * s.s2.re : s.s2.re;
+  out.alpha.im = order == 3 ? s.s3.im + a * s.s2.im : s.s2.im;
+  out.sub.re = xs + s.s.re * vs;
+  out.sub.im = s.s.im * vs;
+  out.sup.re = xu + s.s.re * vu;
+  out.sup.im = s.s.im * vu;
 }
 
-// Per-lane exponent bookkeeping of a pair of recurrence values.
+// Per-lane exponent bookkeeping of a pair of recurrence values: rescaled by powers of two (exact)
+// when their size leaves [2^-300, 2^300]. Over four rows the size changes by at most
+// (|alpha| + |sub| + |sup|)^4, far inside the double range for the frequencies asked here.
 inline void RescaleLanes(Lanes& x, Lanes& y, std::int64_t* exponent) {
-  bool any = false;
-  double size[kLanes];
+  Vec size;
   for (int l = 0; l < kLanes; ++l) {
     size[l] = std::max(std::max(std::abs(x.re[l]), std::abs(x.im[l])),
                        std::max(std::abs(y.re[l]), std::abs(y.im[l])));
-    any |= size[l] > 0x1p300 || size[l] < 0x1p-300;
   }
+  const Mask out = (size > 0x1p300) | ((size < 0x1p-300) & (size > 0.0));
+  bool any = false;
+  for (int l = 0; l < kLanes; ++l) any |= out[l] != 0;
   if (!any) return;
   for (int l = 0; l < kLanes; ++l) {
-    if (!(size[l] > 0x1p300 || (size[l] < 0x1p-300 && size[l] > 0.0))) continue;
+    if (out[l] == 0) continue;
     int k = 0;
     std::frexp(size[l], &k);
     x.re[l] = std::ldexp(x.re[l], -k);
@@ -402,56 +428,36 @@ inline void RescaleLanes(Lanes& x, Lanes& y, std::int64_t* exponent) {
 }
 
 // One row of the forward pair: eta <- alpha theta - sub eta, theta <- eta - sup theta.
-inline void ForwardRow(const LaneRow& __restrict r, Lanes& __restrict theta,
-                       Lanes& __restrict eta) {
-  double tr[kLanes], ti[kLanes], er[kLanes], ei[kLanes];
-  for (int l = 0; l < kLanes; ++l) {
-    const double ar = r.alpha.re[l], ai = r.alpha.im[l], br = r.sub.re[l], bi = r.sub.im[l];
-    const double cr = r.sup.re[l], ci = r.sup.im[l];
-    const double t_r = theta.re[l], t_i = theta.im[l], e_r = eta.re[l], e_i = eta.im[l];
-    er[l] = (ar * t_r - ai * t_i) - (br * e_r - bi * e_i);
-    ei[l] = (ar * t_i + ai * t_r) - (br * e_i + bi * e_r);
-    tr[l] = er[l] - (cr * t_r - ci * t_i);
-    ti[l] = ei[l] - (cr * t_i + ci * t_r);
-  }
-  for (int l = 0; l < kLanes; ++l) {
-    theta.re[l] = tr[l];
-    theta.im[l] = ti[l];
-    eta.re[l] = er[l];
-    eta.im[l] = ei[l];
-  }
+inline void ForwardRow(const LaneRow& r, Lanes& theta, Lanes& eta) {
+  const Vec tr = theta.re, ti = theta.im;
+  const Vec er = (r.alpha.re * tr - r.alpha.im * ti) - (r.sub.re * eta.re - r.sub.im * eta.im);
+  const Vec ei = (r.alpha.re * ti + r.alpha.im * tr) - (r.sub.re * eta.im + r.sub.im * eta.re);
+  eta.re = er;
+  eta.im = ei;
+  theta.re = er - (r.sup.re * tr - r.sup.im * ti);
+  theta.im = ei - (r.sup.re * ti + r.sup.im * tr);
 }
 
 // One row of the backward pair: gamma <- alpha phi - sup gamma, phi <- gamma - sub phi.
-inline void BackwardRow(const LaneRow& __restrict r, Lanes& __restrict phi,
-                        Lanes& __restrict gamma) {
-  double pr[kLanes], pi[kLanes], gr[kLanes], gi[kLanes];
-  for (int l = 0; l < kLanes; ++l) {
-    const double ar = r.alpha.re[l], ai = r.alpha.im[l], br = r.sub.re[l], bi = r.sub.im[l];
-    const double cr = r.sup.re[l], ci = r.sup.im[l];
-    const double p_r = phi.re[l], p_i = phi.im[l], g_r = gamma.re[l], g_i = gamma.im[l];
-    gr[l] = (ar * p_r - ai * p_i) - (cr * g_r - ci * g_i);
-    gi[l] = (ar * p_i + ai * p_r) - (cr * g_i + ci * g_r);
-    pr[l] = gr[l] - (br * p_r - bi * p_i);
-    pi[l] = gi[l] - (br * p_i + bi * p_r);
-  }
-  for (int l = 0; l < kLanes; ++l) {
-    phi.re[l] = pr[l];
-    phi.im[l] = pi[l];
-    gamma.re[l] = gr[l];
-    gamma.im[l] = gi[l];
-  }
+inline void BackwardRow(const LaneRow& r, Lanes& phi, Lanes& gamma) {
+  const Vec pr = phi.re, pi = phi.im;
+  const Vec gr = (r.alpha.re * pr - r.alpha.im * pi) - (r.sup.re * gamma.re - r.sup.im * gamma.im);
+  const Vec gi = (r.alpha.re * pi + r.alpha.im * pr) - (r.sup.re * gamma.im + r.sup.im * gamma.re);
+  gamma.re = gr;
+  gamma.im = gi;
+  phi.re = gr - (r.sub.re * pr - r.sub.im * pi);
+  phi.im = gi - (r.sub.re * pi + r.sub.im * pr);
 }
 
 struct SweepRequest {
   std::int64_t n = 0;
   bool uniform = false;
   int order = 3;
-  std::int64_t capture = -1;      // forward: theta and eta at this row
-  std::int64_t lo = 1, hi = 0;    // forward: product of (-sub) or (-sup) over these rows
+  std::int64_t capture = -1;    // forward: theta and eta at this row
+  std::int64_t lo = 1, hi = 0;  // forward: product of (-sub) or (-sup) over these rows
   bool product_of_sub = true;
-  std::int64_t stop = 0;          // backward: rows N down to stop (none when stop > N)
-  std::int64_t b = 0;             // backward: phi at this row
+  std::int64_t stop = 0;  // backward: rows N down to stop (none when stop > N)
+  std::int64_t b = 0;     // backward: phi at this row
 };
 
 struct SweepResult {
@@ -466,9 +472,8 @@ Scaled LaneValue(const Lanes& x, int l, std::int64_t e) {
 // Both sweeps for kLanes values of s. AVX2 and baseline clones chosen at load time; neither
 // enables FMA, so both round identically.
 __attribute__((target_clones("avx2", "default"))) void Sweep(const TransferFunction::Rows& rows,
-                                                              const SweepRequest& q,
-                                                              const cd* s_values,
-                                                              SweepResult& out) {
+                                                             const SweepRequest& q,
+                                                             const cd* s_values, SweepResult& out) {
   LaneS s;
   for (int l = 0; l < kLanes; ++l) {
     const cd v = s_values[l], v2 = v * v, v3 = v2 * v;
@@ -488,20 +493,40 @@ __attribute__((target_clones("avx2", "default"))) void Sweep(const TransferFunct
     RowLanes(rows, q.order, static_cast<std::size_t>(i - 1), s, row);
     return row;
   };
+  const Vec one = Vec{} + 1.0, zero = Vec{};
 
-  // Forward sweep.
-  Lanes theta, eta;
+  // Forward sweep. Identical vehicles: between the rows that need attention (the capture row,
+  // the ends of the product range, row N) the rows are equal and the loop is the bare
+  // recurrence.
+  Lanes theta{one, zero}, eta{one, zero};
   std::int64_t te[kLanes] = {};
-  for (int l = 0; l < kLanes; ++l) {
-    theta.re[l] = eta.re[l] = 1.0;
-    theta.im[l] = eta.im[l] = 0.0;
-    out.theta_c[l] = out.eta_c[l] = Scaled{1.0, 0};
-  }
-  // The product: interior rows of identical vehicles share one factor, raised to its count.
+  for (int l = 0; l < kLanes; ++l) out.theta_c[l] = out.eta_c[l] = Scaled{1.0, 0};
   Scaled prod[kLanes];
   for (int l = 0; l < kLanes; ++l) prod[l] = Scaled{1.0, 0};
-  std::int64_t repeated = 0;
-  for (std::int64_t i = 1; i <= n; ++i) {
+  std::int64_t repeated = 0;  // interior rows of identical vehicles inside the product range
+  std::int64_t i = 1;
+  while (i <= n) {
+    if (hoist && i < n && i != q.capture) {
+      // The run of equal rows up to the next row that needs attention.
+      std::int64_t end = n - 1;
+      if (q.capture > i) end = std::min(end, q.capture - 1);
+      const std::int64_t run = end - i + 1;
+      repeated += std::max<std::int64_t>(0, std::min(end, q.hi) - std::max(i, q.lo) + 1);
+      std::int64_t k = 0;
+      for (; k + 4 <= run; k += 4) {
+        ForwardRow(interior, theta, eta);
+        ForwardRow(interior, theta, eta);
+        ForwardRow(interior, theta, eta);
+        ForwardRow(interior, theta, eta);
+        RescaleLanes(theta, eta, te);
+      }
+      for (; k < run; ++k) {
+        ForwardRow(interior, theta, eta);
+        RescaleLanes(theta, eta, te);
+      }
+      i = end + 1;
+      continue;
+    }
     const LaneRow& r = load(i);
     ForwardRow(r, theta, eta);
     RescaleLanes(theta, eta, te);
@@ -519,12 +544,12 @@ __attribute__((target_clones("avx2", "default"))) void Sweep(const TransferFunct
         for (int l = 0; l < kLanes; ++l) prod[l] = Mul(prod[l], Scaled{-cd(f.re[l], f.im[l]), 0});
       }
     }
+    ++i;
   }
   for (int l = 0; l < kLanes; ++l) out.theta_n[l] = LaneValue(theta, l, te[l]);
   for (int l = 0; l < kLanes; ++l) {
-    Scaled base{-cd((q.product_of_sub ? interior.sub : interior.sup).re[l],
-                    (q.product_of_sub ? interior.sub : interior.sup).im[l]),
-                0};
+    const Lanes& f = q.product_of_sub ? interior.sub : interior.sup;
+    Scaled base{-cd(f.re[l], f.im[l]), 0};
     Scaled power{1.0, 0};
     for (std::int64_t e = repeated; e > 0; e >>= 1) {
       if (e & 1) power = Mul(power, base);
@@ -534,17 +559,13 @@ __attribute__((target_clones("avx2", "default"))) void Sweep(const TransferFunct
   }
 
   // Backward sweep.
-  Lanes phi, gamma;
+  Lanes phi{one, zero}, gamma{zero, zero};
   std::int64_t fe[kLanes] = {};
-  for (int l = 0; l < kLanes; ++l) {
-    phi.re[l] = 1.0;
-    phi.im[l] = gamma.re[l] = gamma.im[l] = 0.0;
-    out.phi_b[l] = Scaled{1.0, 0};
-  }
-  for (std::int64_t i = n; i >= q.stop && i >= 1; --i) {
-    BackwardRow(load(i), phi, gamma);
+  for (int l = 0; l < kLanes; ++l) out.phi_b[l] = Scaled{1.0, 0};
+  for (std::int64_t k = n; k >= q.stop && k >= 1; --k) {
+    BackwardRow(load(k), phi, gamma);
     RescaleLanes(phi, gamma, fe);
-    if (i == q.b) {
+    if (k == q.b) {
       for (int l = 0; l < kLanes; ++l) out.phi_b[l] = LaneValue(phi, l, fe[l]);
     }
   }
@@ -589,8 +610,8 @@ void TransferFunction::PathEntries(const cd* s, int count, std::int64_t k, cd* m
       Scaled value, position;
       if (form == Form::kDownstream) {
         const Scaled lead = leader ? Scaled{1.0, 0} : Mul(sigma, r.theta_c[l]);
-        value = Div(Mul(Mul(lead, r.product[l]), need_gamma ? r.gamma[l] : r.phi_b[l]),
-                    r.theta_n[l]);
+        value =
+            Div(Mul(Mul(lead, r.product[l]), need_gamma ? r.gamma[l] : r.phi_b[l]), r.theta_n[l]);
         position = value;
       } else if (form == Form::kDiagonal) {
         position = Div(Mul(Mul(sigma, r.theta_c[l]), r.phi_b[l]), r.theta_n[l]);
@@ -617,7 +638,8 @@ cd TransferFunction::PathDeterminant(cd s, std::int64_t* exponent) const {
   q.order = order_;
   q.stop = params_.n + 1;
   q.b = params_.n + 1;
-  cd lanes[kLanes] = {s, s, s, s};
+  cd lanes[kLanes];
+  std::fill(lanes, lanes + kLanes, s);
   SweepResult r;
   Sweep(rows_, q, lanes, r);
   *exponent = r.theta_n[0].e;
@@ -653,8 +675,8 @@ cd TransferFunction::RingEntry(cd s, std::int64_t k) const {
   cd sum = 0.0;
   const std::int64_t first = output_ == FrequencyOutput::kPosition ? 0 : 1;
   for (std::int64_t m = first; m < size; ++m) {
-    const auto mu = alpha + lambda_x_[static_cast<std::size_t>(m)] +
-                    s * lambda_v_[static_cast<std::size_t>(m)];
+    const auto mu =
+        alpha + lambda_x_[static_cast<std::size_t>(m)] + s * lambda_v_[static_cast<std::size_t>(m)];
     cd w = unit_[static_cast<std::size_t>(mod(m * (k - j)))];
     if (output_ == FrequencyOutput::kGap) {
       w *= unit_minus_one_[static_cast<std::size_t>(mod(-m))];  // e^{-i phi} - 1
@@ -703,8 +725,7 @@ void TransferFunction::GapRatioLogs(double omega, std::vector<double>& out) cons
     Rescale<2>({&phi, &gamma}, fe);
     const double log_gamma = std::log(std::abs(gamma)) + static_cast<double>(fe) * kLn2;
     if (i < n) {
-      out[static_cast<std::size_t>(i - 1)] =
-          std::log(std::abs(r.sub)) + log_gamma_next - log_gamma;
+      out[static_cast<std::size_t>(i - 1)] = std::log(std::abs(r.sub)) + log_gamma_next - log_gamma;
     }
     log_gamma_next = log_gamma;
   }
@@ -823,6 +844,7 @@ class PhaseTracker {
       }
       if (accepted) {
         phase += increment;
+        NoteRate(cur.omega, next.omega, increment, &v);
         cur = next;
         h = step * (cur.omega > r ? 2.0 : 1.5);
       } else {
@@ -861,6 +883,21 @@ class PhaseTracker {
   }
 
  private:
+  // Local maxima of the phase rate |d arg det P / d omega| above 1e3 / omega: near-axis poles.
+  void NoteRate(double a, double b, double increment, StabilityVerdict* v) {
+    const double rate = std::abs(increment) / (b - a);
+    const double mid = 0.5 * (a + b);
+    if (rising_ && rate < last_rate_ && last_rate_ * last_mid_ > 1e3 &&
+        v->near_axis_poles.size() < 100000) {
+      v->near_axis_poles.push_back({last_mid_, 1.0 / last_rate_});
+    }
+    rising_ = rate > last_rate_;
+    last_rate_ = rate;
+    last_mid_ = mid;
+  }
+  double last_rate_ = 0.0, last_mid_ = 0.0;
+  bool rising_ = false;
+
   PhasePoint Direct(double omega) {
     ++evaluations_;
     PhasePoint p;
@@ -980,7 +1017,12 @@ StabilityVerdict DensePathStability(const PlatoonParams& params, std::int64_t ca
   const PathSpectrum spectrum = ComputePathSpectrum(params, cap);
   v.max_real = spectrum.max_real;
   std::int64_t count = 0;
-  for (const cd& e : spectrum.eigenvalues) count += e.real() >= 0.0 ? 1 : 0;
+  for (const cd& e : spectrum.eigenvalues) {
+    count += e.real() >= 0.0 ? 1 : 0;
+    if (e.imag() > 0 && -e.real() < 1e-3 * e.imag()) {
+      v.near_axis_poles.push_back({e.imag(), std::max(-e.real(), 1e-16 * e.imag())});
+    }
+  }
   v.unstable_poles = count;
   v.stable = count == 0;
   if (count > 0) {
@@ -993,8 +1035,7 @@ StabilityVerdict DensePathStability(const PlatoonParams& params, std::int64_t ca
 }  // namespace
 
 StabilityVerdict DecideFrequencyStability(const PlatoonParams& params, const FrequencyInput& input,
-                                          FrequencyOutput output,
-                                          const FrequencyOptions& options) {
+                                          FrequencyOutput output, const FrequencyOptions& options) {
   options.Validate();
   const TransferFunction tf(params, input, output);
   if (tf.ring()) {
@@ -1003,20 +1044,23 @@ StabilityVerdict DecideFrequencyStability(const PlatoonParams& params, const Fre
     const double max_real = CircularMaxReal(params);
     v.max_real = max_real;
     std::int64_t count = 0;
-    if (!(max_real < 0.0)) {
-      for (const CircularMode& mode : CircularSpectrum(params)) {
-        if (mode.m == 0) continue;
-        for (int r = 0; r < params.order; ++r) {
-          count += mode.nu[static_cast<std::size_t>(r)].real() >= 0.0 ? 1 : 0;
+    for (const CircularMode& mode : CircularSpectrum(params)) {
+      if (mode.m == 0) continue;
+      for (int r = 0; r < params.order; ++r) {
+        const cd nu = mode.nu[static_cast<std::size_t>(r)];
+        count += nu.real() >= 0.0 ? 1 : 0;
+        if (nu.imag() > 0 && -nu.real() < 1e-3 * nu.imag()) {
+          v.near_axis_poles.push_back({nu.imag(), std::max(-nu.real(), 1e-16 * nu.imag())});
         }
       }
     }
     v.unstable_poles = count;
     v.stable = max_real < 0.0;
     if (!*v.stable) {
-      v.reason = fmt::format("{} roots of the non-trivial circular modes have Re >= 0 (max Re = "
-                             "{:.6g}, eq. chareqNoPlug)",
-                             count, max_real);
+      v.reason = fmt::format(
+          "{} roots of the non-trivial circular modes have Re >= 0 (max Re = "
+          "{:.6g}, eq. chareqNoPlug)",
+          count, max_real);
     } else if (output == FrequencyOutput::kPosition) {
       v.stable = false;
       v.unstable_poles = 1;
@@ -1063,8 +1107,8 @@ std::vector<double> FrequencyGrid(const TransferFunction& tf, const FrequencyOpt
       a_max = std::max(a_max, rows.friction[k]);
     }
     if (!std::isfinite(gx_min)) gx_min = 1.0;
-    const double scale = tf.params().order == 3 && a_max > 0 ? std::sqrt(gx_min / a_max)
-                                                             : std::sqrt(gx_min);
+    const double scale =
+        tf.params().order == 3 && a_max > 0 ? std::sqrt(gx_min / a_max) : std::sqrt(gx_min);
     const double lowest = kPi / (2.0 * static_cast<double>(tf.params().n)) * scale;
     lo = 0.01 * lowest;
     hi = 4.0 * tf.PoleBound();
@@ -1075,9 +1119,9 @@ std::vector<double> FrequencyGrid(const TransferFunction& tf, const FrequencyOpt
   const double a = std::log(lo), b = std::log(hi);
   for (std::int64_t i = 0; i < points; ++i) {
     grid[static_cast<std::size_t>(i)] =
-        i == points - 1 ? hi
-                        : std::exp(a + (b - a) * static_cast<double>(i) /
-                                           static_cast<double>(points - 1));
+        i == points - 1
+            ? hi
+            : std::exp(a + (b - a) * static_cast<double>(i) / static_cast<double>(points - 1));
   }
   grid[0] = lo;
   return grid;
@@ -1175,7 +1219,8 @@ struct Peak {
 // and are not refined. The objective is |h|^-2 relative to the sampled peak, which is quadratic
 // in omega next to a lightly damped pole, so that Brent's parabolic steps converge at once.
 template <class LogAt>
-Peak RefineMaxima(const std::vector<double>& grid, const std::vector<double>& g, LogAt&& log_at,
+Peak RefineMaxima(const std::vector<double>& grid, const std::vector<double>& g,
+                  const std::vector<StabilityVerdict::NearAxisPole>& poles, LogAt&& log_at,
                   std::int64_t* evaluations) {
   Peak best;
   const std::size_t n = g.size();
@@ -1193,6 +1238,26 @@ Peak RefineMaxima(const std::vector<double>& grid, const std::vector<double>& g,
     searches.emplace_back(grid[j > 0 ? j - 1 : 0], grid[j + 1 < n ? j + 1 : n - 1], grid[j], 1.0,
                           1e-11, 1e-300);
     refs.push_back(g[j]);
+  }
+  // Windows of +-20 dampings around the near-axis poles inside the grid's range, from their
+  // centres (evaluated first).
+  std::vector<double> centres, centre_values;
+  for (const StabilityVerdict::NearAxisPole& pole : poles) {
+    if (pole.omega > grid.front() && pole.omega < grid.back()) centres.push_back(pole.omega);
+  }
+  centre_values.resize(centres.size());
+  if (!centres.empty()) log_at(centres, centre_values);
+  *evaluations += static_cast<std::int64_t>(centres.size());
+  for (std::size_t i = 0, c = 0; i < poles.size(); ++i) {
+    const StabilityVerdict::NearAxisPole& pole = poles[i];
+    if (!(pole.omega > grid.front() && pole.omega < grid.back())) continue;
+    const double value = centre_values[c++];
+    if (!std::isfinite(value)) continue;
+    if (value > best.log_value) best = {value, pole.omega};
+    const double half = 20.0 * pole.damping;
+    searches.emplace_back(std::max(pole.omega - half, 0.5 * pole.omega), pole.omega + half,
+                          pole.omega, 1.0, 1e-11, 1e-300);
+    refs.push_back(value);
   }
   std::vector<double> omegas, values;
   std::vector<std::size_t> active;
@@ -1221,12 +1286,14 @@ Peak RefineMaxima(const std::vector<double>& grid, const std::vector<double>& g,
 }
 
 VehicleNorm NormOf(const TransferFunction& tf, std::int64_t vehicle,
-                   const std::vector<double>& grid, std::int64_t* evaluations) {
+                   const std::vector<double>& grid,
+                   const std::vector<StabilityVerdict::NearAxisPole>& poles,
+                   std::int64_t* evaluations) {
   std::vector<double> g(grid.size());
   tf.LogMagnitudes(grid.data(), static_cast<std::int64_t>(grid.size()), vehicle, g.data());
   *evaluations += static_cast<std::int64_t>(grid.size());
   Peak best = RefineMaxima(
-      grid, g,
+      grid, g, poles,
       [&](const std::vector<double>& w, std::vector<double>& out) {
         tf.LogMagnitudes(w.data(), static_cast<std::int64_t>(w.size()), vehicle, out.data());
       },
@@ -1246,12 +1313,103 @@ VehicleNorm NormOf(const TransferFunction& tf, std::int64_t vehicle,
 
 }  // namespace
 
+namespace {
+
+// ||G_k / G_{k-1}||_inf for k = 2..N (see ComputeHinf). One backward sweep gives every ratio at
+// one frequency, so the search shares sweeps between vehicles: the grid, then 16 log-spaced
+// points inside the two grid intervals of every local maximum of any ratio (the ratios of the
+// interior vehicles are nearly the same function, so their maxima share brackets), and
+// finally Brent's method on the eight largest peaks.
+StringStability LocalStringStability(const TransferFunction& tf, const std::vector<double>& grid,
+                                     std::int64_t* evaluations) {
+  const std::size_t count = static_cast<std::size_t>(tf.last_vehicle() - 1);
+  const std::size_t points = grid.size();
+  std::vector<Peak> peaks(count);
+  std::vector<char> bracket(points, 0);
+  std::vector<double> prev(count, -kInf), cur, next;
+  const auto note = [&](const std::vector<double>& values, double omega) {
+    for (std::size_t k = 0; k < count; ++k) {
+      if (values[k] > peaks[k].log_value) peaks[k] = {values[k], omega};
+    }
+  };
+  for (std::size_t j = 0; j <= points; ++j) {
+    if (j < points) {
+      tf.GapRatioLogs(grid[j], next);
+      ++*evaluations;
+      note(next, grid[j]);
+    } else {
+      next.assign(count, -kInf);
+    }
+    if (j >= 1) {
+      for (std::size_t k = 0; k < count && !bracket[j - 1]; ++k) {
+        if (cur[k] >= prev[k] && cur[k] >= next[k] && cur[k] - std::min(prev[k], next[k]) > 1e-12) {
+          bracket[j - 1] = 1;
+        }
+      }
+      prev.swap(cur);
+    }
+    cur.swap(next);
+  }
+  constexpr int kSub = 16;
+  std::vector<double> values;
+  for (std::size_t j = 0; j < points; ++j) {
+    if (!bracket[j]) continue;
+    const double a = std::log(grid[j > 0 ? j - 1 : 0]);
+    const double b = std::log(grid[std::min(j + 1, points - 1)]);
+    for (int i = 1; i <= kSub; ++i) {
+      const double omega = std::exp(a + (b - a) * i / (kSub + 1.0));
+      tf.GapRatioLogs(omega, values);
+      ++*evaluations;
+      note(values, omega);
+    }
+  }
+  // The sub-grid spacing in ln omega (at most), the half width of the final brackets.
+  const double spacing = 2.0 * (std::log(grid.back()) - std::log(grid.front())) /
+                         static_cast<double>(std::max<std::size_t>(points - 1, 1)) / (kSub + 1.0);
+  std::vector<std::size_t> order(count);
+  for (std::size_t k = 0; k < count; ++k) order[k] = k;
+  const std::size_t top = std::min<std::size_t>(8, count);
+  std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(top), order.end(),
+                    [&](std::size_t x, std::size_t y) {
+                      return peaks[x].log_value > peaks[y].log_value ||
+                             (peaks[x].log_value == peaks[y].log_value && x < y);
+                    });
+  for (std::size_t t = 0; t < top; ++t) {
+    const std::size_t k = order[t];
+    const std::int64_t vehicle = static_cast<std::int64_t>(k) + 2;
+    const double center = peaks[k].omega, ref = peaks[k].log_value;
+    if (!std::isfinite(ref)) continue;
+    const double lo = std::max(grid.front(), center * std::exp(-spacing));
+    const double hi = std::min(grid.back(), center * std::exp(spacing));
+    BrentSearch search(lo, hi, center, 1.0, 1e-11, 1e-300);
+    while (!search.done()) {
+      ++*evaluations;
+      search.Feed(std::exp(-2.0 * (tf.GapRatioLog(search.proposal(), vehicle) - ref)));
+    }
+    const double value = ref - 0.5 * std::log(search.fx());
+    if (value > peaks[k].log_value) peaks[k] = {value, search.x()};
+  }
+  std::size_t worst = 0;
+  for (std::size_t k = 1; k < count; ++k) {
+    if (peaks[k].log_value > peaks[worst].log_value) worst = k;
+  }
+  StringStability s;
+  s.worst_vehicle = static_cast<std::int64_t>(worst) + 2;
+  s.worst_value = std::exp(peaks[worst].log_value);
+  s.worst_frequency = peaks[worst].omega;
+  s.stable = s.worst_value <= 1.0;
+  return s;
+}
+
+}  // namespace
+
 HinfResult ComputeHinf(const PlatoonParams& params, const FrequencyInput& input,
                        FrequencyOutput output, const std::vector<std::int64_t>& vehicles,
                        const FrequencyOptions& options) {
   options.Validate();
   const TransferFunction tf(params, input, output);
-  std::vector<std::int64_t> list = vehicles.empty() ? std::vector<std::int64_t>{params.n} : vehicles;
+  std::vector<std::int64_t> list =
+      vehicles.empty() ? std::vector<std::int64_t>{params.n} : vehicles;
   for (std::int64_t v : list) {
     if (v < tf.first_vehicle() || v > tf.last_vehicle()) {
       ThrowInvalid("vehicles", fmt::format("{}", v),
@@ -1268,12 +1426,11 @@ HinfResult ComputeHinf(const PlatoonParams& params, const FrequencyInput& input,
                               input.kind == FrequencyInput::Kind::kLeader && params.n >= 2;
   if (!string_applies) {
     result.string_stability_reason =
-        output != FrequencyOutput::kGap
-            ? "local string stability is defined for the gap output"
-            : tf.ring() || input.kind != FrequencyInput::Kind::kLeader
-                  ? "local string stability is defined for the path driven by its leader "
-                    "(input leader)"
-                  : "local string stability needs N >= 2";
+        output != FrequencyOutput::kGap ? "local string stability is defined for the gap output"
+        : tf.ring() || input.kind != FrequencyInput::Kind::kLeader
+            ? "local string stability is defined for the path driven by its leader "
+              "(input leader)"
+            : "local string stability needs N >= 2";
   }
   if (!result.stability.stable.value_or(false)) {
     result.reason = ReasonOf(result.stability);
@@ -1281,61 +1438,13 @@ HinfResult ComputeHinf(const PlatoonParams& params, const FrequencyInput& input,
     if (string_applies) result.string_stability_reason = result.reason;
     return result;
   }
-  for (std::int64_t v : list) result.per_vehicle.push_back(NormOf(tf, v, grid, &result.evaluations));
+  for (std::int64_t v : list) {
+    result.per_vehicle.push_back(
+        NormOf(tf, v, grid, result.stability.near_axis_poles, &result.evaluations));
+  }
 
   if (string_applies) {
-    const std::int64_t n = params.n;
-    const std::size_t count = static_cast<std::size_t>(n - 1);
-    std::vector<double> prev, cur, next;
-    std::vector<Peak> peaks(count);
-    // Sampled local maxima per ratio, refined afterwards.
-    struct Candidate {
-      std::size_t ratio, j;
-    };
-    std::vector<Candidate> candidates;
-    for (std::size_t j = 0; j < grid.size(); ++j) {
-      tf.GapRatioLogs(grid[j], next);
-      ++result.evaluations;
-      if (j == 0) {
-        cur = next;
-        prev.assign(count, -kInf);
-        continue;
-      }
-      for (std::size_t k = 0; k < count; ++k) {
-        if (cur[k] >= prev[k] && cur[k] >= next[k] && cur[k] - std::min(prev[k], next[k]) > 1e-12) {
-          candidates.push_back({k, j - 1});
-        }
-        if (cur[k] > peaks[k].log_value) peaks[k] = {cur[k], grid[j - 1]};
-      }
-      prev.swap(cur);
-      cur.swap(next);
-    }
-    for (std::size_t k = 0; k < count; ++k) {
-      if (cur[k] >= prev[k] && cur[k] - prev[k] > 1e-12) candidates.push_back({k, grid.size() - 1});
-      if (cur[k] > peaks[k].log_value) peaks[k] = {cur[k], grid.back()};
-    }
-    for (const Candidate& c : candidates) {
-      const std::int64_t vehicle = static_cast<std::int64_t>(c.ratio) + 2;
-      const double ref = tf.GapRatioLog(grid[c.j], vehicle);
-      BrentSearch search(grid[c.j > 0 ? c.j - 1 : 0], grid[std::min(c.j + 1, grid.size() - 1)],
-                         grid[c.j], 1.0, 1e-11, 1e-300);
-      while (!search.done()) {
-        ++result.evaluations;
-        search.Feed(std::exp(-2.0 * (tf.GapRatioLog(search.proposal(), vehicle) - ref)));
-      }
-      const double value = ref - 0.5 * std::log(search.fx());
-      if (value > peaks[c.ratio].log_value) peaks[c.ratio] = {value, search.x()};
-    }
-    StringStability s;
-    std::size_t worst = 0;
-    for (std::size_t k = 1; k < count; ++k) {
-      if (peaks[k].log_value > peaks[worst].log_value) worst = k;
-    }
-    s.worst_vehicle = static_cast<std::int64_t>(worst) + 2;
-    s.worst_value = std::exp(peaks[worst].log_value);
-    s.worst_frequency = peaks[worst].omega;
-    s.stable = s.worst_value <= 1.0;
-    result.local_string_stability = s;
+    result.local_string_stability = LocalStringStability(tf, grid, &result.evaluations);
   }
   return result;
 }
@@ -1414,8 +1523,8 @@ HinfGrowth ComputeHinfGrowth(const PlatoonParams& params, const FrequencyInput& 
   std::tie(fit.exponent, fit.power_residual) = FitLine(log_n, log_norm);
   std::tie(fit.rate, fit.exponential_residual) = FitLine(n_values, log_norm);
   const auto at = [&](double n) {
-    return log_norm[static_cast<std::size_t>(
-        std::find(n_values.begin(), n_values.end(), n) - n_values.begin())];
+    return log_norm[static_cast<std::size_t>(std::find(n_values.begin(), n_values.end(), n) -
+                                             n_values.begin())];
   };
   const double excess = at(n_hi) - at(n_lo) - std::log(100.0 * n_hi / n_lo);
   if (fit.exponent < 0.1) {

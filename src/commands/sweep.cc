@@ -137,7 +137,7 @@ const OptionTable<SweepRequest>& SweepOptions() {
   return table;
 }
 
-SweepSpec MakeSweepSpec(const SweepRequest& request) {
+SweepSpec MakeSweepSpec(const SweepRequest& request, bool require_out) {
   SweepSpec spec;
   spec.base = request.spec.model;
   spec.threads = request.threads;
@@ -151,6 +151,9 @@ SweepSpec MakeSweepSpec(const SweepRequest& request) {
     spec.axes.push_back(ParseSweepAxis(request.params[i], request.values[i]));
   }
   spec.metrics = SplitCsvLine(request.metrics);
+  if (require_out && request.out.empty()) {
+    ThrowInvalid("out", "\"\"", "a sweep needs --out FILE.csv");
+  }
   spec.Validate();
   return spec;
 }

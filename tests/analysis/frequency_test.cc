@@ -13,6 +13,7 @@
 #include <numbers>
 #include <random>
 #include <stdexcept>
+#include <tuple>
 
 #include "platoon/analysis/circular_spectrum.h"
 #include "platoon/analysis/stability.h"
@@ -195,19 +196,26 @@ TEST(TransferFunctionTest, HighFrequencyLimits) {
 
 TEST(TransferFunctionTest, RejectsInputsThatDoNotApply) {
   PlatoonParams p = Paper(10);
-  EXPECT_THAT([&] { TransferFunction(p, {FrequencyInput::Kind::kDisturbance, 0},
-                                     FrequencyOutput::kGap); },
-              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("input")));
-  EXPECT_THROW(TransferFunction(p, {FrequencyInput::Kind::kDisturbance, 11},
-                                FrequencyOutput::kGap),
+  EXPECT_THAT(
+      [&] {
+        TransferFunction(p, {FrequencyInput::Kind::kDisturbance, 0}, FrequencyOutput::kGap);
+      },
+      ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("input")));
+  EXPECT_THROW(TransferFunction(p, {FrequencyInput::Kind::kDisturbance, 11}, FrequencyOutput::kGap),
                std::invalid_argument);
   p.topology = Topology::kCircular;
   EXPECT_THAT([&] { TransferFunction(p, {}, FrequencyOutput::kGap); },
               ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("driven leader")));
   p.per_vehicle.gx.assign(10, 6.0);
-  EXPECT_THAT([&] { TransferFunction(p, {FrequencyInput::Kind::kDisturbance, 0},
-                                     FrequencyOutput::kGap); },
-              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("per_vehicle")));
+  EXPECT_THAT(
+      [&] {
+        TransferFunction(p, {FrequencyInput::Kind::kDisturbance, 0}, FrequencyOutput::kGap);
+      },
+      ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("per_vehicle")));
+  PlatoonParams coupled = Paper(10);
+  coupled.leader_coupling = 0.5;
+  EXPECT_THAT([&] { TransferFunction(coupled, {}, FrequencyOutput::kGap); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("leader_coupling")));
   EXPECT_THROW(FrequencyInput::Parse("disturbance:x"), std::invalid_argument);
   EXPECT_THROW(FrequencyInput::Parse("follower"), std::invalid_argument);
   EXPECT_EQ(FrequencyInput::Parse("disturbance:7").vehicle, 7);
@@ -243,11 +251,12 @@ TEST(FrequencyStabilityTest, ArgumentPrincipleCountsTheDensePoles) {
     double friction, rho_x, rho_v;
     int order;
   };
-  const Case cases[] = {{30, 2.0, 0.5, 0.4, 3},  {30, 0.6, 0.5, 0.4, 3},  {30, 0.63, 0.5, 0.4, 3},
-                        {60, 2.0, 0.5, 0.5, 3},  {60, 0.5, 0.5, 0.5, 3},  {40, 2.0, 0.4, 0.4, 3},
-                        {1, 2.0, 0.5, 0.4, 3},   {2, 0.55, 0.5, 0.4, 3},  {25, 1.0, 0.3, 0.6, 3},
-                        {30, 2.0, 0.5, 0.4, 2},  {17, 2.0, 0.35, 0.7, 2}, {50, 0.61, 0.45, 0.45, 3},
-                        {50, 0.63, 0.45, 0.45, 3}};
+  const Case cases[] = {
+      {30, 2.0, 0.5, 0.4, 3},   {30, 0.6, 0.5, 0.4, 3},  {30, 0.63, 0.5, 0.4, 3},
+      {60, 2.0, 0.5, 0.5, 3},   {60, 0.5, 0.5, 0.5, 3},  {40, 2.0, 0.4, 0.4, 3},
+      {1, 2.0, 0.5, 0.4, 3},    {2, 0.55, 0.5, 0.4, 3},  {25, 1.0, 0.3, 0.6, 3},
+      {30, 2.0, 0.5, 0.4, 2},   {17, 2.0, 0.35, 0.7, 2}, {50, 0.61, 0.45, 0.45, 3},
+      {50, 0.63, 0.45, 0.45, 3}};
   for (const Case& c : cases) {
     PlatoonParams p = Paper(c.n, c.rho_x, c.rho_v);
     p.friction = c.friction;
@@ -332,12 +341,29 @@ TEST(FrequencyStabilityTest, RingModesAndTheMeanMotion) {
 // ---------------------------------------------------------------------------------------------
 // H-infinity norms
 
-// sup |g| of a scalar function by an extremely fine log grid and golden-section refinement of
-// every local maximum above a third of the sampled maximum (a peak the grid sees at less than a
-// third of its height is far narrower than any pole here makes it): the reference,
-// independent of the library's search.
+// Golden-section maximization of g on [a, b] to 1e-14 relative width.
+std::pair<double, double> GoldenMax(const std::function<double(double)>& g, double a, double b) {
+  const double phi = (std::sqrt(5.0) - 1.0) / 2.0;
+  double c = b - phi * (b - a), d = a + phi * (b - a);
+  double fc = g(c), fd = g(d);
+  for (int it = 0; it < 300 && b - a > 1e-14 * b; ++it) {
+    if (fc > fd) {
+      b = d, d = c, fd = fc, c = b - phi * (b - a), fc = g(c);
+    } else {
+      a = c, c = d, fc = fd, d = a + phi * (b - a), fd = g(d);
+    }
+  }
+  const double x = 0.5 * (a + b);
+  return {g(x), x};
+}
+
+// sup |g| of a scalar function by an extremely fine log grid with golden-section refinement of
+// every local maximum above a third of the sampled maximum, and of every window [w - 10 sigma,
+// w + 10 sigma] around a lightly damped pole -sigma + j w (sigma < 0.05 w) of the dense system
+// matrix, where a peak narrower than the grid can hide: the reference, independent of the
+// library's search.
 std::pair<double, double> ReferenceSup(const std::function<double(double)>& mag, double lo,
-                                       double hi, int points) {
+                                       double hi, int points, const std::vector<cd>& poles = {}) {
   std::vector<double> w(static_cast<std::size_t>(points)), g(w.size());
   for (int i = 0; i < points; ++i) {
     w[static_cast<std::size_t>(i)] = lo * std::pow(hi / lo, static_cast<double>(i) / (points - 1));
@@ -347,22 +373,19 @@ std::pair<double, double> ReferenceSup(const std::function<double(double)>& mag,
   for (int i = 0; i < points; ++i) {
     if (g[static_cast<std::size_t>(i)] > best) best = g[static_cast<std::size_t>(i)], at = w[i];
   }
-  const double phi = (std::sqrt(5.0) - 1.0) / 2.0;
+  const auto consider = [&](std::pair<double, double> r) {
+    if (r.first > best) std::tie(best, at) = r;
+  };
+  const double sampled = best;
   for (int i = 1; i + 1 < points; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    if (!(g[k] >= g[k - 1] && g[k] >= g[k + 1]) || g[k] < best / 3.0) continue;
-    double a = w[k - 1], b = w[k + 1];
-    double c = b - phi * (b - a), d = a + phi * (b - a);
-    double fc = mag(c), fd = mag(d);
-    for (int it = 0; it < 200 && b - a > 1e-14 * b; ++it) {
-      if (fc > fd) {
-        b = d, d = c, fd = fc, c = b - phi * (b - a), fc = mag(c);
-      } else {
-        a = c, c = d, fc = fd, d = a + phi * (b - a), fd = mag(d);
-      }
-    }
-    const double x = 0.5 * (a + b), fx = mag(x);
-    if (fx > best) best = fx, at = x;
+    if (!(g[k] >= g[k - 1] && g[k] >= g[k + 1]) || g[k] < sampled / 3.0) continue;
+    consider(GoldenMax(mag, w[k - 1], w[k + 1]));
+  }
+  for (const cd& pole : poles) {
+    const double sigma = -pole.real(), omega = pole.imag();
+    if (!(omega > lo && omega < hi && sigma > 0 && sigma < 0.05 * omega)) continue;
+    consider(GoldenMax(mag, omega - 10.0 * sigma, omega + 10.0 * sigma));
   }
   return {best, at};
 }
@@ -377,16 +400,19 @@ void ExpectNormMatchesDense(const PlatoonParams& p, const FrequencyInput& input,
     return std::abs(
         OutputOf(reference.PositionsFast(cd(0.0, omega)), output, vehicle, ring, &scale));
   };
-  const auto [ref, ref_at] = ReferenceSup(mag, 1e-4, 50.0, 8000);
+  const Eigen::VectorXcd poles =
+      Eigen::EigenSolver<Eigen::MatrixXd>(testing::ReferenceSystemMatrix(p), false).eigenvalues();
+  const auto [ref, ref_at] =
+      ReferenceSup(mag, 1e-4, 50.0, 8000, std::vector<cd>(poles.begin(), poles.end()));
   const HinfResult r = ComputeHinf(p, input, output, {vehicle});
   ASSERT_TRUE(r.reason.empty()) << r.reason;
   ASSERT_TRUE(r.per_vehicle[0].hinf_norm.has_value());
   const double norm = *r.per_vehicle[0].hinf_norm;
   // The supremum may be a limit (omega -> 0 or inf) that the grid approaches from inside.
   EXPECT_NEAR(norm, ref, tolerance * ref)
-      << "N = " << p.n << " " << input.Name() << " " << FrequencyOutputName(output) << " k = "
-      << vehicle << " peak at " << r.per_vehicle[0].peak_frequency << " (reference " << ref_at
-      << ")";
+      << "N = " << p.n << " " << input.Name() << " " << FrequencyOutputName(output)
+      << " k = " << vehicle << " peak at " << r.per_vehicle[0].peak_frequency << " (reference "
+      << ref_at << ")";
 }
 
 TEST(HinfTest, MatchesDenseReference) {
@@ -418,23 +444,28 @@ double PathCriticalFriction(PlatoonParams p) {
 }
 
 TEST(HinfTest, NarrowPeaksNextToTheStabilityBoundary) {
-  // Path, N = 30: stable down to a = 0.6336; at 1e-3 above it the slowest pole has
-  // Re = -3e-4, a peak of relative width ~3e-4.
-  PlatoonParams p = Paper(30);
-  p.friction = PathCriticalFriction(p) + 1e-3;
-  EXPECT_GT(ComputePathSpectrum(p).max_real, -1e-3);
-  ExpectNormMatchesDense(p, {}, FrequencyOutput::kPosition, 30, 1e-6);
-  ExpectNormMatchesDense(p, {}, FrequencyOutput::kGap, 30, 1e-6);
-  ExpectNormMatchesDense(p, {FrequencyInput::Kind::kDisturbance, 9}, FrequencyOutput::kPosition,
-                         21, 1e-6);
+  // Path, N = 30: stable down to a = 0.6336. At 1e-3 above it the slowest pole has Re = -3e-4;
+  // at 1e-5 above, Re = -4.9e-6 at omega = 4.37, a peak 1e-6 wide that hides between the grid
+  // points behind a neighbouring peak.
+  const PlatoonParams paper = Paper(30);
+  const double critical = PathCriticalFriction(paper);
+  for (const double offset : {1e-3, 1e-5}) {
+    PlatoonParams p = paper;
+    p.friction = critical + offset;
+    EXPECT_GT(ComputePathSpectrum(p).max_real, -offset);
+    ExpectNormMatchesDense(p, {}, FrequencyOutput::kPosition, 30, 1e-6);
+    ExpectNormMatchesDense(p, {}, FrequencyOutput::kGap, 30, 1e-6);
+    ExpectNormMatchesDense(p, {FrequencyInput::Kind::kDisturbance, 9}, FrequencyOutput::kPosition,
+                           21, 1e-6);
+  }
   // Ring at 1e-3 above the critical friction 1.51443 of Theorem stability-3rd-order.
   PlatoonParams ring = Paper(30);
   ring.topology = Topology::kCircular;
   ring.friction = 1.5154;
   ExpectNormMatchesDense(ring, {FrequencyInput::Kind::kDisturbance, 0}, FrequencyOutput::kGap, 15,
                          1e-6);
-  ExpectNormMatchesDense(ring, {FrequencyInput::Kind::kDisturbance, 4}, FrequencyOutput::kError,
-                         30, 1e-6);
+  ExpectNormMatchesDense(ring, {FrequencyInput::Kind::kDisturbance, 4}, FrequencyOutput::kError, 30,
+                         1e-6);
 }
 
 TEST(HinfTest, UnstablePlatoonHasNoNorm) {
@@ -482,16 +513,16 @@ TEST(HinfTest, LocalStringStabilityMatchesDenseRatios) {
 // Growth with N
 
 TEST(HinfGrowthTest, SymmetricGrowsLinearly) {
-  const HinfGrowth g = ComputeHinfGrowth(Paper(1, 0.5, 0.5), {}, FrequencyOutput::kPosition,
-                                         {50, 100, 200, 400});
+  const HinfGrowth g =
+      ComputeHinfGrowth(Paper(1, 0.5, 0.5), {}, FrequencyOutput::kPosition, {50, 100, 200, 400});
   ASSERT_TRUE(g.growth.has_value()) << g.reason;
   EXPECT_EQ(g.growth->growth_class, "polynomial");
   EXPECT_NEAR(g.growth->exponent, 1.0, 0.1);
 }
 
 TEST(HinfGrowthTest, AsymmetricGrowsExponentially) {
-  const HinfGrowth g = ComputeHinfGrowth(Paper(1, 0.4, 0.4), {}, FrequencyOutput::kPosition,
-                                         {25, 50, 100, 200});
+  const HinfGrowth g =
+      ComputeHinfGrowth(Paper(1, 0.4, 0.4), {}, FrequencyOutput::kPosition, {25, 50, 100, 200});
   ASSERT_TRUE(g.growth.has_value()) << g.reason;
   EXPECT_EQ(g.growth->growth_class, "exponential");
   EXPECT_NEAR(g.growth->rate, 0.137, 0.01);
@@ -500,8 +531,8 @@ TEST(HinfGrowthTest, AsymmetricGrowsExponentially) {
 TEST(HinfGrowthTest, DifferentAsymmetriesStayBounded) {
   // The paper's (rho_x, rho_v) = (0.5, 0.4): the norm creeps up from 2.37 at N = 25 and levels
   // off below 3.
-  const HinfGrowth g = ComputeHinfGrowth(Paper(1), {}, FrequencyOutput::kPosition,
-                                         {25, 100, 400, 1600});
+  const HinfGrowth g =
+      ComputeHinfGrowth(Paper(1), {}, FrequencyOutput::kPosition, {25, 100, 400, 1600});
   ASSERT_TRUE(g.growth.has_value()) << g.reason;
   EXPECT_EQ(g.growth->growth_class, "bounded");
   for (const GrowthPoint& point : g.points) {

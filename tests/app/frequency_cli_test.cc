@@ -29,10 +29,10 @@ TEST(FrequencyCliTest, JsonHasTheDocumentedKeysAndTheLibrarysNumbers) {
   const auto run = RunCli({"frequency", "--n", "40", "--vehicles", "10,40", "--json"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json j = nlohmann::json::parse(run.out);
-  EXPECT_EQ(Keys(j), (std::set<std::string>{"n", "input", "output", "stable", "stability_method",
-                                            "unstable_poles", "hinf_norm", "peak_frequency",
-                                            "per_vehicle", "omega_min", "omega_max", "points",
-                                            "out", "plot"}));
+  EXPECT_EQ(Keys(j),
+            (std::set<std::string>{"n", "input", "output", "stable", "stability_method",
+                                   "unstable_poles", "hinf_norm", "peak_frequency", "per_vehicle",
+                                   "omega_min", "omega_max", "points", "out", "plot"}));
   EXPECT_TRUE(j["stable"].get<bool>());
   ASSERT_EQ(j["per_vehicle"].size(), 2u);
   EXPECT_EQ(Keys(j["per_vehicle"][0]),
@@ -69,8 +69,8 @@ TEST(FrequencyCliTest, UnstablePlatoonHasNullNormWithReason) {
 }
 
 TEST(FrequencyCliTest, NListGivesPointsAndGrowth) {
-  const auto run = RunCli({"frequency", "--rho-x", "0.5", "--rho-v", "0.5", "--n-list",
-                           "50,100,200", "--json"});
+  const auto run =
+      RunCli({"frequency", "--rho-x", "0.5", "--rho-v", "0.5", "--n-list", "50,100,200", "--json"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json j = nlohmann::json::parse(run.out);
   EXPECT_EQ(Keys(j), (std::set<std::string>{"points", "growth"}));
@@ -88,8 +88,8 @@ TEST(FrequencyCliTest, NListGivesPointsAndGrowth) {
 TEST(FrequencyCliTest, CsvHasMagnitudeAndPhasePerVehicle) {
   const TempDir dir;
   const std::string out = dir.file("bode.csv");
-  const auto run = RunCli({"frequency", "--n", "10", "--vehicles", "1,10", "--omega",
-                           "0.01:10:50", "--out", out});
+  const auto run = RunCli(
+      {"frequency", "--n", "10", "--vehicles", "1,10", "--omega", "0.01:10:50", "--out", out});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const testing::Csv csv = testing::ReadCsv(out);
   EXPECT_EQ(csv.header,
@@ -130,8 +130,8 @@ TEST(FrequencyCliTest, RingGapAndError) {
   const nlohmann::json j = nlohmann::json::parse(run.out);
   EXPECT_EQ(j["stability_method"].get<std::string>(), "circular modes");
   EXPECT_TRUE(j["hinf_norm"].is_number());
-  const auto position = RunCli({"frequency", "--topology", "circular", "--n", "30", "--input",
-                                "disturbance:0", "--json"});
+  const auto position = RunCli(
+      {"frequency", "--topology", "circular", "--n", "30", "--input", "disturbance:0", "--json"});
   ASSERT_EQ(position.exit_code, 0) << position.err;
   EXPECT_THAT(nlohmann::json::parse(position.out)["reason"].get<std::string>(),
               HasSubstr("mean motion"));

@@ -58,9 +58,9 @@ enum class FrequencyOutput {
 FrequencyOutput ParseFrequencyOutput(std::string_view text, std::string_view field = "output");
 std::string_view FrequencyOutputName(FrequencyOutput output);
 
-// Whether the transfer functions of (params, input, output) are defined here: the leader input
-// needs a driven leader (topology path); the ring's modal form needs circulant Laplacians
-// (identical vehicles).
+// Whether the transfer functions of (params, input, output) are defined here: nearest-neighbour
+// coupling only (leader_coupling = 0); the leader input needs a driven leader (topology path);
+// the ring's modal form needs circulant Laplacians (identical vehicles).
 Applicability FrequencyResponseApplies(const PlatoonParams& params, const FrequencyInput& input);
 
 // Transfer functions G_i(s) from one input to one output quantity of every vehicle.
@@ -132,6 +132,7 @@ class TransferFunction {
   std::complex<double> Sigma(std::complex<double> s) const;
 
   PlatoonParams params_;
+  Coupling coupling_;
   FrequencyInput input_;
   FrequencyOutput output_;
   bool ring_ = false;
@@ -171,8 +172,17 @@ struct StabilityVerdict {
   std::int64_t unstable_poles = -1;
   // Dense and circular methods: max Re over the poles (the ring: over the non-trivial modes).
   std::optional<double> max_real;
-  std::string reason;  // why not stable or why undecided; empty when stable
+  std::string reason;            // why not stable or why undecided; empty when stable
   std::int64_t evaluations = 0;  // determinant evaluations of the argument principle
+  // Poles -damping + j omega (omega > 0) closer to the imaginary axis than 1e-3 |omega|: their
+  // peaks are narrower than any practical grid's spacing and can hide between its points behind
+  // a neighbouring peak, so ComputeHinf refines around each of them as well. The argument
+  // principle finds them where the phase of det P turns fastest (rate ~ 1 / damping); the dense
+  // and circular methods read them off the eigenvalues.
+  struct NearAxisPole {
+    double omega = 0.0, damping = 0.0;
+  };
+  std::vector<NearAxisPole> near_axis_poles;
 };
 
 struct FrequencyOptions {
@@ -267,9 +277,15 @@ struct HinfResult {
 // the lowest ~100 modes of the path, whose frequencies are about k / N apart; higher modes are
 // more damped and merge.
 //
-// When output is kGap, also the local string stability: ||G_i / G_{i-1}||_inf for every
-// vehicle i, on the same grid with the same refinement (O(N) per frequency for all ratios on
-// the grid, O(N) per refinement step; O(N^2) in all, a few seconds at N = 2000).
+// When output is kGap (path, leader input), also the local string stability: ||G_i /
+// G_{i-1}||_inf for every vehicle i = 2..N, where G_i / G_{i-1} = -sub_{i-1} gamma_i /
+// gamma_{i-1} (trailing minors, see PathEntries), so one backward sweep gives every ratio at one
+// frequency. The ratios are sampled on the grid and on 16 extra points inside the two grid
+// intervals of every local maximum of any ratio (the interior vehicles' ratios nearly coincide
+// and share these brackets), and the eight largest peaks are refined by Brent's method. The
+// worst value is therefore exact for those eight; a vehicle outside them could exceed it only
+// by a peak narrower than the sub-grid (0.1% in omega with the automatic grid). Cost: about
+// points + 16 x (brackets) sweeps of O(N); 0.8 s at N = 2000.
 //
 // Throws std::invalid_argument for invalid parameters, options, input or vehicles (field
 // "vehicles": outside first_vehicle()..last_vehicle()).
@@ -288,8 +304,8 @@ struct GrowthPoint {
 struct GrowthFit {
   // "bounded", "polynomial" or "exponential".
   std::string growth_class;
-  double exponent = 0.0;  // p: least-squares slope of ln ||G|| against ln N
-  double rate = 0.0;      // r: least-squares slope of ln ||G|| against N (per vehicle)
+  double exponent = 0.0;              // p: least-squares slope of ln ||G|| against ln N
+  double rate = 0.0;                  // r: least-squares slope of ln ||G|| against N (per vehicle)
   double power_residual = 0.0;        // sum of squared residuals of the ln-ln fit
   double exponential_residual = 0.0;  // of the ln-linear fit
 };

@@ -28,8 +28,9 @@ const CommandHelp& SweepHelp();
 const OptionTable<SweepRequest>& SweepOptions();
 
 // The request as a sweep: every --param paired with its --values, validated
-// (SweepSpec::Validate).
-SweepSpec MakeSweepSpec(const SweepRequest& request);
+// (SweepSpec::Validate); with `require_out` an empty `out` is rejected (the command line's
+// sweep writes its CSV).
+SweepSpec MakeSweepSpec(const SweepRequest& request, bool require_out = false);
 
 // One column of the table, in grid order.
 struct SweepColumnData {
