@@ -98,6 +98,12 @@ bool Sweep(const FigureContext& ctx, const std::string& file, PlatoonParams base
   spec.threads = ctx.threads;
   const SweepOutcome outcome = RunSweep(spec, (ctx.dir / file).string(), ctx.resume, {}, ctx.stop);
   if (outcome.interrupted) return false;
+  // A point whose evaluation failed leaves the journal incomplete: no check may read it.
+  if (!outcome.complete()) {
+    throw std::runtime_error(file + ": " + std::to_string(outcome.total - outcome.computed -
+                                                          outcome.reused) +
+                             " sweep points failed; run again to retry them");
+  }
   tables[file] = ReadCsvTable((ctx.dir / file).string());
   return true;
 }
