@@ -5,6 +5,7 @@
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -27,6 +28,8 @@
 namespace platoon::cli {
 namespace {
 
+constexpr double kHuge = 1e300;
+
 struct FrequencyArgs {
   FieldOptions fields;
   std::string input = "leader";
@@ -37,6 +40,7 @@ struct FrequencyArgs {
   std::string plot;
   std::string n_list;
   std::string stability = "auto";
+  int threads = 0;
   bool json = false;
 };
 
@@ -165,6 +169,17 @@ void RenderBode(const std::string& path, const std::string& title,
     gp << fmt::format("set terminal {}\nset output '{}'\n", terminal, temp_image);
     gp << "set datafile missing 'NaN'\nset logscale x\nset grid\nset key outside right\n";
     gp << "set multiplot layout 2,1 title '" << title << "'\n";
+    // The upper 160 dB: the magnitude falls by thousands of dB beyond the pole bound.
+    double top = -kHuge;
+    for (const auto& row : table) {
+      for (const std::complex<double>& l : row) {
+        if (std::isfinite(l.real())) top = std::max(top, 20.0 * l.real() / std::log(10.0));
+      }
+    }
+    if (top > -kHuge) {
+      gp << fmt::format("set yrange [{}:{}]\n", std::floor(top / 10.0) * 10.0 - 160.0,
+                        std::ceil(top / 10.0) * 10.0 + 10.0);
+    }
     gp << "set ylabel 'magnitude [dB]'\nset format x ''\n";
     std::string mag = "plot ", phase = "plot ";
     for (std::size_t k = 0; k < vehicles.size(); ++k) {
@@ -309,6 +324,8 @@ int RunFrequency(const FrequencyArgs& args) {
   const FrequencyOutput output = ParseFrequencyOutput(args.output, "output");
   FrequencyOptions options = ParseOmega(args.omega);
   options.stability = ParseStability(args.stability);
+  options.threads = args.threads;
+  options.Validate();
   if (!args.plot.empty()) PlotTerminal(args.plot);
   if (!args.n_list.empty()) return RunGrowth(args, model, input, output, options);
 
@@ -444,6 +461,10 @@ Runner AddFrequencyCommand(CLI::App& app) {
                   "how the path's stability is decided: auto, argument (argument principle on "
                   "det P(j omega)) or dense (dense eigenvalues, N <= 400)")
       ->default_str("auto");
+  cmd->add_option("--threads", args->threads,
+                  "threads for the norm search (0: all cores); the result is the same for any "
+                  "count")
+      ->default_str("0");
   cmd->add_flag("--json", args->json,
                 "print JSON: hinf_norm, peak_frequency (last listed vehicle), per_vehicle, "
                 "local_string_stable (output gap), stable (reason when no norm); with --n-list "

@@ -8,6 +8,7 @@
 #include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <thread>
 #include <tuple>
 #include <utility>
 
@@ -84,6 +85,37 @@ inline RowAt RowOf(const TransferFunction::Rows& r, int order, std::size_t k, cd
   const cd alpha = AlphaOf(order, order == 3 ? r.friction[k] : 0.0, s);
   return {alpha + r.kx_diag[k] + s * r.kv_diag[k], r.kx_sub[k] + s * r.kv_sub[k],
           r.kx_sup[k] + s * r.kv_sup[k], alpha};
+}
+
+// Identical vehicles: the roots r of r^2 - d r + e (d = diag, e = sub sup of an interior row),
+// whose powers give the leading minors, theta_k = (r_+^(k+1) - r_-^(k+1)) / (r_+ - r_-), and
+// t = r + sup. With zero row sums d = alpha - sub - sup, so the discriminant is alpha (alpha -
+// 2 (sub + sup)) + (sub - sup)^2, free of the cancellation of d^2 - 4 e (which loses every digit
+// as omega -> 0 for rho_x = 1/2); the smaller r and t come from the products r_+ r_- = e and
+// t_+ t_- = sup alpha.
+struct UniformRoots {
+  cd big, small, diff, t_big, t_small;  // |big| >= |small|, diff = big - small
+};
+
+UniformRoots RootsOf(const RowAt& in) {
+  const cd alpha = in.alpha, sub = in.sub, sup = in.sup;
+  const cd d = alpha - sub - sup, e = sub * sup;
+  const cd root = std::sqrt(alpha * (alpha - 2.0 * (sub + sup)) + (sub - sup) * (sub - sup));
+  const cd plus = 0.5 * (d + root), minus = 0.5 * (d - root);
+  const bool plus_big = std::abs(plus) >= std::abs(minus);
+  UniformRoots u;
+  u.big = plus_big ? plus : minus;
+  if (u.big == 0.0) return u;
+  u.small = e / u.big;
+  u.diff = plus_big ? root : -root;
+  const cd tp = 0.5 * (alpha + sup - sub + root), tm = 0.5 * (alpha + sup - sub - root);
+  const bool tp_big = std::abs(tp) >= std::abs(tm);
+  const cd t_big_root = tp_big ? tp : tm;  // belongs to r_+ when tp_big, else to r_-
+  const cd t_other = t_big_root == 0.0 ? cd(0.0) : sup * alpha / t_big_root;
+  const cd t_plus = tp_big ? t_big_root : t_other, t_minus = tp_big ? t_other : t_big_root;
+  u.t_big = plus_big ? t_plus : t_minus;
+  u.t_small = plus_big ? t_minus : t_plus;
+  return u;
 }
 
 std::string ReasonOf(const StabilityVerdict& v) {
@@ -174,6 +206,7 @@ void FrequencyOptions::Validate() const {
                  "0 for the automatic grid)");
   }
   RequireAtLeast("dense_cap", dense_cap, 1);
+  RequireAtLeast("threads", threads, 0);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -389,8 +422,8 @@ struct LaneS {
   Lanes s, s2, s3;
 };
 
-inline void RowLanes(const TransferFunction::Rows& r, int order, std::size_t k, const LaneS& s,
-                     LaneRow& out) {
+[[gnu::always_inline]] inline void RowLanes(const TransferFunction::Rows& r, int order,
+                                            std::size_t k, const LaneS& s, LaneRow& out) {
   const double a = order == 3 ? r.friction[k] : 0.0;
   const double xs = r.kx_sub[k], vs = r.kv_sub[k], xu = r.kx_sup[k], vu = r.kv_sup[k];
   // alpha = s^3 + a s^2 (order 3) or s^2.
@@ -405,13 +438,14 @@ inline void RowLanes(const TransferFunction::Rows& r, int order, std::size_t k, 
 // Per-lane exponent bookkeeping of a pair of recurrence values: rescaled by powers of two (exact)
 // when their size leaves [2^-300, 2^300]. Over four rows the size changes by at most
 // (|alpha| + |sub| + |sup|)^4, far inside the double range for the frequencies asked here.
-inline void RescaleLanes(Lanes& x, Lanes& y, std::int64_t* exponent) {
-  Vec size;
-  for (int l = 0; l < kLanes; ++l) {
-    size[l] = std::max(std::max(std::abs(x.re[l]), std::abs(x.im[l])),
-                       std::max(std::abs(y.re[l]), std::abs(y.im[l])));
-  }
-  const Mask out = (size > 0x1p300) | ((size < 0x1p-300) & (size > 0.0));
+[[gnu::always_inline]] inline void RescaleLanes(Lanes& x, Lanes& y, std::int64_t* exponent) {
+  const Vec zero{};
+  const Vec axr = x.re < zero ? -x.re : x.re, axi = x.im < zero ? -x.im : x.im;
+  const Vec ayr = y.re < zero ? -y.re : y.re, ayi = y.im < zero ? -y.im : y.im;
+  const Vec mx = axr > axi ? axr : axi, my = ayr > ayi ? ayr : ayi;
+  const Vec size = mx > my ? mx : my;
+  const Vec big = zero + 0x1p300, tiny = zero + 0x1p-300;
+  const Mask out = (size > big) | ((size < tiny) & (size > zero));
   bool any = false;
   for (int l = 0; l < kLanes; ++l) any |= out[l] != 0;
   if (!any) return;
@@ -428,7 +462,7 @@ inline void RescaleLanes(Lanes& x, Lanes& y, std::int64_t* exponent) {
 }
 
 // One row of the forward pair: eta <- alpha theta - sub eta, theta <- eta - sup theta.
-inline void ForwardRow(const LaneRow& r, Lanes& theta, Lanes& eta) {
+[[gnu::always_inline]] inline void ForwardRow(const LaneRow& r, Lanes& theta, Lanes& eta) {
   const Vec tr = theta.re, ti = theta.im;
   const Vec er = (r.alpha.re * tr - r.alpha.im * ti) - (r.sub.re * eta.re - r.sub.im * eta.im);
   const Vec ei = (r.alpha.re * ti + r.alpha.im * tr) - (r.sub.re * eta.im + r.sub.im * eta.re);
@@ -439,7 +473,7 @@ inline void ForwardRow(const LaneRow& r, Lanes& theta, Lanes& eta) {
 }
 
 // One row of the backward pair: gamma <- alpha phi - sup gamma, phi <- gamma - sub phi.
-inline void BackwardRow(const LaneRow& r, Lanes& phi, Lanes& gamma) {
+[[gnu::always_inline]] inline void BackwardRow(const LaneRow& r, Lanes& phi, Lanes& gamma) {
   const Vec pr = phi.re, pi = phi.im;
   const Vec gr = (r.alpha.re * pr - r.alpha.im * pi) - (r.sup.re * gamma.re - r.sup.im * gamma.im);
   const Vec gi = (r.alpha.re * pi + r.alpha.im * pr) - (r.sup.re * gamma.im + r.sup.im * gamma.re);
@@ -665,6 +699,55 @@ void TransferFunction::LogMagnitudes(const double* omega, std::int64_t count, st
   }
 }
 
+void TransferFunction::ScreenLogMagnitudes(const double* omega, std::int64_t count,
+                                           std::int64_t vehicle, double* out) const {
+  const std::int64_t n = params_.n;
+  const bool closed =
+      !ring_ && uniform_ && n >= 2 && vehicle == n && input_.kind == FrequencyInput::Kind::kLeader;
+  if (!closed) {
+    LogMagnitudes(omega, count, vehicle, out);
+    return;
+  }
+  const double nm1 = static_cast<double>(n - 1);
+  for (std::int64_t i = 0; i < count; ++i) {
+    const cd s(0.0, omega[i]);
+    const RowAt in = RowOf(rows_, order_, 0, s);
+    const RowAt last = RowOf(rows_, order_, static_cast<std::size_t>(n - 1), s);
+    const UniformRoots u = RootsOf(in);
+    if (u.big == 0.0 || !(std::abs(u.diff) >= 1e-6 * std::abs(u.big)) || u.small == 0.0) {
+      LogMagnitudes(omega + i, 1, vehicle, out + i);
+      continue;
+    }
+    // theta_N = big^(N-1) [a_big - (small / big)^(N-1) a_small] / (big - small), a = alpha_N r
+    // - sub_N (r + sup) from row N; G_N = prod_l (-sub_l) / theta_N (position), with gamma_N =
+    // alpha_N in place of -sub_N for the gap.
+    const cd a_big = last.alpha * u.big - last.sub * u.t_big;
+    const cd a_small = last.alpha * u.small - last.sub * u.t_small;
+    const cd m = a_big - std::exp(nm1 * std::log(u.small / u.big)) * a_small;
+    const cd log_theta = nm1 * std::log(u.big) + std::log(m) - std::log(u.diff);
+    const cd log_lead = nm1 * std::log(-in.sub) - log_theta;
+    cd log_g;
+    switch (output_) {
+      case FrequencyOutput::kPosition:
+        log_g = log_lead + std::log(-last.sub);
+        break;
+      case FrequencyOutput::kGap:
+        log_g = log_lead + std::log(last.alpha);
+        break;
+      case FrequencyOutput::kError: {
+        const cd log_z = log_lead + std::log(-last.sub);
+        log_g = log_z.real() < 700.0 ? std::log(1.0 - std::exp(log_z)) : log_z;
+        break;
+      }
+    }
+    if (std::isnan(log_g.real())) {
+      LogMagnitudes(omega + i, 1, vehicle, out + i);
+    } else {
+      out[i] = log_g.real();
+    }
+  }
+}
+
 // Ring, one member k: Z_k = sigma / (N+1) sum_m e^{i phi_m (k - J)} / mu_m(s); the error and
 // gap weights are differences of such exponentials, which vanish for the mean mode m = 0.
 cd TransferFunction::RingEntry(cd s, std::int64_t k) const {
@@ -714,7 +797,7 @@ void TransferFunction::GapRatioLogs(double omega, std::vector<double>& out) cons
   const std::int64_t n = params_.n;
   out.assign(static_cast<std::size_t>(std::max<std::int64_t>(n - 1, 0)), 0.0);
   const cd s(0.0, omega);
-  // G_k / G_{k-1} = -sub_{k-1} gamma_k / gamma_{k-1} (PathEntry's downstream gap formula).
+  // G_k / G_{k-1} = -sub_{k-1} gamma_k / gamma_{k-1} (PathEntries' downstream gap formula).
   cd phi = 1.0, gamma = 0.0;
   std::int64_t fe = 0;
   double log_gamma_next = 0.0;
@@ -917,25 +1000,10 @@ class PhaseTracker {
     const TransferFunction::Rows& rows = tf_.rows();
     const RowAt in = RowOf(rows, order_, 0, s);
     const RowAt last = RowOf(rows, order_, static_cast<std::size_t>(n_ - 1), s);
-    // r^2 - d r + e with d = alpha - sub - sup (zero row sums), e = sub sup; its discriminant
-    // alpha (alpha - 2 (sub + sup)) + (sub - sup)^2 is formed without the cancellation of
-    // d^2 - 4 e, which for rho_x = 1/2 loses all digits as omega -> 0.
-    const cd alpha = in.alpha, sub = in.sub, sup = in.sup;
-    const cd d = alpha - sub - sup, e = sub * sup;
-    const cd root = std::sqrt(alpha * (alpha - 2.0 * (sub + sup)) + (sub - sup) * (sub - sup));
-    const cd plus = 0.5 * (d + root), minus = 0.5 * (d - root);
-    const bool plus_big = std::abs(plus) >= std::abs(minus);
-    const cd big = plus_big ? plus : minus;
-    if (big == 0.0) return p;
-    const cd small = e / big;
-    const cd big_minus_small = plus_big ? root : -root;
-    // t = r + sup, accurately: t_+ t_- = sup alpha.
-    const cd tp = 0.5 * (alpha + sup - sub + root), tm = 0.5 * (alpha + sup - sub - root);
-    const bool tp_big = std::abs(tp) >= std::abs(tm);
-    const cd t_big_root = tp_big ? tp : tm;  // belongs to r_+ when tp_big, else to r_-
-    const cd t_other = t_big_root == 0.0 ? cd(0.0) : sup * alpha / t_big_root;
-    const cd t_plus = tp_big ? t_big_root : t_other, t_minus = tp_big ? t_other : t_big_root;
-    const cd t_of_big = plus_big ? t_plus : t_minus, t_of_small = plus_big ? t_minus : t_plus;
+    const UniformRoots u = RootsOf(in);
+    if (u.big == 0.0) return p;
+    const cd big = u.big, small = u.small, big_minus_small = u.diff;
+    const cd t_of_big = u.t_big, t_of_small = u.t_small;
     bool dom_is_big = true;
     if (ref) dom_is_big = std::abs(big - ref->r_dom) <= std::abs(small - ref->r_dom);
     p.r_dom = dom_is_big ? big : small;
@@ -1143,6 +1211,11 @@ class BrentSearch {
   double proposal() const { return u_; }
   double x() const { return x_; }
   double fx() const { return fx_; }
+  // f'' from the parabola through the last three distinct points (0 when unknown).
+  double curvature() const {
+    if (x_ == w_ || x_ == v_ || w_ == v_) return 0.0;
+    return 2.0 * ((fv_ - fx_) / (v_ - x_) - (fw_ - fx_) / (w_ - x_)) / (v_ - w_);
+  }
 
   void Feed(double fu) {
     const double u = u_;
@@ -1173,7 +1246,12 @@ class BrentSearch {
   void Next() {
     static constexpr double kGolden = 0.3819660112501051;  // (3 - sqrt 5) / 2
     const double m = 0.5 * (a_ + b_);
-    const double tol = rel_ * std::abs(x_) + abs_;
+    double tol = rel_ * std::abs(x_) + abs_;
+    // Where the parabola through x, w, v shows the curvature f'' of the minimum, locating x to
+    // h changes f by f'' h^2 / 2: a value tolerance of 1e-10 f needs only h = sqrt(2e-10 f /
+    // f''), which for broad peaks is far above the frequency tolerance.
+    const double c = curvature();
+    if (c > 0 && fx_ > 0) tol = std::max(tol, std::sqrt(2e-10 * fx_ / c));
     const double t2 = 2.0 * tol;
     if (std::abs(x_ - m) <= t2 - 0.5 * (b_ - a_) || ++iterations_ > 200) {
       done_ = true;
@@ -1218,26 +1296,52 @@ struct Peak {
 // frequencies. Local maxima within rounding noise of both neighbours (1e-12 in ln) are plateaus
 // and are not refined. The objective is |h|^-2 relative to the sampled peak, which is quadratic
 // in omega next to a lightly damped pole, so that Brent's parabolic steps converge at once.
-template <class LogAt>
+// With `polish`, `log_at` is a faster approximation used for the whole search (the closed form
+// of a platoon of polish_size vehicles); the peaks close to the largest are then polished with
+// `exact_at` in windows of +-20 estimated widths, and only exact values are reported.
+template <class LogAt, class ExactAt>
 Peak RefineMaxima(const std::vector<double>& grid, const std::vector<double>& g,
                   const std::vector<StabilityVerdict::NearAxisPole>& poles, LogAt&& log_at,
+                  ExactAt&& exact_at, bool polish, std::int64_t polish_size,
                   std::int64_t* evaluations) {
   Peak best;
   const std::size_t n = g.size();
+  double sampled = -kInf;
+  std::size_t arg = 0;
   for (std::size_t j = 0; j < n; ++j) {
-    if (g[j] > best.log_value) best = {g[j], grid[j]};
+    if (g[j] > sampled) sampled = g[j], arg = j;
   }
-  std::vector<BrentSearch> searches;
-  std::vector<double> refs;
+  double spacing = 0.0;  // the largest relative grid spacing
+  for (std::size_t j = 1; j < n; ++j) spacing = std::max(spacing, grid[j] / grid[j - 1] - 1.0);
+  const double margin = std::log(100.0 * std::sqrt(1.0 + std::pow(spacing / 2e-3, 2)));
+  // The grid samples may come from a cheaper screening (a banded solve for all vehicles): the
+  // local maxima (and the largest sample) are evaluated with log_at before their searches
+  // start.
+  std::vector<std::size_t> centres_j;
   for (std::size_t j = 0; j < n; ++j) {
     const double left = j > 0 ? g[j - 1] : -kInf;
     const double right = j + 1 < n ? g[j + 1] : -kInf;
-    if (!(g[j] >= left && g[j] >= right)) continue;
-    if (g[j] - std::min(left, right) < 1e-12) continue;
-    if (!std::isfinite(g[j])) continue;
+    const bool maximum = g[j] >= left && g[j] >= right && g[j] - std::min(left, right) >= 1e-12 &&
+                         std::isfinite(g[j]);
+    // Which local maxima can matter: a peak of a pole with damping sigma >= 1e-3 omega (the
+    // closer ones have their own windows below) is sampled within half a grid spacing d of its
+    // top, at no less than 1 / sqrt(1 + (d / 2 sigma)^2) of its height. A local maximum more
+    // than 100 times that factor below the largest sample cannot hold the supremum.
+    if ((maximum && g[j] >= sampled - margin) || j == arg) centres_j.push_back(j);
+  }
+  std::vector<double> at(centres_j.size()), exact(centres_j.size());
+  for (std::size_t c = 0; c < centres_j.size(); ++c) at[c] = grid[centres_j[c]];
+  if (!at.empty()) log_at(at, exact);
+  *evaluations += static_cast<std::int64_t>(at.size());
+  std::vector<BrentSearch> searches;
+  std::vector<double> refs;
+  for (std::size_t c = 0; c < centres_j.size(); ++c) {
+    const std::size_t j = centres_j[c];
+    if (!polish && exact[c] > best.log_value) best = {exact[c], grid[j]};
+    if (!std::isfinite(exact[c])) continue;
     searches.emplace_back(grid[j > 0 ? j - 1 : 0], grid[j + 1 < n ? j + 1 : n - 1], grid[j], 1.0,
                           1e-11, 1e-300);
-    refs.push_back(g[j]);
+    refs.push_back(exact[c]);
   }
   // Windows of +-20 dampings around the near-axis poles inside the grid's range, from their
   // centres (evaluated first).
@@ -1253,51 +1357,130 @@ Peak RefineMaxima(const std::vector<double>& grid, const std::vector<double>& g,
     if (!(pole.omega > grid.front() && pole.omega < grid.back())) continue;
     const double value = centre_values[c++];
     if (!std::isfinite(value)) continue;
-    if (value > best.log_value) best = {value, pole.omega};
+    if (!polish && value > best.log_value) best = {value, pole.omega};
     const double half = 20.0 * pole.damping;
     searches.emplace_back(std::max(pole.omega - half, 0.5 * pole.omega), pole.omega + half,
                           pole.omega, 1.0, 1e-11, 1e-300);
     refs.push_back(value);
   }
-  std::vector<double> omegas, values;
-  std::vector<std::size_t> active;
-  for (;;) {
-    omegas.clear();
-    active.clear();
+  const auto run = [&](std::vector<BrentSearch>& list, const std::vector<double>& ref, auto&& at) {
+    std::vector<double> omegas, values;
+    std::vector<std::size_t> active;
+    for (;;) {
+      omegas.clear();
+      active.clear();
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        if (list[i].done()) continue;
+        active.push_back(i);
+        omegas.push_back(list[i].proposal());
+      }
+      if (active.empty()) break;
+      values.resize(omegas.size());
+      at(omegas, values);
+      *evaluations += static_cast<std::int64_t>(omegas.size());
+      for (std::size_t k = 0; k < active.size(); ++k) {
+        list[active[k]].Feed(std::exp(-2.0 * (values[k] - ref[active[k]])));
+      }
+    }
+  };
+  run(searches, refs, log_at);
+  if (!polish) {
     for (std::size_t i = 0; i < searches.size(); ++i) {
-      if (searches[i].done()) continue;
-      active.push_back(i);
-      omegas.push_back(searches[i].proposal());
+      const double value = refs[i] - 0.5 * std::log(searches[i].fx());
+      if (value > best.log_value) best = {value, searches[i].x()};
     }
-    if (active.empty()) break;
-    values.resize(omegas.size());
-    log_at(omegas, values);
-    *evaluations += static_cast<std::int64_t>(omegas.size());
-    for (std::size_t k = 0; k < active.size(); ++k) {
-      const std::size_t i = active[k];
-      searches[i].Feed(std::exp(-2.0 * (values[k] - refs[i])));
-    }
+    return best;
   }
+  double top = -kInf;
+  std::vector<double> found(searches.size());
   for (std::size_t i = 0; i < searches.size(); ++i) {
-    const double value = refs[i] - 0.5 * std::log(searches[i].fx());
-    if (value > best.log_value) best = {value, searches[i].x()};
+    found[i] = refs[i] - 0.5 * std::log(searches[i].fx());
+    top = std::max(top, found[i]);
+  }
+  std::vector<BrentSearch> polishing;
+  std::vector<double> starts, exact_refs;
+  // The closed form's relative error next to a resonance grows like N eps |G| (~1e-6 at N =
+  // 10^5): every peak that close to the top is polished.
+  const double n_f = static_cast<double>(polish_size);
+  std::vector<std::size_t> chosen;
+  for (std::size_t i = 0; i < searches.size(); ++i) {
+    if (found[i] >= top - (1e-4 + 1e-13 * n_f * n_f)) chosen.push_back(i);
+  }
+  for (std::size_t i : chosen) starts.push_back(searches[i].x());
+  exact_refs.resize(starts.size());
+  if (!starts.empty()) exact_at(starts, exact_refs);
+  *evaluations += static_cast<std::int64_t>(starts.size());
+  for (std::size_t c = 0; c < chosen.size(); ++c) {
+    const BrentSearch& s = searches[chosen[c]];
+    const double x = s.x(), curvature = s.curvature();
+    // f = (|G(x)| / |G|)^2 ~ 1 + ((omega - x) / width)^2 next to the peak.
+    const double width = curvature > 0 ? std::sqrt(2.0 * s.fx() / curvature) : 1e-3 * x;
+    const double half = std::max(20.0 * width, 1e-9 * x);
+    if (exact_refs[c] > best.log_value) best = {exact_refs[c], x};
+    polishing.emplace_back(std::max(grid.front(), x - half), std::min(grid.back(), x + half), x,
+                           1.0, 1e-11, 1e-300);
+  }
+  run(polishing, exact_refs, exact_at);
+  for (std::size_t c = 0; c < polishing.size(); ++c) {
+    const double value = exact_refs[c] - 0.5 * std::log(polishing[c].fx());
+    if (value > best.log_value) best = {value, polishing[c].x()};
   }
   return best;
 }
 
+// ln |G| of `vehicle` at count frequencies, split over up to `threads` threads in contiguous
+// chunks of whole lane groups. Every value is computed exactly as on one thread, so the result
+// does not depend on the thread count. Small jobs stay on the calling thread.
+void ParallelLogMagnitudes(const TransferFunction& tf, std::int64_t vehicle, const double* omega,
+                           std::int64_t count, double* out, int threads) {
+  const double work = static_cast<double>(count) * static_cast<double>(tf.last_vehicle());
+  const std::int64_t groups = (count + 3) / 4;
+  const int t = static_cast<int>(std::min<std::int64_t>(threads, groups));
+  if (t <= 1 || work < 2e5) {
+    tf.LogMagnitudes(omega, count, vehicle, out);
+    return;
+  }
+  std::vector<std::thread> pool;
+  for (int k = 0; k < t; ++k) {
+    const std::int64_t first = std::min(count, groups * k / t * 4);
+    const std::int64_t last = std::min(count, groups * (k + 1) / t * 4);
+    if (first >= last) continue;
+    pool.emplace_back(
+        [&, first, last] { tf.LogMagnitudes(omega + first, last - first, vehicle, out + first); });
+  }
+  for (std::thread& th : pool) th.join();
+}
+
+// `screened`: ln |G| of the vehicle on the grid from a banded solve for all vehicles (many
+// vehicles asked), else empty and computed here.
 VehicleNorm NormOf(const TransferFunction& tf, std::int64_t vehicle,
-                   const std::vector<double>& grid,
-                   const std::vector<StabilityVerdict::NearAxisPole>& poles,
+                   const std::vector<double>& grid, std::vector<double> screened,
+                   const std::vector<StabilityVerdict::NearAxisPole>& poles, int threads,
                    std::int64_t* evaluations) {
-  std::vector<double> g(grid.size());
-  tf.LogMagnitudes(grid.data(), static_cast<std::int64_t>(grid.size()), vehicle, g.data());
-  *evaluations += static_cast<std::int64_t>(grid.size());
-  Peak best = RefineMaxima(
-      grid, g, poles,
-      [&](const std::vector<double>& w, std::vector<double>& out) {
-        tf.LogMagnitudes(w.data(), static_cast<std::int64_t>(w.size()), vehicle, out.data());
-      },
-      evaluations);
+  std::vector<double> g = std::move(screened);
+  const bool closed = tf.uniform() && !tf.ring() && vehicle == tf.last_vehicle() &&
+                      tf.input().kind == FrequencyInput::Kind::kLeader && tf.last_vehicle() >= 2;
+  const auto exact = [&](const std::vector<double>& w, std::vector<double>& out) {
+    ParallelLogMagnitudes(tf, vehicle, w.data(), static_cast<std::int64_t>(w.size()), out.data(),
+                          threads);
+  };
+  const auto screen = [&](const std::vector<double>& w, std::vector<double>& out) {
+    tf.ScreenLogMagnitudes(w.data(), static_cast<std::int64_t>(w.size()), vehicle, out.data());
+  };
+  if (g.empty()) {
+    g.resize(grid.size());
+    if (closed) {
+      screen(grid, g);
+    } else {
+      exact(grid, g);
+    }
+    *evaluations += static_cast<std::int64_t>(grid.size());
+  }
+  // Identical vehicles, last vehicle: the whole search runs on the O(1) closed form, and the
+  // peaks it finds are polished exactly.
+  Peak best =
+      closed ? RefineMaxima(grid, g, poles, screen, exact, true, tf.last_vehicle(), evaluations)
+             : RefineMaxima(grid, g, poles, exact, exact, false, 0, evaluations);
   const double at_zero = std::log(std::abs(tf.Evaluate(cd(0.0, 0.0), vehicle)));
   ++*evaluations;
   if (at_zero > best.log_value) best = {at_zero, 0.0};
@@ -1417,6 +1600,9 @@ HinfResult ComputeHinf(const PlatoonParams& params, const FrequencyInput& input,
     }
   }
   HinfResult result;
+  const int threads = options.threads > 0
+                          ? options.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const std::vector<double> grid = FrequencyGrid(tf, options);
   result.omega_min = grid.front();
   result.omega_max = grid.back();
@@ -1438,9 +1624,32 @@ HinfResult ComputeHinf(const PlatoonParams& params, const FrequencyInput& input,
     if (string_applies) result.string_stability_reason = result.reason;
     return result;
   }
-  for (std::int64_t v : list) {
-    result.per_vehicle.push_back(
-        NormOf(tf, v, grid, result.stability.near_axis_poles, &result.evaluations));
+  // Many vehicles: the grid is screened by one banded solve per frequency for all of them (in
+  // blocks that bound the table's memory), then each vehicle is refined on its own.
+  const std::size_t many = 8;
+  const std::size_t block = std::max<std::size_t>(
+      1, static_cast<std::size_t>(1e7) / std::max<std::size_t>(1, grid.size()));
+  std::vector<cd> all;
+  for (std::size_t first = 0; first < list.size(); first += block) {
+    const std::size_t last = std::min(list.size(), first + block);
+    std::vector<std::vector<double>> screened(last - first);
+    if (list.size() > many) {
+      for (auto& g : screened) g.resize(grid.size());
+      for (std::size_t j = 0; j < grid.size(); ++j) {
+        const bool ok = tf.EvaluateAll(cd(0.0, grid[j]), all);
+        ++result.evaluations;
+        for (std::size_t v = first; v < last; ++v) {
+          screened[v - first][j] =
+              ok ? std::log(std::abs(all[static_cast<std::size_t>(list[v] - tf.first_vehicle())]))
+                 : tf.LogMagnitude(grid[j], list[v]);
+        }
+      }
+    }
+    for (std::size_t v = first; v < last; ++v) {
+      result.per_vehicle.push_back(NormOf(tf, list[v], grid, std::move(screened[v - first]),
+                                          result.stability.near_axis_poles, threads,
+                                          &result.evaluations));
+    }
   }
 
   if (string_applies) {

@@ -468,6 +468,31 @@ TEST(HinfTest, NarrowPeaksNextToTheStabilityBoundary) {
                          1e-6);
 }
 
+TEST(HinfTest, ManyVehiclesAndThreadsGiveTheSameNorms) {
+  // More than eight vehicles are screened by one banded solve per frequency for all of them;
+  // the refined norms match the one-vehicle search (1e-9), and any thread count gives the
+  // same bits.
+  const PlatoonParams p = Paper(30);
+  std::vector<std::int64_t> all;
+  for (std::int64_t k = 1; k <= 30; ++k) all.push_back(k);
+  const HinfResult many = ComputeHinf(p, {}, FrequencyOutput::kError, all);
+  for (std::int64_t k : {1, 7, 19, 30}) {
+    const HinfResult one = ComputeHinf(p, {}, FrequencyOutput::kError, {k});
+    EXPECT_NEAR(*many.per_vehicle[static_cast<std::size_t>(k - 1)].hinf_norm,
+                *one.per_vehicle[0].hinf_norm, 1e-9 * *one.per_vehicle[0].hinf_norm);
+  }
+  FrequencyOptions o1, o2;
+  o1.threads = 1;
+  o2.threads = 2;
+  const PlatoonParams big = Paper(2000, 0.5, 0.5);
+  const HinfResult a = ComputeHinf(big, {}, FrequencyOutput::kPosition, {1000, 2000}, o1);
+  const HinfResult b = ComputeHinf(big, {}, FrequencyOutput::kPosition, {1000, 2000}, o2);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(*a.per_vehicle[i].hinf_norm, *b.per_vehicle[i].hinf_norm);
+    EXPECT_EQ(a.per_vehicle[i].peak_frequency, b.per_vehicle[i].peak_frequency);
+  }
+}
+
 TEST(HinfTest, UnstablePlatoonHasNoNorm) {
   PlatoonParams p = Paper(30);
   p.friction = 0.6;

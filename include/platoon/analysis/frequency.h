@@ -94,6 +94,12 @@ class TransferFunction {
   // LogMagnitude at count frequencies omega[0..count) into out (path: several per sweep).
   void LogMagnitudes(const double* omega, std::int64_t count, std::int64_t vehicle,
                      double* out) const;
+  // ln |G_i(j omega)| for locating peaks: identical vehicles, leader input, last vehicle (path):
+  // the closed form theta_N = r_+^(N-1) [...] of the leading minors, O(1) per frequency, whose
+  // relative error grows to about N eps |G| next to a resonance (harmless for finding where
+  // the peaks are; ComputeHinf evaluates every candidate exactly); LogMagnitudes otherwise.
+  void ScreenLogMagnitudes(const double* omega, std::int64_t count, std::int64_t vehicle,
+                           double* out) const;
   // ln G_i(j omega) = ln |G_i| + i arg G_i (arg in (-pi, pi]), equally without overflow.
   std::complex<double> Log(double omega, std::int64_t vehicle) const;
 
@@ -195,9 +201,12 @@ struct FrequencyOptions {
   std::int64_t points = 0;
   StabilityMethod stability = StabilityMethod::kAuto;
   std::int64_t dense_cap = 400;  // kDense: the largest N
+  // Threads for the single-vehicle evaluations of the norm search (0: all hardware threads);
+  // the result is the same for any count.
+  int threads = 0;
 
   // omega_min, omega_max both 0 or 0 < omega_min < omega_max, finite; points 0 or in
-  // [2, 1e7]; dense_cap >= 1. Throws std::invalid_argument naming the field.
+  // [2, 1e7]; dense_cap >= 1; threads >= 0. Throws std::invalid_argument naming the field.
   void Validate() const;
 };
 
@@ -268,14 +277,22 @@ struct HinfResult {
 };
 
 // H-infinity norms sup_{omega >= 0} |G_i(j omega)| of the vehicles `vehicles` (empty: the last
-// one). Method: |G| on the log-spaced search grid, plus omega = 0 and the limit omega -> inf;
-// every local maximum of the sampled curve (above rounding noise) is refined inside its two
-// grid intervals by Brent's method (golden section with parabolic steps) on |G|^-2, which is
-// locally quadratic in omega next to a lightly damped pole, to a relative frequency tolerance
-// of 1e-12, so that narrow peaks come out to better than 1e-9 relative. The grid must be finer
-// than the spacing of the peaks that matter: the automatic grid (250 per decade, 0.9%) resolves
-// the lowest ~100 modes of the path, whose frequencies are about k / N apart; higher modes are
-// more damped and merge.
+// one). Method: |G| on the log-spaced search grid, plus omega = 0 and the limit omega -> inf.
+// Every local maximum of the sampled curve (above rounding noise, and not so far below the
+// largest sample that no pole damped by more than 1e-3 |s| could lift it to the top: a factor
+// 100 sqrt(1 + (d / 2e-3)^2) for the grid's relative spacing d) is refined inside its two grid
+// intervals by Brent's method (golden section with parabolic steps) on |G|^-2, which is locally
+// quadratic in omega next to a lightly damped pole, until the value is fixed to 1e-10 relative
+// (or omega to 1e-11 relative); so is a window of +-20 dampings around every near-axis pole of
+// the stability verdict (StabilityVerdict::near_axis_poles), whose peak can hide between grid
+// points behind a neighbouring one. The grid must be finer than the spacing of the other peaks
+// that matter: the automatic grid (250 per decade, 0.9%) resolves the lowest ~100 modes of the
+// path, whose frequencies are about k / N apart; higher modes are more damped and merge.
+// Identical vehicles, leader input, last vehicle: the whole search runs on the O(1) closed form
+// (ScreenLogMagnitudes) and the peaks within 1e-4 + 1e-13 N^2 (in ln) of the largest are
+// polished with the exact sweeps; only exact values are reported. More than eight vehicles: the
+// grid is sampled by one banded solve per frequency for all of them, then each is refined with
+// its own sweeps.
 //
 // When output is kGap (path, leader input), also the local string stability: ||G_i /
 // G_{i-1}||_inf for every vehicle i = 2..N, where G_i / G_{i-1} = -sub_{i-1} gamma_i /
