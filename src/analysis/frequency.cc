@@ -16,6 +16,7 @@
 #include "platoon/analysis/stability.h"
 #include "platoon/common/validation.h"
 #include "platoon/linalg/tridiagonal.h"
+#include "line_fit.h"
 
 namespace platoon {
 namespace {
@@ -1661,32 +1662,6 @@ HinfResult ComputeHinf(const PlatoonParams& params, const FrequencyInput& input,
 // ---------------------------------------------------------------------------------------------
 // Growth with N
 
-namespace {
-
-// Least squares y = c + slope x: slope and the sum of squared residuals.
-std::pair<double, double> FitLine(const std::vector<double>& x, const std::vector<double>& y) {
-  const double n = static_cast<double>(x.size());
-  double mx = 0, my = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    mx += x[i] / n;
-    my += y[i] / n;
-  }
-  double sxx = 0, sxy = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    sxx += (x[i] - mx) * (x[i] - mx);
-    sxy += (x[i] - mx) * (y[i] - my);
-  }
-  const double slope = sxx > 0 ? sxy / sxx : 0.0;
-  double ssr = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    const double r = y[i] - (my + slope * (x[i] - mx));
-    ssr += r * r;
-  }
-  return {slope, ssr};
-}
-
-}  // namespace
-
 HinfGrowth ComputeHinfGrowth(const PlatoonParams& params, const FrequencyInput& input,
                              FrequencyOutput output, const std::vector<std::int64_t>& ns,
                              const FrequencyOptions& options) {
@@ -1729,8 +1704,8 @@ HinfGrowth ComputeHinfGrowth(const PlatoonParams& params, const FrequencyInput& 
     return growth;
   }
   GrowthFit fit;
-  std::tie(fit.exponent, fit.power_residual) = FitLine(log_n, log_norm);
-  std::tie(fit.rate, fit.exponential_residual) = FitLine(n_values, log_norm);
+  std::tie(fit.exponent, fit.power_residual) = detail::FitLine(log_n, log_norm);
+  std::tie(fit.rate, fit.exponential_residual) = detail::FitLine(n_values, log_norm);
   const auto at = [&](double n) {
     return log_norm[static_cast<std::size_t>(std::find(n_values.begin(), n_values.end(), n) -
                                              n_values.begin())];

@@ -17,6 +17,7 @@
 #include "platoon/model/scenario.h"
 #include "platoon/model/system_matrix.h"
 #include "platoon/simulation/simulator.h"
+#include "line_fit.h"
 
 namespace platoon {
 namespace {
@@ -83,27 +84,6 @@ std::string Verdict(const PlatoonParams& p, const StabilityConditions& c) {
   return text;
 }
 
-// Least squares y = c + slope x; returns slope and the sum of squared residuals.
-std::pair<double, double> FitLine(const std::vector<double>& x, const std::vector<double>& y) {
-  const double n = static_cast<double>(x.size());
-  double mx = 0, my = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    mx += x[i] / n;
-    my += y[i] / n;
-  }
-  double sxx = 0, sxy = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    sxx += (x[i] - mx) * (x[i] - mx);
-    sxy += (x[i] - mx) * (y[i] - my);
-  }
-  const double slope = sxx > 0 ? sxy / sxx : 0.0;
-  double ssr = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    const double r = y[i] - (my + slope * (x[i] - mx));
-    ssr += r * r;
-  }
-  return {slope, ssr};
-}
 
 // Records max_t |z_0(t) - z_N(t)| over the run, at each step's end and, because the extreme
 // of an oscillation falls inside a step, at three interior points of the dense output.
@@ -256,8 +236,8 @@ FlockProbe ProbeFlockStability(const PlatoonParams& params, const std::vector<st
   probe.exponential_rate = probe.power_exponent = kNaN;
   probe.exponential_residual = probe.power_residual = probe.excess_over_quadratic = kNaN;
   if (xs.size() >= 2) {
-    std::tie(probe.exponential_rate, probe.exponential_residual) = FitLine(xs, log_y);
-    std::tie(probe.power_exponent, probe.power_residual) = FitLine(logs, log_y);
+    std::tie(probe.exponential_rate, probe.exponential_residual) = detail::FitLine(xs, log_y);
+    std::tie(probe.power_exponent, probe.power_residual) = detail::FitLine(logs, log_y);
     const double size_ratio = xs.back() / xs.front();
     probe.excess_over_quadratic =
         std::exp(log_y.back() - log_y.front()) / (size_ratio * size_ratio);
