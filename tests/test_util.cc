@@ -62,6 +62,12 @@ Eigen::MatrixXd ReferenceSystemMatrix(const PlatoonParams& p) {
   return sys;
 }
 
+std::set<std::string> JsonKeys(const nlohmann::json& j) {
+  std::set<std::string> keys;
+  for (auto it = j.begin(); it != j.end(); ++it) keys.insert(it.key());
+  return keys;
+}
+
 PlatoonParams Heterogeneous(PlatoonParams params, unsigned seed, double spread) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> factor(1.0 - spread, 1.0 + spread);

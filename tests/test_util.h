@@ -5,6 +5,8 @@
 
 #include <complex>
 #include <filesystem>
+#include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -40,6 +42,9 @@ SimulationResult SimulateWith(const PlatoonParams& params, const Scenario& scena
 // Per-vehicle parameters drawn uniformly around the scalars of `params` (factor in
 // [1 - spread, 1 + spread], rho clipped to [0, 1]) with a fixed seed.
 PlatoonParams Heterogeneous(PlatoonParams params, unsigned seed, double spread = 0.3);
+
+// The keys of a JSON object (for checking a command's documented --json keys).
+std::set<std::string> JsonKeys(const nlohmann::json& j);
 
 struct CliRun {
   int exit_code = -1;

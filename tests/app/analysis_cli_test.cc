@@ -17,26 +17,21 @@ namespace platoon {
 namespace {
 
 using ::testing::HasSubstr;
+using testing::JsonKeys;
 using testing::RunCli;
 using testing::TempDir;
-
-std::set<std::string> Keys(const nlohmann::json& j) {
-  std::set<std::string> keys;
-  for (auto it = j.begin(); it != j.end(); ++it) keys.insert(it.key());
-  return keys;
-}
 
 TEST(AnalysisCliTest, StabilityJsonHasExactlyTheDocumentedKeys) {
   const auto run = RunCli(
       {"stability", "--json", "--n", "30", "--rho-v", "0.33", "--flock", "--flock-n", "10,20,40"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json j = nlohmann::json::parse(run.out);
-  EXPECT_EQ(Keys(j),
+  EXPECT_EQ(JsonKeys(j),
             (std::set<std::string>{"stable", "conditions", "margin", "critical_friction",
                                    "rho_v_range", "circular_max_real", "path_max_real", "flock"}));
   EXPECT_TRUE(j["stable"].is_boolean());
   EXPECT_FALSE(j["stable"].get<bool>());  // III fails for rho_v = 0.33 at a = 2
-  EXPECT_EQ(Keys(j["conditions"]), (std::set<std::string>{"I", "II", "III"}));
+  EXPECT_EQ(JsonKeys(j["conditions"]), (std::set<std::string>{"I", "II", "III"}));
   EXPECT_TRUE(j["conditions"]["I"].get<bool>());
   EXPECT_TRUE(j["conditions"]["II"].get<bool>());
   EXPECT_FALSE(j["conditions"]["III"].get<bool>());
@@ -53,8 +48,8 @@ TEST(AnalysisCliTest, StabilityJsonHasExactlyTheDocumentedKeys) {
   EXPECT_EQ(j["circular_max_real"].get<double>(), CircularMaxReal(p));
   EXPECT_TRUE(j["path_max_real"].is_number());
   const nlohmann::json& f = j["flock"];
-  EXPECT_EQ(Keys(f), (std::set<std::string>{"n", "max_error", "growth", "exponential_rate",
-                                            "power_exponent"}));
+  EXPECT_EQ(JsonKeys(f), (std::set<std::string>{"n", "max_error", "growth", "exponential_rate",
+                                                "power_exponent"}));
   EXPECT_EQ(f["n"], nlohmann::json::array({10, 20, 40}));
   EXPECT_EQ(f["max_error"].size(), 3u);
   EXPECT_TRUE(f["growth"].is_string());

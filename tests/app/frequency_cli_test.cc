@@ -16,26 +16,21 @@ namespace platoon {
 namespace {
 
 using ::testing::HasSubstr;
+using testing::JsonKeys;
 using testing::RunCli;
 using testing::TempDir;
-
-std::set<std::string> Keys(const nlohmann::json& j) {
-  std::set<std::string> keys;
-  for (auto it = j.begin(); it != j.end(); ++it) keys.insert(it.key());
-  return keys;
-}
 
 TEST(FrequencyCliTest, JsonHasTheDocumentedKeysAndTheLibrarysNumbers) {
   const auto run = RunCli({"frequency", "--n", "40", "--vehicles", "10,40", "--json"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json j = nlohmann::json::parse(run.out);
-  EXPECT_EQ(Keys(j),
+  EXPECT_EQ(JsonKeys(j),
             (std::set<std::string>{"n", "input", "output", "stable", "stability_method",
                                    "unstable_poles", "hinf_norm", "peak_frequency", "per_vehicle",
                                    "omega_min", "omega_max", "points", "out", "plot"}));
   EXPECT_TRUE(j["stable"].get<bool>());
   ASSERT_EQ(j["per_vehicle"].size(), 2u);
-  EXPECT_EQ(Keys(j["per_vehicle"][0]),
+  EXPECT_EQ(JsonKeys(j["per_vehicle"][0]),
             (std::set<std::string>{"vehicle", "hinf_norm", "log_hinf_norm", "peak_frequency"}));
   EXPECT_EQ(j["per_vehicle"][1]["vehicle"].get<int>(), 40);
   PlatoonParams p;
@@ -51,7 +46,7 @@ TEST(FrequencyCliTest, GapOutputReportsLocalStringStability) {
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json j = nlohmann::json::parse(run.out);
   ASSERT_TRUE(j.contains("local_string_stable"));
-  EXPECT_EQ(Keys(j["local_string_stable"]),
+  EXPECT_EQ(JsonKeys(j["local_string_stable"]),
             (std::set<std::string>{"stable", "worst_vehicle", "worst_value", "worst_frequency"}));
   EXPECT_TRUE(j["local_string_stable"]["stable"].is_boolean());
   const auto text = RunCli({"frequency", "--n", "20", "--output", "gap"});
@@ -73,11 +68,11 @@ TEST(FrequencyCliTest, NListGivesPointsAndGrowth) {
       RunCli({"frequency", "--rho-x", "0.5", "--rho-v", "0.5", "--n-list", "50,100,200", "--json"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json j = nlohmann::json::parse(run.out);
-  EXPECT_EQ(Keys(j), (std::set<std::string>{"points", "growth"}));
+  EXPECT_EQ(JsonKeys(j), (std::set<std::string>{"points", "growth"}));
   ASSERT_EQ(j["points"].size(), 3u);
   EXPECT_EQ(j["points"][2]["n"].get<int>(), 200);
   EXPECT_TRUE(j["points"][2]["hinf_norm"].is_number());
-  EXPECT_EQ(Keys(j["growth"]), (std::set<std::string>{"class", "exponent", "rate"}));
+  EXPECT_EQ(JsonKeys(j["growth"]), (std::set<std::string>{"class", "exponent", "rate"}));
   EXPECT_EQ(j["growth"]["class"].get<std::string>(), "polynomial");
   EXPECT_NEAR(j["growth"]["exponent"].get<double>(), 1.0, 0.1);
   const auto range = RunCli({"frequency", "--n-list", "20:60:3", "--json"});
