@@ -22,13 +22,11 @@ Coupling::Coupling(const PlatoonParams& params)
   params.Validate();
   boundary_ = ring_ ? std::vector<Neighbours>{{0, n_, 1}, {n_, n_ - 1, 0}}
                     : std::vector<Neighbours>{{n_, n_ - 1, -1}};
+  // The weights of a row with neighbours on both sides (the ring's rows are the same, with
+  // leader_ = 0), whatever N is.
   interior_ = {scalars_.gx, scalars_.gv, scalars_.friction,
-               LaplacianRow(topology_, n_, n_ > 2 ? 1 : 0, scalars_.rho_x, leader_),
-               LaplacianRow(topology_, n_, n_ > 2 ? 1 : 0, scalars_.rho_v, leader_)};
-  if (n_ <= 2) {  // no interior rows; keep the interior row well defined all the same
-    interior_.x = {1.0 - scalars_.rho_x, 1.0 + leader_, scalars_.rho_x, leader_};
-    interior_.v = {1.0 - scalars_.rho_v, 1.0 + leader_, scalars_.rho_v, leader_};
-  }
+               LaplacianRow(Topology::kPath, 2, 1, scalars_.rho_x, leader_),
+               LaplacianRow(Topology::kPath, 2, 1, scalars_.rho_v, leader_)};
   arrays_.diag = 1.0 + leader_;
   arrays_.leader = leader_;
   if (uniform_) return;

@@ -88,11 +88,11 @@ __attribute__((target_clones("avx2", "default"))) void PlatoonRhs::Evaluate(
            b.right < 0 ? TailEps(r, zl, z[b.i], vl, v[b.i])
                        : Eps(r, zl, z[b.i], z[b.right], vl, v[b.i], v[b.right]));
   }
-  if (c.ring() && n >= 2) finish(1, c.row(1), Eps(c.row(1), z[0], z[1], z[2], v[0], v[1], v[2]));
 
-  // Interior rows 2..N-1: the hot loop, branch-free and vectorizable.
+  // Interior rows (ring 1..N-1; path 2..N-1, row 1 reads the leader above): the hot loop,
+  // branch-free and vectorizable.
   c.ForInterior(
-      2, n - 1,
+      c.ring() ? 1 : 2, n - 1,
       [&](std::int64_t first, std::int64_t last, const auto& rows)
           __attribute__((always_inline)) { Interior(rows, first, last, third, z, v, w, out); });
   // Leader coupling: the z_0 term of every follower row, W (gx_i z_0 + gv_i z_0'), after all

@@ -91,9 +91,9 @@ SimulationResult Simulate(const PlatoonParams& params, const Scenario& scenario,
   options.Validate();
   RequirePositive("t_end", t_end);
   const auto wall_start = std::chrono::steady_clock::now();
-  const std::unique_ptr<Stepper> stepper =
-      UseRational(params, scenario, options) ? MakeRationalStepper(params, scenario, options)
-                                             : MakeDopri5Stepper(params, scenario, options);
+  const std::unique_ptr<Stepper> stepper = UseRational(params, scenario, options)
+                                               ? MakeRationalStepper(params, scenario, options)
+                                               : MakeDopri5Stepper(params, scenario, options);
   SimulationResult result;
   const double bound = options.EffectiveBound(params);
   observer.OnStart(stepper->state());
@@ -119,10 +119,14 @@ SimulationResult Simulate(const PlatoonParams& params, const Scenario& scenario,
       if (!trial.accepted) {
         ++result.stats.rejected_steps;
         h = trial.h_next;
+        if (observer.Done()) {  // an interruption acts between attempts too
+          stopped = true;
+          break;
+        }
         // A step size that no longer moves t (or is not a number) cannot recover: the error
         // control has failed on this problem, so the run ends at the step limit.
-        if (!(h > 0) || t + h == t || observer.Done()) {
-          if (!observer.Done()) result.status = SimulationStatus::kStepLimit;
+        if (!(h > 0) || t + h == t) {
+          result.status = SimulationStatus::kStepLimit;
           stopped = true;
           break;
         }
