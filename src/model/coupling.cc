@@ -20,8 +20,6 @@ Coupling::Coupling(const PlatoonParams& params)
       leader_(params.leader_coupling),
       scalars_{params.friction, params.gx, params.gv, params.rho_x, params.rho_v} {
   params.Validate();
-  boundary_ = ring_ ? std::vector<Neighbours>{{0, n_, 1}, {n_, n_ - 1, 0}}
-                    : std::vector<Neighbours>{{n_, n_ - 1, -1}};
   // The weights of a row with neighbours on both sides (the ring's rows are the same, with
   // leader_ = 0), whatever N is.
   interior_ = {scalars_.gx, scalars_.gv, scalars_.friction,
@@ -29,7 +27,12 @@ Coupling::Coupling(const PlatoonParams& params)
                LaplacianRow(Topology::kPath, 2, 1, scalars_.rho_v, leader_)};
   arrays_.diag = 1.0 + leader_;
   arrays_.leader = leader_;
-  if (uniform_) return;
+  if (!uniform_) FillArrays(params);
+  boundary_ = ring_ ? std::vector<Neighbours>{{0, n_, 1, row(0)}, {n_, n_ - 1, 0, row(n_)}}
+                    : std::vector<Neighbours>{{n_, n_ - 1, -1, row(n_)}};
+}
+
+void Coupling::FillArrays(const PlatoonParams& params) {
   const auto m = static_cast<std::size_t>(n_ + 1);
   for (auto* v : {&arrays_.gx, &arrays_.gv, &arrays_.friction, &arrays_.xl, &arrays_.xr,
                   &arrays_.vl, &arrays_.vr}) {

@@ -1,6 +1,7 @@
 #include "platoon/simulation/platoon_rhs.h"
 
 #include <algorithm>
+#include <type_traits>
 
 namespace platoon {
 namespace {
@@ -25,6 +26,25 @@ template <class Rows>
                                             bool third, const double* __restrict z,
                                             const double* __restrict v, const double* __restrict w,
                                             double* __restrict out) {
+  if constexpr (std::is_same_v<Rows, Coupling::UniformRows>) {
+    // Identical vehicles: the row's products are loop constants, kept in registers.
+    const CouplingRow& r = rows.row;
+    const double xl = r.gx * r.x.left, xd = r.gx * r.x.diag, xr = r.gx * r.x.right;
+    const double vl = r.gv * r.v.left, vd = r.gv * r.v.diag, vr = r.gv * r.v.right;
+    const double a = r.friction;
+    if (third) {
+      for (std::int64_t i = first; i <= last; ++i) {
+        out[i] = xl * z[i - 1] - xd * z[i] + xr * z[i + 1] + vl * v[i - 1] - vd * v[i] +
+                 vr * v[i + 1] - a * w[i];
+      }
+    } else {
+      for (std::int64_t i = first; i <= last; ++i) {
+        out[i] =
+            xl * z[i - 1] - xd * z[i] + xr * z[i + 1] + vl * v[i - 1] - vd * v[i] + vr * v[i + 1];
+      }
+    }
+    return;
+  }
   if (third) {
     for (std::int64_t i = first; i <= last; ++i) {
       const CouplingRow r = rows(i);
@@ -78,10 +98,13 @@ __attribute__((target_clones("avx2", "default"))) void PlatoonRhs::Evaluate(
       out[0] = leader.a;
     }
     // Row 1 reads the leader from the scenario, not from the state.
-    if (n >= 2) finish(1, c.row(1), Eps(c.row(1), z0, z[1], z[2], v0, v[1], v[2]));
+    if (n >= 2) {
+      const CouplingRow r1 = c.interior_row(1);
+      finish(1, r1, Eps(r1, z0, z[1], z[2], v0, v[1], v[2]));
+    }
   }
   for (const Coupling::Neighbours& b : c.BoundaryRows()) {
-    const CouplingRow r = c.row(b.i);
+    const CouplingRow& r = b.row;
     const double zl = !c.ring() && b.left == 0 ? z0 : z[b.left];
     const double vl = !c.ring() && b.left == 0 ? v0 : v[b.left];
     finish(b.i, r,

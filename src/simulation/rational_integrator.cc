@@ -186,7 +186,7 @@ class ErrorDynamics {
       }
     });
     for (const Coupling::Neighbours& b : coupling().BoundaryRows()) {
-      out[b.i] = row(coupling().row(b.i), b.i, b.left, b.right);
+      out[b.i] = row(b.row, b.i, b.left, b.right);
     }
     if (ring_) {
       ring_lu_.Solve(out);

@@ -63,12 +63,17 @@ class Coupling {
 
   // Row i in 0..N (see the file comment).
   CouplingRow row(std::int64_t i) const;
+  // Row i for an interior row 1 <= i <= N-1, without a call (the hot paths' form of row()).
+  CouplingRow interior_row(std::int64_t i) const {
+    return uniform_ ? interior_ : arrays_.Row(static_cast<std::size_t>(i));
+  }
 
   // The rows with dynamics are 0..N on the ring and 1..N on the path. Of those, the rows
   // 1..N-1 have their neighbours at i - 1 and i + 1 (on the path row 1's left neighbour is the
   // leader, entry 0); the others, the boundary rows, have these neighbours (right = -1: none):
   struct Neighbours {
     std::int64_t i, left, right;
+    CouplingRow row;  // row(i), kept so that kernels need no call per evaluation
   };
   // Path: {N, N-1, -1}. Ring: {0, N, 1} and {N, N-1, 0}.
   const std::vector<Neighbours>& BoundaryRows() const { return boundary_; }
@@ -83,11 +88,9 @@ class Coupling {
   [[gnu::always_inline]] inline void ForInterior(std::int64_t first, std::int64_t last,
                                                  Body&& body) const {
     if (uniform_) {
-      const CouplingRow r = interior_;
-      body(first, last, [r](std::int64_t) { return r; });
+      body(first, last, UniformRows{interior_});
     } else {
-      const Arrays* a = &arrays_;
-      body(first, last, [a](std::int64_t i) { return a->Row(static_cast<std::size_t>(i)); });
+      body(first, last, ArrayRows{&arrays_});
     }
   }
 
@@ -107,14 +110,15 @@ class Coupling {
   template <typename T, class Terms>
   void Assemble(const Terms& terms, T* sub, T* diag, T* sup) const {
     const std::int64_t first = ring_ ? 0 : 1;
-    for (std::int64_t i = first; i <= n_; ++i) {
-      const CouplingRow r = row(i);
+    const auto put = [&](std::int64_t i, const CouplingRow& r) {
       const BasicRowTerms<T> t = terms(r);
       const auto k = static_cast<std::size_t>(i - first);
       diag[k] = t.alpha + t.bx * r.x.diag + t.dv * r.v.diag;
       sub[k] = -(t.bx * r.x.left + t.dv * r.v.left);
       sup[k] = -(t.bx * r.x.right + t.dv * r.v.right);
-    }
+    };
+    for (std::int64_t i = 1; i < n_; ++i) put(i, interior_row(i));
+    for (const Neighbours& b : boundary_) put(b.i, b.row);
   }
 
  private:
@@ -127,6 +131,21 @@ class Coupling {
     }
   };
 
+ public:
+  // The two kinds of `rows` that ForInterior hands over: one row for every vehicle, or one per
+  // vehicle. A kernel may test for UniformRows to hoist the row's products out of its loop.
+  struct UniformRows {
+    CouplingRow row;
+    CouplingRow operator()(std::int64_t) const { return row; }
+  };
+  struct ArrayRows {
+    const Arrays* arrays;
+    CouplingRow operator()(std::int64_t i) const {
+      return arrays->Row(static_cast<std::size_t>(i));
+    }
+  };
+
+ private:
   std::int64_t n_;
   bool ring_;
   int order_;
@@ -137,6 +156,8 @@ class Coupling {
   CouplingRow interior_;  // identical vehicles: the row of every interior vehicle
   Arrays arrays_;         // per-vehicle rows 0..N (empty for identical vehicles)
   std::vector<Neighbours> boundary_;
+
+  void FillArrays(const PlatoonParams& params);
 };
 
 }  // namespace platoon
