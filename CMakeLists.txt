@@ -14,6 +14,14 @@ option(PLATOON_BUILD_APP "Build the platoon command line" ON)
 option(PLATOON_NATIVE "Optimize for the build machine's CPU (-march=native)" OFF)
 include(python/PlatoonPython.cmake)
 option(PLATOON_BUILD_PYTHON "Build the Python module (import platoon)" ${PLATOON_PYTHON_FOUND})
+# `platoon sweep --mpi` (the platoon::mpi layer), with Open MPI where it is installed.
+include(CheckLanguage)
+check_language(C)
+if(CMAKE_C_COMPILER)
+  enable_language(C)  # FindMPI's C component checks the MPI C library with a C compiler
+  find_package(MPI QUIET COMPONENTS C)
+endif()
+option(PLATOON_WITH_MPI "Build MPI sweeps (platoon sweep --mpi)" ${MPI_C_FOUND})
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

@@ -31,7 +31,9 @@ void FieldOptions::Register(CLI::App& app, const std::vector<FieldGroup>& groups
       continue;
     }
     const std::string key(info.name);
-    CLI::Option* opt = app.add_option(OptionName(info.name), values_[key], std::string(info.help));
+    CLI::Option* opt =
+        info.repeated ? app.add_option(OptionName(info.name), items_[key], std::string(info.help))
+                      : app.add_option(OptionName(info.name), values_[key], std::string(info.help));
     std::string default_text = GetField(defaults, info.name);
     if (default_text.empty()) default_text = "none";
     opt->default_str(default_text)->group(std::string(FieldGroupName(info.group)));
@@ -41,7 +43,13 @@ void FieldOptions::Register(CLI::App& app, const std::vector<FieldGroup>& groups
 
 void FieldOptions::Apply(SimulationSpec& spec) const {
   for (const auto& [key, opt] : options_) {
-    if (opt->count() > 0) SetField(spec, key, values_.at(key));
+    if (opt->count() == 0) continue;
+    const auto repeated = items_.find(key);
+    if (repeated == items_.end()) {
+      SetField(spec, key, values_.at(key));
+    } else {
+      for (const std::string& item : repeated->second) AddField(spec, key, item);
+    }
   }
 }
 

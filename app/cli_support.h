@@ -39,6 +39,7 @@ class FieldOptions {
 
  private:
   std::map<std::string, std::string> values_;
+  std::map<std::string, std::vector<std::string>> items_;  // repeated fields
   std::vector<std::pair<std::string, CLI::Option*>> options_;
 };
 

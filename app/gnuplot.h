@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <string>
 
+#include "platoon/commands/frequency.h"
+
 namespace platoon::cli {
 
 // Writes `<dir>/<name>.gp` that draws `body` (plot commands, data paths relative to `dir`)
@@ -13,5 +15,12 @@ namespace platoon::cli {
 void RenderFigure(const std::filesystem::path& dir, const std::string& name,
                   const std::string& caption, const std::string& body, int width = 900,
                   int height = 600);
+
+// The Bode plot of `frequency --plot`: magnitude [dB] (from ln |G|, so any magnitude can be
+// drawn) over phase [deg], one curve per vehicle, to `path` (.png or .svg, PlotExtension); the
+// data go inline in the script, and the image appears only when complete. Throws
+// std::runtime_error when gnuplot fails or is missing.
+void RenderBode(const std::string& path, const std::string& title,
+                const commands::BodeTable& table);
 
 }  // namespace platoon::cli

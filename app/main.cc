@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
 #include <iostream>
 #include <map>
 #include <stdexcept>
@@ -38,7 +39,17 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
   try {
-    for (const CLI::App* sub : app.get_subcommands()) return runners.at(sub->get_name())();
+    for (const CLI::App* sub : app.get_subcommands()) {
+      const int code = runners.at(sub->get_name())();
+      // What went to stdout (a CSV, a JSON summary) must have arrived: a full disk or a closed
+      // pipe is a failure, not a success with the data lost.
+      std::cout.flush();
+      if (!std::cout || std::fflush(stdout) != 0 || std::ferror(stdout)) {
+        std::cerr << "platoon: failure: writing standard output failed\n";
+        return kExitFailure;
+      }
+      return code;
+    }
   } catch (const std::invalid_argument& e) {
     std::cerr << "platoon: error: " << e.what() << "\n";
     return kExitBadInput;

@@ -22,7 +22,7 @@ namespace {
 using reproduction::CheckStatus;
 
 int RunReproduce(const reproduction::ReproductionOptions& options) {
-  const auto figures = reproduction::PaperFigures(options);
+  const auto figures = reproduction::ReproductionFigures(options);
   InstallInterruptHandler();
   reproduction::ReproductionHooks hooks;
   hooks.draw = [](const std::filesystem::path& dir, const reproduction::Plot& plot) {

@@ -25,6 +25,7 @@ int RunSimulate(const SimulateArgs& args) {
   args.options.Apply(request);
   const SimulationSpec& spec = request.spec;
   spec.Validate();
+  const PlatoonParams model = spec.ResolvedModel();
 
   const std::vector<double> times = SampleTimes(spec.t_end, spec.dt);
   std::optional<OutputFile> file;
@@ -35,13 +36,13 @@ int RunSimulate(const SimulateArgs& args) {
     writer = std::make_unique<CsvTrajectoryWriter>(*csv, spec.SelectedVehicles(), spec.quantities);
     writer->WriteHeader();
   }
-  Sampler sampler(spec.model, spec.scenario, times, [&](const StateView& state) {
+  Sampler sampler(model, spec.scenario, times, [&](const StateView& state) {
     if (writer) writer->WriteRow(state);
   });
   ProgressObserver progress(sampler, spec.t_end, "simulate");
   InstallInterruptHandler();
   const SimulationResult result =
-      Simulate(spec.model, spec.scenario, spec.t_end, spec.solver, progress);
+      Simulate(model, spec.scenario, spec.t_end, spec.solver, progress);
   if (Interrupted()) {
     std::cerr << "platoon: interrupted; no output written\n";
     return kExitInterrupted;

@@ -40,33 +40,52 @@ int RunStability(const StabilityArgs& args) {
     return kExitOk;
   }
   const PlatoonParams& p = report.params;
-  const StabilityConditions& c = report.conditions;
-  const double circular_max_real = report.circular_max_real;
   const std::optional<PathSpectrum>& path = report.path;
   const std::optional<std::string>& path_skipped = report.path_skipped;
   const std::optional<FlockProbe>& probe = report.flock;
+  const StabilityVerdict& poles = report.path_verdict;
 
   std::cout << fmt::format(
-      "platoon stability: N = {}, a = {}, gx = {}, gv = {}, rho_x = {}, rho_v = {}\n", p.n,
-      Num(p.friction), Num(p.gx), Num(p.gv), Num(p.rho_x), Num(p.rho_v));
-  std::cout << "verdict: " << c.verdict << "\n\n";
-  std::cout << "Theorem stability-3rd-order (circular system, all N):\n";
-  std::cout << fmt::format("  I    a > 0, gx > 0, gv > 0, a > gx/gv           {}{}\n",
-                           Holds(c.condition_i),
-                           p.gv > 0 ? fmt::format(" (gx/gv = {})", Num(p.gx / p.gv)) : "");
-  std::cout << fmt::format("  II   rho_x = 1/2                                {} (rho_x = {})\n",
-                           Holds(c.condition_ii), Num(p.rho_x));
+      "platoon stability: N = {}, a = {}, gx = {}, gv = {}, rho_x = {}, rho_v = {}{}\n", p.n,
+      Num(p.friction), Num(p.gx), Num(p.gv), Num(p.rho_x), Num(p.rho_v),
+      p.identical() ? "" : " (nominal; per-vehicle values differ)");
+  std::cout << fmt::format("stable: {} (by {})\n",
+                           report.stable ? (*report.stable ? "yes" : "no") : "undecided",
+                           report.stable_basis);
+  if (report.conditions) {
+    const StabilityConditions& c = *report.conditions;
+    std::cout << "verdict: " << c.verdict << "\n\n";
+    std::cout << "Theorem stability-3rd-order (circular system, all N):\n";
+    std::cout << fmt::format("  I    a > 0, gx > 0, gv > 0, a > gx/gv           {}{}\n",
+                             Holds(c.condition_i),
+                             p.gv > 0 ? fmt::format(" (gx/gv = {})", Num(p.gx / p.gv)) : "");
+    std::cout << fmt::format(
+        "  II   rho_x = 1/2                                {} (rho_x = {})\n",
+        Holds(c.condition_ii), Num(p.rho_x));
+    std::cout << fmt::format(
+        "  III  |1 - 2 rho_v| < (a gv - gx)/sqrt(2 gv^3)  {} (|1 - 2 rho_v| = {}, margin = {})\n",
+        Holds(c.condition_iii), Num(std::abs(c.beta_v)), Num(c.margin));
+    std::cout << fmt::format("  critical friction: {}\n",
+                             c.critical_friction ? Num(*c.critical_friction) : "none");
+    std::cout << fmt::format("  rho_v range for III: {}\n",
+                             c.rho_v_range ? fmt::format("({}, {})", Num(c.rho_v_range->first),
+                                                         Num(c.rho_v_range->second))
+                                           : "empty");
+  } else {
+    std::cout << "Theorem stability-3rd-order: does not apply (" << report.theorem_reason
+              << ")\n";
+  }
+  if (report.circular_max_real) {
+    std::cout << fmt::format("circular spectrum: max Re(nu) over modes m = 1..N = {}\n",
+                             Num(*report.circular_max_real));
+  } else {
+    std::cout << "circular spectrum: does not apply (" << report.circular_reason << ")\n";
+  }
   std::cout << fmt::format(
-      "  III  |1 - 2 rho_v| < (a gv - gx)/sqrt(2 gv^3)  {} (|1 - 2 rho_v| = {}, margin = {})\n",
-      Holds(c.condition_iii), Num(std::abs(c.beta_v)), Num(c.margin));
-  std::cout << fmt::format("  critical friction: {}\n",
-                           c.critical_friction ? Num(*c.critical_friction) : "none");
-  std::cout << fmt::format(
-      "  rho_v range for III: {}\n",
-      c.rho_v_range ? fmt::format("({}, {})", Num(c.rho_v_range->first), Num(c.rho_v_range->second))
-                    : "empty");
-  std::cout << fmt::format("circular spectrum: max Re(nu) over modes m = 1..N = {}\n",
-                           Num(circular_max_real));
+      "path poles ({}): {}{}\n", poles.method,
+      poles.stable ? (*poles.stable ? "all in the open left half plane" : "NOT all stable")
+                   : "undecided",
+      poles.reason.empty() ? "" : " (" + poles.reason + ")");
   if (path) {
     std::cout << fmt::format(
         "path spectrum ({} eigenvalues, dense): max Re = {} (non-normal: eigenvalues do not "
@@ -74,6 +93,9 @@ int RunStability(const StabilityArgs& args) {
         path->eigenvalues.size(), Num(path->max_real));
   } else {
     std::cout << "path spectrum: skipped (" << *path_skipped << ")\n";
+  }
+  if (!report.flock_reason.empty()) {
+    std::cout << "flock probe: not run (" << report.flock_reason << ")\n";
   }
   if (probe) {
     std::cout << fmt::format("flock probe (leader step, max_t |z_0 - z_N|): {}\n", probe->growth);
@@ -103,8 +125,10 @@ Runner AddStabilityCommand(CLI::App& app) {
   const auto own = [](const OptionInfo& o) { return o.group.empty(); };
   args->options.Register(*cmd, commands::StabilityOptions(), model);
   cmd->add_flag("--json", args->json,
-                "print stable, conditions {I, II, III}, margin, critical_friction, rho_v_range, "
-                "circular_max_real, path_max_real [, path_skipped] [, flock] as JSON");
+                "print stable, stable_basis, conditions {I, II, III}, margin, critical_friction, "
+                "rho_v_range [, theorem_reason], circular_max_real [, circular_reason], "
+                "path_stable, path_unstable_poles, path_max_real [, path_skipped] [, flock] as "
+                "JSON");
   args->options.Register(*cmd, commands::StabilityOptions(), own);
   cmd->footer(std::string(help.footer));
   return [args]() { return RunStability(*args); };

@@ -1,6 +1,8 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <exception>
 #include <iostream>
 #include <memory>
 
@@ -11,6 +13,9 @@
 #include "platoon/common/csv_table.h"
 #include "platoon/common/validation.h"
 #include "platoon/study/sweep.h"
+#if PLATOON_WITH_MPI
+#include "platoon/mpi/sweep.h"
+#endif
 
 namespace platoon::cli {
 namespace {
@@ -18,31 +23,12 @@ namespace {
 struct SweepArgs {
   CommandOptions<commands::SweepRequest> options;
   bool json = false;
+  bool mpi = false;
 };
 
-int RunSweepCommand(const SweepArgs& args) {
-  commands::SweepRequest request;
-  args.options.Apply(request);
-  const SweepSpec spec = commands::MakeSweepSpec(request, /*require_out=*/true);
-
-  InstallInterruptHandler();
-  const bool tty = ::isatty(STDERR_FILENO) != 0;
-  const auto progress = [&](const SweepProgress& p) {
-    const double pct = 100.0 * static_cast<double>(p.done) / static_cast<double>(p.total);
-    if (tty) {
-      const int width = 30;
-      const int filled = static_cast<int>(width * p.done / std::max<std::int64_t>(1, p.total));
-      fmt::print(stderr, "\rsweep [{}{}] {}/{} ({:.0f}%), {:.0f} s elapsed, ETA {:.0f} s ",
-                 std::string(filled, '#'), std::string(width - filled, '.'), p.done, p.total, pct,
-                 p.elapsed_seconds, p.eta_seconds);
-    } else {
-      fmt::print(stderr, "sweep: {}/{} points ({:.0f}%), {:.1f} s elapsed, ETA {:.1f} s\n", p.done,
-                 p.total, pct, p.elapsed_seconds, p.eta_seconds);
-    }
-  };
-  const SweepOutcome o =
-      RunSweep(spec, request.out, request.resume, progress, [] { return Interrupted(); });
-  if (tty) fmt::print(stderr, "\n");
+// What the sweep did, on stderr (and the --json summary on stdout), as the exit code.
+int ReportSweep(const SweepArgs& args, const commands::SweepRequest& request,
+                const SweepOutcome& o) {
   for (const auto& [metric, reason] : o.not_applicable)
     fmt::print(stderr, "sweep: {} left empty where it does not apply: {}\n", metric, reason);
   for (const PointFailure& f : o.failed)
@@ -65,6 +51,92 @@ int RunSweepCommand(const SweepArgs& args) {
   return kExitOk;
 }
 
+#if PLATOON_WITH_MPI
+// Every rank parses the same command line and runs this; rank 0 alone writes the CSV, the
+// messages and the summary. Each rank ends with the same exit code, rank 0's.
+int RunMpiSweepCommand(const SweepArgs& args) {
+  const mpi::Session session;
+  int code = kExitOk;
+  try {
+    commands::SweepRequest request;
+    SweepSpec spec;
+    std::exception_ptr invalid;
+    try {
+      args.options.Apply(request);
+      spec = commands::MakeSweepSpec(request, /*require_out=*/true);
+    } catch (...) {
+      invalid = std::current_exception();
+    }
+    session.Agree(invalid);
+    InstallInterruptHandler();
+    // Big jobs finish thousands of points a second: one line a second at most (a log file).
+    const bool tty = ::isatty(STDERR_FILENO) != 0;
+    auto last = std::chrono::steady_clock::time_point{};
+    const auto progress = [&](const SweepProgress& p) {
+      const auto now = std::chrono::steady_clock::now();
+      if (p.done < p.total && now - last < std::chrono::milliseconds(tty ? 100 : 1000)) return;
+      last = now;
+      const double rate =
+          static_cast<double>(p.done - p.reused) / std::max(p.elapsed_seconds, 1e-9);
+      fmt::print(stderr, "{}sweep: {}/{} points ({:.0f}%), {:.1f} points/s, ETA {:.0f} s{}",
+                 tty ? "\r" : "", p.done, p.total,
+                 100.0 * static_cast<double>(p.done) / static_cast<double>(p.total), rate,
+                 p.eta_seconds, tty ? " " : "\n");
+    };
+    mpi::MpiEvaluatorOptions options;
+    options.threads = spec.threads;
+    const SweepOutcome o = mpi::RunSweep(session, spec, request.out, request.resume, options,
+                                         progress, [] { return Interrupted(); });
+    if (session.root()) {
+      if (tty) fmt::print(stderr, "\n");
+      code = ReportSweep(args, request, o);
+    }
+  } catch (const std::invalid_argument& e) {
+    if (session.root()) std::cerr << "platoon: error: " << e.what() << "\n";
+    code = kExitBadInput;
+  } catch (const std::exception& e) {
+    if (session.root()) std::cerr << "platoon: failure: " << e.what() << "\n";
+    code = kExitFailure;
+  }
+  return session.Broadcast(code);
+}
+#endif
+
+int RunSweepCommand(const SweepArgs& args) {
+  if (args.mpi) {
+#if PLATOON_WITH_MPI
+    return RunMpiSweepCommand(args);
+#else
+    ThrowInvalid("mpi", "true",
+                 "this platoon is built without MPI (PLATOON_WITH_MPI=OFF); rebuild it with "
+                 "Open MPI installed");
+#endif
+  }
+  commands::SweepRequest request;
+  args.options.Apply(request);
+  const SweepSpec spec = commands::MakeSweepSpec(request, /*require_out=*/true);
+
+  InstallInterruptHandler();
+  const bool tty = ::isatty(STDERR_FILENO) != 0;
+  const auto progress = [&](const SweepProgress& p) {
+    const double pct = 100.0 * static_cast<double>(p.done) / static_cast<double>(p.total);
+    if (tty) {
+      const int width = 30;
+      const int filled = static_cast<int>(width * p.done / std::max<std::int64_t>(1, p.total));
+      fmt::print(stderr, "\rsweep [{}{}] {}/{} ({:.0f}%), {:.0f} s elapsed, ETA {:.0f} s ",
+                 std::string(filled, '#'), std::string(width - filled, '.'), p.done, p.total, pct,
+                 p.elapsed_seconds, p.eta_seconds);
+    } else {
+      fmt::print(stderr, "sweep: {}/{} points ({:.0f}%), {:.1f} s elapsed, ETA {:.1f} s\n", p.done,
+                 p.total, pct, p.elapsed_seconds, p.eta_seconds);
+    }
+  };
+  const SweepOutcome o =
+      RunSweep(spec, request.out, request.resume, progress, [] { return Interrupted(); });
+  if (tty) fmt::print(stderr, "\n");
+  return ReportSweep(args, request, o);
+}
+
 }  // namespace
 
 Runner AddSweepCommand(CLI::App& app) {
@@ -76,6 +148,11 @@ Runner AddSweepCommand(CLI::App& app) {
   args->options.Register(*cmd, commands::SweepOptions(), own);
   for (const char* name : {"param", "values", "out"}) args->options.option(name)->required();
   cmd->add_flag("--json", args->json, "print a JSON summary on stdout");
+  // How the process runs, not what it computes: like --json, no field of the request (the
+  // Python module has no MPI).
+  cmd->add_flag("--mpi", args->mpi,
+                "distribute the points over the ranks of an MPI job (mpirun -n K platoon sweep "
+                "--mpi ...): rank 0 writes the CSV; --threads per rank");
   args->options.Register(*cmd, commands::SweepOptions(), model);
   return [args]() { return RunSweepCommand(*args); };
 }

@@ -67,6 +67,16 @@ int RunTransient(const TransientArgs& args) {
     return kExitInterrupted;
   }
   if (args.json) std::cout << commands::ToJson(request, run).dump(2) << '\n';
+  // A run that diverged or hit the step limit measured nothing: exit 3, as simulate does.
+  for (const commands::TransientPoint& point : run.points) {
+    const SimulationStatus status = point.report.measured.status;
+    if (status != SimulationStatus::kCompleted) {
+      std::cerr << fmt::format("platoon: transient at N = {} ended {}; E, T and A are not "
+                               "measured\n",
+                               point.n, StatusName(status));
+      return kExitNumerical;
+    }
+  }
   return kExitOk;
 }
 

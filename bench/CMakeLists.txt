@@ -15,3 +15,12 @@ target_link_libraries(platoon_bench_python_overhead PRIVATE platoon::platoon pla
 add_executable(platoon_bench_frequency bench_frequency.cc)
 target_link_libraries(platoon_bench_frequency PRIVATE platoon::platoon benchmark::benchmark
                                                       benchmark::benchmark_main platoon_warnings)
+add_executable(platoon_bench_heterogeneous bench_heterogeneous.cc)
+target_link_libraries(platoon_bench_heterogeneous PRIVATE platoon::platoon benchmark::benchmark
+                                                          benchmark::benchmark_main
+                                                          platoon_warnings)
+# MPI scheduling overhead per point (run by bench/mpi_sweep.sh under mpirun -n 2).
+if(PLATOON_WITH_MPI)
+  add_executable(platoon_bench_mpi_scheduling bench_mpi_scheduling.cc)
+  target_link_libraries(platoon_bench_mpi_scheduling PRIVATE platoon::mpi platoon_warnings)
+endif()

@@ -1,12 +1,13 @@
-# platoon_layer(NAME LAYERS lower... [PUBLIC_LIBS ...] [PRIVATE_LIBS ...])
+# platoon_layer(NAME LAYERS lower... [PUBLIC_LIBS ...] [PRIVATE_LIBS ...] [APART])
 #
 # One library target per layer (platoon_<NAME>, exported as platoon::<NAME>) built from
 # src/<NAME>/*.cc. Dependencies point one way: a layer links the layers listed in LAYERS and,
 # while building, sees the headers of exactly those layers and its own. Each layer gets a
 # staged include root in the build tree whose platoon/ folder links only to the allowed
-# include/platoon/<layer> folders, so a wrong-way #include fails to compile.
+# include/platoon/<layer> folders, so a wrong-way #include fails to compile. An APART layer
+# (mpi) stays out of platoon::platoon and the installed package: only its users link it.
 function(platoon_layer name)
-  cmake_parse_arguments(ARG "" "" "LAYERS;PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "APART" "" "LAYERS;PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})
   set(target platoon_${name})
   file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${name}/*.cc)
   add_library(${target} ${sources})
@@ -31,5 +32,7 @@ function(platoon_layer name)
   if(PLATOON_NATIVE)
     target_compile_options(${target} PRIVATE -march=native)
   endif()
-  set_property(GLOBAL APPEND PROPERTY PLATOON_LAYER_TARGETS ${target})
+  if(NOT ARG_APART)
+    set_property(GLOBAL APPEND PROPERTY PLATOON_LAYER_TARGETS ${target})
+  endif()
 endfunction()

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "gnuplot.h"
+#include "platoon/commands/frequency.h"
 #include "platoon/commands/optimize.h"
 #include "platoon/commands/reproduce.h"
 #include "platoon/commands/simulate.h"
@@ -382,6 +383,25 @@ py::dict Waves(const py::kwargs& kwargs) {
   return out;
 }
 
+py::dict Frequency(const py::kwargs& kwargs) {
+  const commands::FrequencyRequest request =
+      BuildRequest("frequency", commands::FrequencyOptionsTable(), kwargs);
+  // The Bode plot is drawn by gnuplot, as on the command line (app/gnuplot.cc).
+  commands::FrequencyRun run = Released([&](const Stop& stop) {
+    return commands::RunFrequency(request, /*bode=*/true, cli::RenderBode, stop);
+  });
+  py::dict out = ToDict(commands::ToJson(request, run));
+  if (run.growth_mode) return out;
+  commands::BodeTable& b = run.bode;
+  const auto rows = static_cast<py::ssize_t>(b.omega.size());
+  const auto columns = static_cast<py::ssize_t>(b.vehicles.size());
+  out["vehicles"] = OwnedArray(std::move(b.vehicles), {columns});
+  out["omega"] = OwnedArray(std::move(b.omega), {rows});
+  out["mag"] = OwnedArray(std::move(b.mag), {rows, columns});
+  out["phase"] = OwnedArray(std::move(b.phase), {rows, columns});
+  return out;
+}
+
 py::object Transient(const py::kwargs& kwargs) {
   const commands::TransientRequest request =
       BuildRequest("transient", commands::TransientOptionsTable(), kwargs);
@@ -402,7 +422,7 @@ py::dict Sweep(const py::kwargs& kwargs) {
   const commands::SweepRequest request = BuildRequest("sweep", commands::SweepOptions(), kwargs);
   commands::SweepRun run =
       ReleasedWatched([&](const Stop& stop) { return commands::RunSweepRequest(request, stop); });
-  py::dict out = ToDict(commands::SweepJson(request, run.outcome));
+  py::dict out = ToDict(commands::SweepJson(request, run.outcome, &run.columns));
   for (commands::SweepColumnData& column : run.columns) {
     const auto rows = static_cast<py::ssize_t>(column.numbers.size() + column.texts.size());
     if (column.integer) {
@@ -551,6 +571,16 @@ PYBIND11_MODULE(_core, m) {
                   "[vehicles/s] (NaN at phi = 0) and damping Re(nu) [1/s] (modes, roots), roots "
                   "sorted by real part, descending.")
             .c_str());
+  m.def("frequency", &python::Frequency,
+        Docstring(commands::FrequencyHelp(), commands::FrequencyOptionsTable(),
+                  "the dict of `platoon frequency --json` (n, input, output, stable, "
+                  "hinf_norm, peak_frequency, per_vehicle, local_string_stable for output gap, "
+                  "reason when there is no norm, omega_min, omega_max, points, out, plot) and "
+                  "the Bode data as numpy arrays: omega (points,) [rad/s], vehicles (the "
+                  "vehicle of each column), mag |G_i(j omega)| and phase [deg] (points, "
+                  "vehicles), the values of the CSV of `out`. With n_list the dict of "
+                  "{points, growth} only.")
+            .c_str());
   m.def("transient", &python::Transient,
         Docstring(commands::TransientHelp(), commands::TransientOptionsTable(),
                   "the dict of `platoon transient --json` ({predicted, measured, "
@@ -581,6 +611,7 @@ PYBIND11_MODULE(_core, m) {
   tables["simulate"] = OptionList(commands::SimulateOptions());
   tables["stability"] = OptionList(commands::StabilityOptions());
   tables["waves"] = OptionList(commands::WavesOptions());
+  tables["frequency"] = OptionList(commands::FrequencyOptionsTable());
   tables["transient"] = OptionList(commands::TransientOptionsTable());
   tables["optimize"] = OptionList(commands::OptimizeOptions());
   tables["sweep"] = OptionList(commands::SweepOptions());

@@ -19,3 +19,13 @@ get_property(layer_targets GLOBAL PROPERTY PLATOON_LAYER_TARGETS)
 target_link_libraries(platoon INTERFACE ${layer_targets})
 target_include_directories(platoon INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+
+# MPI sweeps for the CLI, beside app and python: not part of platoon::platoon nor of the
+# installed package, so that nothing else links MPI.
+if(PLATOON_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  platoon_layer(mpi LAYERS common model linalg simulation analysis design study
+                PUBLIC_LIBS MPI::MPI_C APART)
+  # The C API only: mpi.h would otherwise pull in the (removed from MPI-3) C++ bindings.
+  target_compile_definitions(platoon_mpi PUBLIC OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+endif()

@@ -4,6 +4,8 @@ include(GoogleTest)
 file(GLOB_RECURSE PLATOON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 # tests/install/consumer is a separate project, built against an installed platoon.
 list(FILTER PLATOON_TEST_SOURCES EXCLUDE REGEX "/install/consumer/")
+# tests/mpi runs under mpirun, in its own programs (below).
+list(FILTER PLATOON_TEST_SOURCES EXCLUDE REGEX "/mpi/")
 add_executable(platoon_tests ${PLATOON_TEST_SOURCES})
 target_include_directories(platoon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(platoon_tests PRIVATE platoon::platoon GTest::gtest GTest::gmock
@@ -12,6 +14,7 @@ target_compile_definitions(platoon_tests PRIVATE
   PLATOON_CLI_PATH="$<TARGET_FILE:platoon_cli>"
   PLATOON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(platoon_tests platoon_cli)
+target_compile_definitions(platoon_tests PRIVATE PLATOON_WITH_MPI=$<BOOL:${PLATOON_WITH_MPI}>)
 gtest_discover_tests(platoon_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # find_package(platoon) from an installed tree, by a project outside this one.
@@ -41,3 +44,22 @@ add_test(NAME ReportBrowserTest.RendersInHeadlessChromium
                  --screenshot ${CMAKE_CURRENT_BINARY_DIR}/report.png)
 set_tests_properties(ReportBrowserTest.RendersInHeadlessChromium
                      PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# MPI sweeps on one machine: mpirun --oversubscribe, allowed as root (CI containers).
+if(PLATOON_WITH_MPI)
+  set(PLATOON_MPIRUN_ENV OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1)
+  add_executable(platoon_mpi_tests mpi/mpi_evaluator_test.cc)
+  target_link_libraries(platoon_mpi_tests PRIVATE platoon::mpi GTest::gtest platoon_warnings)
+  add_test(NAME MpiEvaluatorTest.ThreeRanks
+           COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 3
+                   $<TARGET_FILE:platoon_mpi_tests>)
+  set_tests_properties(MpiEvaluatorTest.ThreeRanks PROPERTIES TIMEOUT 120
+                       ENVIRONMENT "${PLATOON_MPIRUN_ENV}")
+  foreach(case same_bytes singleton kill_resume bad_input)
+    add_test(NAME MpiSweepTest.${case}
+             COMMAND ${PLATOON_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_sweep_test.py
+                     --platoon $<TARGET_FILE:platoon_cli> --mpirun ${MPIEXEC_EXECUTABLE} ${case})
+    set_tests_properties(MpiSweepTest.${case} PROPERTIES TIMEOUT 300
+                         ENVIRONMENT "${PLATOON_MPIRUN_ENV}")
+  endforeach()
+endif()

@@ -7,7 +7,8 @@ import pytest
 
 import platoon
 
-COMMANDS = ["simulate", "stability", "waves", "transient", "optimize", "sweep", "reproduce"]
+COMMANDS = ["simulate", "stability", "waves", "frequency", "transient", "optimize", "sweep",
+            "reproduce"]
 
 
 def items(doc):
@@ -33,7 +34,7 @@ def test_help_lists_every_cli_option_with_its_default(cli, command):
                          help_text, re.M)
     assert options
     for name, _type, default in options:
-        if name in ("--help", "--json"):
+        if name in ("--help", "--json", "--mpi"):  # how the CLI runs; the module has no MPI
             continue
         key = name.lstrip("-").replace("-", "_")
         line = doc.get(key)

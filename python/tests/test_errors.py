@@ -23,13 +23,23 @@ import platoon
     ("simulate", dict(quantities="e,q"), 'quantities = "q" is invalid'),
     ("simulate", dict(scenario_file="/nonexistent/s.toml"), "cannot be read"),
     ("stability", dict(rho_x=1.5), "rho_x = 1.5 is invalid"),
-    ("stability", dict(order=2), "order = 2 is invalid"),
     ("stability", dict(flock_n=[50, 20]), "flock_n = [50, 20] is invalid"),
     ("stability", dict(path_cap=0), "path_cap = 0 is invalid"),
     ("stability", dict(flock=1), 'flock = "1" is invalid: must be true or false'),
     ("waves", dict(n=0), "n = 0 is invalid"),
     ("waves", dict(gx=float("inf")), "gx = inf is invalid"),
     ("waves", dict(out="/nonexistent/dir/w.csv"), "out"),
+    ("frequency", dict(input="follower"), 'input = "follower" is invalid'),
+    ("frequency", dict(input="disturbance:0"), 'input = "disturbance:0" is invalid'),
+    ("frequency", dict(output="velocity"), 'output = "velocity" is invalid'),
+    ("frequency", dict(omega="1:0.5:10"), 'omega = "1:0.5:10" is invalid: LO must be < HI'),
+    ("frequency", dict(omega="0:1:10"), 'omega = "0:1:10" is invalid'),
+    ("frequency", dict(omega="0.1:1:1"), "COUNT must be a whole number"),
+    ("frequency", dict(vehicles=[1, 300]), 'vehicles = "1,300" is invalid'),
+    ("frequency", dict(plot="bode.pdf"), 'plot = "bode.pdf" is invalid: must end in .png or .svg'),
+    ("frequency", dict(stability="eigen"), 'stability = "eigen" is invalid'),
+    ("frequency", dict(n_list="10,0"), "n_list = 0 is invalid"),
+    ("frequency", dict(gx=float("nan")), "gx = nan is invalid"),
     ("transient", dict(n_list="10,0"), "n_list = 0 is invalid"),
     ("transient", dict(amplitudes=0), "amplitudes = 0 is invalid"),
     ("transient", dict(topology="circular"), 'topology = "circular" is invalid'),
@@ -58,8 +68,8 @@ def test_messages_are_the_cli_messages(cli):
         assert done.stderr.strip() == f"platoon: error: {error.value}"
 
 
-@pytest.mark.parametrize("command", ["simulate", "stability", "waves", "transient", "optimize",
-                                     "sweep", "reproduce"])
+@pytest.mark.parametrize("command", ["simulate", "stability", "waves", "frequency", "transient",
+                                     "optimize", "sweep", "reproduce"])
 def test_unknown_keyword_raises_type_error_naming_it(command):
     with pytest.raises(TypeError, match="fricton"):
         getattr(platoon, command)(fricton=2)

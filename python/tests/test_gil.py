@@ -2,7 +2,14 @@
 A timing test: it runs alone (CTest RUN_SERIAL), takes the best of a few tries, and is skipped
 with PLATOON_SKIP_TIMING=1, on fewer than two cores, or when other work (other processes, or
 the hypervisor's steal time, from /proc/stat) took more than a fifth of the machine during
-every try; test_python_runs_while_the_library_computes checks the release without timing."""
+every try; test_python_runs_while_the_library_computes checks the release without timing.
+
+To confirm the speed-up where this test skipped (a loaded CI machine), run it, or
+bench/python_gil.py (which prints every round with the other work's share), on a quiet machine:
+
+    PYTHONPATH=build/python /usr/bin/python3 -m pytest -rs python/tests/test_gil.py
+    PYTHONPATH=build/python /usr/bin/python3 bench/python_gil.py --build build
+"""
 
 import os
 import threading

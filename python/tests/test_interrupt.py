@@ -16,6 +16,8 @@ LONG_RUNS = {
     # The sweep polls between points (a few tenths of a second each here).
     "sweep": "platoon.sweep(param='n', values='500:2500:201', metrics='total_abs_error')",
     "stability": "platoon.stability(n=20, no_path=True, flock_n=[20000, 40000, 80000])",
+    # The growth polls between sizes (about 0.1 s each at N ~ 10^5).
+    "frequency": "platoon.frequency(n_list='50000:100000:401')",
 }
 
 

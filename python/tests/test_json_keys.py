@@ -13,9 +13,10 @@ import platoon
 EXTRA = {
     "simulate": {"t", "vehicles", "e", "x", "v"},
     "waves": {"m", "phi", "velocity", "damping"},
+    "frequency": {"vehicles", "omega", "mag", "phase"},
 }
 # Values that differ between two runs (timings) or by design (Python samples into memory).
-VOLATILE = {"wall_seconds", "samples", "out"}
+VOLATILE = {"wall_seconds", "seconds_per_point", "samples", "out"}
 
 
 def assert_same_keys(cli, py, path="", values=True):
@@ -64,6 +65,12 @@ CASES = [
     ("stability", dict(n=20, no_path=True, gv=0)),
     ("waves", dict(n=40)),
     ("waves", dict(n=12, order=2)),
+    ("frequency", dict(n=40, vehicles=[10, 40])),
+    ("frequency", dict(n=20, output="gap")),
+    ("frequency", dict(n=30, friction=0.6)),
+    ("frequency", dict(n=25, leader_coupling=0.3, output="error", vehicles="all")),
+    ("frequency", dict(topology="circular", n=30, input="disturbance:0", output="gap")),
+    ("frequency", dict(rho_x=0.5, rho_v=0.5, n_list=[50, 100, 200])),
     ("transient", dict(n=30)),
     ("transient", dict(n_list=[10, 20])),
     ("transient", dict(n=20, order=2, integrator="dopri5")),

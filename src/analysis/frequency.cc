@@ -82,8 +82,12 @@ struct RowAt {
   cd diag, sub, sup, alpha;
 };
 
+// `alpha` is the row's sum diag + sub + sup, the part that the structured recurrences keep
+// apart from the neighbours' weights: the vehicle's alpha(s), plus with leader coupling the
+// leader's weights gx W + s gv W (the diagonal's extra W that no neighbour balances).
 inline RowAt RowOf(const TransferFunction::Rows& r, int order, std::size_t k, cd s) {
-  const cd alpha = AlphaOf(order, order == 3 ? r.friction[k] : 0.0, s);
+  cd alpha = AlphaOf(order, order == 3 ? r.friction[k] : 0.0, s);
+  if (r.leader_coupled) alpha += r.kx_leader[k] + s * r.kv_leader[k];
   return {alpha + r.kx_diag[k] + s * r.kv_diag[k], r.kx_sub[k] + s * r.kv_sub[k],
           r.kx_sup[k] + s * r.kv_sup[k], alpha};
 }
@@ -170,13 +174,6 @@ std::string_view FrequencyOutputName(FrequencyOutput output) {
 }
 
 Applicability FrequencyResponseApplies(const PlatoonParams& params, const FrequencyInput& input) {
-  if (params.leader_coupling != 0.0) {
-    return Applicability::No(
-        "leader_coupling", FormatNumber(params.leader_coupling),
-        "the transfer functions are derived for nearest-neighbour coupling (leader_coupling = "
-        "0): their recurrences use that each row's diagonal balances its two neighbours' "
-        "weights, and the leader then enters row 1 only");
-  }
   if (params.topology == Topology::kCircular) {
     if (input.kind == FrequencyInput::Kind::kLeader) {
       return Applicability::No("input", "\"leader\"",
@@ -253,6 +250,18 @@ TransferFunction::TransferFunction(const PlatoonParams& params, FrequencyInput i
         return Coupling::RowTerms{r.friction, 0.0, 0.0};
       },
       unused_sub, rows_.friction, unused_sup);
+  // The leader's weights gx_i W and gv_i W of every follower row (path only): they add to the
+  // row sums, and with the leader input they are the right-hand side's entries beyond row 1.
+  rows_.leader_coupled = coupling.leader_coupling() != 0.0;
+  if (rows_.leader_coupled) {
+    rows_.kx_leader.resize(rows);
+    rows_.kv_leader.resize(rows);
+    for (std::int64_t i = 1; i <= n; ++i) {
+      const CouplingRow r = coupling.row(i);
+      rows_.kx_leader[static_cast<std::size_t>(i - 1)] = r.gx * r.x.leader;
+      rows_.kv_leader[static_cast<std::size_t>(i - 1)] = r.gv * r.v.leader;
+    }
+  }
 
   // Pole bound: for |s| > R, ||s^-order (P(s) - s^order I)||_inf <= alpha / |s| + beta / |s|^2
   // + gamma / |s|^3 < 1 (order 3; order 2 without the friction), so P(s) is nonsingular.
@@ -294,6 +303,16 @@ TransferFunction::TransferFunction(const PlatoonParams& params, FrequencyInput i
 
 cd TransferFunction::Sigma(cd s) const { return order_ == 3 ? s : cd(1.0); }
 
+bool TransferFunction::FullColumnInput() const {
+  return !ring_ && rows_.leader_coupled && input_.kind == FrequencyInput::Kind::kLeader;
+}
+
+cd TransferFunction::FromBandedSolve(cd s, std::int64_t vehicle) const {
+  std::vector<cd> all;
+  if (!EvaluateAll(s, all)) return {kInf, 0.0};
+  return all[static_cast<std::size_t>(vehicle - first_vehicle())];
+}
+
 cd TransferFunction::HighFrequencyLimit(std::int64_t vehicle) const {
   if (input_.kind != FrequencyInput::Kind::kLeader) return 0.0;
   if (output_ == FrequencyOutput::kError) return 1.0;
@@ -326,9 +345,15 @@ bool TransferFunction::EvaluateAll(cd s, std::vector<cd>& out) const {
   const cd sigma = Sigma(s);
   if (!ring_) {
     const bool leader = input_.kind == FrequencyInput::Kind::kLeader;
-    // The leader's Z_0 = 1 enters row 1 through its left-neighbour entry.
+    // The leader's Z_0 = 1 enters row 1 through its left-neighbour entry, and with leader
+    // coupling every row through its leader weights.
     if (leader) {
       z[0] = -p.sub[0];
+      if (rows_.leader_coupled) {
+        for (std::size_t k = 0; k < z.size(); ++k) {
+          z[k] += rows_.kx_leader[k] + s * rows_.kv_leader[k];
+        }
+      }
     } else {
       z[static_cast<std::size_t>(input_.vehicle - 1)] = sigma;
     }
@@ -430,6 +455,10 @@ struct LaneS {
   // alpha = s^3 + a s^2 (order 3) or s^2.
   out.alpha.re = order == 3 ? s.s3.re + a * s.s2.re : s.s2.re;
   out.alpha.im = order == 3 ? s.s3.im + a * s.s2.im : s.s2.im;
+  if (r.leader_coupled) {  // the row sum, as in RowOf
+    out.alpha.re += r.kx_leader[k] + s.s.re * r.kv_leader[k];
+    out.alpha.im += s.s.im * r.kv_leader[k];
+  }
   out.sub.re = xs + s.s.re * vs;
   out.sub.im = s.s.im * vs;
   out.sup.re = xu + s.s.re * vu;
@@ -683,7 +712,7 @@ cd TransferFunction::PathDeterminant(cd s, std::int64_t* exponent) const {
 
 void TransferFunction::LogMagnitudes(const double* omega, std::int64_t count, std::int64_t vehicle,
                                      double* out) const {
-  if (ring_) {
+  if (ring_ || FullColumnInput()) {
     for (std::int64_t i = 0; i < count; ++i) out[i] = LogMagnitude(omega[i], vehicle);
     return;
   }
@@ -703,8 +732,8 @@ void TransferFunction::LogMagnitudes(const double* omega, std::int64_t count, st
 void TransferFunction::ScreenLogMagnitudes(const double* omega, std::int64_t count,
                                            std::int64_t vehicle, double* out) const {
   const std::int64_t n = params_.n;
-  const bool closed =
-      !ring_ && uniform_ && n >= 2 && vehicle == n && input_.kind == FrequencyInput::Kind::kLeader;
+  const bool closed = !ring_ && uniform_ && n >= 2 && vehicle == n &&
+                      input_.kind == FrequencyInput::Kind::kLeader && !FullColumnInput();
   if (!closed) {
     LogMagnitudes(omega, count, vehicle, out);
     return;
@@ -774,6 +803,7 @@ cd TransferFunction::RingEntry(cd s, std::int64_t k) const {
 
 cd TransferFunction::Evaluate(cd s, std::int64_t vehicle) const {
   if (ring_) return RingEntry(s, vehicle);
+  if (FullColumnInput()) return FromBandedSolve(s, vehicle);
   std::int64_t e = 0;
   cd m;
   PathEntries(&s, 1, vehicle, &m, &e);
@@ -783,6 +813,11 @@ cd TransferFunction::Evaluate(cd s, std::int64_t vehicle) const {
 cd TransferFunction::Log(double omega, std::int64_t vehicle) const {
   const cd s(0.0, omega);
   if (ring_) return std::log(RingEntry(s, vehicle));
+  if (FullColumnInput()) {
+    const cd g = FromBandedSolve(s, vehicle);
+    if (!std::isfinite(std::abs(g))) return {kInf, 0.0};
+    return std::log(g);
+  }
   std::int64_t e = 0;
   cd m;
   PathEntries(&s, 1, vehicle, &m, &e);
@@ -798,6 +833,18 @@ void TransferFunction::GapRatioLogs(double omega, std::vector<double>& out) cons
   const std::int64_t n = params_.n;
   out.assign(static_cast<std::size_t>(std::max<std::int64_t>(n - 1, 0)), 0.0);
   const cd s(0.0, omega);
+  if (FullColumnInput()) {
+    // The gaps of every vehicle from one banded solve (this is the gap output's function).
+    std::vector<cd> gaps;
+    if (!EvaluateAll(s, gaps)) {
+      std::fill(out.begin(), out.end(), kInf);
+      return;
+    }
+    for (std::size_t k = 1; k < gaps.size(); ++k) {
+      out[k - 1] = std::log(std::abs(gaps[k])) - std::log(std::abs(gaps[k - 1]));
+    }
+    return;
+  }
   // G_k / G_{k-1} = -sub_{k-1} gamma_k / gamma_{k-1} (PathEntries' downstream gap formula).
   cd phi = 1.0, gamma = 0.0;
   std::int64_t fe = 0;
@@ -818,6 +865,11 @@ void TransferFunction::GapRatioLogs(double omega, std::vector<double>& out) cons
 double TransferFunction::GapRatioLog(double omega, std::int64_t k) const {
   const std::int64_t n = params_.n;
   const cd s(0.0, omega);
+  if (FullColumnInput()) {
+    std::vector<double> all;
+    GapRatioLogs(omega, all);
+    return all[static_cast<std::size_t>(k - 2)];
+  }
   cd phi = 1.0, gamma = 0.0;
   std::int64_t fe = 0;
   double log_gamma_next = 0.0;
@@ -1460,7 +1512,8 @@ VehicleNorm NormOf(const TransferFunction& tf, std::int64_t vehicle,
                    std::int64_t* evaluations) {
   std::vector<double> g = std::move(screened);
   const bool closed = tf.uniform() && !tf.ring() && vehicle == tf.last_vehicle() &&
-                      tf.input().kind == FrequencyInput::Kind::kLeader && tf.last_vehicle() >= 2;
+                      tf.input().kind == FrequencyInput::Kind::kLeader && tf.last_vehicle() >= 2 &&
+                      !tf.rows().leader_coupled;
   const auto exact = [&](const std::vector<double>& w, std::vector<double>& out) {
     ParallelLogMagnitudes(tf, vehicle, w.data(), static_cast<std::int64_t>(w.size()), out.data(),
                           threads);
@@ -1664,13 +1717,18 @@ HinfResult ComputeHinf(const PlatoonParams& params, const FrequencyInput& input,
 
 HinfGrowth ComputeHinfGrowth(const PlatoonParams& params, const FrequencyInput& input,
                              FrequencyOutput output, const std::vector<std::int64_t>& ns,
-                             const FrequencyOptions& options) {
+                             const FrequencyOptions& options, const std::function<bool()>& stop) {
   options.Validate();
   if (ns.empty()) ThrowInvalid("n_list", "\"\"", "must list at least one N");
   for (std::int64_t n : ns) RequireAtLeast("n_list", n, 1);
   HinfGrowth growth;
   std::vector<double> log_n, n_values, log_norm;
   for (std::int64_t n : ns) {
+    if (stop && stop()) {
+      growth.stopped = true;
+      growth.reason = "stopped";
+      return growth;
+    }
     PlatoonParams p = params;
     p.n = n;
     const HinfResult r = ComputeHinf(p, input, output, {n}, options);

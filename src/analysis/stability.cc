@@ -184,9 +184,19 @@ PathSpectrum ComputePathSpectrum(const PlatoonParams& params, std::int64_t size_
 
 std::vector<std::int64_t> DefaultFlockLadder() { return {25, 50, 100, 200, 400}; }
 
+Applicability FlockProbeApplies(const PlatoonParams& params) {
+  if (params.identical()) return Applicability::Yes();
+  return Applicability::No("per_vehicle", "(per-vehicle parameters)",
+                           "the probe simulates the platoon at several sizes N, and fixed "
+                           "per-vehicle values describe one size only (draw them with spread "
+                           "and seed for every size instead)");
+}
+
 FlockProbe ProbeFlockStability(const PlatoonParams& params, const std::vector<std::int64_t>& ladder,
-                               const std::function<bool()>& stop) {
+                               const std::function<bool()>& stop,
+                               const PlatoonOfSize& platoon_of_size) {
   params.Validate();
+  if (!platoon_of_size) RequireApplies(FlockProbeApplies(params), "the flock probe");
   if (ladder.size() < 2) {
     ThrowInvalid("flock_n", fmt::format("[{}]", fmt::join(ladder, ", ")),
                  "needs at least two platoon sizes");
@@ -205,13 +215,19 @@ FlockProbe ProbeFlockStability(const PlatoonParams& params, const std::vector<st
   options.rtol = 1e-7;
   options.atol = 1e-9;
   for (const std::int64_t n : ladder) {
-    PlatoonParams p = params;
+    PlatoonParams p = platoon_of_size ? platoon_of_size(n) : params;
     p.n = n;
     p.topology = Topology::kPath;
+    p.Validate();
+    // The nominal platoon's wave speeds set the horizon, so that every member of a drawn family
+    // is watched equally long.
+    PlatoonParams nominal = params;
+    nominal.n = n;
+    nominal.per_vehicle = {};
     const double size = static_cast<double>(n);
     double horizon = 20.0 * size;
-    if (SignalVelocitiesApply(p)) {
-      const WaveSpeeds w = SignalVelocities(p);
+    if (SignalVelocitiesApply(nominal)) {
+      const WaveSpeeds w = SignalVelocities(nominal);
       horizon = 8.0 * size * (1.0 / std::abs(w.c_plus) + 1.0 / std::abs(w.c_minus));
     }
     if (stop && stop()) break;

@@ -193,20 +193,28 @@ TransientReport AnalyzeTransient(const PlatoonParams& params, const TransientOpt
   params.Validate();
   options.Validate();
   RequireApplies(TransientApplies(params), "the leader-step transient");
+  Scenario scenario;  // leader step with unit velocity (eq. initCond)
+  scenario.disturbances = options.disturbances;
+  scenario.Validate(params);
   TransientReport report;
   const Applicability predictable = SignalVelocitiesApply(params);
-  if (predictable) {
-    report.predicted = PredictTransient(params);
-  } else {
+  // The undisturbed half period still sizes the windows and the horizon.
+  std::optional<TransientPrediction> undisturbed;
+  if (predictable) undisturbed = PredictTransient(params);
+  if (!predictable) {
     report.prediction_reason = predictable.reason();
+  } else if (!options.disturbances.empty()) {
+    report.prediction_reason =
+        "the predictions are for the undisturbed leader step, and disturbances are given";
+  } else {
+    report.predicted = undisturbed;
   }
-  const double predicted_t = report.predicted ? report.predicted->half_period : 0.0;
+  const double predicted_t = undisturbed ? undisturbed->half_period : 0.0;
   const double fallback_window = std::isfinite(predicted_t) && predicted_t > 0
                                      ? predicted_t
                                      : 10.0 * static_cast<double>(params.n);
   const double horizon = options.horizon > 0 ? options.horizon : 400.0 * fallback_window;
 
-  Scenario scenario;  // leader step with unit velocity (eq. initCond)
   TransientObserver observer(params, scenario, options, fallback_window, stop);
   const SimulationResult sim = Simulate(params, scenario, horizon, options.solver, observer);
   TransientMeasurement& m = report.measured;

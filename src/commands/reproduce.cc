@@ -35,7 +35,7 @@ const OptionTable<reproduction::ReproductionOptions>& ReproduceOptions() {
 
 ReproduceRun RunReproduce(const reproduction::ReproductionOptions& options, const DrawPlot& draw,
                           const Stop& stop) {
-  const auto figures = reproduction::PaperFigures(options);
+  const auto figures = reproduction::ReproductionFigures(options);
   reproduction::ReproductionHooks hooks;
   hooks.draw = draw;
   hooks.stop = stop;

@@ -2,6 +2,7 @@
 
 #include <optional>
 
+#include "platoon/commands/model_json.h"
 #include "platoon/common/output_file.h"
 #include "platoon/simulation/csv_writer.h"
 #include "platoon/simulation/json.h"
@@ -62,13 +63,17 @@ nlohmann::json SimulateJson(const SimulationSpec& spec, const SimulationResult& 
                             std::int64_t samples) {
   nlohmann::json j = ToJson(result);
   j["command"] = "simulate";
-  j["parameters"] = ToJson(spec);
+  nlohmann::json parameters = ToJson(spec);
+  parameters.erase("per_vehicle");
+  parameters.update(ModelJson(spec.ResolvedModel(), spec.variation, VehiclesCsvPath(spec.out)));
+  j["parameters"] = parameters;
   j["samples"] = samples;
   return j;
 }
 
 SampledRun SimulateSampled(const SimulationSpec& spec, const Stop& stop) {
   spec.Validate();
+  const PlatoonParams model = spec.ResolvedModel();
   SampledRun run;
   SampledTrajectories& s = run.samples;
   const std::vector<double> times = SampleTimes(spec.t_end, spec.dt);
@@ -86,7 +91,7 @@ SampledRun SimulateSampled(const SimulationSpec& spec, const Stop& stop) {
     writer.emplace(file->stream(), s.vehicles, s.quantities);
     writer->WriteHeader();
   }
-  Sampler sampler(spec.model, spec.scenario, times, [&](const StateView& state) {
+  Sampler sampler(model, spec.scenario, times, [&](const StateView& state) {
     const std::size_t row = s.t.size();
     s.t.push_back(state.t());
     for (std::size_t q = 0; q < s.quantities.size(); ++q) {
@@ -106,7 +111,7 @@ SampledRun SimulateSampled(const SimulationSpec& spec, const Stop& stop) {
     if (writer) writer->WriteRow(state);
   });
   StoppableObserver observer(sampler, stop);
-  run.result = Simulate(spec.model, spec.scenario, spec.t_end, spec.solver, observer);
+  run.result = Simulate(model, spec.scenario, spec.t_end, spec.solver, observer);
   run.stopped = observer.stopped();
   for (std::vector<double>& v : s.values) v.resize(s.t.size() * columns);
   if (file && !run.stopped) file->Commit();

@@ -4,6 +4,8 @@
 #include <fmt/ranges.h>
 
 #include "platoon/analysis/circular_spectrum.h"
+#include "platoon/commands/model_json.h"
+#include "platoon/model/vehicle_params.h"
 
 namespace platoon::commands {
 namespace {
@@ -59,9 +61,11 @@ const OptionTable<StabilityRequest>& StabilityOptions() {
   return table;
 }
 
-StabilityReport RunStability(const StabilityRequest& request, bool cap_is_error, const Stop& stop) {
+StabilityReport RunStability(const StabilityRequest& request, bool cap_is_error, const Stop& stop,
+                             const PlatoonOfSize& platoon_of_size) {
   StabilityReport report;
-  report.params = request.spec.model;
+  report.params = request.spec.ResolvedModel();
+  report.variation = request.spec.variation;
   const PlatoonParams& p = report.params;
   p.Validate();
   RequireAtLeast("path_cap", request.path_cap, 1);
@@ -69,35 +73,87 @@ StabilityReport RunStability(const StabilityRequest& request, bool cap_is_error,
       request.flock_n.empty() ? DefaultFlockLadder() : request.flock_n;
   const bool flock = request.flock || !request.flock_n.empty();
 
-  report.conditions = CheckStability(p);
+  if (const Applicability theorem = StabilityTheoremApplies(p)) {
+    report.conditions = CheckStability(p);
+  } else {
+    report.theorem_reason = theorem.reason();
+  }
   // Above the cap the dense solve would take minutes: either refused (the message names the
   // way out) or reported as skipped, so that a script still gets the rest.
   if (request.no_path) {
     report.path_skipped = "--no-path";
   } else if (p.n > request.path_cap) {
-    if (cap_is_error) ComputePathSpectrum(p, request.path_cap);  // throws the cap error
+    if (cap_is_error) ComputePathSpectrum(p, request.path_cap);  // throws the cap's error
     report.path_skipped = fmt::format("n = {} exceeds --path-cap {}", p.n, request.path_cap);
   }
   // The probe checks its ladder before simulating, so a bad flock_n fails before the dense
   // path solve.
-  if (flock) report.flock = ProbeFlockStability(p, ladder, stop);
+  if (flock) {
+    const Applicability probe = FlockProbeApplies(p);
+    PlatoonOfSize family = platoon_of_size;
+    // Vehicles drawn by --spread alone exist for every N (the seed's streams give vehicles
+    // 1..N of any size alike): the probe's family is the same draw at each size.
+    const SimulationSpec& spec = request.spec;
+    if (!family && spec.variation.table.empty() && spec.model.per_vehicle.empty() &&
+        !spec.variation.spread.empty()) {
+      family = [&spec](std::int64_t n) {
+        PlatoonParams member = spec.model;
+        member.n = n;
+        return ResolveVehicles(member, spec.variation);
+      };
+    }
+    if (probe || family) {
+      report.flock = ProbeFlockStability(p, ladder, stop, family);
+    } else {
+      report.flock_reason = probe.reason();
+    }
+  }
   if (stop && stop()) return report;
-  report.circular_max_real = CircularMaxReal(p);
+  if (const Applicability circular = CircularSpectrumApplies(p)) {
+    report.circular_max_real = CircularMaxReal(p);
+  } else {
+    report.circular_reason = circular.reason();
+  }
+  PlatoonParams path = p;
+  path.topology = Topology::kPath;
+  report.path_verdict = DecideFrequencyStability(path, FrequencyInput{}, FrequencyOutput::kError);
   if (!report.path_skipped) report.path = ComputePathSpectrum(p, request.path_cap);
+  if (report.conditions) {
+    report.stable = report.conditions->stable;
+    report.stable_basis = "Theorem stability-3rd-order (every N)";
+  } else {
+    report.stable = report.path_verdict.stable;
+    report.stable_basis = fmt::format("the poles of this path platoon ({})",
+                                      report.path_verdict.method);
+  }
   return report;
 }
 
 nlohmann::json ToJson(const StabilityReport& r) {
-  const StabilityConditions& c = r.conditions;
   nlohmann::json j;
-  j["stable"] = c.stable;
-  j["conditions"] = {{"I", c.condition_i}, {"II", c.condition_ii}, {"III", c.condition_iii}};
-  j["margin"] = c.margin;  // NaN (gv <= 0) is written as null
-  j["critical_friction"] = Nullable(c.critical_friction);
-  j["rho_v_range"] = c.rho_v_range
-                         ? nlohmann::json::array({c.rho_v_range->first, c.rho_v_range->second})
-                         : nlohmann::json(nullptr);
-  j["circular_max_real"] = r.circular_max_real;
+  j["stable"] = r.stable ? nlohmann::json(*r.stable) : nlohmann::json(nullptr);
+  j["stable_basis"] = r.stable_basis;
+  if (r.conditions) {
+    const StabilityConditions& c = *r.conditions;
+    j["conditions"] = {{"I", c.condition_i}, {"II", c.condition_ii}, {"III", c.condition_iii}};
+    j["margin"] = c.margin;  // NaN (gv <= 0) is written as null
+    j["critical_friction"] = Nullable(c.critical_friction);
+    j["rho_v_range"] = c.rho_v_range
+                           ? nlohmann::json::array({c.rho_v_range->first, c.rho_v_range->second})
+                           : nlohmann::json(nullptr);
+  } else {
+    for (const char* key : {"conditions", "margin", "critical_friction", "rho_v_range"})
+      j[key] = nullptr;
+    j["theorem_reason"] = r.theorem_reason;
+  }
+  j["circular_max_real"] = Nullable(r.circular_max_real);
+  if (!r.circular_max_real) j["circular_reason"] = r.circular_reason;
+  const StabilityVerdict& v = r.path_verdict;
+  j["path_stable"] = v.stable ? nlohmann::json(*v.stable) : nlohmann::json(nullptr);
+  j["path_unstable_poles"] =
+      v.unstable_poles >= 0 ? nlohmann::json(v.unstable_poles) : nlohmann::json(nullptr);
+  j["path_stability_method"] = v.method;
+  if (!v.reason.empty()) j["path_stability_reason"] = v.reason;
   j["path_max_real"] = r.path ? nlohmann::json(r.path->max_real) : nlohmann::json(nullptr);
   if (r.path_skipped) j["path_skipped"] = *r.path_skipped;
   if (r.flock) {
@@ -107,7 +163,11 @@ nlohmann::json ToJson(const StabilityReport& r) {
                   {"growth", f.growth},
                   {"exponential_rate", f.exponential_rate},
                   {"power_exponent", f.power_exponent}};
+  } else if (!r.flock_reason.empty()) {
+    j["flock"] = nullptr;
+    j["flock_reason"] = r.flock_reason;
   }
+  j["parameters"] = ModelJson(r.params, r.variation);
   return j;
 }
 

@@ -4,8 +4,10 @@
 
 #include <limits>
 
+#include "platoon/commands/model_json.h"
 #include "platoon/common/csv_table.h"
 #include "platoon/common/validation.h"
+#include "platoon/study/statistics.h"
 
 namespace platoon::commands {
 namespace {
@@ -140,6 +142,7 @@ const OptionTable<SweepRequest>& SweepOptions() {
 SweepSpec MakeSweepSpec(const SweepRequest& request, bool require_out) {
   SweepSpec spec;
   spec.base = request.spec.model;
+  spec.variation = request.spec.variation;
   spec.threads = request.threads;
   spec.transient = request.transient;
   spec.transient.solver.integrator = request.spec.solver.integrator;
@@ -181,7 +184,33 @@ SweepRun RunSweepRequest(const SweepRequest& request, const Stop& stop) {
   return run;
 }
 
-nlohmann::json SweepJson(const SweepRequest& request, const SweepOutcome& o) {
+nlohmann::json SweepStatistics(const SweepRequest& request, const SweepOutcome& o,
+                               const std::vector<SweepColumnData>* columns) {
+  std::vector<SweepColumnData> read;
+  if (!columns) {
+    if (!o.complete() || request.out.empty()) return nullptr;
+    read = ReadColumns(request.out, request.params.size());
+    columns = &read;
+  }
+  nlohmann::json stats = nlohmann::json::object();
+  for (std::size_t c = request.params.size(); c < columns->size(); ++c) {
+    const SweepColumnData& column = (*columns)[c];
+    if (column.kind != SweepColumnData::kNumber) continue;
+    const Distribution d = Summarize(column.numbers);
+    const auto value = [&](double x) {
+      return d.count > 0 ? nlohmann::json(x) : nlohmann::json(nullptr);
+    };
+    stats[column.name] = {{"count", d.count},
+                          {"min", value(d.min)},
+                          {"median", value(d.median)},
+                          {"p95", value(d.p95)},
+                          {"max", value(d.max)}};
+  }
+  return stats;
+}
+
+nlohmann::json SweepJson(const SweepRequest& request, const SweepOutcome& o,
+                         const std::vector<SweepColumnData>* columns) {
   nlohmann::json failed = nlohmann::json::array();
   for (const PointFailure& f : o.failed) {
     failed.push_back({{"index", f.index}, {"point", f.point}, {"error", f.message}});
@@ -194,8 +223,14 @@ nlohmann::json SweepJson(const SweepRequest& request, const SweepOutcome& o) {
           {"out", request.out.empty() ? nlohmann::json(nullptr) : nlohmann::json(request.out)},
           {"threads", request.threads},
           {"workers", o.workers},
+          {"ranks", o.ranks},
+          {"seconds_per_point",
+           o.computed > 0 ? nlohmann::json(o.wall_seconds / static_cast<double>(o.computed))
+                          : nlohmann::json(nullptr)},
           {"not_applicable", o.not_applicable},
-          {"failed", failed}};
+          {"failed", failed},
+          {"statistics", SweepStatistics(request, o, columns)},
+          {"parameters", ModelJson(request.spec.model, request.spec.variation)}};
 }
 
 }  // namespace platoon::commands

@@ -7,7 +7,9 @@
 #include <optional>
 
 #include "platoon/analysis/json.h"
+#include "platoon/commands/model_json.h"
 #include "platoon/common/output_file.h"
+#include "platoon/simulation/json.h"
 #include "platoon/study/sweep.h"
 
 namespace platoon::commands {
@@ -38,7 +40,7 @@ const OptionTable<TransientRequest>& TransientOptionsTable() {
   static const OptionTable<TransientRequest> table = [] {
     using R = TransientRequest;
     OptionTable<R> t;
-    AddSimulationFields(t, &R::spec, {FieldGroup::kModel}, {"integrator"});
+    AddSimulationFields(t, &R::spec, {FieldGroup::kModel}, {"integrator", "disturbance"});
     AddInteger(t, "amplitudes", "number K of amplitudes A_1..A_K",
                [](R& r) -> int& { return r.options.amplitudes; });
     AddReal(t, "error_rtol", "relative accuracy of E: stop once the estimated tail is below it",
@@ -62,24 +64,35 @@ const OptionTable<TransientRequest>& TransientOptionsTable() {
 
 TransientRun RunTransient(const TransientRequest& request, const Stop& stop,
                           const TransientCallbacks& callbacks) {
-  request.spec.model.Validate();
+  request.spec.ResolvedModel().Validate();
   TransientOptions options = request.options;
   options.solver.integrator = request.spec.solver.integrator;
+  options.disturbances = request.spec.scenario.disturbances;
   options.Validate();
   const std::vector<std::int64_t> ns = Sizes(request);
+  for (std::int64_t n : ns) {  // every N before any output
+    PlatoonParams params = request.spec.model;
+    params.n = n;
+    Scenario disturbed;
+    disturbed.disturbances = options.disturbances;
+    disturbed.Validate(params);
+  }
   std::optional<OutputFile> file;
   if (!request.out.empty()) file.emplace(request.out);
   TransientRun run;
   for (std::int64_t n : ns) {
-    PlatoonParams params = request.spec.model;
-    params.n = n;
+    // The vehicles are resolved for each N (a table row beyond this N is rejected here).
+    SimulationSpec spec = request.spec;
+    spec.model.n = n;
+    const PlatoonParams params = spec.ResolvedModel();
+    params.Validate();
     if (callbacks.start) callbacks.start(n, ns.size());
     TransientReport report = AnalyzeTransient(params, options, stop);
     if (stop && stop()) {
       run.stopped = true;
       return run;
     }
-    run.points.push_back({n, std::move(report)});
+    run.points.push_back({n, std::move(report), params});
     if (callbacks.done) callbacks.done(run.points.back());
   }
   if (file) {
@@ -97,9 +110,23 @@ nlohmann::json ToJson(const TransientPoint& point) {
 }
 
 nlohmann::json ToJson(const TransientRequest& request, const TransientRun& run) {
-  if (request.n_list.empty() && run.points.size() == 1) return ToJson(run.points[0]);
+  const bool single = request.n_list.empty() && run.points.size() == 1;
+  const auto point = [&](const TransientPoint& p) {
+    nlohmann::json j = ToJson(p);
+    std::string csv;
+    if (!request.out.empty()) {
+      csv = single ? VehiclesCsvPath(request.out)
+                   : fmt::format("{}.n{}.vehicles.csv", request.out, p.n);
+    }
+    j["parameters"] = ModelJson(p.params, request.spec.variation, csv);
+    if (!request.spec.scenario.disturbances.empty()) {
+      j["parameters"]["disturbances"] = ToJson(request.spec.scenario.disturbances);
+    }
+    return j;
+  };
+  if (single) return point(run.points[0]);
   nlohmann::json all = nlohmann::json::array();
-  for (const TransientPoint& p : run.points) all.push_back(ToJson(p));
+  for (const TransientPoint& p : run.points) all.push_back(point(p));
   return all;
 }
 

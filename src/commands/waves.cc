@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "platoon/analysis/applicability.h"
+#include "platoon/commands/model_json.h"
 #include "platoon/common/output_file.h"
 
 namespace platoon::commands {
@@ -36,7 +37,7 @@ const OptionTable<WavesRequest>& WavesOptions() {
 
 WavesReport RunWaves(const WavesRequest& request, bool spectrum) {
   WavesReport report;
-  report.params = request.spec.model;
+  report.params = request.spec.ResolvedModel();
   const PlatoonParams& p = report.params;
   p.Validate();
   RequireApplies(CircularSpectrumApplies(p), "the circular spectrum");
@@ -83,6 +84,7 @@ nlohmann::json ToJson(const WavesRequest& request, const WavesReport& r) {
   j["n"] = r.params.n;
   j["modes"] = r.modes;
   j["out"] = request.out.empty() ? nlohmann::json(nullptr) : nlohmann::json(request.out);
+  j["parameters"] = ModelJson(r.params, request.spec.variation);
   return j;
 }
 

@@ -1,6 +1,7 @@
 #include "platoon/common/output_file.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -127,6 +128,18 @@ class OutputFile::Buffer : public std::streambuf {
 
 OutputFile::OutputFile(std::string path, std::string field)
     : path_(std::move(path)), stream_(nullptr) {
+  // The rename of Commit() would put a regular file in place of whatever is there: a device
+  // (/dev/full, /dev/null), a FIFO or a directory must stay what it is.
+  struct stat st {};
+  if (::stat(path_.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    const char* kind = S_ISDIR(st.st_mode)                           ? "a directory"
+                       : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
+                       : S_ISFIFO(st.st_mode)                        ? "a FIFO"
+                                                                     : "not a regular file";
+    throw std::invalid_argument(fmt::format(
+        "{} = \"{}\" is invalid: must be a regular file or a new one (it is {})", field, path_,
+        kind));
+  }
   int fd = -1;
   for (int attempt = 0; attempt < kAttempts && fd < 0; ++attempt) {
     temp_path_ = TempName(path_, RandomSuffix());

@@ -1,5 +1,7 @@
 #include "platoon/common/validation.h"
 
+#include <unistd.h>
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -54,6 +56,24 @@ void RequireInRange(std::string_view field, double value, double lo, double hi) 
 
 void RequireAtLeast(std::string_view field, std::int64_t value, std::int64_t min) {
   if (value < min) ThrowInvalid(field, fmt::format("{}", value), fmt::format("must be >= {}", min));
+}
+
+std::int64_t PhysicalMemoryBytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES);
+  const long size = ::sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || size <= 0) return 0;
+  return static_cast<std::int64_t>(pages) * static_cast<std::int64_t>(size);
+}
+
+void RequireMemory(std::string_view field, std::string_view value, double bytes,
+                   std::string_view what) {
+  const double memory = static_cast<double>(PhysicalMemoryBytes());
+  if (memory > 0 && !(bytes <= memory)) {
+    ThrowInvalid(field, value,
+                 fmt::format("{} needs about {:.3g} GB, more than this machine's {:.3g} GB of "
+                             "memory",
+                             what, bytes / 1e9, memory / 1e9));
+  }
 }
 
 }  // namespace platoon

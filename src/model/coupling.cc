@@ -35,7 +35,8 @@ Coupling::Coupling(const PlatoonParams& params)
 void Coupling::FillArrays(const PlatoonParams& params) {
   const auto m = static_cast<std::size_t>(n_ + 1);
   for (auto* v : {&arrays_.gx, &arrays_.gv, &arrays_.friction, &arrays_.xl, &arrays_.xr,
-                  &arrays_.vl, &arrays_.vr}) {
+                  &arrays_.vl, &arrays_.vr, &arrays_.kxl, &arrays_.kxd, &arrays_.kxr,
+                  &arrays_.kvl, &arrays_.kvd, &arrays_.kvr}) {
     v->resize(m);
   }
   for (std::int64_t i = 0; i <= n_; ++i) {
@@ -50,6 +51,12 @@ void Coupling::FillArrays(const PlatoonParams& params) {
     arrays_.xr[k] = x.right;
     arrays_.vl[k] = v.left;
     arrays_.vr[k] = v.right;
+    arrays_.kxl[k] = p.gx * x.left;
+    arrays_.kxd[k] = p.gx * arrays_.diag;
+    arrays_.kxr[k] = p.gx * x.right;
+    arrays_.kvl[k] = p.gv * v.left;
+    arrays_.kvd[k] = p.gv * arrays_.diag;
+    arrays_.kvr[k] = p.gv * v.right;
   }
 }
 

@@ -12,6 +12,7 @@ nlohmann::json ToJson(const PlatoonParams& p) {
                       {"gv", p.gv},
                       {"rho_x", p.rho_x},
                       {"rho_v", p.rho_v},
+                      {"leader_coupling", p.leader_coupling},
                       {"topology", std::string(TopologyName(p.topology))},
                       {"order", p.order}};
   if (!p.per_vehicle.empty()) {

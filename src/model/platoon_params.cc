@@ -19,6 +19,11 @@ Topology ParseTopology(std::string_view text, std::string_view field) {
 void PlatoonParams::Validate() const {
   RequireAtLeast("n", n, 1);
   if (order != 2 && order != 3) ThrowInvalid("order", fmt::format("{}", order), "must be 2 or 3");
+  // Every analysis keeps a few dozen vectors of the state (the integrators' stages, the dense
+  // output, the factorizations): refused up front rather than killed by the system mid-run.
+  RequireMemory("n", fmt::format("{}", n),
+                kStateVectors * 8.0 * order * (static_cast<double>(n) + 1.0),
+                fmt::format("the state ({} vectors of order (N + 1) doubles)", kStateVectors));
   RequireFinite("friction", friction);
   RequireFinite("gx", gx);
   RequireFinite("gv", gv);

@@ -30,6 +30,7 @@ ScenarioKind ParseScenario(std::string_view text, std::string_view field) {
 
 void Scenario::Validate(const PlatoonParams& params) const {
   RequireFinite("spacing", spacing);
+  for (const Disturbance& d : disturbances) d.Validate(params);
   switch (kind) {
     case ScenarioKind::kLeaderStep:
       RequireFinite("leader_velocity", leader_velocity);
@@ -92,9 +93,32 @@ LeaderState Scenario::Leader(double t) const {
 
 std::vector<double> Scenario::Breakpoints(double t_end) const {
   std::vector<double> out;
-  if (kind != ScenarioKind::kProfile) return out;
-  for (const ProfilePoint& p : profile) {
-    if (p.t > 0 && p.t < t_end) out.push_back(p.t);
+  if (kind == ScenarioKind::kProfile) {
+    for (const ProfilePoint& p : profile) {
+      if (p.t > 0 && p.t < t_end) out.push_back(p.t);
+    }
+  }
+  if (disturbances.empty()) return out;
+  for (const Disturbance& d : disturbances) {
+    for (double t : {d.t0, d.kind == DisturbanceKind::kPulse ? d.t0 + d.p : 0.0}) {
+      if (t > 0 && t < t_end) out.push_back(t);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::vector<StateJump> Scenario::Jumps(const PlatoonParams& params, double t) const {
+  std::vector<StateJump> out;
+  if (params.order != 3) return out;
+  const std::int64_t acceleration = 2 * params.vehicles();  // the z'' block
+  for (const Disturbance& d : disturbances) {
+    if (!d.OnlyJumps(params.order)) continue;
+    if (d.t0 == t) out.push_back({acceleration + d.vehicle, d.amplitude});
+    if (d.kind == DisturbanceKind::kPulse && d.t0 + d.p == t) {
+      out.push_back({acceleration + d.vehicle, -d.amplitude});
+    }
   }
   return out;
 }
@@ -114,6 +138,9 @@ std::vector<double> Scenario::InitialState(const PlatoonParams& params) const {
     case ScenarioKind::kProfile:
       std::fill(v, v + m, Leader(0.0).v);
       break;
+  }
+  for (const StateJump& jump : Jumps(params, 0.0)) {
+    y[static_cast<std::size_t>(jump.index)] += jump.delta;
   }
   return y;
 }

@@ -6,11 +6,13 @@
 #include <array>
 #include <cmath>
 #include <complex>
+#include <numbers>
 #include <stdexcept>
 #include <tuple>
 #include <utility>
 
 #include "platoon/analysis/circular_spectrum.h"
+#include "platoon/analysis/frequency.h"
 #include "platoon/analysis/stability.h"
 #include "platoon/analysis/wave_speeds.h"
 #include "platoon/common/output_file.h"
@@ -18,6 +20,7 @@
 #include "platoon/design/gain_optimizer.h"
 #include "platoon/simulation/csv_writer.h"
 #include "platoon/simulation/dense_output.h"
+#include "platoon/study/statistics.h"
 #include "platoon/study/sweep.h"
 
 namespace platoon::reproduction {
@@ -47,6 +50,12 @@ Sizes QuickSizes() {
   s.scaling_diff_n = "5,10,20,40";
   s.friction_values = "1.4:2.8:8";
   s.rho_values = "0.34:0.44:6";
+  s.hinf_sym_n = "10,20,40,80";
+  s.hinf_asym_n = "10,20,40,80";
+  s.hinf_diff_n = "25,100,400";
+  s.bode_n = 30;
+  s.mc_n = 60;
+  s.mc_seeds = 24;
   return s;
 }
 
@@ -90,9 +99,11 @@ void WriteTrajectory(const fs::path& path, const PlatoonParams& p, const Scenari
 // finished rows stay in the file for the next run to resume).
 bool Sweep(const FigureContext& ctx, const std::string& file, PlatoonParams base,
            const std::string& param, const std::string& values,
-           const std::vector<std::string>& metrics, FigureTables& tables) {
+           const std::vector<std::string>& metrics, FigureTables& tables,
+           const VehicleVariation& variation = {}) {
   SweepSpec spec;
   spec.base = base;
+  spec.variation = variation;
   spec.axes = {ParseSweepAxis(param, values)};
   spec.metrics = metrics;
   spec.threads = ctx.threads;
@@ -623,7 +634,263 @@ FigureDefinition SensitivityToRho(const Sizes& sizes, bool quick) {
   return f;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Beyond the paper
+
+std::vector<std::int64_t> SizeList(const std::string& list) {
+  std::vector<std::int64_t> ns;
+  for (double n : ParseSweepAxis("n", list).values) ns.push_back(static_cast<std::int64_t>(n));
+  return ns;
+}
+
+FigureDefinition HinfScaling(const Sizes& sizes, bool quick) {
+  struct Arch {
+    std::string csv, label;
+    double rx, rv;
+    std::string ns;
+  };
+  const std::vector<Arch> arch = {
+      {"hinfScaling_symmetric.csv", "symmetric", 0.5, 0.5, sizes.hinf_sym_n},
+      {"hinfScaling_asymmetric.csv", "asymmetric", 0.4, 0.4, sizes.hinf_asym_n},
+      {"hinfScaling_different.csv", "different", 0.5, 0.4, sizes.hinf_diff_n}};
+  const PlatoonParams paper = Paper();
+  FigureDefinition f;
+  f.name = "hinfScaling";
+  f.number = "B1";
+  f.beyond = true;
+  f.title = "H-infinity norm of the leader-to-last-vehicle transfer function against N";
+  f.caption =
+      "Not in the paper; the frequency-domain facts its introduction cites. ||T_0N||_inf = sup "
+      "over omega of |Z_N(j omega) / Z_0(j omega)| (leader position to vehicle N's position, "
+      "eq. vehmod in the Laplace domain, platoon frequency) for the architectures of Fig. "
+      "scaling: symmetric ρ_x = ρ_v = 0.5 (grows linearly in N, Veerman 2007), asymmetric "
+      "ρ_x = ρ_v = 0.4 (exponentially, Tangerman 2012, Herman 2013) and the paper's different "
+      "asymmetries ρ_x = 0.5, ρ_v = 0.4 (measured: bounded, levelling off at about 2.683). "
+      "g_x = 6.2, g_v = 10, a = 2.";
+  f.params = {{"a", paper.friction}, {"gx", paper.gx}, {"gv", paper.gv}};
+  f.params["N (rho_x = rho_v = 0.5)"] = sizes.hinf_sym_n;
+  f.params["N (rho_x = rho_v = 0.4)"] = sizes.hinf_asym_n;
+  f.params["N (rho_x = 0.5, rho_v = 0.4)"] = sizes.hinf_diff_n;
+  f.params["transfer function"] = "input leader, output position of vehicle N";
+  for (const Arch& a : arch) f.data_files.push_back(a.csv);
+  f.data_files.push_back("hinfScaling_growth.csv");
+  f.check_tables = {"hinfScaling_growth.csv", "hinfScaling_different.csv"};
+  f.plots.push_back(
+      {"hinfScaling",
+       "||T_0N||_inf, leader position to vehicle N position, gx = 6.2, gv = 10, a = 2 (growth "
+       "classes in hinfScaling_growth.csv)",
+       "set title 'H-infinity norm of T_{0,N} against N'\nset xlabel 'N'\n"
+       "set ylabel '||T_{0,N}||_inf'\nset logscale y\nset logscale x\nset format y '10^{%T}'\n"
+       "plot 'hinfScaling_symmetric.csv' using 1:2 with linespoints lw 2 title 'rho_x = rho_v = "
+       "0.5', 'hinfScaling_asymmetric.csv' using 1:2 with linespoints lw 2 title 'rho_x = rho_v "
+       "= 0.4', 'hinfScaling_different.csv' using 1:2 with linespoints lw 2 title 'rho_x = 0.5, "
+       "rho_v = 0.4'"});
+  f.compute = [arch](const FigureContext& ctx) {
+    FigureTables out;
+    OutputFile growth_file((ctx.dir / "hinfScaling_growth.csv").string());
+    growth_file.stream() << "rho_x,rho_v,exponent,rate,class\n";
+    for (const Arch& a : arch) {
+      if (ctx.stop && ctx.stop()) return FigureTables{};
+      PlatoonParams p = Paper();
+      p.rho_x = a.rx;
+      p.rho_v = a.rv;
+      const HinfGrowth g =
+          ComputeHinfGrowth(p, {}, FrequencyOutput::kPosition, SizeList(a.ns), {}, ctx.stop);
+      if (g.stopped) return FigureTables{};
+      if (!g.growth) throw std::runtime_error("hinfScaling, " + a.label + ": " + g.reason);
+      OutputFile file((ctx.dir / a.csv).string());
+      file.stream() << "n,hinf_norm,log_hinf_norm,peak_frequency\n";
+      for (const GrowthPoint& point : g.points) {
+        file.stream() << fmt::format(
+            "{},{},{},{}\n", point.n, point.hinf_norm ? FormatNumber(*point.hinf_norm) : "",
+            FormatNumber(point.log_hinf_norm), FormatNumber(point.peak_frequency));
+      }
+      file.Commit();
+      growth_file.stream() << fmt::format("{},{},{},{},{}\n", FormatNumber(a.rx),
+                                          FormatNumber(a.rv), FormatNumber(g.growth->exponent),
+                                          FormatNumber(g.growth->rate), g.growth->growth_class);
+    }
+    growth_file.Commit();
+    for (const char* t : {"hinfScaling_growth.csv", "hinfScaling_different.csv"}) {
+      out[t] = ReadCsvTable((ctx.dir / t).string());
+    }
+    return out;
+  };
+  f.checks = [name = f.name, quick, diff_n = sizes.hinf_diff_n,
+              paper_diff_n = PaperSizes().hinf_diff_n](const FigureTables& tables) {
+    Judge judge(name, quick);
+    const CsvTable& growth = TableOf(tables, "hinfScaling_growth.csv");
+    const auto exponent = growth.Column("exponent"), rate = growth.Column("rate");
+    const auto klass = [&](std::size_t row) { return growth.rows.at(row).back(); };
+    judge.Near("ln-ln slope of ||T_0N||_inf for rho = (0.5, 0.5): linear (Veerman 2007)", "1",
+               exponent.at(0), 0.1);
+    judge.Add(
+        "growth of ||T_0N||_inf for rho = (0.4, 0.4): exponential (Tangerman 2012, Herman 2013); "
+        "computed: ln growth per vehicle",
+        "exponential", rate.at(1), "class exponential", 0, klass(1) == "exponential");
+    judge.Add(
+        "growth of ||T_0N||_inf for rho = (0.5, 0.4): bounded (measured); computed: ln-ln "
+        "slope",
+        "bounded", exponent.at(2), "class bounded (slope < 0.1)", 0, klass(2) == "bounded");
+    const double level = TableOf(tables, "hinfScaling_different.csv").Column("hinf_norm").back();
+    judge.AddAtPaperSizes(
+        "||T_0N||_inf for rho = (0.5, 0.4) at the largest N: levels off (measured 2.683 at N = "
+        "10^5)",
+        "2.683", level, "+-0.001", 0.001, std::abs(level - 2.683) <= 0.001,
+        fmt::format("the level shows at the N up to {} of the run at the paper's sizes (this "
+                    "run: up to {})",
+                    LastOf(paper_diff_n), LastOf(diff_n)));
+    return judge.Take();
+  };
+  return f;
+}
+
+FigureDefinition BodeOpt(const Sizes& sizes) {
+  PlatoonParams p = Paper();
+  p.n = sizes.bode_n;
+  const std::vector<std::int64_t> vehicles = {1, p.n / 2, p.n};
+  FigureDefinition f;
+  f.name = "bodeOpt";
+  f.number = "B2";
+  f.beyond = true;
+  f.title = "Bode plot of the optimized platoon";
+  f.caption =
+      "Not in the paper. Magnitude and phase of the transfer functions T_0i(j omega) from the "
+      "leader's position to the positions of vehicles 1, N/2 and N of the optimized platoon "
+      "of Fig. responseOpt (a = 2, g_x = 6.2, g_v = 10, ρ_x = 0.5, ρ_v = 0.4), on the "
+      "automatic grid of platoon frequency.";
+  f.params = ModelJson(p);
+  f.params["vehicles"] = fmt::format("{}, {}, {}", vehicles[0], vehicles[1], vehicles[2]);
+  f.params["transfer function"] = "input leader, output position";
+  f.data_files = {"bodeOpt.csv"};
+  std::string mag = "plot ", phase = "plot ";
+  for (std::size_t k = 0; k < vehicles.size(); ++k) {
+    const std::string sep = k == 0 ? "" : ", ";
+    mag += fmt::format("{}'bodeOpt.csv' using 1:(20*log10(${})) with lines lw 2 title 'vehicle {}'",
+                       sep, 2 + 2 * k, vehicles[k]);
+    phase += fmt::format("{}'bodeOpt.csv' using 1:{} with lines lw 2 title 'vehicle {}'", sep,
+                         3 + 2 * k, vehicles[k]);
+  }
+  f.plots.push_back(
+      {"bodeOpt", fmt::format("Bode plot, leader position to vehicle positions, {}", ParamsText(p)),
+       "set multiplot layout 2,1 title 'Bode plot of the optimized platoon'\nset logscale x\n"
+       "set key outside right\nset ylabel 'magnitude [dB]'\nset format x ''\nset yrange [-80:20]\n"
+       "set bmargin 1\n" +
+           mag +
+           "\nset format x '%g'\nset xlabel 'omega [rad/s]'\nset ylabel 'phase [deg]'\n"
+           "set yrange [-180:180]\nset ytics 90\nset tmargin 1\nset bmargin 6\n" +
+           phase + "\nunset multiplot",
+       900, 700});
+  f.compute = [p, vehicles](const FigureContext& ctx) {
+    const TransferFunction tf(p, {}, FrequencyOutput::kPosition);
+    OutputFile file((ctx.dir / "bodeOpt.csv").string());
+    file.stream() << "omega";
+    for (const std::int64_t v : vehicles) file.stream() << fmt::format(",mag_{0},phase_{0}", v);
+    file.stream() << '\n';
+    for (const double omega : FrequencyGrid(tf, {})) {
+      file.stream() << FormatNumber(omega);
+      for (const std::int64_t v : vehicles) {
+        const std::complex<double> l = tf.Log(omega, v);
+        file.stream() << ',' << FormatNumber(std::exp(l.real())) << ','
+                      << FormatNumber(l.imag() * 180.0 / std::numbers::pi);
+      }
+      file.stream() << '\n';
+    }
+    file.Commit();
+    return FigureTables{};
+  };
+  f.checks = [](const FigureTables&) { return std::vector<Check>{}; };
+  return f;
+}
+
+FigureDefinition SpreadMonteCarlo(const Sizes& sizes, bool quick) {
+  PlatoonParams p = Paper();
+  p.n = sizes.mc_n;
+  const std::int64_t seeds = sizes.mc_seeds;
+  VehicleVariation variation;
+  variation.spread[VehicleParam::kGx] = 0.1;
+  variation.spread[VehicleParam::kGv] = 0.1;
+  FigureDefinition f;
+  f.name = "spreadMC";
+  f.number = "B3";
+  f.beyond = true;
+  f.title = "The optimized platoon with 10% spread in g_x and g_v";
+  f.caption = fmt::format(
+      "Not in the paper, whose vehicles are identical: an extension. Each of the {} seeds draws "
+      "every follower's g_x and g_v uniformly in nominal x [0.9, 1.1] (platoon sweep --param "
+      "seed --spread gx=0.1,gv=0.1; SplitMix64, the same draw on every machine). The "
+      "empirical distribution of the measured total absolute error E and half period T, each "
+      "divided by its value for identical vehicles (the line at 1).",
+      seeds);
+  f.params = ModelJson(p);
+  f.params["spread"] = "gx = 0.1, gv = 0.1 (relative, uniform)";
+  f.params["seeds"] = fmt::format("1..{}", seeds);
+  f.data_files = {"spreadMC.csv", "spreadMC_identical.csv", "spreadMC_distribution.csv"};
+  f.check_tables = {"spreadMC.csv", "spreadMC_identical.csv"};
+  f.plots.push_back(
+      {"spreadMC",
+       fmt::format("{} seeds, 10% spread in gx and gv, {}", seeds, ParamsText(p)),
+       "set title 'E and T over the seeds, relative to identical vehicles'\n"
+       "set xlabel 'value / value for identical vehicles'\nset ylabel 'fraction of seeds'\n"
+       "set key left top\nset yrange [0:1]\nset arrow from 1, graph 0 to 1, graph 1 nohead dt 2\n"
+       "plot 'spreadMC_distribution.csv' using 2:1 with steps lw 2 title 'E / E_identical', "
+       "'spreadMC_distribution.csv' using 3:1 with steps lw 2 title 'T / T_identical'"});
+  const std::vector<std::string> metrics = {"total_abs_error", "half_period"};
+  f.compute = [p, seeds, variation, metrics](const FigureContext& ctx) {
+    FigureTables out;
+    if (!Sweep(ctx, "spreadMC.csv", p, "seed", fmt::format("1:{}:{}", seeds, seeds), metrics, out,
+               variation) ||
+        !Sweep(ctx, "spreadMC_identical.csv", p, "n", std::to_string(p.n), metrics, out)) {
+      return FigureTables{};
+    }
+    const CsvTable& mc = out.at("spreadMC.csv");
+    const CsvTable& one = out.at("spreadMC_identical.csv");
+    std::vector<double> e = mc.Column("total_abs_error"), t = mc.Column("half_period");
+    const double e0 = one.Column("total_abs_error").at(0), t0 = one.Column("half_period").at(0);
+    std::sort(e.begin(), e.end());
+    std::sort(t.begin(), t.end());
+    OutputFile file((ctx.dir / "spreadMC_distribution.csv").string());
+    file.stream() << "fraction,e_ratio,t_ratio\n";
+    for (std::size_t k = 0; k < e.size(); ++k) {
+      file.stream() << fmt::format("{},{},{}\n",
+                                   FormatNumber(static_cast<double>(k + 1) / e.size()),
+                                   FormatNumber(e[k] / e0), FormatNumber(t[k] / t0));
+    }
+    file.Commit();
+    return out;
+  };
+  f.checks = [name = f.name, quick, seeds](const FigureTables& tables) {
+    Judge judge(name, quick);
+    const CsvTable& mc = TableOf(tables, "spreadMC.csv");
+    const CsvTable& one = TableOf(tables, "spreadMC_identical.csv");
+    const Distribution e = platoon::Summarize(mc.Column("total_abs_error"));
+    const Distribution t = platoon::Summarize(mc.Column("half_period"));
+    const double e0 = one.Column("total_abs_error").at(0), t0 = one.Column("half_period").at(0);
+    judge.Add("seeds whose E and T were measured (none diverged)", std::to_string(seeds),
+              static_cast<double>(std::min(e.count, t.count)), "all", 0,
+              e.count == seeds && t.count == seeds);
+    judge.Add("median E over the seeds / E for identical vehicles (N = 250, 200 seeds: 1.0015)", "1",
+              e.median / e0, "+-0.02", 0.02, std::abs(e.median / e0 - 1) <= 0.02);
+    const double e_worst = std::max(e.max / e0 - 1, 1 - e.min / e0);
+    judge.Add("largest |E / E_identical - 1| over the seeds (N = 250, 200 seeds: 0.012)", "0", e_worst,
+              "< 0.05", 0.05, e_worst < 0.05);
+    const double t_worst = std::max(t.max / t0 - 1, 1 - t.min / t0);
+    judge.Add("largest |T / T_identical - 1| over the seeds (N = 250, 200 seeds: 0.009)", "0", t_worst,
+              "< 0.03", 0.03, t_worst < 0.03);
+    return judge.Take();
+  };
+  return f;
+}
+
 }  // namespace
+
+std::vector<FigureDefinition> ExtensionFigures(const Sizes& sizes, bool quick) {
+  std::vector<FigureDefinition> figures;
+  figures.push_back(HinfScaling(sizes, quick));
+  figures.push_back(BodeOpt(sizes));
+  figures.push_back(SpreadMonteCarlo(sizes, quick));
+  return figures;
+}
 
 std::vector<FigureDefinition> PaperFigures(const Sizes& sizes, bool quick) {
   std::vector<FigureDefinition> figures;

@@ -80,7 +80,8 @@ Section ChecksSection(const std::vector<FigureDefinition>& figures,
             "to two digits beyond their tolerance; "),
        Link("report.json", "report.json"),
        Text(" keeps full precision. A check that is not checked needs the paper's sizes; the "
-            "value of this run is shown all the same.")}));
+            "value of this run is shown all the same. The checks of the figures beyond the paper "
+            "(B1, ...) come last.")}));
   Table t;
   t.id = "checks-table";
   t.header = {"#", "figure", "check", "paper", "computed", "tolerance", "result"};
@@ -145,7 +146,8 @@ Section FigureSection(const FigureDefinition& f, const FigureRun* run,
   std::string lead = f.title;
   if (!lead.empty() && lead.front() >= 'a' && lead.front() <= 'z') lead.front() -= 'a' - 'A';
   s.blocks.push_back(Paragraph({Text(lead + ".")}, "lead"));
-  s.blocks.push_back(Paragraph({Strong("The paper's caption. "), Text(f.caption)}, "caption"));
+  s.blocks.push_back(Paragraph(
+      {Strong(f.beyond ? "Caption. " : "The paper's caption. "), Text(f.caption)}, "caption"));
   for (const Plot& plot : f.plots) {
     s.blocks.push_back(
         ImageBlock(plot.stem + ".png", fmt::format("Fig. {}: {}", f.number, plot.stem)));
@@ -212,13 +214,28 @@ Section RunTimesSection(const ReproductionResult& result) {
   return s;
 }
 
-Section BeyondSection() {
+// The figures with FigureDefinition::beyond, each as a figure section.
+Section BeyondSection(const std::vector<FigureDefinition>& figures,
+                      const ReproductionResult& result) {
   Section s = MakeSection("Beyond the paper", "beyond");
   s.separated = true;
+  std::vector<std::size_t> beyond;
+  for (std::size_t i = 0; i < figures.size(); ++i) {
+    if (figures[i].beyond) beyond.push_back(i);
+  }
   s.blocks.push_back(Paragraph(
-      {Text("Figures of extensions of the paper's model go here, apart from the reproduction "
-            "above: they are not in the paper and are not checked against it. None yet.")},
+      {Text(beyond.empty()
+                ? "Figures of extensions of the paper's model go here, apart from the "
+                  "reproduction above: they are not in the paper and are not checked against "
+                  "it. None yet."
+                : "Figures of extensions of the paper, apart from the reproduction above: they "
+                  "are not in the paper, and their checks test the literature each caption "
+                  "cites or a value measured here, not a number of the paper.")},
       "note"));
+  for (const std::size_t i : beyond) {
+    s.sections.push_back(FigureSection(
+        figures[i], i < result.figures.size() ? &result.figures[i] : nullptr, result.checks));
+  }
   return s;
 }
 
@@ -283,12 +300,13 @@ Document BuildReport(const ReproductionOptions& options,
       {Text("The paper's figures in its order, each with the paper's caption, the parameters of "
             "this run, its data and the checks that belong to it.")}));
   for (std::size_t i = 0; i < figures.size(); ++i) {
+    if (figures[i].beyond) continue;
     all.sections.push_back(FigureSection(
         figures[i], i < result.figures.size() ? &result.figures[i] : nullptr, result.checks));
   }
   doc.sections.push_back(std::move(all));
   doc.sections.push_back(RunTimesSection(result));
-  doc.sections.push_back(BeyondSection());
+  doc.sections.push_back(BeyondSection(figures, result));
   return doc;
 }
 

@@ -74,6 +74,15 @@ std::vector<FigureDefinition> PaperFigures(const ReproductionOptions& options) {
   return PaperFigures(options.quick ? QuickSizes() : PaperSizes(), options.quick);
 }
 
+std::vector<FigureDefinition> ReproductionFigures(const ReproductionOptions& options) {
+  std::vector<FigureDefinition> figures = PaperFigures(options);
+  const Sizes sizes = options.quick ? QuickSizes() : PaperSizes();
+  for (FigureDefinition& f : ExtensionFigures(sizes, options.quick)) {
+    figures.push_back(std::move(f));
+  }
+  return figures;
+}
+
 ReproductionResult Reproduce(const ReproductionOptions& options,
                              const std::vector<FigureDefinition>& figures,
                              const ReproductionHooks& hooks) {

@@ -73,8 +73,16 @@ class Dopri5Stepper final : public Stepper {
 
   const std::vector<double>& state() const override { return y_; }
 
-  // The leader's acceleration may have jumped: restart the first-same-as-last derivative.
-  void BeginSegment(double t) override { Evaluate(y_, f_, t); }
+  // The leader's acceleration, a disturbance or the state may have jumped: restart the
+  // first-same-as-last derivative.
+  void BeginSegment(double t) override {
+    rhs_.BeginSegment(t);
+    Evaluate(y_, f_, t);
+  }
+
+  void Jump(const std::vector<StateJump>& jumps) override {
+    for (const StateJump& jump : jumps) y_[static_cast<std::size_t>(jump.index)] += jump.delta;
+  }
 
   Trial TryStep(double t, double h, double t_new) override {
     double h_try = h;

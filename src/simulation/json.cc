@@ -1,6 +1,7 @@
 #include "platoon/simulation/json.h"
 
 #include <string>
+#include <utility>
 
 namespace platoon {
 
@@ -15,6 +16,7 @@ nlohmann::json ToJson(const SimulationSpec& spec) {
   for (const ProfilePoint& p : s.profile) profile.push_back({p.t, p.v});
   j["profile"] = profile;
   j["spacing"] = s.spacing;
+  j["disturbances"] = ToJson(s.disturbances);
   j["t_end"] = spec.t_end;
   j["dt"] = spec.dt;
   j["rtol"] = spec.solver.rtol;
@@ -32,6 +34,21 @@ nlohmann::json ToJson(const SimulationSpec& spec) {
   j["quantities"] = quantities;
   j["out"] = spec.out.empty() ? nlohmann::json(nullptr) : nlohmann::json(spec.out);
   return j;
+}
+
+nlohmann::json ToJson(const std::vector<Disturbance>& disturbances) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const Disturbance& d : disturbances) {
+    nlohmann::json item = {{"kind", std::string(DisturbanceKindName(d.kind))},
+                           {"vehicle", d.vehicle},
+                           {"amplitude", d.amplitude},
+                           {"t0", d.t0},
+                           {"text", d.Text()}};
+    if (d.kind == DisturbanceKind::kPulse) item["duration"] = d.p;
+    if (d.kind == DisturbanceKind::kSine) item["omega"] = d.p;
+    out.push_back(std::move(item));
+  }
+  return out;
 }
 
 nlohmann::json ToJson(const SolverStats& stats) {

@@ -44,16 +44,26 @@ template <class Rows>
       }
     }
     return;
-  }
-  if (third) {
-    for (std::int64_t i = first; i <= last; ++i) {
-      const CouplingRow r = rows(i);
-      out[i] = Eps(r, z[i - 1], z[i], z[i + 1], v[i - 1], v[i], v[i + 1]) - r.friction * w[i];
-    }
   } else {
-    for (std::int64_t i = first; i <= last; ++i) {
-      const CouplingRow r = rows(i);
-      out[i] = Eps(r, z[i - 1], z[i], z[i + 1], v[i - 1], v[i], v[i + 1]);
+    // Per-vehicle rows: the products of Eps read from the coupling's arrays, one stream each.
+    const Coupling::ArrayRows::Products k = rows.products();
+    const double* __restrict xl = k.xl;
+    const double* __restrict xd = k.xd;
+    const double* __restrict xr = k.xr;
+    const double* __restrict vl = k.vl;
+    const double* __restrict vd = k.vd;
+    const double* __restrict vr = k.vr;
+    const double* __restrict a = k.friction;
+    if (third) {
+      for (std::int64_t i = first; i <= last; ++i) {
+        out[i] = xl[i] * z[i - 1] - xd[i] * z[i] + xr[i] * z[i + 1] + vl[i] * v[i - 1] -
+                 vd[i] * v[i] + vr[i] * v[i + 1] - a[i] * w[i];
+      }
+    } else {
+      for (std::int64_t i = first; i <= last; ++i) {
+        out[i] = xl[i] * z[i - 1] - xd[i] * z[i] + xr[i] * z[i + 1] + vl[i] * v[i - 1] -
+                 vd[i] * v[i] + vr[i] * v[i + 1];
+      }
     }
   }
 }
@@ -125,6 +135,10 @@ __attribute__((target_clones("avx2", "default"))) void PlatoonRhs::Evaluate(
       const CouplingRow r = c.row(i);
       out[i] += (r.gx * r.x.leader) * z0 + (r.gv * r.v.leader) * v0;
     }
+  }
+  const double segment = segment_ >= 0 ? segment_ : t;
+  for (const Disturbance& d : scenario_->disturbances) {
+    out[d.vehicle] += d.Forcing(params_.order, t, segment);
   }
 }
 

@@ -239,7 +239,8 @@ struct Frame {
   int order = 3;
   double friction = 0.0;
   double a0 = 0.0;
-  std::array<double, 3> mean0{};  // ring: the mean of z, z', z'' at t = 0
+  std::array<double, 3> mean0{};  // ring: the mean of z, z', z'' at t = base
+  double base = 0.0;              // ring: the start of the segment (a jump moves the mean)
   std::vector<double> steady;     // e_p, N+1 entries, entry 0 zero (all zero on the ring)
 
   // y = Offset + Sign u - steady (block 0 only).
@@ -253,7 +254,8 @@ struct Frame {
 
   // Order 3: mean'' = w0 e^{-a t}, mean' = v0 + w0 (1 - e^{-a t}) / a,
   // mean = z0 + v0 t + w0 (a t - (1 - e^{-a t})) / a^2 (series for small a t, t^2/2 at a = 0).
-  double RingMean(double t, int block) const {
+  double RingMean(double time, int block) const {
+    const double t = time - base;
     const double z0 = mean0[0], v0 = mean0[1], w0 = order == 3 ? mean0[2] : 0.0;
     const double x = friction * t;
     const double decay = std::exp(-x);
@@ -427,6 +429,7 @@ std::complex<double> RationalMethod::Stability(std::complex<double> z) const {
 }
 
 bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scenario) {
+  if (RationalDisturbanceForcing(params, scenario) != nullptr) return false;
   for (std::int64_t i = params.topology == Topology::kCircular ? 0 : 1; i <= params.n; ++i) {
     const VehicleParams v = params.Vehicle(i);
     if (!(v.friction >= 0 && v.gx >= 0 && v.gv >= 0)) return false;
@@ -490,8 +493,26 @@ class RationalStepper final : public Stepper {
     frame_.ring = params.topology == Topology::kCircular;
     frame_.order = params.order;
     frame_.friction = params.friction;
+    for (std::int64_t i = 0; i < m_; ++i) {
+      if (params.Vehicle(i).friction != params.friction) uniform_friction_ = false;
+    }
+    frame_.steady.assign(static_cast<std::size_t>(m_), 0.0);
+  }
+
+  const std::vector<double>& state() const override { return y_; }
+
+  // Disturbances of this method are jumps of z'' (RationalIntegratorApplies); BeginSegment
+  // follows and takes the new state into the segment's frame.
+  void Jump(const std::vector<StateJump>& jumps) override {
+    for (const StateJump& jump : jumps) y_[static_cast<std::size_t>(jump.index)] += jump.delta;
+  }
+
+  // A new leader segment starts at t (Leader(t) reports its acceleration): new frame.
+  void BeginSegment(double t) override {
     if (frame_.ring) {
-      for (int b = 0; b < params.order; ++b) {
+      // The ring's frame is the members' mean motion from t on (a jump moves it).
+      frame_.base = t;
+      for (int b = 0; b < params_.order; ++b) {
         double sum = 0.0;
         for (std::int64_t i = 0; i < m_; ++i) sum += y_[b * m_ + i];
         frame_.mean0[b] = sum / static_cast<double>(m_);
@@ -499,17 +520,8 @@ class RationalStepper final : public Stepper {
       // The closed-form mean with z'' decaying like e^{-a t} solves the ring only when every
       // member has the same friction; otherwise the frame carries the uniform motion alone
       // (an exact solution for any parameters, since L 1 = 0) and u the rest.
-      for (std::int64_t i = 0; i < m_; ++i) {
-        if (params.Vehicle(i).friction != params.friction) frame_.mean0[2] = 0.0;
-      }
+      if (!uniform_friction_) frame_.mean0[2] = 0.0;
     }
-    frame_.steady.assign(static_cast<std::size_t>(m_), 0.0);
-  }
-
-  const std::vector<double>& state() const override { return y_; }
-
-  // A new leader segment starts at t (Leader(t) reports its acceleration): new frame.
-  void BeginSegment(double t) override {
     frame_.a0 = frame_.ring ? 0.0 : scenario_.Leader(t).a;
     if (frame_.a0 != 0.0) {
       dynamics_.SteadyErrors(frame_.a0, frame_.steady.data());
@@ -592,14 +604,30 @@ class RationalStepper final : public Stepper {
   Frame frame_;
   double factored_h_ = -1.0;
   bool rejected_last_ = false;
+  bool uniform_friction_ = true;
   std::optional<RationalDenseStep> step_;
   std::int64_t evaluations_ = 0, solves_ = 0;
 };
 
 }  // namespace
 
+const Disturbance* RationalDisturbanceForcing(const PlatoonParams& params,
+                                              const Scenario& scenario) {
+  for (const Disturbance& d : scenario.disturbances) {
+    if (!d.OnlyJumps(params.order)) return &d;
+  }
+  return nullptr;
+}
+
 std::unique_ptr<Stepper> MakeRationalStepper(const PlatoonParams& params, const Scenario& scenario,
                                              const SolverOptions& options) {
+  if (const Disturbance* d = RationalDisturbanceForcing(params, scenario)) {
+    ThrowInvalid("integrator", "\"rational\"",
+                 fmt::format("cannot integrate the time-dependent force of disturbance \"{}\" "
+                             "(the method integrates jumps of z'', i.e. step and pulse of order "
+                             "3, not a sine or any disturbance of order 2); use \"dopri5\"",
+                             d->Text()));
+  }
   if (!RationalIntegratorApplies(params, scenario)) {
     ThrowInvalid("integrator", "\"rational\"",
                  "needs friction, gx, gv >= 0 for every vehicle and, for a profile, gx > 0; use "

@@ -9,8 +9,11 @@
 #include <charconv>
 #include <cstdlib>
 #include <cstring>
+#include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 
 #include "platoon/common/validation.h"
 
@@ -55,11 +58,57 @@ Quantity ParseQuantity(std::string_view field, std::string_view text) {
   ThrowInvalid(field, Quoted(text), "must be a comma-separated list of e, x, v");
 }
 
+// "gx=0.1,friction=0.2": each parameter at most once, each s in [0, 1); empty: no spread.
+VehicleSpread ParseSpread(std::string_view text) {
+  VehicleSpread spread;
+  const std::string trimmed = Trim(text);
+  if (trimmed.empty() || trimmed == "none") return spread;
+  std::vector<VehicleParam> seen;
+  for (const std::string& item : SplitList(trimmed, ',')) {
+    const auto eq = item.find('=');
+    VehicleParam p{};
+    if (eq == std::string::npos || !FindVehicleParam(Trim(item.substr(0, eq)), p)) {
+      ThrowInvalid("spread", Quoted(item),
+                   "each item must be NAME=S with NAME one of friction, gx, gv, rho_x, rho_v");
+    }
+    if (std::find(seen.begin(), seen.end(), p) != seen.end()) {
+      ThrowInvalid("spread", Quoted(item), "names a parameter twice");
+    }
+    seen.push_back(p);
+    spread[p] = ParseNumber("spread", Trim(item.substr(eq + 1)));
+  }
+  spread.Validate();
+  return spread;
+}
+
+std::string FormatSpread(const VehicleSpread& spread) {
+  std::vector<std::string> items;
+  for (VehicleParam p : kVehicleParams) {
+    if (spread[p] != 0.0) {
+      items.push_back(fmt::format("{}={}", VehicleParamName(p), FormatNumber(spread[p])));
+    }
+  }
+  return fmt::format("{}", fmt::join(items, ","));
+}
+
 struct Field {
   FieldInfo info;
   std::function<void(SimulationSpec&, std::string_view)> set;
   std::function<std::string(const SimulationSpec&)> get;
+  // Repeated fields: adds the items of the text (set replaces the list).
+  std::function<void(SimulationSpec&, std::string_view)> add = {};
 };
+
+// ';'-separated KIND:J:A:T0[:P] items; "" and "none" are the empty list.
+std::vector<Disturbance> ParseDisturbanceList(std::string_view text) {
+  std::vector<Disturbance> out;
+  const std::string trimmed = Trim(text);
+  if (trimmed.empty() || trimmed == "none") return out;
+  for (const std::string& item : SplitList(trimmed, ';')) {
+    out.push_back(ParseDisturbance(item));
+  }
+  return out;
+}
 
 template <typename Member>
 Field RealField(std::string_view name, FieldGroup group, std::string_view help, Member member) {
@@ -103,9 +152,14 @@ template <typename Member>
 Field IntegerField(std::string_view name, FieldGroup group, std::string_view help, Member member) {
   return {{name, group, help},
           [name, member](SimulationSpec& s, std::string_view text) {
-            std::invoke(member, s) =
-                static_cast<std::remove_reference_t<decltype(std::invoke(member, s))>>(
-                    ParseInteger(name, text));
+            using T = std::remove_reference_t<decltype(std::invoke(member, s))>;
+            const std::int64_t value = ParseInteger(name, text);
+            // Range-checked before the narrowing, so that 4294967299 is not read as 3.
+            if (value < static_cast<std::int64_t>(std::numeric_limits<T>::min()) ||
+                value > static_cast<std::int64_t>(std::numeric_limits<T>::max())) {
+              ThrowInvalid(name, Trim(text), "is out of range");
+            }
+            std::invoke(member, s) = static_cast<T>(value);
           },
           [member](const SimulationSpec& s) {
             return fmt::format("{}", std::invoke(member, const_cast<SimulationSpec&>(s)));
@@ -134,6 +188,33 @@ const std::vector<Field>& Fields() {
     f.push_back(VehicleField(
         "rho_v", "velocity asymmetry rho_v in [0, 1]; a comma list: one value per follower 1..N",
         &PlatoonParams::rho_v, &VehicleArrays::rho_v));
+    f.push_back({{"vehicle_params", G::kModel,
+                  "CSV of per-vehicle values: header vehicle, then any of friction,gx,gv,rho_x,"
+                  "rho_v; one row per listed follower 1..N; others take the options above"},
+                 [](SimulationSpec& s, std::string_view text) {
+                   const std::string path = Trim(text);
+                   s.variation.table = path.empty() ? VehicleTable{} : ReadVehicleTable(path);
+                 },
+                 [](const SimulationSpec& s) { return s.variation.table.source; }});
+    f.push_back(
+        {{"spread", G::kModel,
+          "relative uniform spread per follower, e.g. gx=0.1,gv=0.1: each listed "
+          "parameter drawn in nominal x [1 - s, 1 + s] (rho clipped to [0, 1]), "
+          "s in [0, 1)"},
+         [](SimulationSpec& s, std::string_view text) { s.variation.spread = ParseSpread(text); },
+         [](const SimulationSpec& s) { return FormatSpread(s.variation.spread); }});
+    f.push_back({{"seed", G::kModel, "seed of the spread draw (SplitMix64), an integer >= 0"},
+                 [](SimulationSpec& s, std::string_view text) {
+                   const std::int64_t seed = ParseInteger("seed", text);
+                   if (seed < 0) ThrowInvalid("seed", fmt::format("{}", seed), "must be >= 0");
+                   s.variation.seed = static_cast<std::uint64_t>(seed);
+                 },
+                 [](const SimulationSpec& s) { return fmt::format("{}", s.variation.seed); }});
+    f.push_back(RealField(
+        "leader_coupling", G::kModel,
+        "leader coupling W >= 0 (path only): each follower also measures its error to the "
+        "leader, W (z_0 - z_i), with its gains gx_i, gv_i; 0: nearest neighbours only",
+        [](SimulationSpec & s) -> auto& { return s.model.leader_coupling; }));
     f.push_back(
         {{"topology", G::kModel, "path (regular boundary) or circular (ring)"},
          [](SimulationSpec& s, std::string_view t) { s.model.topology = ParseTopology(Trim(t)); },
@@ -181,6 +262,26 @@ const std::vector<Field>& Fields() {
     f.push_back(RealField(
         "spacing", G::kScenario, "desired spacing d [m]; positions are x_i = z_i - i d",
         [](SimulationSpec & s) -> auto& { return s.scenario.spacing; }));
+    f.push_back(
+        {{"disturbance", G::kScenario,
+          "force d_j [m/s^2] on vehicle j's acceleration (eq. vehmod), with any scenario: "
+          "step:J:A:T0 (A from T0 on), pulse:J:A:T0:P (A during [T0, T0 + P)) or sine:J:A:T0:W "
+          "(A sin(W (t - T0)) from T0); J in 1..N (path) or 0..N (ring); repeat the option (or "
+          "separate with ';') for several, which add",
+          true},
+         [](SimulationSpec& s, std::string_view text) {
+           s.scenario.disturbances = ParseDisturbanceList(text);
+         },
+         [](const SimulationSpec& s) {
+           std::vector<std::string> items;
+           for (const Disturbance& d : s.scenario.disturbances) items.push_back(d.Text());
+           return fmt::format("{}", fmt::join(items, ";"));
+         },
+         [](SimulationSpec& s, std::string_view text) {
+           for (const Disturbance& d : ParseDisturbanceList(text)) {
+             s.scenario.disturbances.push_back(d);
+           }
+         }});
     f.push_back(RealField(
         "t_end", G::kSolver, "end of the simulated interval [s], > 0",
         [](SimulationSpec & s) -> auto& { return s.t_end; }));
@@ -202,8 +303,8 @@ const std::vector<Field>& Fields() {
         [](SimulationSpec & s) -> auto& { return s.solver.max_steps; }));
     f.push_back(
         {{"integrator", G::kSolver,
-          "auto (rational where it applies: friction, gx, gv >= 0 and rtol >= 1e-11; else "
-          "dopri5), dopri5 (the reference) or rational"},
+          "auto (rational where it applies: friction, gx, gv >= 0, rtol >= 1e-11 and no sine "
+          "or order-2 disturbance; else dopri5), dopri5 (the reference) or rational"},
          [](SimulationSpec& s, std::string_view t) {
            s.solver.integrator = ParseIntegrator(Trim(t));
          },
@@ -242,6 +343,10 @@ const std::vector<Field>& Fields() {
                    for (Quantity q : s.quantities) names.push_back(QuantityName(q));
                    return fmt::format("{}", fmt::join(names, ","));
                  }});
+    f.push_back(IntegerField(
+        "max_output_rows", G::kOutput,
+        "refuse a run that would write more rows (sample times, t_end / dt + 1) than this",
+        [](SimulationSpec & s) -> auto& { return s.max_output_rows; }));
     f.push_back({{"out", G::kOutput, "CSV file to write (written whole or not at all)"},
                  [](SimulationSpec& s, std::string_view t) { s.out = std::string(t); },
                  [](const SimulationSpec& s) { return s.out; }});
@@ -291,6 +396,66 @@ std::string TomlToText(const toml::node& node, std::string_view key) {
   return wrong("a number, a string or an array");
 }
 
+// The [vehicles] table: per-vehicle arrays, set as such (one value per follower even for N = 1,
+// where the comma-list form would read a single number as the scalar).
+void LoadVehicleArrays(SimulationSpec& spec, const toml::table& table, const std::string& path) {
+  for (const auto& [key, node] : table) {
+    VehicleParam p{};
+    if (!FindVehicleParam(NormalizeKey(key.str()), p)) {
+      throw std::invalid_argument(
+          fmt::format("scenario file \"{}\": unknown key \"vehicles.{}\": the [vehicles] table "
+                      "takes friction, gx, gv, rho_x, rho_v",
+                      path, key.str()));
+    }
+    const std::string field = fmt::format("vehicles.{}", VehicleParamName(p));
+    const toml::array* arr = node.as_array();
+    if (!arr || arr->empty()) {
+      throw std::invalid_argument(fmt::format(
+          "{} has the wrong type in the scenario file: expected an array of numbers", field));
+    }
+    std::vector<double> values;
+    for (const toml::node& item : *arr) {
+      values.push_back(ParseNumber(field, TomlToText(item, field)));
+    }
+    ArrayOf(spec.model.per_vehicle, p) = std::move(values);
+  }
+}
+
+// The text form "KIND:J:A:T0[:P];..." of a TOML array of tables
+//   [[disturbance]]  kind = "pulse"  vehicle = 10  amplitude = 0.5  t0 = 20  duration = 2
+// (sine: omega instead of duration).
+std::string DisturbanceTablesText(const toml::array& tables) {
+  std::vector<std::string> items;
+  for (std::size_t k = 0; k < tables.size(); ++k) {
+    const toml::table& t = *tables.get(k)->as_table();
+    const std::string field = fmt::format("disturbance[{}]", k);
+    for (const auto& [key, value] : t) {
+      const std::string_view name = key.str();
+      if (name != "kind" && name != "vehicle" && name != "amplitude" && name != "t0" &&
+          name != "duration" && name != "omega") {
+        ThrowInvalid(field, Quoted(name),
+                     "unknown key: the keys are kind, vehicle, amplitude, t0, duration (pulse) "
+                     "and omega (sine)");
+      }
+    }
+    const auto part = [&](std::string_view name) -> std::string {
+      const toml::node* node = t.get(name);
+      if (node == nullptr) ThrowInvalid(field, "{...}", fmt::format("needs the key {}", name));
+      return TomlToText(*node, fmt::format("{}.{}", field, name));
+    };
+    const std::string kind = part("kind");
+    std::string text =
+        fmt::format("{}:{}:{}:{}", kind, part("vehicle"), part("amplitude"), part("t0"));
+    if (kind == "pulse") text += fmt::format(":{}", part("duration"));
+    if (kind == "sine") text += fmt::format(":{}", part("omega"));
+    if ((kind != "pulse" && t.contains("duration")) || (kind != "sine" && t.contains("omega"))) {
+      ThrowInvalid(field, Quoted(text), "duration belongs to a pulse and omega to a sine only");
+    }
+    items.push_back(std::move(text));
+  }
+  return fmt::format("{}", fmt::join(items, ";"));
+}
+
 }  // namespace
 
 std::string_view QuantityName(Quantity q) {
@@ -336,12 +501,29 @@ std::string GetField(const SimulationSpec& spec, std::string_view key) {
   return FindField(key, "").get(spec);
 }
 
+void AddField(SimulationSpec& spec, std::string_view key, std::string_view text) {
+  const Field& field = FindField(key, "");
+  if (field.add) {
+    field.add(spec, text);
+  } else {
+    field.set(spec, text);
+  }
+}
+
 void SimulationSpec::Validate() const {
-  model.Validate();
-  scenario.Validate(model);
+  const PlatoonParams used = ResolvedModel();
+  used.Validate();
+  scenario.Validate(used);
   solver.Validate();
   RequirePositive("t_end", t_end);
   RequirePositive("dt", dt);
+  RequireAtLeast("max_output_rows", max_output_rows, 1);
+  if (const double rows = std::floor(t_end / dt) + 1; rows > static_cast<double>(max_output_rows)) {
+    ThrowInvalid("dt", dt,
+                 fmt::format("gives {:.0f} output rows for t_end = {}, more than max_output_rows "
+                             "= {} (raise --max-output-rows to allow them)",
+                             rows, FormatNumber(t_end), max_output_rows));
+  }
   for (std::int64_t i : vehicles) {
     if (i < 0 || i > model.n) {
       ThrowInvalid("vehicles", fmt::format("{}", i),
@@ -359,6 +541,13 @@ std::vector<std::int64_t> SimulationSpec::SelectedVehicles() const {
 }
 
 void LoadSpecFile(SimulationSpec& spec, const std::string& path) {
+  // A FIFO would block the open, a directory or a device read as an empty scenario.
+  std::error_code error;
+  const std::filesystem::file_status status = std::filesystem::status(path, error);
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+    throw std::invalid_argument(
+        fmt::format("scenario file = \"{}\" is invalid: must be a regular file", path));
+  }
   if (!std::ifstream(path)) {
     throw std::invalid_argument(fmt::format(
         "scenario file = \"{}\" is invalid: cannot be read ({})", path, std::strerror(errno)));
@@ -372,8 +561,20 @@ void LoadSpecFile(SimulationSpec& spec, const std::string& path) {
                                             path, e.description(), where.line));
   }
   for (const auto& [key, node] : table) {
+    if (key.str() == "disturbance" && node.is_array_of_tables()) {
+      spec.scenario.disturbances = ParseDisturbanceList(DisturbanceTablesText(*node.as_array()));
+      continue;
+    }
+    if (key.str() == "vehicles" && node.is_table()) {
+      LoadVehicleArrays(spec, *node.as_table(), path);
+      continue;
+    }
     const Field& field = FindField(key.str(), fmt::format("scenario file \"{}\": ", path));
-    field.set(spec, TomlToText(node, field.info.name));
+    std::string text = TomlToText(node, field.info.name);
+    if (field.info.name == "vehicle_params" && !text.empty()) {
+      text = (std::filesystem::path(path).parent_path() / text).string();
+    }
+    field.set(spec, text);
   }
 }
 

@@ -105,6 +105,11 @@ SimulationResult Simulate(const PlatoonParams& params, const Scenario& scenario,
   bool stopped = false;
   for (std::size_t segment = 0; segment < stops.size() && !stopped; ++segment) {
     const double t_stop = stops[segment];
+    // The jumps at t = 0 are in the initial state.
+    if (segment > 0) {
+      const std::vector<StateJump> jumps = scenario.Jumps(params, t);
+      if (!jumps.empty()) stepper->Jump(jumps);
+    }
     stepper->BeginSegment(t);
     while (t < t_stop) {
       if (result.stats.steps >= options.max_steps) {

@@ -9,9 +9,8 @@
 #include "platoon/common/validation.h"
 
 namespace platoon {
-namespace {
 
-PointRow RunTask(const PointTask& task, std::int64_t index) {
+PointRow RunPointTask(const PointTask& task, std::int64_t index) {
   PointRow row;
   row.index = index;
   try {
@@ -26,14 +25,12 @@ PointRow RunTask(const PointTask& task, std::int64_t index) {
   return row;
 }
 
-}  // namespace
-
 void SerialEvaluator::Evaluate(const std::vector<std::int64_t>& pending, const PointTask& task,
                                const RowHandler& deliver, const StopRequest& stop) {
   workers_ = 1;
   for (std::int64_t index : pending) {
     if (stop && stop()) return;
-    deliver(RunTask(task, index));
+    deliver(RunPointTask(task, index));
   }
 }
 
@@ -64,7 +61,7 @@ void ThreadPoolEvaluator::Evaluate(const std::vector<std::int64_t>& pending, con
         }
         const std::size_t k = next.fetch_add(1);
         if (k >= pending.size()) return;
-        PointRow row = RunTask(task, pending[k]);
+        PointRow row = RunPointTask(task, pending[k]);
         const std::lock_guard<std::mutex> lock(mutex);
         if (failure) return;
         try {

@@ -154,6 +154,7 @@ SweepOutcome RunSweep(const SweepSpec& spec, SweepEvaluator& evaluator, ResultSi
     if (progress) {
       SweepProgress p;
       p.done = outcome.reused + outcome.computed;
+      p.reused = outcome.reused;
       p.total = outcome.total;
       p.elapsed_seconds = elapsed();
       const auto left = static_cast<double>(static_cast<std::int64_t>(pending.size()) - attempted);
@@ -163,6 +164,7 @@ SweepOutcome RunSweep(const SweepSpec& spec, SweepEvaluator& evaluator, ResultSi
   };
   evaluator.Evaluate(pending, task, deliver, poll);
   outcome.workers = evaluator.workers();
+  outcome.ranks = evaluator.ranks();
   std::sort(outcome.failed.begin(), outcome.failed.end(),
             [](const PointFailure& a, const PointFailure& b) { return a.index < b.index; });
   outcome.interrupted = stop_requested && !outcome.complete();

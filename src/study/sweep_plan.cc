@@ -42,6 +42,23 @@ const std::vector<SweepableParam>& SweepableParams() {
       {"gv", "velocity gain g_v", false, [](PlatoonParams& p, double v) { p.gv = v; }},
       {"n", "number of followers N, an integer >= 1", true,
        [](PlatoonParams& p, double v) { p.n = static_cast<std::int64_t>(v); }},
+      {"leader_coupling", "leader coupling W >= 0 (path only)", false,
+       [](PlatoonParams& p, double v) { p.leader_coupling = v; }},
+      {"spread_friction", "relative spread s of the friction, in [0, 1) (as --spread)", false,
+       nullptr, [](VehicleVariation& w, double v) { w.spread[VehicleParam::kFriction] = v; }},
+      {"spread_gx", "relative spread s of gx, in [0, 1)", false, nullptr,
+       [](VehicleVariation& w, double v) { w.spread[VehicleParam::kGx] = v; }},
+      {"spread_gv", "relative spread s of gv, in [0, 1)", false, nullptr,
+       [](VehicleVariation& w, double v) { w.spread[VehicleParam::kGv] = v; }},
+      {"spread_rho_x", "relative spread s of rho_x, in [0, 1)", false, nullptr,
+       [](VehicleVariation& w, double v) { w.spread[VehicleParam::kRhoX] = v; }},
+      {"spread_rho_v", "relative spread s of rho_v, in [0, 1)", false, nullptr,
+       [](VehicleVariation& w, double v) { w.spread[VehicleParam::kRhoV] = v; }},
+      {"seed",
+       "seed of the spread draw, an integer in [0, 2^53] (with --spread or a swept spread_*: a "
+       "Monte Carlo over the draw)",
+       true, nullptr,
+       [](VehicleVariation& w, double v) { w.seed = static_cast<std::uint64_t>(v); }},
   };
   return params;
 }
@@ -89,10 +106,17 @@ SweepAxis ParseSweepAxis(std::string_view param, std::string_view spec,
   }
   if (axis.values.empty()) ThrowInvalid(field, "\"\"", "must not be empty");
   for (double v : axis.values) {
-    if (axis.param == "n" && (v < 1 || v != std::floor(v)))
-      ThrowInvalid(field, v, "n must be an integer >= 1");
+    // 2^53: every integer up to it is a double, and the cast to the integer N stays defined.
+    if (axis.param == "n" && (v < 1 || v != std::floor(v) || v > 0x1.0p53))
+      ThrowInvalid(field, v, "n must be an integer in [1, 2^53]");
     if ((axis.param == "rho_v" || axis.param == "rho_x") && (v < 0 || v > 1)) {
       ThrowInvalid(field, v, "must be in [0, 1]");
+    }
+    if (axis.param.rfind("spread_", 0) == 0 && !(v >= 0 && v < 1)) {
+      ThrowInvalid(field, v, "the relative spread s must be in [0, 1)");
+    }
+    if (axis.param == "seed" && (v < 0 || v != std::floor(v) || v > 0x1.0p53)) {
+      ThrowInvalid(field, v, "a seed must be an integer in [0, 2^53]");
     }
   }
   return axis;
@@ -123,8 +147,10 @@ std::int64_t GridSize(const std::vector<SweepAxis>& axes) {
   return total;
 }
 
-SweepPlan::SweepPlan(PlatoonParams base, std::vector<SweepAxis> axes)
-    : base_(std::move(base)), axes_(std::move(axes)) {
+SweepPlan::SweepPlan(PlatoonParams base, std::vector<SweepAxis> axes, VehicleVariation variation)
+    : base_(std::move(base)), variation_(std::move(variation)), axes_(std::move(axes)) {
+  resolves_ = !variation_.empty();
+  bool spread_axis = false, seed_axis = false;
   if (axes_.empty())
     ThrowInvalid("param", "(none)", "give at least one --param NAME --values SPEC pair");
   for (std::size_t i = 0; i < axes_.size(); ++i) {
@@ -139,6 +165,14 @@ SweepPlan::SweepPlan(PlatoonParams base, std::vector<SweepAxis> axes)
     if (axes_[i].values.empty())
       ThrowInvalid(fmt::format("values ({})", axes_[i].param), "\"\"", "must not be empty");
     params_.push_back(param);
+    if (param->vary) {
+      resolves_ = true;
+      (axes_[i].param == "seed" ? seed_axis : spread_axis) = true;
+    }
+  }
+  if (seed_axis && !spread_axis && variation_.spread.empty()) {
+    ThrowInvalid("param", "seed",
+                 "a swept seed needs a spread to draw (--spread or a swept spread_*)");
   }
   size_ = GridSize(axes_);
   strides_.assign(axes_.size(), 1);
@@ -187,7 +221,21 @@ std::vector<double> SweepPlan::Coordinates(std::int64_t index) const {
 
 void SweepPlan::Apply(std::int64_t index, PlatoonParams& params) const {
   const std::vector<double> coords = Coordinates(index);
-  for (std::size_t k = 0; k < axes_.size(); ++k) params_[k]->set(params, coords[k]);
+  if (!resolves_) {
+    for (std::size_t k = 0; k < axes_.size(); ++k) params_[k]->set(params, coords[k]);
+    return;
+  }
+  // The nominal values are the base's: an earlier point's resolved arrays must not leak in.
+  params.per_vehicle = base_.per_vehicle;
+  VehicleVariation variation = variation_;
+  for (std::size_t k = 0; k < axes_.size(); ++k) {
+    if (params_[k]->set) {
+      params_[k]->set(params, coords[k]);
+    } else {
+      params_[k]->vary(variation, coords[k]);
+    }
+  }
+  params = ResolveVehicles(std::move(params), variation);
 }
 
 PlatoonParams SweepPlan::Params(std::int64_t index) const {
@@ -200,9 +248,7 @@ SweepPoint SweepPlan::Point(std::int64_t index) const {
   SweepPoint point;
   point.index = index;
   point.coordinates = Coordinates(index);
-  point.params = base_;
-  for (std::size_t k = 0; k < axes_.size(); ++k)
-    params_[k]->set(point.params, point.coordinates[k]);
+  point.params = Params(index);
   return point;
 }
 
@@ -228,8 +274,8 @@ std::string SweepPlan::Describe(std::int64_t index) const {
 void SweepPlan::ValidatePoints() const {
   PlatoonParams p = base_;
   for (std::int64_t i = 0; i < size_; ++i) {
-    Apply(i, p);
     try {
+      Apply(i, p);
       p.Validate();
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(fmt::format("{} (at the grid point {})", e.what(), Describe(i)));

@@ -143,6 +143,30 @@ TEST(TransferFunctionTest, PathMatchesDenseStateSpaceForThePaperPlatoons) {
   }
 }
 
+TEST(TransferFunctionTest, LeaderCouplingMatchesDenseStateSpace) {
+  // Every follower row also measures z_0 (the dense reference's W (z_i - z_0)); the leader
+  // input then drives every row. Tolerance 1e-10 as above.
+  std::uint32_t seed = 61;
+  for (const int order : {3, 2}) {
+    for (const std::int64_t n : {1, 2, 7, 20, 40}) {
+      for (const double w : {0.05, 0.7}) {
+        PlatoonParams p = RandomPlatoon(n, order, Topology::kPath, seed++);
+        p.leader_coupling = w;
+        ExpectMatchesDense(p, FrequencyInput{}, 1e-10);
+        for (const std::int64_t j : {std::int64_t{1}, (n + 1) / 2, n}) {
+          ExpectMatchesDense(p, {FrequencyInput::Kind::kDisturbance, j}, 1e-10);
+        }
+      }
+    }
+  }
+  for (const auto& [rx, rv] : {std::pair{0.5, 0.4}, {0.5, 0.5}, {0.4, 0.4}}) {
+    PlatoonParams p = Paper(30, rx, rv);
+    p.leader_coupling = 0.25;
+    ExpectMatchesDense(p, FrequencyInput{}, 1e-10);
+    ExpectMatchesDense(p, {FrequencyInput::Kind::kDisturbance, 12}, 1e-10);
+  }
+}
+
 TEST(TransferFunctionTest, RingMatchesDenseStateSpace) {
   std::uint32_t seed = 101;
   for (const int order : {3, 2}) {
@@ -212,10 +236,6 @@ TEST(TransferFunctionTest, RejectsInputsThatDoNotApply) {
         TransferFunction(p, {FrequencyInput::Kind::kDisturbance, 0}, FrequencyOutput::kGap);
       },
       ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("per_vehicle")));
-  PlatoonParams coupled = Paper(10);
-  coupled.leader_coupling = 0.5;
-  EXPECT_THAT([&] { TransferFunction(coupled, {}, FrequencyOutput::kGap); },
-              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("leader_coupling")));
   EXPECT_THROW(FrequencyInput::Parse("disturbance:x"), std::invalid_argument);
   EXPECT_THROW(FrequencyInput::Parse("follower"), std::invalid_argument);
   EXPECT_EQ(FrequencyInput::Parse("disturbance:7").vehicle, 7);
@@ -431,6 +451,42 @@ TEST(HinfTest, MatchesDenseReference) {
                          7, 1e-6);
   ExpectNormMatchesDense(RandomPlatoon(25, 3, Topology::kPath, 5), {}, FrequencyOutput::kError, 25,
                          1e-6);
+}
+
+TEST(HinfTest, LeaderCouplingMatchesDenseReference) {
+  // Tolerance 1e-6 relative; the stability verdict against the dense spectrum.
+  for (const auto& [rx, rv] : {std::pair{0.5, 0.4}, {0.5, 0.5}, {0.4, 0.4}}) {
+    PlatoonParams p = Paper(30, rx, rv);
+    p.leader_coupling = 0.2;
+    EXPECT_EQ(*Argument(p).stable, ComputePathSpectrum(p).max_real < 0);
+    for (const FrequencyOutput output : kOutputs) ExpectNormMatchesDense(p, {}, output, 30, 1e-6);
+    ExpectNormMatchesDense(p, {FrequencyInput::Kind::kDisturbance, 2}, FrequencyOutput::kGap, 17,
+                           1e-6);
+  }
+  PlatoonParams random = RandomPlatoon(25, 3, Topology::kPath, 7);
+  random.leader_coupling = 0.5;
+  ExpectNormMatchesDense(random, {}, FrequencyOutput::kError, 25, 1e-6);
+  ExpectNormMatchesDense(random, {}, FrequencyOutput::kPosition, 12, 1e-6);
+}
+
+TEST(HinfTest, LeaderCouplingLocalStringStabilityMatchesDenseRatios) {
+  PlatoonParams p = Paper(8, 0.4, 0.4);
+  p.leader_coupling = 0.3;
+  const HinfResult r = ComputeHinf(p, {}, FrequencyOutput::kGap);
+  ASSERT_TRUE(r.local_string_stability.has_value()) << r.string_stability_reason;
+  double worst = 0;
+  std::int64_t worst_vehicle = 0;
+  const testing::ReferenceTransfer reference(p, -1);
+  for (std::int64_t k = 2; k <= p.n; ++k) {
+    const auto ratio = [&](double omega) {
+      const Eigen::VectorXcd z = reference.PositionsFast(cd(0.0, omega));
+      return std::abs((z(k - 1) - z(k)) / (z(k - 2) - z(k - 1)));
+    };
+    const double value = ReferenceSup(ratio, r.omega_min, r.omega_max, 4000).first;
+    if (value > worst) worst = value, worst_vehicle = k;
+  }
+  EXPECT_EQ(r.local_string_stability->worst_vehicle, worst_vehicle);
+  EXPECT_NEAR(r.local_string_stability->worst_value, worst, 1e-6 * worst);
 }
 
 // The path's own stability boundary in friction (bisection on the dense spectrum).

@@ -27,8 +27,10 @@ TEST(AnalysisCliTest, StabilityJsonHasExactlyTheDocumentedKeys) {
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json j = nlohmann::json::parse(run.out);
   EXPECT_EQ(JsonKeys(j),
-            (std::set<std::string>{"stable", "conditions", "margin", "critical_friction",
-                                   "rho_v_range", "circular_max_real", "path_max_real", "flock"}));
+            (std::set<std::string>{"stable", "stable_basis", "conditions", "margin",
+                                   "critical_friction", "rho_v_range", "circular_max_real",
+                                   "path_stable", "path_unstable_poles", "path_stability_method",
+                                   "path_max_real", "flock", "parameters"}));
   EXPECT_TRUE(j["stable"].is_boolean());
   EXPECT_FALSE(j["stable"].get<bool>());  // III fails for rho_v = 0.33 at a = 2
   EXPECT_EQ(JsonKeys(j["conditions"]), (std::set<std::string>{"I", "II", "III"}));
@@ -117,7 +119,6 @@ TEST(AnalysisCliTest, BadInputExitsWithCode2) {
   const std::string out = dir.file("waves.csv");
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"stability", "--rho-x", "1.5"}, "rho_x = 1.5 is invalid"},
-      {{"stability", "--order", "2"}, "order = 2 is invalid"},
       {{"stability", "--flock-n", "50,20"}, "flock_n = [50, 20] is invalid"},
       {{"stability", "--path-cap", "0"}, "path_cap = 0 is invalid"},
       {{"stability", "--n", "abc"}, "n"},

@@ -3,15 +3,20 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <complex>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
+#include "platoon/commands/frequency.h"
 #include "platoon/commands/optimize.h"
 #include "platoon/commands/simulate.h"
 #include "platoon/commands/stability.h"
 #include "platoon/commands/sweep.h"
 #include "platoon/commands/transient.h"
 #include "platoon/commands/waves.h"
+#include "platoon/model/vehicle_params.h"
 #include "test_util.h"
 
 namespace platoon {
@@ -176,6 +181,116 @@ TEST(StabilityCommandTest, CapIsAnErrorOrASkip) {
   EXPECT_TRUE(commands::ToJson(report)["path_max_real"].is_null());
 }
 
+// Unstable poles of the dense path spectrum (reliable at this small N, rho near 1/2), the
+// independent count the argument principle is checked against.
+std::int64_t DenseUnstablePoles(const PlatoonParams& p) {
+  std::int64_t count = 0;
+  for (const std::complex<double>& e : ComputePathSpectrum(p).eigenvalues) count += e.real() >= 0;
+  return count;
+}
+
+TEST(StabilityCommandTest, HeterogeneousPlatoonIsJudgedByItsPoles) {
+  commands::StabilityRequest request;
+  PlatoonParams& p = request.spec.model;
+  p.n = 12;
+  p.per_vehicle.gx.assign(12, 6.2);
+  p.per_vehicle.gx[5] = 5.0;  // one vehicle with a softer position gain
+  const commands::StabilityReport report = commands::RunStability(request, true);
+  EXPECT_FALSE(report.conditions);
+  EXPECT_THAT(report.theorem_reason, HasSubstr("per_vehicle"));
+  EXPECT_FALSE(report.circular_max_real);
+  EXPECT_THAT(report.circular_reason, HasSubstr("circulant"));
+  ASSERT_TRUE(report.path);
+  ASSERT_TRUE(report.path_verdict.stable);
+  EXPECT_EQ(report.path_verdict.unstable_poles, DenseUnstablePoles(p));
+  EXPECT_EQ(*report.stable, report.path->max_real < 0);
+  EXPECT_TRUE(*report.stable);
+  const nlohmann::json j = commands::ToJson(report);
+  EXPECT_TRUE(j["conditions"].is_null());
+  EXPECT_TRUE(j["margin"].is_null());
+  EXPECT_THAT(j["theorem_reason"].get<std::string>(), HasSubstr("identical vehicles"));
+  EXPECT_TRUE(j["circular_max_real"].is_null());
+  EXPECT_EQ(j["path_unstable_poles"], 0);
+  EXPECT_THAT(j["stable_basis"].get<std::string>(), HasSubstr("argument principle"));
+}
+
+TEST(StabilityCommandTest, HeterogeneousUnstablePlatoonCountsItsPoles) {
+  commands::StabilityRequest request;
+  PlatoonParams& p = request.spec.model;
+  p.n = 10;
+  // Every follower's friction below gx / gv = 0.62 (condition I of the theorem fails for each):
+  // the platoon has poles in the right half plane.
+  p.per_vehicle.friction.assign(10, 0.3);
+  p.per_vehicle.friction[0] = 0.35;
+  const commands::StabilityReport report = commands::RunStability(request, true);
+  ASSERT_TRUE(report.path);
+  ASSERT_TRUE(report.path_verdict.stable);
+  EXPECT_FALSE(*report.path_verdict.stable);
+  EXPECT_GT(report.path->max_real, 0);
+  EXPECT_EQ(report.path_verdict.unstable_poles, DenseUnstablePoles(p));
+  EXPECT_FALSE(*report.stable);
+}
+
+TEST(StabilityCommandTest, OrderTwoReportsTheTheoremAsNotApplying) {
+  commands::StabilityRequest request;
+  request.spec.model.n = 15;
+  request.spec.model.order = 2;
+  request.spec.model.gx = 1.0;
+  request.spec.model.gv = 2.0;
+  const commands::StabilityReport report = commands::RunStability(request, true);
+  EXPECT_FALSE(report.conditions);
+  EXPECT_THAT(report.theorem_reason, HasSubstr("order = 2"));
+  ASSERT_TRUE(report.circular_max_real);  // identical vehicles: the ring's modes apply
+  ASSERT_TRUE(report.path_verdict.stable);
+  EXPECT_EQ(report.path_verdict.unstable_poles, DenseUnstablePoles(request.spec.model));
+  EXPECT_EQ(*report.stable, *report.path_verdict.stable);
+}
+
+TEST(StabilityCommandTest, FlockProbeOfFixedArraysSaysWhyNot) {
+  commands::StabilityRequest request;
+  PlatoonParams& p = request.spec.model;
+  p.n = 20;
+  p.per_vehicle.gv.assign(20, 10.0);
+  p.per_vehicle.gv[3] = 9.0;
+  request.flock_n = {10, 20};
+  const commands::StabilityReport report = commands::RunStability(request, true);
+  EXPECT_FALSE(report.flock);
+  EXPECT_THAT(report.flock_reason, HasSubstr("several sizes"));
+  EXPECT_TRUE(commands::ToJson(report)["flock"].is_null());
+  // With a family (here: vehicle 4 softer at every size) the probe runs.
+  const auto family = [p](std::int64_t n) {
+    PlatoonParams q = p;
+    q.n = n;
+    q.per_vehicle.gv.assign(static_cast<std::size_t>(n), 10.0);
+    q.per_vehicle.gv[3] = 9.0;
+    return q;
+  };
+  const commands::StabilityReport probed = commands::RunStability(request, true, {}, family);
+  ASSERT_TRUE(probed.flock);
+  EXPECT_EQ(probed.flock->n, (std::vector<std::int64_t>{10, 20}));
+  EXPECT_EQ(probed.flock->max_error.size(), 2u);
+}
+
+TEST(StabilityCommandTest, FlockProbeOfASpreadDrawsEverySize) {
+  commands::StabilityRequest request;
+  request.spec.model.n = 20;
+  request.spec.variation.spread[VehicleParam::kGx] = 0.1;
+  request.spec.variation.seed = 3;
+  request.flock_n = {10, 20};
+  const commands::StabilityReport report = commands::RunStability(request, true);
+  ASSERT_TRUE(report.flock) << report.flock_reason;
+  // The member of size 20 is the platoon of the request itself: its end gap is that run's.
+  PlatoonParams member = request.spec.model;
+  member.n = 10;
+  const PlatoonParams small = ResolveVehicles(member, request.spec.variation);
+  EXPECT_EQ(small.per_vehicle.gx.size(), 10u);
+  const FlockProbe direct = ProbeFlockStability(
+      report.params, {10, 20}, {},
+      [&](std::int64_t n) { return n == 10 ? small : report.params; });
+  EXPECT_EQ(direct.max_error, report.flock->max_error);
+  EXPECT_FALSE(report.conditions);
+}
+
 TEST(OptimizeCommandTest, InfeasibleIsAResult) {
   commands::OptimizeRequest request;
   request.problem.gain_max = 0.01;
@@ -205,6 +320,45 @@ TEST(SweepCommandTest, MemoryColumnsAreTheCsvCells) {
   EXPECT_TRUE(memory.columns[1].integer);
   EXPECT_EQ(memory.columns[4].texts, (std::vector<std::string>(4, "completed")));
   EXPECT_TRUE(commands::SweepJson(request, file.outcome)["out"].is_string());
+}
+
+TEST(FrequencyCommandTest, BodeTableIsTheCsvAndTheNormsSearchGrid) {
+  testing::TempDir dir;
+  commands::FrequencyRequest request;
+  request.spec.model.n = 20;
+  request.vehicles = "1,10,20";
+  request.out = dir.file("bode.csv");
+  const commands::FrequencyRun run = commands::RunFrequency(request, /*bode=*/false, {});
+  const commands::BodeTable& b = run.bode;
+  ASSERT_EQ(b.vehicles, (std::vector<std::int64_t>{1, 10, 20}));
+  EXPECT_EQ(static_cast<std::int64_t>(b.omega.size()), run.norms.points);
+  ASSERT_EQ(b.mag.size(), b.omega.size() * 3);
+  for (std::size_t k = 0; k < b.mag.size(); ++k) EXPECT_EQ(b.mag[k], std::exp(b.log_mag[k]));
+  std::ostringstream csv;
+  commands::WriteBodeCsv(csv, b);
+  EXPECT_EQ(testing::Slurp(request.out), csv.str());
+  EXPECT_EQ(commands::ToJson(request, run)["out"], request.out);
+}
+
+TEST(FrequencyCommandTest, StopEndsTheGrowthAndWritesNoFile) {
+  testing::TempDir dir;
+  commands::FrequencyRequest request;
+  request.n_list = "100,200,400,800";
+  request.out = dir.file("growth.csv");
+  int polls = 0;
+  const commands::FrequencyRun run =
+      commands::RunFrequency(request, false, {}, [&] { return ++polls > 2; });
+  EXPECT_TRUE(run.stopped);
+  EXPECT_EQ(run.growth.points.size(), 2u);
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+TEST(FrequencyCommandTest, BadPlotPathIsRefusedBeforeAnyWork) {
+  commands::FrequencyRequest request;
+  request.plot = "bode.pdf";
+  EXPECT_THAT([&] { commands::RunFrequency(request, false, {}); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("plot = \"bode.pdf\" is invalid: must end in .png or .svg")));
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include "platoon/analysis/circular_spectrum.h"
+#include "platoon/analysis/frequency.h"
 #include "platoon/analysis/stability.h"
 #include "platoon/analysis/wave_speeds.h"
 #include "platoon/reproduction/document.h"
@@ -51,10 +52,11 @@ testing::CliRun* ReproduceTest::run_ = nullptr;
 
 TEST_F(ReproduceTest, WritesEveryFigureAsValidPngAndSvg) {
   ASSERT_EQ(run_->exit_code, 0) << run_->err;
-  for (int k = 1; k <= 8; ++k) EXPECT_THAT(run_->err, HasSubstr(fmt::format("[{}/8]", k)));
+  for (int k = 1; k <= 11; ++k) EXPECT_THAT(run_->err, HasSubstr(fmt::format("[{}/11]", k)));
   for (const char* name :
        {"pathCircResp_a", "pathCircResp_b", "sigVel", "responseOpt", "relative_erros_comp",
-        "strategies_comp", "scaling", "sensitivityToFric", "sensToRho"}) {
+        "strategies_comp", "scaling", "sensitivityToFric", "sensToRho", "hinfScaling", "bodeOpt",
+        "spreadMC"}) {
     const std::string png = testing::Slurp(Out(fmt::format("{}.png", name)).string());
     ASSERT_GT(png.size(), 1000u) << name;
     EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << name;
@@ -106,6 +108,21 @@ TEST_F(ReproduceTest, CsvDataAgreeWithTheLibrary) {
   }
 }
 
+// The figures beyond the paper hold what `platoon frequency` computes (quick: N = 30).
+TEST_F(ReproduceTest, BeyondFiguresAreTheFrequencyCommandsData) {
+  ASSERT_EQ(run_->exit_code, 0) << run_->err;
+  const std::string bode = dir_->file("bode.csv");
+  const auto run =
+      testing::RunCli({"frequency", "--n", "30", "--vehicles", "1,15,30", "--out", bode});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(testing::Slurp(Out("bodeOpt.csv").string()), testing::Slurp(bode));
+  const testing::Csv diff = testing::ReadCsv(Out("hinfScaling_different.csv").string());
+  PlatoonParams p;
+  p.n = static_cast<std::int64_t>(diff.rows.back()[0]);
+  const HinfResult r = ComputeHinf(p, {}, FrequencyOutput::kPosition);
+  EXPECT_EQ(diff.rows.back()[1], *r.per_vehicle[0].hinf_norm);
+}
+
 // The pass/fail marks follow from the computed values and tolerances (not constants).
 TEST_F(ReproduceTest, ReportMarksAreComputed) {
   ASSERT_EQ(run_->exit_code, 0) << run_->err;
@@ -133,7 +150,7 @@ TEST_F(ReproduceTest, SecondRunReusesFiguresUnlessForced) {
   ASSERT_EQ(run_->exit_code, 0) << run_->err;
   const auto again = testing::RunCli({"reproduce", "--quick", "--out", dir_->file("r")});
   ASSERT_EQ(again.exit_code, 0) << again.err;
-  EXPECT_EQ(std::count(again.err.begin(), again.err.end(), '\n'), 8) << again.err;
+  EXPECT_EQ(std::count(again.err.begin(), again.err.end(), '\n'), 11) << again.err;
   EXPECT_THAT(again.err, HasSubstr("sigVel ... reused"));
   const auto report = nlohmann::json::parse(testing::Slurp(Out("report.json").string()));
   for (const auto& [name, info] : report["figures"].items())
@@ -148,7 +165,7 @@ TEST_F(ReproduceTest, SecondRunReusesFiguresUnlessForced) {
 TEST_F(ReproduceTest, ChecksThatRunUnderQuickPassAndTheOthersAreLabelled) {
   ASSERT_EQ(run_->exit_code, 0) << run_->err;
   const auto report = nlohmann::json::parse(testing::Slurp(Out("report.json").string()));
-  ASSERT_EQ(report["checks"].size(), 18u);
+  ASSERT_EQ(report["checks"].size(), 26u);
   EXPECT_TRUE(report["quick"].get<bool>());
   std::set<std::string> not_checked;
   int passed = 0;
@@ -165,28 +182,30 @@ TEST_F(ReproduceTest, ChecksThatRunUnderQuickPassAndTheOthersAreLabelled) {
       EXPECT_THAT(c["reason"].get<std::string>(), HasSubstr("paper's")) << c["what"];
     }
   }
-  EXPECT_EQ(passed, 13);
+  EXPECT_EQ(passed, 20);
   EXPECT_EQ(not_checked,
             (std::set<std::string>{
                 "friction of min E(a): E turns up at low friction (a < 1.514 flock unstable)",
                 "E(a = 1.4) / min E(a): growth below the critical friction",
                 "argmin of E(rho_v) (gx = 8.3): near rho_v* = 0.37",
                 "E(rho_v = 0.34) / min E: sharp growth below 0.36",
-                "log-log slope of E(N) for rho = (0.4, 0.4): exponential (far above cubic)"}));
+                "log-log slope of E(N) for rho = (0.4, 0.4): exponential (far above cubic)",
+                "||T_0N||_inf for rho = (0.5, 0.4) at the largest N: levels off (measured 2.683 "
+                "at N = 10^5)"}));
   EXPECT_EQ(report["summary"],
-            (nlohmann::json{{"total", 18}, {"passed", 13}, {"failed", 0}, {"not_checked", 5}}));
-  EXPECT_THAT(run_->out, HasSubstr("13 of 13 checks pass, 5 not checked"));
+            (nlohmann::json{{"total", 26}, {"passed", 20}, {"failed", 0}, {"not_checked", 6}}));
+  EXPECT_THAT(run_->out, HasSubstr("20 of 20 checks pass, 6 not checked"));
   const std::string md = testing::Slurp(Out("report.md").string());
-  EXPECT_THAT(md, HasSubstr("**✔ 13 of 13 checks pass**; 5 more not checked"));
+  EXPECT_THAT(md, HasSubstr("**✔ 20 of 20 checks pass**; 6 more not checked"));
   // Each not-checked row says so, with its reason, in the overview and in its figure.
   std::size_t rows = 0;
   for (std::size_t p = md.find("– not checked: "); p != std::string::npos;
        p = md.find("– not checked: ", p + 1)) {
     ++rows;
   }
-  EXPECT_EQ(rows, 10u);
+  EXPECT_EQ(rows, 12u);
   const std::string html = testing::Slurp(Out("report.html").string());
-  EXPECT_THAT(html, HasSubstr("<p id=\"summary\" class=\"summary pass\"><strong>✔ 13 of 13 "
+  EXPECT_THAT(html, HasSubstr("<p id=\"summary\" class=\"summary pass\"><strong>✔ 20 of 20 "
                               "checks pass</strong>"));
 }
 
@@ -310,19 +329,20 @@ TEST_F(ReproduceTest, MarkdownReportReadsIntoTheSameTablesAsTheHtml) {
   const GfmDocument md = ParseGfm(testing::Slurp(Out("report.md").string()));
   const std::string html = testing::Slurp(Out("report.html").string());
   const auto tables = HtmlTables(html);
-  // Checks, predictions, a parameter table per figure, checks of five figures, run times.
-  ASSERT_EQ(tables.size(), 1u + 1u + 8u + 5u + 1u);
+  // Checks, predictions, a parameter table per figure (the paper's eight and the two beyond
+  // it), checks of seven figures, run times.
+  ASSERT_EQ(tables.size(), 1u + 1u + 11u + 7u + 1u);
   EXPECT_EQ(md.tables, tables);
-  EXPECT_EQ(tables[0], std::make_pair(19, 7));  // header and the 18 checks
+  EXPECT_EQ(tables[0], std::make_pair(27, 7));  // header and the 26 checks
   const testing::Csv rel = testing::ReadCsv(Out("relative_erros_comp.csv").string());
   EXPECT_EQ(tables[1].first, static_cast<int>(rel.rows.size()) + 1);
-  EXPECT_EQ(md.images, 9);
+  EXPECT_EQ(md.images, 12);
   int images = 0;
   for (std::size_t p = html.find("<img src=\"data:image/png;base64,iVBORw0KGgo");
        p != std::string::npos; p = html.find("<img src=\"data:image/png;base64,", p + 1)) {
     ++images;
   }
-  EXPECT_EQ(images, 9);
+  EXPECT_EQ(images, 12);
   // Neither page shows Markdown syntax as text.
   for (const std::string& text : {VisibleText(md.html), VisibleText(html)}) {
     for (const char* raw : {"|---", "## ", "**", "![", "](", "\\_", "\\*"}) {
@@ -376,7 +396,7 @@ TEST(ReproduceCliTest, OutThatIsAnExistingFileIsRejectedUpFront) {
   EXPECT_EQ(run.exit_code, 2) << run.err;
   EXPECT_THAT(run.err, HasSubstr("out = \"" + file + "\" is invalid: "));
   EXPECT_THAT(run.err, HasSubstr("must be a directory"));
-  EXPECT_THAT(run.err, Not(HasSubstr("[1/8]")));
+  EXPECT_THAT(run.err, Not(HasSubstr("[1/10]")));
   EXPECT_EQ(testing::Slurp(file), "keep me\n");
   const auto below = testing::RunCli({"reproduce", "--quick", "--out", file + "/sub"});
   EXPECT_EQ(below.exit_code, 2) << below.err;
@@ -388,7 +408,7 @@ TEST(ReproduceCliTest, OutThatCannotBeWrittenIsRejectedUpFront) {
   const auto run = testing::RunCli({"reproduce", "--quick", "--out", "/proc"});
   EXPECT_EQ(run.exit_code, 2) << run.err;
   EXPECT_THAT(run.err, HasSubstr("out = \"/proc\" is invalid: the directory cannot be written"));
-  EXPECT_THAT(run.err, Not(HasSubstr("[1/8]")));
+  EXPECT_THAT(run.err, Not(HasSubstr("[1/10]")));
   const auto create = testing::RunCli({"reproduce", "--quick", "--out", "/proc/platoon-out"});
   EXPECT_EQ(create.exit_code, 2) << create.err;
   EXPECT_THAT(create.err, HasSubstr("out = \"/proc/platoon-out\" is invalid: cannot create"));

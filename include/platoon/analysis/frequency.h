@@ -13,7 +13,12 @@
 //   sigma(s) = s (order 3: the integrator rejects a constant force) or 1,
 // whose rows come from Coupling::Assemble (model/coupling.h). On the path the leader's Z_0 is
 // an input: it enters row 1 through the row's left-neighbour entry, so the leader-to-follower
-// transfer functions solve P(s) Z = -P_{1,0}(s) Z_0 e_1. On the ring (identical vehicles)
+// transfer functions solve P(s) Z = -P_{1,0}(s) Z_0 e_1. With leader coupling W (Coupling's
+// LaplacianWeights::leader) every follower row i also measures z_0: P's diagonal holds
+// gx_i (1 + W) + s gv_i (1 + W), and the right-hand side is the whole column -P_{.,0} =
+// -P_{1,0} e_1 + W (gx_i + s gv_i)_i; one banded solve still gives every G_i (the
+// single-vehicle recurrences serve the disturbance inputs, whose right-hand side is one
+// column, and the leader input then takes the banded solve). On the ring (identical vehicles)
 // P(s) is circulant and is diagonalized by the Fourier modes phi_m = 2 pi m / (N+1): mode m
 // has the transfer function sigma(s) / mu_m(s), mu_m = alpha + gx lambda_x(phi_m) +
 // s gv lambda_v(phi_m) (the eigenvalues of eq. lxc; mu_m(nu) = 0 is eq. chareqNoPlug).
@@ -26,6 +31,7 @@
 
 #include <complex>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -58,9 +64,9 @@ enum class FrequencyOutput {
 FrequencyOutput ParseFrequencyOutput(std::string_view text, std::string_view field = "output");
 std::string_view FrequencyOutputName(FrequencyOutput output);
 
-// Whether the transfer functions of (params, input, output) are defined here: nearest-neighbour
-// coupling only (leader_coupling = 0); the leader input needs a driven leader (topology path);
-// the ring's modal form needs circulant Laplacians (identical vehicles).
+// Whether the transfer functions of (params, input, output) are defined here: the leader input
+// needs a driven leader (topology path); the ring's modal form needs circulant Laplacians
+// (identical vehicles). Leader coupling (path only) is included.
 Applicability FrequencyResponseApplies(const PlatoonParams& params, const FrequencyInput& input);
 
 // Transfer functions G_i(s) from one input to one output quantity of every vehicle.
@@ -89,7 +95,9 @@ class TransferFunction {
   std::complex<double> Evaluate(std::complex<double> s, std::int64_t vehicle) const;
 
   // ln |G_i(j omega)| without overflow: finite even where |G| exceeds the double range
-  // (exponentially growing platoons); -inf where G is exactly zero, +inf at a pole.
+  // (exponentially growing platoons); -inf where G is exactly zero, +inf at a pole. The leader
+  // input with leader coupling reads the banded solve, whose values must fit in double (+inf
+  // beyond |G| ~ 1e308).
   double LogMagnitude(double omega, std::int64_t vehicle) const;
   // LogMagnitude at count frequencies omega[0..count) into out (path: several per sweep).
   void LogMagnitudes(const double* omega, std::int64_t count, std::int64_t vehicle,
@@ -117,15 +125,20 @@ class TransferFunction {
 
   // The real rows of the coupling from Coupling::Assemble, index k for row k + 1 on the path
   // and row k on the ring: kx = Gx Lx, kv = Gv Lv and the frictions (order 3).
+  // With leader coupling W (path), kx_leader and kv_leader hold each row's leader weights gx_i W
+  // and gv_i W (row k + 1 of -P_{., 0}), which the diagonals include.
   struct Rows {
     std::vector<double> kx_sub, kx_diag, kx_sup, kv_sub, kv_diag, kv_sup, friction;
+    bool leader_coupled = false;
+    std::vector<double> kx_leader, kv_leader;
   };
   const Rows& rows() const { return rows_; }
   // Identical vehicles: rows 1..N-1 of P(s) are equal (Coupling::uniform()).
   bool uniform() const { return uniform_; }
 
   // Path, leader input: ln |G_k / G_{k-1}| of the gap transfer functions for k = 2..N at
-  // s = j omega (out[k - 2]), from one backward sweep of trailing minors (see ComputeHinf).
+  // s = j omega (out[k - 2]), from one backward sweep of trailing minors (see ComputeHinf);
+  // with leader coupling from the gaps of one banded solve (the output must then be gap).
   void GapRatioLogs(double omega, std::vector<double>& out) const;
   double GapRatioLog(double omega, std::int64_t k) const;
 
@@ -136,6 +149,10 @@ class TransferFunction {
                    std::complex<double>* mantissa, std::int64_t* exponent) const;
   std::complex<double> RingEntry(std::complex<double> s, std::int64_t vehicle) const;
   std::complex<double> Sigma(std::complex<double> s) const;
+  // Path, leader input with leader coupling: the right-hand side is a whole column, so single
+  // vehicles are read from EvaluateAll.
+  bool FullColumnInput() const;
+  std::complex<double> FromBandedSolve(std::complex<double> s, std::int64_t vehicle) const;
 
   PlatoonParams params_;
   Coupling coupling_;
@@ -288,11 +305,11 @@ struct HinfResult {
 // points behind a neighbouring one. The grid must be finer than the spacing of the other peaks
 // that matter: the automatic grid (250 per decade, 0.9%) resolves the lowest ~100 modes of the
 // path, whose frequencies are about k / N apart; higher modes are more damped and merge.
-// Identical vehicles, leader input, last vehicle: the whole search runs on the O(1) closed form
-// (ScreenLogMagnitudes) and the peaks within 1e-4 + 1e-13 N^2 (in ln) of the largest are
-// polished with the exact sweeps; only exact values are reported. More than eight vehicles: the
-// grid is sampled by one banded solve per frequency for all of them, then each is refined with
-// its own sweeps.
+// Identical vehicles, leader input, last vehicle, no leader coupling: the whole search runs on
+// the O(1) closed form (ScreenLogMagnitudes) and the peaks within 1e-4 + 1e-13 N^2 (in ln) of
+// the largest are polished with the exact sweeps; only exact values are reported. More than
+// eight vehicles: the grid is sampled by one banded solve per frequency for all of them, then
+// each is refined with its own sweeps.
 //
 // When output is kGap (path, leader input), also the local string stability: ||G_i /
 // G_{i-1}||_inf for every vehicle i = 2..N, where G_i / G_{i-1} = -sub_{i-1} gamma_i /
@@ -330,7 +347,8 @@ struct GrowthFit {
 struct HinfGrowth {
   std::vector<GrowthPoint> points;
   std::optional<GrowthFit> growth;
-  std::string reason;  // when growth is absent
+  std::string reason;    // when growth is absent
+  bool stopped = false;  // `stop` ended the run before every size was done (no growth)
 };
 
 // ||G_N||_inf of the last vehicle for each N of `ns` (the other parameters from `params`) and
@@ -343,9 +361,12 @@ struct HinfGrowth {
 //    excludes for p <= 1 + log(100) / log(F));
 //  - "polynomial" otherwise.
 // A size whose norm is absent (unstable, undecided) leaves the class absent with its reason.
+// `stop` (may be empty) is polled before each size; when it says stop, the sizes done so far
+// are returned with `stopped`.
 HinfGrowth ComputeHinfGrowth(const PlatoonParams& params, const FrequencyInput& input,
                              FrequencyOutput output, const std::vector<std::int64_t>& ns,
-                             const FrequencyOptions& options = {});
+                             const FrequencyOptions& options = {},
+                             const std::function<bool()>& stop = {});
 
 // The log-spaced grid of `options` for `tf` (automatic when options.points == 0).
 std::vector<double> FrequencyGrid(const TransferFunction& tf, const FrequencyOptions& options);

@@ -121,8 +121,21 @@ std::vector<std::int64_t> DefaultFlockLadder();  // 25, 50, 100, 200, 400
 // std::invalid_argument naming `flock_n`. Order 2 is accepted (the double integrator).
 // `stop` (may be empty) is polled after every step; once it returns true the probe ends early
 // with the sizes done so far (its verdict then means nothing).
+//
+// Heterogeneous platoons: flock stability is a statement about a family of platoons, one per N.
+// `platoon_of_size` (may be empty) gives the member of size N (e.g. parameters drawn with the
+// same spread and seed for every N); empty, the member is `params` with n = N, which needs
+// identical vehicles (fixed per-vehicle arrays describe one size only: std::invalid_argument
+// naming `per_vehicle`). The horizon is then that of the nominal platoon, the scalars of
+// `params` (FlockProbeApplies).
+using PlatoonOfSize = std::function<PlatoonParams(std::int64_t n)>;
 FlockProbe ProbeFlockStability(const PlatoonParams& params,
                                const std::vector<std::int64_t>& ladder = DefaultFlockLadder(),
-                               const std::function<bool()>& stop = {});
+                               const std::function<bool()>& stop = {},
+                               const PlatoonOfSize& platoon_of_size = {});
+
+// Whether ProbeFlockStability can build its family from `params` alone: identical vehicles
+// (per-vehicle parameters need `platoon_of_size`).
+Applicability FlockProbeApplies(const PlatoonParams& params);
 
 }  // namespace platoon

@@ -19,6 +19,10 @@ struct TransientOptions {
   double error_rtol = 1e-6;  // relative accuracy asked of E (the tail criterion)
   double horizon = 0.0;      // latest simulated time [s]; 0: 400 predicted half periods
   SolverOptions solver;      // rtol = atol = 1e-8 by default
+  // Forces on single vehicles during the leader step (model/disturbance.h). T, A_k and E are
+  // measured as without them; the predictions, which are for the undisturbed step, are then
+  // absent with the reason.
+  std::vector<Disturbance> disturbances;
 
   void Validate() const;
 };

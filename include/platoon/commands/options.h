@@ -40,7 +40,8 @@ std::int64_t ParseInteger(std::string_view field, std::string_view text);
 bool ParseFlag(std::string_view field, std::string_view text);
 
 // Adds every field of SimulationFields() in `groups`, and the fields named in `extra`, in
-// registry order, setting the request's SimulationSpec `spec` with SetField.
+// registry order, setting the request's SimulationSpec `spec` with SetField (a repeated field,
+// FieldInfo::repeated, becomes a kRepeated option whose occurrences AddField).
 template <typename Request>
 void AddSimulationFields(OptionTable<Request>& table, SimulationSpec Request::*spec,
                          const std::vector<FieldGroup>& groups,
@@ -54,6 +55,12 @@ void AddSimulationFields(OptionTable<Request>& table, SimulationSpec Request::*s
     std::string default_text = GetField(defaults, f.name);
     if (default_text.empty()) default_text = "none";
     const std::string name(f.name);
+    if (f.repeated) {  // each occurrence adds its items
+      table.Add({name, std::string(FieldGroupName(f.group)), std::string(f.help),
+                 OptionKind::kRepeated, default_text},
+                [spec, name](Request& r, std::string_view text) { AddField(r.*spec, name, text); });
+      continue;
+    }
     table.Add({name, std::string(FieldGroupName(f.group)), std::string(f.help), OptionKind::kValue,
                default_text},
               [spec, name](Request& r, std::string_view text) { SetField(r.*spec, name, text); });

@@ -26,7 +26,8 @@ const CommandHelp& SimulateHelp();
 const OptionTable<SimulateRequest>& SimulateOptions();
 
 // The --json summary: the result (status, t_final, max_abs_spacing_error, solver), "command",
-// "parameters" (the spec as used, ToJson(SimulationSpec)) and "samples" (rows written).
+// "parameters" (the spec as used: ToJson(SimulationSpec) with the model of ModelJson, large
+// per-vehicle arrays in "<out>.vehicles.csv") and "samples" (rows written).
 nlohmann::json SimulateJson(const SimulationSpec& spec, const SimulationResult& result,
                             std::int64_t samples);
 

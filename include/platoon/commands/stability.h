@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "platoon/analysis/frequency.h"
 #include "platoon/analysis/stability.h"
 #include "platoon/commands/options.h"
 #include "platoon/simulation/simulation_spec.h"
@@ -27,25 +28,45 @@ const CommandHelp& StabilityHelp();
 const OptionTable<StabilityRequest>& StabilityOptions();
 
 struct StabilityReport {
-  PlatoonParams params;
-  StabilityConditions conditions;
-  double circular_max_real = 0.0;
-  std::optional<PathSpectrum> path;
-  std::optional<std::string> path_skipped;  // why the path spectrum was not computed
+  PlatoonParams params;         // the model as used (vehicles resolved)
+  VehicleVariation variation;   // where its per-vehicle values came from
+  // Theorem stability-3rd-order; absent where it does not apply (order 2, per-vehicle
+  // parameters, leader coupling), with the reason.
+  std::optional<StabilityConditions> conditions;
+  std::string theorem_reason;
+  // Max Re over the circular modes m = 1..N (eq. chareqNoPlug); absent for per-vehicle
+  // parameters and leader coupling, with the reason.
+  std::optional<double> circular_max_real;
+  std::string circular_reason;
+  // The poles of this path platoon, counted by the argument principle
+  // (DecideFrequencyStability, reliable where the dense eigenvalues are not).
+  StabilityVerdict path_verdict;
+  std::optional<PathSpectrum> path;         // the dense eigenvalues (path_cap, no_path)
+  std::optional<std::string> path_skipped;  // why the dense path spectrum was not computed
   std::optional<FlockProbe> flock;
+  std::string flock_reason;  // why the requested probe did not run
+  // The verdict: the theorem's where it applies (every N, the ring and by Assumption
+  // flockUnstab the path), else this path platoon's poles; `stable_basis` says which. Absent
+  // when the poles could not be counted (path_verdict.reason says why).
+  std::optional<bool> stable;
+  std::string stable_basis;
 };
 
 // Validates the request and runs the analyses in the order of their cost (the theorem, the
-// probe's ladder check, the probe, the circular spectrum, the dense path spectrum). With
-// `cap_is_error` an N above path_cap (without no_path) throws the cap's std::invalid_argument;
-// otherwise the path spectrum is skipped with the reason in path_skipped. `stop` ends the
-// probe early and then skips the spectra (the report is incomplete).
+// probe's ladder check, the probe, the circular spectrum, the path's poles, the dense path
+// spectrum). With `cap_is_error` an N above path_cap (without no_path) throws the cap's
+// std::invalid_argument; otherwise the path spectrum is skipped with the reason in
+// path_skipped. `stop` ends the probe early and then skips the spectra (the report is
+// incomplete). `platoon_of_size` gives the flock probe its family for per-vehicle parameters
+// (ProbeFlockStability); empty, the probe of a heterogeneous platoon is reported as not run.
 StabilityReport RunStability(const StabilityRequest& request, bool cap_is_error,
-                             const Stop& stop = {});
+                             const Stop& stop = {}, const PlatoonOfSize& platoon_of_size = {});
 
-// stable, conditions {I, II, III}, margin, critical_friction, rho_v_range, circular_max_real,
-// path_max_real [, path_skipped] [, flock {n, max_error, growth, exponential_rate,
-// power_exponent}].
+// stable, stable_basis, conditions {I, II, III}, margin, critical_friction, rho_v_range (null,
+// with theorem_reason, where the theorem does not apply), circular_max_real (null with
+// circular_reason), path_stable, path_unstable_poles, path_stability_reason, path_max_real
+// [, path_skipped] [, flock {n, max_error, growth, exponential_rate, power_exponent}, or
+// flock_reason], parameters (ModelJson: the model as used).
 nlohmann::json ToJson(const StabilityReport& report);
 
 }  // namespace platoon::commands

@@ -54,8 +54,19 @@ struct SweepRun {
 // before every point.
 SweepRun RunSweepRequest(const SweepRequest& request, const Stop& stop = {});
 
+// The distribution of every numeric metric over the points that have it (Summarize:
+// {metric: {count, min, median, p95, max}}, the 95th percentile and the median by linear
+// interpolation between order statistics): of `columns` when given, else of request.out when
+// the sweep is complete; null when neither is there.
+nlohmann::json SweepStatistics(const SweepRequest& request, const SweepOutcome& outcome,
+                               const std::vector<SweepColumnData>* columns = nullptr);
+
 // The --json summary: total, computed, reused, interrupted, wall_seconds, out, threads,
-// workers, not_applicable, failed [{index, point, error}].
-nlohmann::json SweepJson(const SweepRequest& request, const SweepOutcome& outcome);
+// workers, ranks (MPI processes; 1 without MPI), seconds_per_point (wall_seconds per point
+// computed in this run, null when none was), not_applicable, failed [{index, point, error}],
+// statistics (SweepStatistics), parameters (the fixed model as given, with the table file,
+// spread and seed: ModelJson; each point then resolves its vehicles, SweepPlan).
+nlohmann::json SweepJson(const SweepRequest& request, const SweepOutcome& outcome,
+                         const std::vector<SweepColumnData>* columns = nullptr);
 
 }  // namespace platoon::commands

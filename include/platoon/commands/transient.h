@@ -28,6 +28,7 @@ const OptionTable<TransientRequest>& TransientOptionsTable();
 struct TransientPoint {
   std::int64_t n = 0;
   TransientReport report;
+  PlatoonParams params;  // the model as used (vehicles resolved for this N)
 };
 
 struct TransientRun {
@@ -49,7 +50,9 @@ TransientRun RunTransient(const TransientRequest& request, const Stop& stop = {}
 
 // The --json of one N: ToJson(TransientReport) with "n".
 nlohmann::json ToJson(const TransientPoint& point);
-// The --json: one object for a single N without n_list, else an array of them.
+// The --json: one object for a single N without n_list, else an array of them; each with
+// "parameters", the model as used (ModelJson; with out set and N > 1000 per-vehicle values go
+// to "<out>.vehicles.csv", or "<out>.n<N>.vehicles.csv" with n_list).
 nlohmann::json ToJson(const TransientRequest& request, const TransientRun& run);
 
 // The CSV table: header and one row per N (empty cells where a value does not exist).

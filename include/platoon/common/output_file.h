@@ -14,7 +14,8 @@ class OutputFile {
   // Creates a new temporary file "<path>.tmp-<random>" beside the target, exclusively
   // (O_CREAT | O_EXCL, retried under another name if taken), so several OutputFiles for the
   // same target, in one process or in several, each write their own. Throws
-  // std::invalid_argument naming `field` when the directory cannot be written.
+  // std::invalid_argument naming `field` when the directory cannot be written or the target
+  // exists and is not a regular file (a directory, a device, a FIFO).
   explicit OutputFile(std::string path, std::string field = "out");
   OutputFile(const OutputFile&) = delete;
   OutputFile& operator=(const OutputFile&) = delete;

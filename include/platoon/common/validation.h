@@ -26,4 +26,13 @@ void RequirePositive(std::string_view field, double value);                     
 void RequireInRange(std::string_view field, double value, double lo, double hi);  // [lo, hi]
 void RequireAtLeast(std::string_view field, std::int64_t value, std::int64_t min);
 
+// The machine's physical memory [bytes] (sysconf), or 0 where it cannot be read.
+std::int64_t PhysicalMemoryBytes();
+// Refuses an input whose estimated memory `bytes` (`what` says of what) exceeds the physical
+// memory, before anything is allocated: "<field> = <value> is invalid: <what> needs about
+// <bytes> GB, more than this machine's <memory> GB". A `bytes` < 0 stands for an estimate that
+// overflowed.
+void RequireMemory(std::string_view field, std::string_view value, double bytes,
+                   std::string_view what);
+
 }  // namespace platoon

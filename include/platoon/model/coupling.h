@@ -124,6 +124,9 @@ class Coupling {
  private:
   struct Arrays {
     std::vector<double> gx, gv, friction, xl, xr, vl, vr;
+    // gx_i and gv_i times the weights of row i, the products a kernel forms per row (the same
+    // roundings: gx_i * left_i is one product either way), so that it need not form them.
+    std::vector<double> kxl, kxd, kxr, kvl, kvd, kvr;
     double diag = 1.0, leader = 0.0;  // 1 + W and W on the follower rows
     CouplingRow Row(std::size_t i) const {
       return {
@@ -142,6 +145,15 @@ class Coupling {
     const Arrays* arrays;
     CouplingRow operator()(std::int64_t i) const {
       return arrays->Row(static_cast<std::size_t>(i));
+    }
+    // Per vehicle i: gx_i left_i, gx_i diag_i, gx_i right_i of Lx; the same with gv_i of Lv;
+    // and a_i. Entry i belongs to vehicle i.
+    struct Products {
+      const double *xl, *xd, *xr, *vl, *vd, *vr, *friction;
+    };
+    Products products() const {
+      return {arrays->kxl.data(), arrays->kxd.data(), arrays->kxr.data(), arrays->kvl.data(),
+              arrays->kvd.data(), arrays->kvr.data(), arrays->friction.data()};
     }
   };
 

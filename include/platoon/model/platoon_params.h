@@ -59,8 +59,10 @@ struct PlatoonParams {
   // nearest-neighbour platoon.
   double leader_coupling = 0.0;
 
-  // Throws std::invalid_argument "<field> = <value> is invalid: <rule>" on the first bad field.
+  // Throws std::invalid_argument "<field> = <value> is invalid: <rule>" on the first bad field,
+  // and names n when kStateVectors copies of the state would not fit in physical memory.
   void Validate() const;
+  static constexpr int kStateVectors = 32;
 
   std::int64_t vehicles() const { return n + 1; }
   // The parameters of vehicle i in 0..N: its per-vehicle entries where given, else the scalars.

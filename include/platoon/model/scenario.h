@@ -6,6 +6,7 @@
 #include <string_view>
 #include <vector>
 
+#include "platoon/model/disturbance.h"
 #include "platoon/model/platoon_params.h"
 
 namespace platoon {
@@ -45,6 +46,9 @@ struct Scenario {
   double delta = 2.0;                 // initial: displacement [m]
   std::vector<ProfilePoint> profile;  // profile: times strictly increasing, >= 0
   double spacing = 0.0;               // desired spacing d [m]; only shifts positions x_i
+  // Forces on single vehicles (disturbance.h), with any scenario kind; each is applied
+  // independently of the others (they add).
+  std::vector<Disturbance> disturbances;
 
   // Throws std::invalid_argument naming the field, value and rule.
   void Validate(const PlatoonParams& params) const;
@@ -52,11 +56,18 @@ struct Scenario {
   // The leader's motion (path topology). Valid after Validate().
   LeaderState Leader(double t) const;
 
-  // Times in (0, t_end) at which the leader's acceleration jumps; the integrator restarts
-  // there instead of stepping over a kink.
+  // Times in (0, t_end), increasing and distinct, at which the leader's acceleration jumps or
+  // a disturbance switches (T0; T0 + P of a pulse); the integrator restarts there instead of
+  // stepping over a kink, and applies the state jumps of Jumps(t).
   std::vector<double> Breakpoints(double t_end) const;
 
-  // The state (z, z'[, z'']) of all N+1 vehicles at t = 0, blocks of N+1 as in SystemMatrix.
+  // The jumps of the state at time t (order 3: +A in z_j'' where a step or pulse starts, -A
+  // where a pulse ends; none for order 2 or a sine). t is compared exactly with the switching
+  // times that Breakpoints() reports.
+  std::vector<StateJump> Jumps(const PlatoonParams& params, double t) const;
+
+  // The state (z, z'[, z'']) of all N+1 vehicles at t = 0, blocks of N+1 as in SystemMatrix,
+  // with the jumps of the disturbances that start at T0 = 0 (the state is right-continuous).
   std::vector<double> InitialState(const PlatoonParams& params) const;
 };
 

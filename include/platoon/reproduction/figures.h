@@ -26,6 +26,13 @@ struct Sizes {
   std::string scaling_diff_n = "10,20,50,100,200,500,1000";
   std::string friction_values = "1.4:2.8:29";
   std::string rho_values = "0.34:0.44:11";
+  // Beyond the paper: ||T_0N||_inf against N (hinfScaling) and the Bode plot (bodeOpt).
+  std::string hinf_sym_n = "50,100,200,400,800,1600";
+  std::string hinf_asym_n = "25,50,100,200,400";
+  std::string hinf_diff_n = "25,100,400,1600,6400,25600,100000";
+  std::int64_t bode_n = 250;
+  // The Monte Carlo over per-vehicle spread: platoon size and seeds 1..mc_seeds.
+  std::int64_t mc_n = 250, mc_seeds = 200;
 };
 Sizes PaperSizes();
 Sizes QuickSizes();
@@ -51,7 +58,7 @@ struct FigureContext {
 
 struct FigureDefinition {
   std::string name;     // the paper's label (fig:<name>); also the stem of <name>.params.json
-  std::string number;   // the figure's number in the paper: "1", "7(a)"
+  std::string number;   // the figure's number in the paper: "1", "7(a)"; extensions "B1", ...
   std::string title;    // a few words
   std::string caption;  // the paper's caption, restated in plain text
   // What the data depend on: a changed value invalidates the cached figure. Shown in the report.
@@ -63,6 +70,9 @@ struct FigureDefinition {
   std::function<FigureTables(const FigureContext&)> compute;
   // The stated numbers this figure checks, from its tables; may compute more (design runs).
   std::function<std::vector<Check>(const FigureTables&)> checks;
+  // An extension, not one of the paper's figures: reported under "Beyond the paper", its
+  // checks against the literature it cites (the caption says which).
+  bool beyond = false;
 
   // Every file a finished figure leaves: its CSV files, and a PNG and SVG per plot.
   std::vector<std::string> Outputs() const;
@@ -75,5 +85,17 @@ inline constexpr const char* kPredictionTable = "relative_erros_comp.csv";
 // The eight figures of the paper in its order. With `quick` the checks that need the paper's
 // sizes are marked CheckStatus::kNotChecked (their values are still computed).
 std::vector<FigureDefinition> PaperFigures(const Sizes& sizes, bool quick);
+
+// The figures beyond the paper (FigureDefinition::beyond), run after the paper's:
+//  - hinfScaling: ||T_0N||_inf of the leader-to-vehicle-N position transfer function against N
+//    for the three architectures of Fig. scaling (analysis/frequency.h, ComputeHinfGrowth), with
+//    the growth classes the introduction cites: linear for symmetric control [Veerman 2007],
+//    exponential for asymmetric control [Tangerman 2012, Herman 2013], and the measured level of
+//    the different asymmetries (0.5, 0.4);
+//  - bodeOpt: the Bode plot of the optimized platoon of Fig. responseOpt;
+//  - spreadMC: the optimized platoon with a 10% uniform spread in gx and gv over mc_seeds seeds
+//    (a sweep over `seed`, study/sweep_plan.h): the distribution of E and of the half period
+//    against the identical-vehicle values.
+std::vector<FigureDefinition> ExtensionFigures(const Sizes& sizes, bool quick);
 
 }  // namespace platoon::reproduction

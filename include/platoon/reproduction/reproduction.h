@@ -62,5 +62,7 @@ ReproductionResult Reproduce(const ReproductionOptions& options,
 
 // The paper's figures at the sizes `options` asks for.
 std::vector<FigureDefinition> PaperFigures(const ReproductionOptions& options);
+// What `reproduce` runs: the paper's figures, then the extensions (ExtensionFigures).
+std::vector<FigureDefinition> ReproductionFigures(const ReproductionOptions& options);
 
 }  // namespace platoon::reproduction

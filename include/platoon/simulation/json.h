@@ -12,5 +12,7 @@ namespace platoon {
 nlohmann::json ToJson(const SimulationSpec& spec);  // every field, typed
 nlohmann::json ToJson(const SolverStats& stats);
 nlohmann::json ToJson(const SimulationResult& result);
+// [{kind, vehicle, amplitude, t0, duration (pulse) or omega (sine), text}, ...].
+nlohmann::json ToJson(const std::vector<Disturbance>& disturbances);
 
 }  // namespace platoon

@@ -21,7 +21,16 @@ class PlatoonRhs {
   //   z_i''' = -a_i z_i'' - gx_i (Lx z)_i - gv_i (Lv z')_i
   // Order 2: z_i'' = -gx_i (Lx z)_i - gv_i (Lv z')_i. The path leader's z_0, z_0' are taken
   // from the scenario at time t, so the leader is exact whatever the integrator does.
+  // The scenario's disturbances add their forcing (Disturbance::Forcing: d_j' to z_j''' for
+  // order 3, d_j to z_j'' for order 2) to their vehicle's row; the jumps of z'' are the
+  // driver's (Scenario::Jumps).
   void Evaluate(const double* y, double* dydt, double t) const;
+
+  // An integration segment starts at t (the driver's breakpoints include every switching time
+  // of a disturbance): from now on whether a disturbance is on is decided at t, so that the
+  // stages of a step that ends on a switching time see the force of the segment they belong
+  // to. Before the first call it is decided at the time of each evaluation.
+  void BeginSegment(double t) { segment_ = t; }
 
   void operator()(const std::vector<double>& y, std::vector<double>& dydt, double t) const {
     Evaluate(y.data(), dydt.data(), t);
@@ -34,6 +43,7 @@ class PlatoonRhs {
   PlatoonParams params_;
   Coupling coupling_;
   const Scenario* scenario_;
+  double segment_ = -1.0;  // < 0: no segment given
 };
 
 }  // namespace platoon

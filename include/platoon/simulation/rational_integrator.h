@@ -55,9 +55,17 @@ struct RationalMethod {
 inline constexpr double kRationalRtolFloor = 1e-11;
 
 // True when the rational integrator can run this case: friction, gx, gv >= 0 for every vehicle
-// (the diagonal dominance of the solves) and, for a profile, gx > 0 (e_p exists). Every scenario of
-// both topologies qualifies with the paper's gains.
+// (the diagonal dominance of the solves), for a profile gx > 0 (e_p exists), and no disturbance
+// with a time-dependent force (RationalDisturbanceForcing). Every scenario of both topologies
+// qualifies with the paper's gains.
 bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scenario);
+
+// The first disturbance that is a forcing term rather than jumps of z'' (disturbance.h: a
+// sine, or any disturbance of order 2), or nullptr. Steps and pulses of order 3 keep the
+// dynamics between breakpoints homogeneous, so the method takes them as state jumps; a forcing
+// would need its particular solution on every step.
+const Disturbance* RationalDisturbanceForcing(const PlatoonParams& params,
+                                              const Scenario& scenario);
 
 // On a leader segment with acceleration a0 the method integrates u about the steady errors
 // e_p (gx_i (Lx e_p)_i = a_i a0), and the user's errors are y = (leader) - u - e_p: every value

@@ -10,6 +10,7 @@
 
 #include "platoon/model/platoon_params.h"
 #include "platoon/model/scenario.h"
+#include "platoon/model/vehicle_params.h"
 #include "platoon/simulation/simulator.h"
 
 namespace platoon {
@@ -18,7 +19,11 @@ enum class Quantity { kSpacingError, kPosition, kVelocity };
 std::string_view QuantityName(Quantity q);  // "e", "x", "v"
 
 struct SimulationSpec {
+  // The scalars and per-vehicle lists as given; the vehicles as used are ResolvedModel().
   PlatoonParams model;
+  // The --vehicle-params table (read when the option is set) and the --spread/--seed draw,
+  // applied by ResolvedModel() once every option is known (so --n may come after the file).
+  VehicleVariation variation;
   Scenario scenario;
   SolverOptions solver;
   double t_end = 1000.0;  // [s]
@@ -27,8 +32,15 @@ struct SimulationSpec {
   std::vector<std::int64_t> vehicles;
   std::vector<Quantity> quantities = {Quantity::kSpacingError};
   std::string out;  // CSV path; empty: none (the CLI writes to stdout)
+  // The most output rows (sample times) a run may write, so that a mistyped dt cannot fill the
+  // disk or the memory; raise it to allow more.
+  std::int64_t max_output_rows = 10'000'000;
 
+  // Validates ResolvedModel() and the rest.
   void Validate() const;
+  // The model as used: ResolveVehicles(model, variation) (platoon/model/vehicle_params.h).
+  // Throws std::invalid_argument for a table row beyond N or a bad spread.
+  PlatoonParams ResolvedModel() const { return ResolveVehicles(model, variation); }
   // The chosen vehicles, expanded ("all" becomes 0..N).
   std::vector<std::int64_t> SelectedVehicles() const;
 };
@@ -40,6 +52,8 @@ struct FieldInfo {
   std::string_view name;  // snake_case key
   FieldGroup group;
   std::string_view help;  // meaning, unit and syntax
+  // A list whose CLI option may be given several times, each adding items (AddField).
+  bool repeated = false;
 };
 
 // Every settable field, in the order --help lists them.
@@ -51,13 +65,22 @@ const std::vector<FieldInfo>& SimulationFields();
 // per-vehicle values) or a comma list of one number per follower 1..N
 // (PlatoonParams::per_vehicle). Throws std::invalid_argument naming the field, the text and the
 // rule.
+// disturbance takes a ';'-separated list of KIND:J:A:T0[:P] (model/disturbance.h; "" or
+// "none": no disturbance).
 void SetField(SimulationSpec& spec, std::string_view key, std::string_view text);
+
+// For a repeated field (FieldInfo::repeated: disturbance) adds the items of `text` to the
+// field's list; for any other field the same as SetField.
+void AddField(SimulationSpec& spec, std::string_view key, std::string_view text);
 
 // The current value of `key` as SetField would accept it.
 std::string GetField(const SimulationSpec& spec, std::string_view key);
 
 // Reads a TOML scenario file of top-level `key = value` pairs with the field names above
-// (`profile = [[t, v], ...]`, `vehicles = "all"` or `[i, ...]`, `quantities = ["e", ...]`).
+// (`profile = [[t, v], ...]`, `vehicles = "all"` or `[i, ...]`, `quantities = ["e", ...]`),
+// and an optional `[vehicles]` table of per-vehicle arrays (`gx = [6.0, 6.2, ...]`, one value
+// per follower; keys friction, gx, gv, rho_x, rho_v). A relative `vehicle_params` path is
+// relative to the scenario file's folder.
 // Unknown keys, wrong types and an unreadable file throw std::invalid_argument.
 void LoadSpecFile(SimulationSpec& spec, const std::string& path);
 

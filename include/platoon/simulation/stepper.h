@@ -22,9 +22,14 @@ class Stepper {
   // (the initial state before the first).
   virtual const std::vector<double>& state() const = 0;
 
-  // A segment on which the leader's acceleration is constant starts at t (the first at t = 0,
-  // then every breakpoint): the stepper restarts whatever it carries across steps.
+  // A segment on which the leader's acceleration is constant and every disturbance is on or
+  // off throughout starts at t (the first at t = 0, then every breakpoint): the stepper
+  // restarts whatever it carries across steps.
   virtual void BeginSegment(double t) = 0;
+
+  // Adds the jumps (Scenario::Jumps) to the current state; the driver calls it at a breakpoint,
+  // before BeginSegment.
+  virtual void Jump(const std::vector<StateJump>& jumps) = 0;
 
   struct Trial {
     bool accepted = false;

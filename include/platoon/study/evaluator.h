@@ -27,6 +27,10 @@ using RowHandler = std::function<void(PointRow&& row)>;
 // Polled before each point starts; true asks that no further point start.
 using StopRequest = std::function<bool()>;
 
+// Runs `task` for point `index`: its cells, or the message of the exception it threw (every
+// evaluator's way of turning a throwing point into a failed row).
+PointRow RunPointTask(const PointTask& task, std::int64_t index);
+
 // The contract of every evaluator's Evaluate(pending, task, deliver, stop):
 //  - runs `task` once for each index in `pending`, in any order and place, and passes every
 //    result to `deliver`, one call at a time (never two at once), on some thread;
@@ -47,6 +51,8 @@ class SweepEvaluator {
                         const RowHandler& deliver, const StopRequest& stop) = 0;
   // How many points ran at once in the last Evaluate (0 before the first).
   virtual int workers() const = 0;
+  // How many processes computed them.
+  virtual int ranks() const { return 1; }
 };
 
 // Every point in the calling thread, in the order of `pending`.

@@ -20,6 +20,7 @@ namespace platoon {
 
 struct SweepSpec {
   PlatoonParams base;           // the fixed parameters
+  VehicleVariation variation;   // per-vehicle table, spread and seed (SweepPlan)
   std::vector<SweepAxis> axes;  // the grid, last axis fastest
   std::vector<std::string> metrics = {"total_abs_error", "half_period", "stable"};
   int threads = 0;  // 0: all hardware threads (at most ThreadPoolEvaluator::kMaxThreads)
@@ -33,7 +34,7 @@ struct SweepSpec {
   // would be nothing but empty cells). Other metrics that do not apply are not errors: their
   // cells are left empty and RunSweep reports why.
   void Validate() const;
-  SweepPlan plan() const { return SweepPlan(base, axes); }
+  SweepPlan plan() const { return SweepPlan(base, axes, variation); }
   std::int64_t size() const;  // the grid size (GridSize)
   PlatoonParams PointParams(std::int64_t index) const;
   std::vector<double> PointCoordinates(std::int64_t index) const;
@@ -47,7 +48,8 @@ std::vector<std::string> EvaluateMetrics(const PlatoonParams& params,
                                          const TransientOptions& transient);
 
 struct SweepProgress {
-  std::int64_t done = 0;  // finished points, reused ones included
+  std::int64_t done = 0;    // finished points, reused ones included
+  std::int64_t reused = 0;  // of `done`, found in the sink
   std::int64_t total = 0;
   double elapsed_seconds = 0.0;
   double eta_seconds = 0.0;  // from the points computed in this run
@@ -67,6 +69,7 @@ struct SweepOutcome {
   bool interrupted = false;   // `stop` ended the run before every point was done
   double wall_seconds = 0.0;
   int workers = 0;  // points computed at once
+  int ranks = 1;    // processes that computed them (SweepEvaluator::ranks)
   // Metrics that do not apply at some point (their cells are empty there) -> why, e.g.
   // "stable" -> "order = 2: it is for the third-order vehicle (order 3)". Points ruled out by
   // the same field and rule share one entry, with their values listed.

@@ -8,22 +8,26 @@
 #include <vector>
 
 #include "platoon/model/platoon_params.h"
+#include "platoon/model/vehicle_params.h"
 
 namespace platoon {
 
-// A model parameter a sweep can vary.
+// A model parameter a sweep can vary: a field of PlatoonParams (`set`) or of the per-vehicle
+// draw (`vary`: a spread or the seed, VehicleVariation); exactly one of the two is set.
 struct SweepableParam {
   std::string_view name;  // as in --param and the CSV header
   std::string_view help;
   bool integer = false;  // coordinates are written without a decimal point
   void (*set)(PlatoonParams& params, double value) = nullptr;
+  void (*vary)(VehicleVariation& variation, double value) = nullptr;
 };
 
-// friction, rho_v, rho_x, gx, gv and n, in this order.
+// friction, rho_v, rho_x, gx, gv, n, leader_coupling, then spread_friction, spread_gx,
+// spread_gv, spread_rho_x, spread_rho_v and seed, in this order.
 const std::vector<SweepableParam>& SweepableParams();
 
 struct SweepAxis {
-  std::string param;  // friction, rho_v, rho_x, gx, gv or n
+  std::string param;  // one of SweepableParams()
   std::vector<double> values;
 };
 
@@ -45,21 +49,27 @@ std::int64_t GridSize(const std::vector<SweepAxis>& axes);
 struct SweepPoint {
   std::int64_t index = 0;
   std::vector<double> coordinates;  // the value of each axis, in axis order
-  PlatoonParams params;             // the base with the swept fields set
+  PlatoonParams params;             // the base with the swept fields set, vehicles resolved
 };
 
 // The grid: `base` with the fields of `axes` varied over the Cartesian product of their
 // values. Point `index` has the axis positions i_0 .. i_{K-1} with
 //   index = sum_k i_k * prod_{j > k} len_j,
 // so the last axis runs fastest and the order is the same on every machine and thread.
+// With a per-vehicle `variation` (a table, a spread, a seed; any of them swept) every point's
+// vehicles are ResolveVehicles(point's params, point's variation): the table is laid over the
+// point's nominal values and the spread drawn with the point's seed, so a sweep over `seed` is
+// a Monte Carlo over the draw.
 class SweepPlan {
  public:
   // Checks the axes: at least one, each a sweepable parameter swept once with at least one
-  // value, and the grid size (GridSize). Throws std::invalid_argument naming the field.
-  // The points' parameters are checked by ValidatePoints().
-  SweepPlan(PlatoonParams base, std::vector<SweepAxis> axes);
+  // value, the grid size (GridSize), and that a swept seed has a spread to draw. Throws
+  // std::invalid_argument naming the field. The points' parameters are checked by
+  // ValidatePoints().
+  SweepPlan(PlatoonParams base, std::vector<SweepAxis> axes, VehicleVariation variation = {});
 
   const PlatoonParams& base() const { return base_; }
+  const VehicleVariation& variation() const { return variation_; }
   const std::vector<SweepAxis>& axes() const { return axes_; }
   std::int64_t size() const { return size_; }
 
@@ -86,6 +96,8 @@ class SweepPlan {
 
  private:
   PlatoonParams base_;
+  VehicleVariation variation_;
+  bool resolves_ = false;  // a variation or a swept spread/seed: resolve every point
   std::vector<SweepAxis> axes_;
   std::vector<const SweepableParam*> params_;  // per axis
   std::vector<std::int64_t> strides_;          // per axis: prod_{j > k} len_j

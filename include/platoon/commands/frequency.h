@@ -1,0 +1,81 @@
+#pragma once
+// `frequency`: transfer functions of the platoon (Bode data), their H-infinity norms, local
+// string stability, and the growth of the norm with N (analysis/frequency.h), with the CSV
+// table and the --json report.
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "platoon/analysis/frequency.h"
+#include "platoon/commands/options.h"
+#include "platoon/simulation/simulation_spec.h"
+
+namespace platoon::commands {
+
+struct FrequencyRequest {
+  SimulationSpec spec;              // the model fields
+  std::string input = "leader";     // FrequencyInput::Parse
+  std::string output = "position";  // ParseFrequencyOutput
+  std::string vehicles;             // a list, or "all"; empty: N
+  std::string omega;                // LO:HI:COUNT [rad/s], log-spaced; empty: automatic
+  std::string out;                  // CSV of the Bode data (with n_list: of the norms)
+  std::string plot;                 // Bode plot, FILE.png or FILE.svg
+  std::string n_list;               // sizes N: the growth of the norm
+  std::string stability = "auto";   // auto, argument or dense
+  int threads = 0;                  // of the norm search (0: all cores)
+};
+
+const CommandHelp& FrequencyHelp();
+const OptionTable<FrequencyRequest>& FrequencyOptionsTable();
+
+// The Bode data on the grid: one row per frequency, one column per vehicle (row-major).
+struct BodeTable {
+  std::vector<std::int64_t> vehicles;
+  std::vector<double> omega;    // [rad/s]
+  std::vector<double> mag;      // |G_i(j omega)| (inf beyond the double range)
+  std::vector<double> phase;    // arg G_i(j omega) [deg], in (-180, 180]
+  std::vector<double> log_mag;  // ln |G_i(j omega)|, finite beyond the double range
+};
+
+struct FrequencyRun {
+  PlatoonParams params;
+  FrequencyInput input;
+  FrequencyOutput output = FrequencyOutput::kPosition;
+  bool growth_mode = false;  // n_list given
+  HinfResult norms;          // single N
+  BodeTable bode;            // single N, when asked (Python, out or plot)
+  HinfGrowth growth;         // n_list
+  bool stopped = false;      // `stop` ended the run; nothing was written
+};
+
+// Draws the Bode plot of a run to request.plot (the CLI and the Python module run gnuplot).
+using DrawBode =
+    std::function<void(const std::string& path, const std::string& title, const BodeTable& table)>;
+
+// Validates the whole request before any work (a bad value throws std::invalid_argument naming
+// the field; the output files are opened first, so a bad path fails before the computation),
+// computes the norms (or the growth with n_list), the Bode table when `bode`, request.out or
+// request.plot asks for it, and writes request.out (atomically) and request.plot (through
+// `draw`) when set. `stop` is polled between sizes and between rows of the Bode table.
+FrequencyRun RunFrequency(const FrequencyRequest& request, bool bode, const DrawBode& draw,
+                          const Stop& stop = {});
+
+// ".png" or ".svg", else throws naming "plot".
+std::string PlotExtension(const std::string& path);
+
+// The title of the Bode plot: input, output and N.
+std::string BodeTitle(const FrequencyRun& run);
+
+// The CSV of the Bode data: omega, then mag_<i>, phase_<i> [deg] per vehicle.
+void WriteBodeCsv(std::ostream& os, const BodeTable& table);
+
+// The --json: n, input, output, stable, stability_method, unstable_poles, hinf_norm,
+// peak_frequency (last listed vehicle), per_vehicle, local_string_stable (output gap), reason
+// (when no norm), omega_min, omega_max, points, out, plot; with n_list {points, growth}.
+nlohmann::json ToJson(const FrequencyRequest& request, const FrequencyRun& run);
+
+}  // namespace platoon::commands

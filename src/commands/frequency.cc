@@ -1,0 +1,356 @@
+#include "platoon/commands/frequency.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <optional>
+#include <sstream>
+
+#include "platoon/common/output_file.h"
+#include "platoon/common/validation.h"
+#include "platoon/study/sweep.h"
+
+namespace platoon::commands {
+namespace {
+
+// "LO:HI:COUNT", log-spaced [rad/s].
+FrequencyOptions ParseOmega(const std::string& text) {
+  FrequencyOptions o;
+  if (text.empty()) return o;
+  std::vector<std::string> parts;
+  std::stringstream ss(text);
+  for (std::string part; std::getline(ss, part, ':');) parts.push_back(part);
+  if (parts.size() != 3) {
+    ThrowInvalid("omega", fmt::format("\"{}\"", text), "must be LO:HI:COUNT (rad/s, log-spaced)");
+  }
+  const double lo = ParseNumber("omega", parts[0]), hi = ParseNumber("omega", parts[1]);
+  const double count = ParseNumber("omega", parts[2]);
+  if (!(lo > 0) || !std::isfinite(lo) || !std::isfinite(hi)) {
+    ThrowInvalid("omega", fmt::format("\"{}\"", text), "LO must be a finite number > 0");
+  }
+  if (!(lo < hi)) ThrowInvalid("omega", fmt::format("\"{}\"", text), "LO must be < HI");
+  if (!(count >= 2 && count <= 1e7 && count == std::floor(count))) {
+    ThrowInvalid("omega", fmt::format("\"{}\"", text), "COUNT must be a whole number in [2, 1e7]");
+  }
+  o.omega_min = lo;
+  o.omega_max = hi;
+  o.points = static_cast<std::int64_t>(count);
+  return o;
+}
+
+StabilityMethod ParseStability(const std::string& text) {
+  if (text == "auto") return StabilityMethod::kAuto;
+  if (text == "argument") return StabilityMethod::kArgument;
+  if (text == "dense") return StabilityMethod::kDense;
+  ThrowInvalid("stability", fmt::format("\"{}\"", text), "must be auto, argument or dense");
+}
+
+std::vector<std::int64_t> ParseVehicles(const std::string& text, const TransferFunction& tf) {
+  if (text.empty()) return {tf.last_vehicle()};
+  std::vector<std::int64_t> list;
+  if (text == "all") {
+    for (std::int64_t i = tf.first_vehicle(); i <= tf.last_vehicle(); ++i) list.push_back(i);
+    return list;
+  }
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ',');) {
+    const double v = ParseNumber("vehicles", item);
+    if (!(v == std::floor(v)) || v < static_cast<double>(tf.first_vehicle()) ||
+        v > static_cast<double>(tf.last_vehicle())) {
+      ThrowInvalid("vehicles", fmt::format("\"{}\"", text),
+                   fmt::format("every vehicle must be a whole number in {}..{}", tf.first_vehicle(),
+                               tf.last_vehicle()));
+    }
+    list.push_back(static_cast<std::int64_t>(v));
+  }
+  if (list.empty()) ThrowInvalid("vehicles", "\"\"", "must list at least one vehicle");
+  return list;
+}
+
+nlohmann::json NumberOrNull(const std::optional<double>& v) {
+  return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+// ln G_i(j omega) of the chosen vehicles on the grid: one banded solve per frequency when many
+// vehicles are asked, the single-vehicle recurrences otherwise (and where |G| leaves the range
+// of double). Returns false when stopped.
+bool FillBode(const TransferFunction& tf, const std::vector<std::int64_t>& vehicles,
+              std::vector<double> grid, const Stop& stop, BodeTable& table) {
+  const std::size_t columns = vehicles.size();
+  table.vehicles = vehicles;
+  table.mag.resize(grid.size() * columns);
+  table.phase.resize(grid.size() * columns);
+  table.log_mag.resize(grid.size() * columns);
+  std::vector<std::complex<double>> all;
+  const bool banded = vehicles.size() > 4;
+  for (std::size_t j = 0; j < grid.size(); ++j) {
+    if (stop && j % 64 == 0 && stop()) return false;
+    const bool ok = banded && tf.EvaluateAll({0.0, grid[j]}, all);
+    for (std::size_t c = 0; c < columns; ++c) {
+      const std::int64_t v = vehicles[c];
+      const std::complex<double> l =
+          ok ? std::log(all[static_cast<std::size_t>(v - tf.first_vehicle())]) : tf.Log(grid[j], v);
+      const std::size_t k = j * columns + c;
+      table.log_mag[k] = l.real();
+      table.mag[k] = std::exp(l.real());
+      table.phase[k] = l.imag() * 180.0 / std::numbers::pi;
+    }
+  }
+  table.omega = std::move(grid);
+  return true;
+}
+
+nlohmann::json NormJson(const VehicleNorm& v, bool present) {
+  nlohmann::json j;
+  j["vehicle"] = v.vehicle;
+  j["hinf_norm"] = present ? NumberOrNull(v.hinf_norm) : nlohmann::json(nullptr);
+  j["log_hinf_norm"] =
+      present && std::isfinite(v.log_hinf_norm) ? nlohmann::json(v.log_hinf_norm) : nullptr;
+  j["peak_frequency"] =
+      present && std::isfinite(v.peak_frequency) ? nlohmann::json(v.peak_frequency) : nullptr;
+  if (present && std::isinf(v.peak_frequency)) j["peak_at_infinity"] = true;
+  return j;
+}
+
+std::vector<std::int64_t> Sizes(const FrequencyRequest& request) {
+  std::vector<std::int64_t> ns;
+  for (double n : ParseSweepAxis("n", request.n_list, "n_list").values) {
+    ns.push_back(static_cast<std::int64_t>(n));
+  }
+  return ns;
+}
+
+}  // namespace
+
+const CommandHelp& FrequencyHelp() {
+  static const CommandHelp help{
+      "frequency",
+      "Transfer functions G_i(s) of the platoon from the leader's position or a force on one "
+      "vehicle to each vehicle's position, spacing error or gap: Bode data (out), Bode plot "
+      "(plot), H-infinity norms with their peak frequencies, local string stability (output "
+      "gap) and the growth of the norm with N (n_list).",
+      "Laplace domain of eq. vehmod: (s^3 + a s^2) Z_i + gx (Lx Z)_i + s gv (Lv Z)_i = s D_i "
+      "(order 3; order 2: s^2 Z_i + ... = D_i); with leader coupling W every follower row also "
+      "holds W (Z_i - Z_0) (path only). ||G||_inf = sup over omega >= 0 of |G(j omega)|, from "
+      "the grid, omega = 0 and omega -> inf, every local maximum refined by Brent's method; it "
+      "exists only when every pole is in the open left half plane. The ring's position output "
+      "keeps the mean motion's pole at s = 0 (no norm); use error or gap. Phases are principal "
+      "values in (-180, 180]."};
+  return help;
+}
+
+const OptionTable<FrequencyRequest>& FrequencyOptionsTable() {
+  static const OptionTable<FrequencyRequest> table = [] {
+    using R = FrequencyRequest;
+    OptionTable<R> t;
+    AddSimulationFields(t, &R::spec, {FieldGroup::kModel});
+    AddText(t, "input",
+            "leader (the leader's position Z_0; path only) or disturbance:J (the force d_J on "
+            "vehicle J: path 1..N, ring 0..N)",
+            [](R& r) -> std::string& { return r.input; });
+    AddText(t, "output",
+            "position (Z_i), error (Z_0 - Z_i, the spacing error e_i) or gap (Z_{i-1} - Z_i)",
+            [](R& r) -> std::string& { return r.output; });
+    AddText(t, "vehicles",
+            "vehicles i whose G_i is reported: a list such as 1,125,250 or all (default: N)",
+            [](R& r) -> std::string& { return r.vehicles; });
+    AddText(t, "omega",
+            "frequency grid LO:HI:COUNT [rad/s], log-spaced, COUNT in [2, 1e7]; also the search "
+            "grid of the norm (default: from 0.01 of the lowest mode ~ 1/N to 4 times the pole "
+            "bound, 250 points per decade)",
+            [](R& r) -> std::string& { return r.omega; });
+    AddText(t, "out",
+            "CSV: omega, then mag_<i> and phase_<i> [deg] per vehicle (with n_list: n, "
+            "hinf_norm, log_hinf_norm, peak_frequency), written atomically",
+            [](R& r) -> std::string& { return r.out; });
+    AddText(t, "plot", "Bode plot (gnuplot), FILE.png or FILE.svg",
+            [](R& r) -> std::string& { return r.plot; });
+    AddText(t, "n_list",
+            "sizes N as a list 50,100,200 or start:stop:count: ||G_N||_inf for each and the "
+            "growth class",
+            [](R& r) -> std::string& { return r.n_list; });
+    AddText(t, "stability",
+            "how the path's stability is decided: auto, argument (argument principle on "
+            "det P(j omega)) or dense (dense eigenvalues, N <= 400)",
+            [](R& r) -> std::string& { return r.stability; });
+    AddInteger(t, "threads",
+               "threads for the norm search (0: all cores); the result is the same for any count",
+               [](R& r) -> int& { return r.threads; });
+    return t;
+  }();
+  return table;
+}
+
+std::string PlotExtension(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".png" || ext == ".svg") return ext;
+  ThrowInvalid("plot", fmt::format("\"{}\"", path), "must end in .png or .svg");
+}
+
+std::string BodeTitle(const FrequencyRun& run) {
+  return fmt::format("input {}, output {}, N = {}", run.input.Name(),
+                     FrequencyOutputName(run.output), run.params.n);
+}
+
+FrequencyRun RunFrequency(const FrequencyRequest& request, bool bode, const DrawBode& draw,
+                          const Stop& stop) {
+  FrequencyRun run;
+  run.params = request.spec.ResolvedModel();
+  const PlatoonParams& model = run.params;
+  model.Validate();
+  run.input = FrequencyInput::Parse(request.input, "input");
+  run.output = ParseFrequencyOutput(request.output, "output");
+  FrequencyOptions options = ParseOmega(request.omega);
+  options.stability = ParseStability(request.stability);
+  options.threads = request.threads;
+  options.Validate();
+  if (!request.plot.empty()) PlotExtension(request.plot);
+
+  if (!request.n_list.empty()) {
+    run.growth_mode = true;
+    const std::vector<std::int64_t> ns = Sizes(request);
+    if (!request.vehicles.empty()) {
+      ThrowInvalid("vehicles", fmt::format("\"{}\"", request.vehicles),
+                   "does not combine with n_list (each size reports its last vehicle N)");
+    }
+    if (!request.plot.empty()) {
+      ThrowInvalid("plot", fmt::format("\"{}\"", request.plot), "does not combine with n_list");
+    }
+    // Valid for every N: what depends on N (per-vehicle arrays of one length, a disturbance
+    // vehicle J <= N) holds for all sizes when it holds for the smallest and the largest.
+    for (const std::int64_t n :
+         {*std::min_element(ns.begin(), ns.end()), *std::max_element(ns.begin(), ns.end())}) {
+      PlatoonParams p = model;
+      p.n = n;
+      const TransferFunction check(p, run.input, run.output);
+      (void)check;
+    }
+    std::optional<OutputFile> file;
+    if (!request.out.empty()) file.emplace(request.out);
+    run.growth = ComputeHinfGrowth(model, run.input, run.output, ns, options, stop);
+    if (run.growth.stopped) {
+      run.stopped = true;
+      return run;
+    }
+    if (file) {
+      file->stream() << "n,hinf_norm,log_hinf_norm,peak_frequency\n";
+      for (const GrowthPoint& p : run.growth.points) {
+        const bool has = p.reason.empty();
+        file->stream() << fmt::format(
+            "{},{},{},{}\n", p.n, has && p.hinf_norm ? FormatNumber(*p.hinf_norm) : "",
+            has ? FormatNumber(p.log_hinf_norm) : "", has ? FormatNumber(p.peak_frequency) : "");
+      }
+      file->Commit();
+    }
+    return run;
+  }
+
+  const TransferFunction tf(model, run.input, run.output);
+  const std::vector<std::int64_t> vehicles = ParseVehicles(request.vehicles, tf);
+  std::optional<OutputFile> file;
+  if (!request.out.empty()) file.emplace(request.out);
+  if (!request.plot.empty()) {
+    // The directory must be writable before any work is done.
+    OutputFile probe(request.plot, "plot");
+  }
+  run.norms = ComputeHinf(model, run.input, run.output, vehicles, options);
+  if (stop && stop()) {
+    run.stopped = true;
+    return run;
+  }
+  if (bode || file || !request.plot.empty()) {
+    if (!FillBode(tf, vehicles, FrequencyGrid(tf, options), stop, run.bode)) {
+      run.stopped = true;
+      return run;
+    }
+    if (file) {
+      WriteBodeCsv(file->stream(), run.bode);
+      file->Commit();
+    }
+    if (!request.plot.empty() && draw) draw(request.plot, BodeTitle(run), run.bode);
+  }
+  return run;
+}
+
+void WriteBodeCsv(std::ostream& os, const BodeTable& table) {
+  os << "omega";
+  for (const std::int64_t v : table.vehicles) os << fmt::format(",mag_{0},phase_{0}", v);
+  os << '\n';
+  const std::size_t columns = table.vehicles.size();
+  for (std::size_t j = 0; j < table.omega.size(); ++j) {
+    os << FormatNumber(table.omega[j]);
+    for (std::size_t c = 0; c < columns; ++c) {
+      os << ',' << FormatNumber(table.mag[j * columns + c]) << ','
+         << FormatNumber(table.phase[j * columns + c]);
+    }
+    os << '\n';
+  }
+}
+
+nlohmann::json ToJson(const FrequencyRequest& request, const FrequencyRun& run) {
+  nlohmann::json j;
+  if (run.growth_mode) {
+    const HinfGrowth& g = run.growth;
+    j["points"] = nlohmann::json::array();
+    for (const GrowthPoint& p : g.points) {
+      nlohmann::json point;
+      point["n"] = p.n;
+      const bool has = p.reason.empty();
+      point["hinf_norm"] = has ? NumberOrNull(p.hinf_norm) : nlohmann::json(nullptr);
+      point["log_hinf_norm"] = has ? nlohmann::json(p.log_hinf_norm) : nlohmann::json(nullptr);
+      point["peak_frequency"] = has && std::isfinite(p.peak_frequency)
+                                    ? nlohmann::json(p.peak_frequency)
+                                    : nlohmann::json(nullptr);
+      if (!has) point["reason"] = p.reason;
+      j["points"].push_back(point);
+    }
+    if (g.growth) {
+      j["growth"] = {{"class", g.growth->growth_class},
+                     {"exponent", g.growth->exponent},
+                     {"rate", g.growth->rate}};
+    } else {
+      j["growth"] = nullptr;
+      j["reason"] = g.reason;
+    }
+    return j;
+  }
+  const HinfResult& r = run.norms;
+  const bool norms = r.reason.empty();
+  j["n"] = run.params.n;
+  j["input"] = run.input.Name();
+  j["output"] = std::string(FrequencyOutputName(run.output));
+  j["stable"] = r.stability.stable ? nlohmann::json(*r.stability.stable) : nullptr;
+  j["stability_method"] = r.stability.method;
+  j["unstable_poles"] = r.stability.unstable_poles >= 0 ? nlohmann::json(r.stability.unstable_poles)
+                                                        : nlohmann::json(nullptr);
+  const nlohmann::json last = NormJson(r.per_vehicle.back(), norms);
+  j["hinf_norm"] = last["hinf_norm"];
+  j["peak_frequency"] = last["peak_frequency"];
+  if (last.contains("peak_at_infinity")) j["peak_at_infinity"] = true;
+  j["per_vehicle"] = nlohmann::json::array();
+  for (const VehicleNorm& v : r.per_vehicle) j["per_vehicle"].push_back(NormJson(v, norms));
+  if (!norms) j["reason"] = r.reason;
+  if (run.output == FrequencyOutput::kGap) {
+    if (r.local_string_stability) {
+      const StringStability& s = *r.local_string_stability;
+      j["local_string_stable"] = {{"stable", s.stable},
+                                  {"worst_vehicle", s.worst_vehicle},
+                                  {"worst_value", s.worst_value},
+                                  {"worst_frequency", s.worst_frequency}};
+    } else {
+      j["local_string_stable"] = nullptr;
+      j["local_string_stable_reason"] = r.string_stability_reason;
+    }
+  }
+  j["omega_min"] = r.omega_min;
+  j["omega_max"] = r.omega_max;
+  j["points"] = r.points;
+  j["out"] = request.out.empty() ? nlohmann::json(nullptr) : nlohmann::json(request.out);
+  j["plot"] = request.plot.empty() ? nlohmann::json(nullptr) : nlohmann::json(request.plot);
+  return j;
+}
+
+}  // namespace platoon::commands

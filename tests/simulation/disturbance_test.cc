@@ -1,0 +1,356 @@
+// Disturbances (model/disturbance.h) against an independent truth: the controller-state form of
+// eq. vehmod, x'' = -a v + c + d, c' = eps (order 3; order 2: x'' = eps + d), assembled here
+// from the test's reference Laplacians and augmented with the force's own states (a constant
+// per step or pulse, an oscillator (sin, cos) per sine), integrated by exp(M dt) between the
+// switching times.
+
+#include <gtest/gtest.h>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "platoon/model/disturbance.h"
+#include "platoon/simulation/rational_integrator.h"
+#include "platoon/simulation/simulation_spec.h"
+#include "platoon/simulation/simulator.h"
+#include "test_util.h"
+
+namespace platoon {
+namespace {
+
+using testing::Sample;
+
+// The reference trajectory at `times` (z and z' of every vehicle, rows 0..m-1 and m..2m-1).
+std::vector<Eigen::VectorXd> Reference(const PlatoonParams& p, const Scenario& s,
+                                       const std::vector<double>& times) {
+  const Eigen::Index m = p.vehicles();
+  const bool third = p.order == 3;
+  const bool path = p.topology == Topology::kPath;
+  const Eigen::MatrixXd sys = testing::ReferenceSystemMatrix(p);
+  const Eigen::Index coupling_row = (p.order - 1) * m;
+  const Eigen::MatrixXd kx = sys.block(coupling_row, 0, m, m);  // -Gx Lx
+  const Eigen::MatrixXd kv = sys.block(coupling_row, m, m, m);  // -Gv Lv
+  const Eigen::Index k = static_cast<Eigen::Index>(s.disturbances.size());
+  const Eigen::Index base = p.order * m;  // x, v[, c]
+  const Eigen::Index size = base + 3 * k;
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(size, size);
+  a.block(0, m, m, m).setIdentity();
+  for (Eigen::Index i = 0; i < m; ++i) {
+    if (path && i == 0) continue;  // the driven leader keeps its velocity
+    if (third) {
+      a(m + i, m + i) = -p.Vehicle(i).friction;
+      a(m + i, 2 * m + i) = 1.0;
+      a.row(2 * m + i).head(2 * m) << kx.row(i), kv.row(i);
+    } else {
+      a.row(m + i).head(2 * m) << kx.row(i), kv.row(i);
+    }
+  }
+  for (Eigen::Index d = 0; d < k; ++d) {
+    const Disturbance& dist = s.disturbances[static_cast<std::size_t>(d)];
+    const Eigen::Index q = base + 3 * d, sn = q + 1, cs = q + 2;
+    a(m + dist.vehicle, q) = 1.0;  // the constant part
+    a(m + dist.vehicle, sn) = dist.amplitude;
+    a(sn, cs) = dist.p;
+    a(cs, sn) = -dist.p;
+  }
+  // The undisturbed initial state of the scenario; c = z'' + a z' (the integrator's state).
+  Scenario undisturbed = s;
+  undisturbed.disturbances.clear();
+  const std::vector<double> y0 = undisturbed.InitialState(p);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(size);
+  for (Eigen::Index i = 0; i < 2 * m; ++i) x[i] = y0[static_cast<std::size_t>(i)];
+  if (third) {
+    for (Eigen::Index i = 0; i < m; ++i) {
+      x[2 * m + i] = y0[static_cast<std::size_t>(2 * m + i)] + p.Vehicle(i).friction * x[m + i];
+    }
+  }
+  // Switching times, then the piecewise integration.
+  std::vector<double> events = times;
+  for (const Disturbance& d : s.disturbances) {
+    events.push_back(d.t0);
+    if (d.kind == DisturbanceKind::kPulse) events.push_back(d.t0 + d.p);
+  }
+  std::sort(events.begin(), events.end());
+  events.erase(std::unique(events.begin(), events.end()), events.end());
+  const auto set_forces = [&](double t) {
+    for (Eigen::Index d = 0; d < k; ++d) {
+      const Disturbance& dist = s.disturbances[static_cast<std::size_t>(d)];
+      const Eigen::Index q = base + 3 * d;
+      const bool on =
+          t >= dist.t0 && (dist.kind != DisturbanceKind::kPulse || t < dist.t0 + dist.p);
+      if (dist.kind == DisturbanceKind::kSine) {
+        x[q] = 0.0;
+        if (t == dist.t0) {  // sin(W (t - T0)) and cos(W (t - T0)) start at (0, 1)
+          x[q + 1] = 0.0;
+          x[q + 2] = 1.0;
+        }
+        if (!on) x[q + 1] = x[q + 2] = 0.0;
+      } else {
+        x[q] = on ? dist.amplitude : 0.0;
+        x[q + 1] = x[q + 2] = 0.0;
+      }
+    }
+  };
+  std::vector<Eigen::VectorXd> out;
+  double t = 0.0;
+  std::size_t next = 0;
+  set_forces(0.0);
+  const auto record = [&] {
+    while (next < times.size() && times[next] == t) {
+      out.push_back(x.head(2 * m));
+      ++next;
+    }
+  };
+  record();
+  for (double e : events) {
+    if (e <= t) continue;
+    x = (a * (e - t)).exp() * x;
+    t = e;
+    record();
+    set_forces(t);
+  }
+  return out;
+}
+
+struct Case {
+  std::int64_t n;
+  Topology topology;
+  int order;
+  Integrator integrator;
+  bool heterogeneous;
+  double leader_velocity;
+  ScenarioKind kind = ScenarioKind::kLeaderStep;
+};
+
+std::string Name(const Case& c) {
+  return std::string(TopologyName(c.topology)) + "_order" + std::to_string(c.order) + "_n" +
+         std::to_string(c.n) + "_" + std::string(IntegratorName(c.integrator)) +
+         (c.heterogeneous ? "_heterogeneous" : "") + (c.leader_velocity == 0 ? "_rest" : "") +
+         (c.kind == ScenarioKind::kInitial ? "_initial" : "");
+}
+
+class DisturbanceExpmTest : public ::testing::TestWithParam<Case> {};
+
+// At rtol = atol = 1e-10 every z_i and z_i' agree with the reference to 1e-7 (relative to
+// max(1, |y|)). dopri5 runs a step, a pulse and a sine together; the rational method runs what
+// it takes (order 3 step and pulse). N = 7 starts the step at T0 = 0 (a jump of the initial
+// state).
+TEST_P(DisturbanceExpmTest, MatchesAugmentedMatrixExponential) {
+  const Case c = GetParam();
+  PlatoonParams p;
+  p.n = c.n;
+  p.topology = c.topology;
+  p.order = c.order;
+  if (c.heterogeneous) p = testing::Heterogeneous(p, static_cast<unsigned>(c.n + 11));
+  Scenario s;
+  s.leader_velocity = c.leader_velocity;
+  s.kind = c.kind;
+  s.vehicle = c.n / 3;
+  const bool ring = c.topology == Topology::kCircular;
+  const std::int64_t j1 = c.n / 2, j2 = c.n, j3 = ring ? 0 : 1;
+  const double t_step = c.n == 7 ? 0.0 : 1.5;
+  s.disturbances.push_back({DisturbanceKind::kStep, std::max<std::int64_t>(j1, 1), 0.7, t_step});
+  s.disturbances.push_back({DisturbanceKind::kPulse, j2, -1.2, 2.25, 3.5});
+  if (c.integrator == Integrator::kDopri5) {
+    s.disturbances.push_back({DisturbanceKind::kSine, j3, 0.8, 4.0, 1.3});
+  }
+  SolverOptions opt;
+  opt.rtol = opt.atol = 1e-10;
+  opt.integrator = c.integrator;
+  const std::vector<double> times = {0.0, 1.5, 2.0, 2.25, 4.0, 5.75, 9.0, 17.0, 30.0};
+  const auto samples = Sample(p, s, times, opt);
+  ASSERT_EQ(samples.result.status, SimulationStatus::kCompleted);
+  EXPECT_EQ(samples.result.stats.integrator, c.integrator);
+  const std::vector<Eigen::VectorXd> ref = Reference(p, s, times);
+  ASSERT_EQ(ref.size(), times.size());
+  ASSERT_EQ(samples.t.size(), times.size());
+  const std::int64_t m = p.vehicles();
+  double moved = 0.0;  // the disturbance moves the platoon even at rest
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    const double scale = std::max(1.0, ref[k].cwiseAbs().maxCoeff());
+    for (std::int64_t i = 0; i < m; ++i) {
+      EXPECT_NEAR(samples.z[k][i], ref[k][i], 1e-7 * scale) << "z_" << i << " at t = " << times[k];
+      EXPECT_NEAR(samples.v[k][i], ref[k][m + i], 1e-7 * scale)
+          << "v_" << i << " at t = " << times[k];
+      if (i > 0) moved = std::max(moved, std::abs(ref[k][i] - ref[k][0]));
+    }
+  }
+  EXPECT_GT(moved, 1e-2);
+}
+
+std::vector<Case> Cases() {
+  std::vector<Case> cases;
+  for (std::int64_t n : {7, 30}) {
+    for (Topology t : {Topology::kPath, Topology::kCircular}) {
+      for (int order : {2, 3}) {
+        for (bool het : {false, true}) {
+          cases.push_back({n, t, order, Integrator::kDopri5, het, het ? 0.0 : 1.0});
+          if (order == 3) {
+            cases.push_back({n, t, order, Integrator::kRational, het, het ? 1.0 : 0.0});
+          }
+          if (n == 7 && het) {  // the displaced vehicle of the initial scenario
+            cases.push_back({n, t, order, Integrator::kDopri5, het, 0.0, ScenarioKind::kInitial});
+            if (order == 3) {
+              cases.push_back(
+                  {n, t, order, Integrator::kRational, het, 0.0, ScenarioKind::kInitial});
+            }
+          }
+        }
+      }
+    }
+  }
+  return cases;
+}
+
+INSTANTIATE_TEST_SUITE_P(AllModels, DisturbanceExpmTest, ::testing::ValuesIn(Cases()),
+                         [](const auto& info) { return Name(info.param); });
+
+// A profile scenario with a pulse whose end coincides with a profile point: one breakpoint.
+TEST(DisturbanceTest, BreakpointsMergeProfileAndSwitchingTimes) {
+  Scenario s;
+  s.kind = ScenarioKind::kProfile;
+  s.profile = {{0.0, 1.0}, {5.0, 2.0}, {9.0, 2.0}};
+  s.disturbances = {{DisturbanceKind::kPulse, 2, 1.0, 3.0, 2.0},
+                    {DisturbanceKind::kSine, 1, 1.0, 0.0, 2.0},
+                    {DisturbanceKind::kStep, 1, 1.0, 50.0}};
+  EXPECT_EQ(s.Breakpoints(20.0), (std::vector<double>{3.0, 5.0, 9.0}));
+  PlatoonParams p;
+  p.n = 3;
+  const auto jumps = s.Jumps(p, 5.0);
+  ASSERT_EQ(jumps.size(), 1u);
+  EXPECT_EQ(jumps[0].index, 2 * 4 + 2);
+  EXPECT_EQ(jumps[0].delta, -1.0);
+  p.order = 2;
+  EXPECT_TRUE(s.Jumps(p, 5.0).empty());  // order 2: a forcing term, no jump
+}
+
+TEST(DisturbanceTest, AutoTakesTheRationalMethodOnlyForJumps) {
+  PlatoonParams p;
+  p.n = 10;
+  Scenario s;
+  s.leader_velocity = 0.0;
+  s.disturbances = {{DisturbanceKind::kPulse, 5, 1.0, 1.0, 2.0}};
+  EXPECT_EQ(testing::SimulateWith(p, s, 20.0, Integrator::kAuto).stats.integrator,
+            Integrator::kRational);
+  s.disturbances.push_back({DisturbanceKind::kSine, 3, 1.0, 1.0, 2.0});
+  EXPECT_EQ(testing::SimulateWith(p, s, 20.0, Integrator::kAuto).stats.integrator,
+            Integrator::kDopri5);
+  try {
+    testing::SimulateWith(p, s, 20.0, Integrator::kRational);
+    FAIL() << "the rational method took a sine";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("integrator = \"rational\" is invalid"),
+              std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("sine:3:1:1:2"), std::string::npos) << e.what();
+  }
+  p.order = 2;
+  s.disturbances.pop_back();
+  EXPECT_EQ(testing::SimulateWith(p, s, 20.0, Integrator::kAuto).stats.integrator,
+            Integrator::kDopri5);
+  EXPECT_THROW(testing::SimulateWith(p, s, 20.0, Integrator::kRational), std::invalid_argument);
+}
+
+// The integral controller rejects a constant force (order 3: G(0) = 0), so after a step the
+// spacing errors return to zero; the double integrator keeps an offset.
+TEST(DisturbanceTest, IntegralActionRejectsAStepForce) {
+  PlatoonParams p;
+  p.n = 5;
+  Scenario s;
+  s.leader_velocity = 0.0;
+  s.disturbances = {{DisturbanceKind::kStep, 3, 1.0, 1.0}};
+  SolverOptions opt;
+  opt.rtol = opt.atol = 1e-10;
+  const auto third = Sample(p, s, {0.0, 400.0}, opt);
+  for (std::int64_t i = 1; i <= p.n; ++i) EXPECT_NEAR(third.z[1][i], 0.0, 1e-6);
+  p.order = 2;
+  const auto second = Sample(p, s, {0.0, 400.0}, opt);
+  EXPECT_GT(std::abs(second.z[1][3]), 1e-3);
+}
+
+TEST(DisturbanceTest, BadInputNamesFieldValueAndRule) {
+  PlatoonParams p;
+  p.n = 10;
+  const auto message = [&](const std::string& text) -> std::string {
+    try {
+      Scenario s;
+      s.disturbances = {ParseDisturbance(text)};
+      s.Validate(p);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(message("step:0:1:0"),
+            "disturbance = \"step:0:1:0\" is invalid: the vehicle J must be a follower in 1..N = "
+            "1..10 (the path leader is driven)");
+  EXPECT_NE(message("step:11:1:0").find("1..N = 1..10"), std::string::npos);
+  EXPECT_NE(message("kick:1:1:0").find("unknown kind"), std::string::npos);
+  EXPECT_NE(message("pulse:1:1:0:0").find("P must be a finite number > 0"), std::string::npos);
+  EXPECT_NE(message("pulse:1:1:0:-1").find("P must be"), std::string::npos);
+  EXPECT_NE(message("sine:1:1:0:0").find("W must be a finite number > 0"), std::string::npos);
+  EXPECT_NE(message("step:1:1:-1").find("T0 must be a finite number >= 0"), std::string::npos);
+  EXPECT_NE(message("step:1:1:inf").find("T0 must be"), std::string::npos);
+  EXPECT_NE(message("step:1:nan:0").find("A must be a finite number"), std::string::npos);
+  EXPECT_NE(message("step:1:x:0").find("the amplitude A must be a number"), std::string::npos);
+  EXPECT_NE(message("step:1.5:1:0").find("J must be an integer"), std::string::npos);
+  EXPECT_NE(message("step:1:1").find("a step has 4 parts"), std::string::npos);
+  EXPECT_NE(message("pulse:1:1:0").find("a pulse has 5 parts"), std::string::npos);
+  EXPECT_NE(message("step:1:1:0:2").find("a step has 4 parts"), std::string::npos);
+  p.topology = Topology::kCircular;
+  EXPECT_EQ(message("step:0:1:0"), "");  // a ring member
+  EXPECT_NE(message("step:11:1:0").find("0..N = 0..10"), std::string::npos);
+}
+
+TEST(DisturbanceTest, FieldTextFormRoundTripsAndAdds) {
+  SimulationSpec spec;
+  SetField(spec, "disturbance", "step:10:0.5:20; pulse:25:1:10:2");
+  ASSERT_EQ(spec.scenario.disturbances.size(), 2u);
+  EXPECT_EQ(GetField(spec, "disturbance"), "step:10:0.5:20;pulse:25:1:10:2");
+  AddField(spec, "disturbance", "sine:3:0.25:0:0.5");
+  EXPECT_EQ(GetField(spec, "disturbance"), "step:10:0.5:20;pulse:25:1:10:2;sine:3:0.25:0:0.5");
+  SetField(spec, "disturbance", "none");
+  EXPECT_TRUE(spec.scenario.disturbances.empty());
+  const auto& fields = SimulationFields();
+  const auto it = std::find_if(fields.begin(), fields.end(),
+                               [](const FieldInfo& f) { return f.name == "disturbance"; });
+  ASSERT_NE(it, fields.end());
+  EXPECT_TRUE(it->repeated);
+}
+
+TEST(DisturbanceTest, TomlArrayOfTables) {
+  testing::TempDir dir;
+  const std::string path = dir.file("d.toml");
+  {
+    std::ofstream f(path);
+    f << "n = 30\n[[disturbance]]\nkind = \"step\"\nvehicle = 10\namplitude = 0.5\nt0 = 20\n"
+         "[[disturbance]]\nkind = \"sine\"\nvehicle = 2\namplitude = 1\nt0 = 0\nomega = 0.25\n";
+  }
+  SimulationSpec spec;
+  LoadSpecFile(spec, path);
+  EXPECT_EQ(GetField(spec, "disturbance"), "step:10:0.5:20;sine:2:1:0:0.25");
+  {
+    std::ofstream f(path);
+    f << "[[disturbance]]\nkind = \"pulse\"\nvehicle = 1\namplitude = 1\nt0 = 0\n";
+  }
+  EXPECT_THROW(LoadSpecFile(spec, path), std::invalid_argument);  // no duration
+  {
+    std::ofstream f(path);
+    f << "[[disturbance]]\nkind = \"step\"\nvehicle = 1\namplitude = 1\nt0 = 0\nspeed = 2\n";
+  }
+  try {
+    LoadSpecFile(spec, path);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("disturbance[0] = \"speed\" is invalid: unknown key"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace platoon

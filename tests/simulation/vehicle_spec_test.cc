@@ -1,0 +1,200 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+#include "platoon/simulation/simulation_spec.h"
+#include "platoon/simulation/simulator.h"
+#include "test_util.h"
+
+namespace platoon {
+namespace {
+
+using testing::ExpmSolution;
+using testing::Sample;
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(VehicleSpecTest, FileIsReadWhenSetAndAppliedOnceNIsKnown) {
+  testing::TempDir dir;
+  std::ofstream(dir.file("cars.csv")) << "vehicle,gx,rho_x\n5,7.0,0.6\n2,5.5,\n";
+  SimulationSpec spec;
+  SetField(spec, "n", "3");
+  SetField(spec, "vehicle-params", dir.file("cars.csv"));
+  EXPECT_EQ(GetField(spec, "vehicle_params"), dir.file("cars.csv"));
+  EXPECT_EQ(ErrorOf([&] { spec.Validate(); }),
+            "vehicle_params (" + dir.file("cars.csv") +
+                ", line 2) = 5 is invalid: must be a follower 1..N = 1..3");
+  SetField(spec, "n", "5");  // given after the file
+  spec.Validate();
+  const PlatoonParams p = spec.ResolvedModel();
+  EXPECT_EQ(p.per_vehicle.gx, (std::vector<double>{6.2, 5.5, 6.2, 6.2, 7.0}));
+  EXPECT_EQ(p.per_vehicle.rho_x, (std::vector<double>{0.5, 0.5, 0.5, 0.5, 0.6}));
+  EXPECT_TRUE(spec.model.per_vehicle.empty());  // the spec keeps what was given
+  SetField(spec, "vehicle_params", "");
+  EXPECT_TRUE(spec.ResolvedModel().per_vehicle.empty());
+  EXPECT_NE(ErrorOf([&] {
+              SetField(spec, "vehicle_params", dir.file("none.csv"));
+            }).find("vehicle_params = \"" + dir.file("none.csv") + "\" is invalid"),
+            std::string::npos);
+}
+
+TEST(VehicleSpecTest, SpreadSeedAndLeaderCouplingFields) {
+  SimulationSpec spec;
+  SetField(spec, "n", "20");
+  SetField(spec, "spread", "gv=0.2, gx=0.1");
+  SetField(spec, "seed", "17");
+  SetField(spec, "leader_coupling", "0.25");
+  EXPECT_EQ(GetField(spec, "spread"), "gx=0.1,gv=0.2");
+  EXPECT_EQ(GetField(spec, "seed"), "17");
+  EXPECT_EQ(spec.model.leader_coupling, 0.25);
+  const PlatoonParams p = spec.ResolvedModel();
+  EXPECT_EQ(p.per_vehicle.gx, SpreadVehicles(spec.model, spec.variation.spread, 17).gx);
+  EXPECT_EQ(p.per_vehicle.gx.size(), 20u);
+  EXPECT_EQ(p.per_vehicle.gv.size(), 20u);
+  EXPECT_TRUE(p.per_vehicle.friction.empty());
+  EXPECT_FALSE(p.identical());
+  EXPECT_EQ(spec.ResolvedModel().per_vehicle.gv, p.per_vehicle.gv);  // pure: same every time
+
+  EXPECT_EQ(ErrorOf([&] { SetField(spec, "spread", "gx=1"); }),
+            "spread = gx=1 is invalid: the relative spread s must be in [0, 1)");
+  EXPECT_EQ(ErrorOf([&] { SetField(spec, "spread", "mass=0.1"); }),
+            "spread = \"mass=0.1\" is invalid: each item must be NAME=S with NAME one of "
+            "friction, gx, gv, rho_x, rho_v");
+  EXPECT_EQ(ErrorOf([&] { SetField(spec, "spread", "gx=0.1,gx=0.2"); }),
+            "spread = \"gx=0.2\" is invalid: names a parameter twice");
+  EXPECT_EQ(ErrorOf([&] { SetField(spec, "seed", "-1"); }), "seed = -1 is invalid: must be >= 0");
+  EXPECT_EQ(ErrorOf([&] {
+              SimulationSpec s;
+              SetField(s, "leader_coupling", "-1");
+              s.Validate();
+            }),
+            "leader_coupling = -1 is invalid: must be >= 0");
+  SetField(spec, "spread", "");
+  EXPECT_TRUE(spec.ResolvedModel().per_vehicle.empty());
+}
+
+TEST(VehicleSpecTest, TomlTakesAVehiclesTableAndAFileBesideIt) {
+  testing::TempDir dir;
+  std::ofstream(dir.file("cars.csv")) << "vehicle,friction\n1,1.5\n";
+  std::ofstream(dir.file("run.toml")) << "n = 3\nvehicle_params = \"cars.csv\"\nseed = 4\n"
+                                         "spread = \"rho_v=0.1\"\nvehicles = [1, 3]\n";
+  SimulationSpec spec;
+  LoadSpecFile(spec, dir.file("run.toml"));
+  EXPECT_EQ(spec.variation.table.source, dir.file("cars.csv"));  // beside the TOML file
+  EXPECT_EQ(spec.vehicles, (std::vector<std::int64_t>{1, 3}));
+  EXPECT_EQ(spec.ResolvedModel().per_vehicle.friction, (std::vector<double>{1.5, 2.0, 2.0}));
+  EXPECT_EQ(spec.ResolvedModel().per_vehicle.rho_v.size(), 3u);
+
+  std::ofstream(dir.file("table.toml")) << "n = 2\n[vehicles]\ngx = [6.0, 6.5]\nrho-v = [0.3, 1]\n";
+  SimulationSpec t;
+  LoadSpecFile(t, dir.file("table.toml"));
+  EXPECT_EQ(t.model.per_vehicle.gx, (std::vector<double>{6.0, 6.5}));
+  EXPECT_EQ(t.model.per_vehicle.rho_v, (std::vector<double>{0.3, 1.0}));
+  t.Validate();
+  std::ofstream(dir.file("one.toml")) << "n = 1\n[vehicles]\ngv = [9.0]\n";
+  SimulationSpec one;
+  LoadSpecFile(one, dir.file("one.toml"));
+  EXPECT_EQ(one.model.per_vehicle.gv, (std::vector<double>{9.0}));  // an array even for N = 1
+  EXPECT_EQ(one.model.gv, 10.0);
+
+  std::ofstream(dir.file("bad.toml")) << "n = 2\n[vehicles]\nmass = [1, 2]\n";
+  SimulationSpec bad;
+  EXPECT_NE(ErrorOf([&] {
+              LoadSpecFile(bad, dir.file("bad.toml"));
+            }).find("unknown key \"vehicles.mass\""),
+            std::string::npos);
+  std::ofstream(dir.file("short.toml")) << "n = 3\n[vehicles]\ngx = [6.0, 6.5]\n";
+  SimulationSpec short_spec;
+  LoadSpecFile(short_spec, dir.file("short.toml"));
+  EXPECT_EQ(ErrorOf([&] { short_spec.Validate(); }),
+            "gx = [2 values] is invalid: must hold one value per follower, n = 3");
+}
+
+// A file listing every follower with the same values gives bitwise the run of the scalar
+// platoon with those values, on both integrators.
+TEST(VehicleSpecTest, FileOfEqualRowsReproducesTheScalarRunBitwise) {
+  testing::TempDir dir;
+  {
+    std::ofstream f(dir.file("same.csv"));
+    f << "vehicle,friction,gx,gv,rho_x,rho_v\n";
+    for (int i = 1; i <= 25; ++i) f << i << ",1.7,5.3,8.9,0.45,0.38\n";
+  }
+  for (Integrator integrator : {Integrator::kRational, Integrator::kDopri5}) {
+    for (int order : {2, 3}) {
+      SimulationSpec file;
+      SetField(file, "n", "25");
+      SetField(file, "order", std::to_string(order));
+      SetField(file, "vehicle_params", dir.file("same.csv"));
+      PlatoonParams scalar;
+      scalar.n = 25;
+      scalar.order = order;
+      scalar.friction = 1.7;
+      scalar.gx = 5.3;
+      scalar.gv = 8.9;
+      scalar.rho_x = 0.45;
+      scalar.rho_v = 0.38;
+      const PlatoonParams arrays = file.ResolvedModel();
+      ASSERT_FALSE(arrays.identical());
+      SolverOptions opt;
+      opt.integrator = integrator;
+      const auto times = SampleTimes(60.0, 3.0);
+      const auto a = Sample(scalar, Scenario{}, times, opt);
+      const auto b = Sample(arrays, Scenario{}, times, opt);
+      EXPECT_EQ(a.z, b.z) << IntegratorName(integrator) << " order " << order;
+      EXPECT_EQ(a.v, b.v) << IntegratorName(integrator) << " order " << order;
+    }
+  }
+}
+
+// Vehicles from a file and a spread, through the spec: trajectories against exp(M t) y0 of the
+// per-vehicle matrix, every z_i, z_i' to 1e-7 (relative to max(1, |y|)) at rtol = atol = 1e-10.
+TEST(VehicleSpecTest, FileAndSpreadTrajectoriesMatchTheMatrixExponential) {
+  testing::TempDir dir;
+  std::ofstream(dir.file("mix.csv")) << "vehicle,friction,gv,rho_v\n3,2.6,12,0.45\n9,1.8,,0.42\n";
+  for (int order : {2, 3}) {
+    for (Integrator integrator : {Integrator::kRational, Integrator::kDopri5}) {
+      SimulationSpec spec;
+      SetField(spec, "n", "12");
+      SetField(spec, "order", std::to_string(order));
+      SetField(spec, "vehicle_params", dir.file("mix.csv"));
+      SetField(spec, "spread", "gx=0.2,gv=0.1,friction=0.1,rho_x=0.05");
+      SetField(spec, "seed", "5");
+      const PlatoonParams p = spec.ResolvedModel();
+      ASSERT_FALSE(p.identical());
+      SolverOptions opt;
+      opt.rtol = 1e-10;
+      opt.atol = 1e-10;
+      opt.integrator = integrator;
+      const std::vector<double> times = {0.0, 1.3, 6.0, 20.0, 35.0};
+      const auto samples = Sample(p, Scenario{}, times, opt);
+      ASSERT_EQ(samples.result.status, SimulationStatus::kCompleted);
+      ASSERT_EQ(samples.result.stats.integrator, integrator);
+      const std::vector<double> y0 = Scenario{}.InitialState(p);
+      const Eigen::VectorXd y0v = Eigen::Map<const Eigen::VectorXd>(y0.data(), y0.size());
+      const std::int64_t m = p.vehicles();
+      for (std::size_t k = 0; k < times.size(); ++k) {
+        const Eigen::VectorXd ref = ExpmSolution(p, y0v, times[k]);
+        const double scale = std::max(1.0, ref.head(2 * m).cwiseAbs().maxCoeff());
+        for (std::int64_t i = 0; i < m; ++i) {
+          EXPECT_NEAR(samples.z[k][i], ref[i], 1e-7 * scale)
+              << "order " << order << " " << IntegratorName(integrator) << " z_" << i;
+          EXPECT_NEAR(samples.v[k][i], ref[m + i], 1e-7 * scale)
+              << "order " << order << " " << IntegratorName(integrator) << " v_" << i;
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace platoon
