@@ -7,10 +7,16 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -20,6 +26,38 @@
 
 namespace platoon {
 namespace {
+
+// The stamp recorded by an earlier run (without its newline), or none when there is no
+// regular, readable record.
+std::optional<std::string> ReadStamp(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return std::nullopt;
+  std::ifstream in(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in && !in.eof()) return std::nullopt;
+  while (!text.empty() && text.back() == '\n') text.pop_back();
+  return text;
+}
+
+// "gx = 6.2 (this sweep: 7)" for the first field in which two stamps differ.
+std::string StampDifference(const std::string& recorded, const std::string& current) {
+  const nlohmann::json old_fields = nlohmann::json::parse(recorded, nullptr, false).flatten();
+  const nlohmann::json new_fields = nlohmann::json::parse(current, nullptr, false).flatten();
+  if (!old_fields.is_object() || !new_fields.is_object()) return "another sweep's parameters";
+  const auto name = [](std::string pointer) {
+    std::replace(pointer.begin(), pointer.end(), '/', '.');
+    return pointer.substr(1);
+  };
+  for (const auto& [key, value] : new_fields.items()) {
+    const auto it = old_fields.find(key);
+    if (it == old_fields.end()) return fmt::format("no {} (this sweep: {})", name(key), value.dump());
+    if (*it != value) return fmt::format("{} = {} (this sweep: {})", name(key), it->dump(), value.dump());
+  }
+  for (const auto& [key, value] : old_fields.items()) {
+    if (!new_fields.contains(key)) return fmt::format("{} = {} (this sweep: none)", name(key), value.dump());
+  }
+  return "another sweep's parameters";
+}
 
 // A file descriptor closed on scope exit (closing also releases its flock).
 class Descriptor {
@@ -96,6 +134,8 @@ CsvJournalSink::~CsvJournalSink() {
   if (journal_ >= 0) ::close(journal_);
 }
 
+std::string StampPath(const std::string& csv_path) { return csv_path + ".sweep.json"; }
+
 std::vector<bool> CsvJournalSink::Open(const SweepLayout& layout) {
   if (journal_ >= 0) throw std::logic_error("CsvJournalSink::Open called twice");
   plan_ = &layout.plan;
@@ -155,6 +195,26 @@ std::vector<bool> CsvJournalSink::Open(const SweepLayout& layout) {
   } else if (resume_ && open_error != ENOENT) {
     ThrowInvalid(field_, Quoted(path_),
                  fmt::format("cannot be read ({})", std::strerror(open_error)));
+  }
+
+  // The stamp recorded beside the journal decides whether its rows may be reused; it is
+  // checked before anything is written.
+  if (resume_ && !layout.stamp.empty() && std::find(done.begin(), done.end(), true) != done.end()) {
+    const std::optional<std::string> recorded = ReadStamp(StampPath(path_));
+    if (!recorded) {
+      std::fill(done.begin(), done.end(), false);
+      for (std::string& row : rows_) row.clear();
+    } else if (*recorded != layout.stamp) {
+      throw std::invalid_argument(fmt::format(
+          "resume = \"{}\" is invalid: its rows were computed with {}; resume only the same "
+          "sweep, or write to another --out",
+          path_, StampDifference(*recorded, layout.stamp)));
+    }
+  }
+  if (!layout.stamp.empty()) {
+    OutputFile record(StampPath(path_), field_);
+    record.stream() << layout.stamp << '\n';
+    record.Commit();
   }
 
   // The fresh journal: the header and the kept rows, in grid order, replacing the file at once.

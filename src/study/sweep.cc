@@ -6,8 +6,11 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 
 #include "platoon/common/validation.h"
+#include "platoon/model/json.h"
+#include "platoon/simulation/json.h"
 
 namespace platoon {
 namespace {
@@ -103,6 +106,38 @@ std::vector<double> SweepSpec::PointCoordinates(std::int64_t index) const {
   return plan().Coordinates(index);
 }
 
+std::string SweepStamp(const SweepSpec& spec) {
+  nlohmann::json variation = {{"seed", spec.variation.seed},
+                              {"spread", spec.variation.spread.s},
+                              {"table_columns", nlohmann::json::array()},
+                              {"table_rows", nlohmann::json::array()}};
+  for (const VehicleParam p : spec.variation.table.columns)
+    variation["table_columns"].push_back(std::string(VehicleParamName(p)));
+  for (const VehicleTable::Row& row : spec.variation.table.rows) {
+    nlohmann::json values = nlohmann::json::array();
+    // A cell not given is NaN, which JSON has no number for.
+    for (const double v : row.values) values.push_back(std::isnan(v) ? nlohmann::json() : nlohmann::json(v));
+    variation["table_rows"].push_back({{"vehicle", row.vehicle}, {"values", values}});
+  }
+  const TransientOptions& t = spec.transient;
+  const SolverOptions& solver = t.solver;
+  const nlohmann::json stamp = {
+      {"model", ToJson(spec.base)},
+      {"variation", variation},
+      {"transient",
+       {{"amplitudes", t.amplitudes},
+        {"error_rtol", t.error_rtol},
+        {"horizon", t.horizon},
+        {"disturbances", ToJson(t.disturbances)}}},
+      {"solver",
+       {{"rtol", solver.rtol},
+        {"atol", solver.atol},
+        {"divergence_bound", solver.divergence_bound},
+        {"max_steps", solver.max_steps},
+        {"integrator", std::string(IntegratorName(solver.integrator))}}}};
+  return stamp.dump();
+}
+
 std::vector<std::string> EvaluateMetrics(const PlatoonParams& params,
                                          const std::vector<std::string>& metrics,
                                          const TransientOptions& transient) {
@@ -126,7 +161,7 @@ SweepOutcome RunSweep(const SweepSpec& spec, SweepEvaluator& evaluator, ResultSi
   outcome.total = plan.size();
   outcome.not_applicable = prep.not_applicable;
 
-  const std::vector<bool> done = sink.Open(SweepLayout{plan, prep.metrics});
+  const std::vector<bool> done = sink.Open(SweepLayout{plan, prep.metrics, SweepStamp(spec)});
   std::vector<std::int64_t> pending;
   for (std::int64_t i = 0; i < outcome.total; ++i) {
     if (!done[static_cast<std::size_t>(i)]) pending.push_back(i);

@@ -106,7 +106,9 @@ TEST(CsvJournalSinkTest, ResumeAfterAKillMidRowGivesIdenticalBytes) {
   EXPECT_EQ(resumed.computed, 8 - (rows - 1));
   EXPECT_TRUE(resumed.complete());
   EXPECT_EQ(testing::Slurp(dir.file("part.csv")), full);
-  EXPECT_EQ(Names(dir.path()), (std::vector<std::string>{"full.csv", "part.csv"}));
+  // No temporary file is left; each journal keeps its record of the sweep's parameters.
+  EXPECT_EQ(Names(dir.path()), (std::vector<std::string>{"full.csv", "full.csv.sweep.json",
+                                                         "part.csv", "part.csv.sweep.json"}));
 }
 
 TEST(CsvJournalSinkTest, RefusesRowsOfAnotherGrid) {

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -80,6 +81,48 @@ TEST(SweepTest, ResumeRejectsAnotherSweepsFile) {
   std::ofstream(dir.file("other.csv")) << "gx,stable\n1,true\n";
   EXPECT_THROW(RunSweep(SmallSweep(), dir.file("other.csv"), true), std::invalid_argument);
   EXPECT_EQ(testing::Slurp(dir.file("other.csv")), "gx,stable\n1,true\n");  // left untouched
+}
+
+// Every parameter a row depends on is recorded beside the journal; a resume with any of them
+// changed is refused before the file is touched, and a journal without the record is computed
+// again rather than trusted.
+TEST(SweepTest, ResumeRefusesChangedParametersAndRecomputesUnverifiableRows) {
+  testing::TempDir dir;
+  const std::string csv = dir.file("s.csv");
+  RunSweep(SmallSweep(), csv, false);
+  const std::string original = testing::Slurp(csv);
+  ASSERT_TRUE(std::filesystem::exists(StampPath(csv)));
+  const auto refused = [&](const std::function<void(SweepSpec&)>& change,
+                           const std::string& field) {
+    SweepSpec s = SmallSweep();
+    change(s);
+    try {
+      RunSweep(s, csv, true);
+      ADD_FAILURE() << field << " changed, yet the resume was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(e.what(), HasSubstr(field));
+    }
+    EXPECT_EQ(testing::Slurp(csv), original) << field;
+  };
+  refused([](SweepSpec& s) { s.base.gx = 7.0; }, "model.gx = 6.2 (this sweep: 7.0)");
+  refused([](SweepSpec& s) { s.base.n = 13; }, "model.n = 12 (this sweep: 13)");
+  refused([](SweepSpec& s) { s.base.order = 2; }, "model.order");
+  refused([](SweepSpec& s) { s.transient.error_rtol = 1e-5; }, "transient.error_rtol");
+  refused([](SweepSpec& s) { s.transient.solver.integrator = Integrator::kDopri5; },
+          "solver.integrator");
+  refused([](SweepSpec& s) { s.variation.spread[VehicleParam::kGx] = 0.1; }, "variation.spread");
+  // The same sweep reuses every row; one more value on an axis keeps the rows it had.
+  EXPECT_EQ(RunSweep(SmallSweep(), csv, true).reused, 6);
+  SweepSpec grown = SmallSweep();
+  grown.axes[1] = ParseSweepAxis("rho_v", "0.38,0.42,0.44");
+  const SweepOutcome more = RunSweep(grown, csv, true);
+  EXPECT_EQ(more.reused, 6);
+  EXPECT_EQ(more.computed, 3);
+  // Without the record the rows cannot be verified: all are computed again.
+  std::filesystem::remove(StampPath(csv));
+  const SweepOutcome again = RunSweep(grown, csv, true);
+  EXPECT_EQ(again.reused, 0);
+  EXPECT_EQ(again.computed, 9);
 }
 
 TEST(SweepTest, RejectsBadSpecs) {

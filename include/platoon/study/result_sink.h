@@ -18,6 +18,10 @@ namespace platoon {
 struct SweepLayout {
   const SweepPlan& plan;
   const std::vector<const Metric*>& metrics;
+  // Everything besides the coordinates that decides a row's values (SweepStamp): the base
+  // model, the per-vehicle variation, the transient and solver options, as JSON text. Empty:
+  // not recorded.
+  std::string stamp = {};
 
   // The axis parameters, then the metric names.
   std::vector<std::string> Header() const;
@@ -47,10 +51,19 @@ class ResultSink {
 // With `resume` the rows already in `path` are kept when they belong to this sweep; a file
 // with another header, or a row that is not a point of this grid, throws
 // std::invalid_argument naming `field` and leaves the file alone.
+// The layout's stamp is kept beside the journal in "<path>.sweep.json" (StampPath), written
+// before the journal. A resume whose recorded stamp differs (another --gx, --order,
+// --error-rtol, spread, ...) throws std::invalid_argument naming the first differing field
+// with both values, since its rows were computed for another sweep; a journal without a stamp
+// cannot be verified, so its rows are computed again. The grid itself may grow between runs:
+// rows of points that are still in it are kept.
 // While open, the journal holds an exclusive lock (flock): a second sweep into the same file,
 // from this process or another, is refused with std::invalid_argument instead of interleaving
 // its rows. Temporary files are unique (OutputFile), so sweeps writing beside each other in
 // one directory do not collide.
+// "<csv>.sweep.json", the record of the sweep's stamp.
+std::string StampPath(const std::string& csv_path);
+
 class CsvJournalSink final : public ResultSink {
  public:
   CsvJournalSink(std::string path, bool resume, std::string field = "out");

@@ -40,6 +40,12 @@ struct SweepSpec {
   std::vector<double> PointCoordinates(std::int64_t index) const;
 };
 
+// Everything of `spec` besides the grid's coordinates, the metrics and the thread count that
+// decides a row's values, as canonical JSON text (SweepLayout::stamp): the base model with its
+// per-vehicle arrays, the variation (table rows, spread, seed), the transient options, the
+// solver options and the disturbances.
+std::string SweepStamp(const SweepSpec& spec);
+
 // The metric values of one parameter set as CSV cells (FormatCell of EvaluatePoint): shortest
 // round-trip numbers, "true"/"false", empty where undefined or not applicable. Throws
 // std::invalid_argument for an unknown metric name.
