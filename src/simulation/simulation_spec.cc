@@ -518,6 +518,26 @@ void SimulationSpec::Validate() const {
   RequirePositive("t_end", t_end);
   RequirePositive("dt", dt);
   RequireAtLeast("max_output_rows", max_output_rows, 1);
+  // Positions must stay numbers: the leader's travel over [0, t_end] and the offsets i d of
+  // x_i = z_i - i d, far from the overflow of doubles (1.8e308), so no inf or NaN is written.
+  constexpr double kFar = 1e300;
+  if (scenario.kind == ScenarioKind::kProfile) {
+    double fastest = 0.0;
+    for (const ProfilePoint& p : scenario.profile) fastest = std::max(fastest, std::abs(p.v));
+    if (!(fastest * t_end <= kFar)) {
+      ThrowInvalid("profile", FormatNumber(fastest),
+                   fmt::format("the leader would travel |v| t_end = {:.3g} m, beyond 1e300 m",
+                               fastest * t_end));
+    }
+  } else if (!(std::abs(scenario.leader_velocity) * t_end <= kFar)) {
+    ThrowInvalid("leader_velocity", scenario.leader_velocity,
+                 fmt::format("the leader would travel |v| t_end = {:.3g} m, beyond 1e300 m",
+                             std::abs(scenario.leader_velocity) * t_end));
+  }
+  if (!(std::abs(scenario.spacing) * (static_cast<double>(used.n) + 1.0) <= kFar)) {
+    ThrowInvalid("spacing", scenario.spacing,
+                 "the offsets i d of the positions x_i = z_i - i d must stay below 1e300 m");
+  }
   if (const double rows = std::floor(t_end / dt) + 1; rows > static_cast<double>(max_output_rows)) {
     ThrowInvalid("dt", dt,
                  fmt::format("gives {:.0f} output rows for t_end = {}, more than max_output_rows "

@@ -64,6 +64,21 @@ TEST(HostileInputTest, PlatoonsThatCannotFitInMemoryAreRefusedUpFront) {
   }
 }
 
+TEST(HostileInputTest, PositionsBeyondTheRangeOfDoublesAreRefused) {
+  TempDir dir;
+  const std::string out = dir.file("out.csv");
+  for (const Case& c : std::vector<Case>{
+           {{"simulate", "--spacing", "1e308", "--quantities", "x", "--n", "5", "--out", out},
+            "spacing = 1e+308 is invalid"},
+           {{"simulate", "--scenario", "profile", "--profile", "0:1e308", "--n", "5", "--out", out},
+            "profile = 1e+308 is invalid: the leader would travel"},
+           {{"simulate", "--leader-velocity", "1e300", "--t-end", "10", "--n", "5", "--out", out},
+            "leader_velocity = 1e+300 is invalid"},
+       }) {
+    ExpectRefused(c, dir);
+  }
+}
+
 TEST(HostileInputTest, OutputBeyondTheRowLimitIsRefused) {
   TempDir dir;
   ExpectRefused({{"simulate", "--n", "5", "--t-end", "1000", "--dt", "1e-6", "--out",
