@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 #include <algorithm>
+#include <cstdlib>
 #include <array>
 #include <cstdio>
 #include <fstream>
@@ -69,7 +70,9 @@ std::set<std::string> JsonKeys(const nlohmann::json& j) {
 }
 
 PlatoonParams Heterogeneous(PlatoonParams params, unsigned seed, double spread) {
-  std::mt19937_64 rng(seed);
+  // PLATOON_TEST_SEED_OFFSET shifts every seed, for runs beyond the fixed draws; unset, 0.
+  const char* offset = std::getenv("PLATOON_TEST_SEED_OFFSET");
+  std::mt19937_64 rng(seed + (offset ? static_cast<unsigned>(std::strtoul(offset, nullptr, 10)) : 0u));
   std::uniform_real_distribution<double> factor(1.0 - spread, 1.0 + spread);
   const auto draw = [&](double nominal, bool clip) {
     std::vector<double> v(static_cast<std::size_t>(params.n));

@@ -40,7 +40,9 @@ SimulationResult SimulateWith(const PlatoonParams& params, const Scenario& scena
                               Integrator integrator);
 
 // Per-vehicle parameters drawn uniformly around the scalars of `params` (factor in
-// [1 - spread, 1 + spread], rho clipped to [0, 1]) with a fixed seed.
+// [1 - spread, 1 + spread], rho clipped to [0, 1]) with a fixed seed, shifted by the
+// environment variable PLATOON_TEST_SEED_OFFSET when set (more draws than the fixed ones:
+// PLATOON_TEST_SEED_OFFSET=1000 build/tests/platoon_tests --gtest_filter='*Expm*').
 PlatoonParams Heterogeneous(PlatoonParams params, unsigned seed, double spread = 0.3);
 
 // The keys of a JSON object (for checking a command's documented --json keys).

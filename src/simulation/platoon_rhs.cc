@@ -131,10 +131,12 @@ __attribute__((target_clones("avx2", "default"))) void PlatoonRhs::Evaluate(
   // Leader coupling: the z_0 term of every follower row, W (gx_i z_0 + gv_i z_0'), after all
   // rows are written.
   if (c.leader_coupling() != 0.0) {
-    for (std::int64_t i = 1; i <= n; ++i) {
-      const CouplingRow r = c.row(i);
+    const auto add_leader = [&](std::int64_t i, const CouplingRow& r) {
       out[i] += (r.gx * r.x.leader) * z0 + (r.gv * r.v.leader) * v0;
-    }
+    };
+    // The stored rows, not row(i), which rebuilds each one on this hot path.
+    for (std::int64_t i = 1; i < n; ++i) add_leader(i, c.interior_row(i));
+    for (const Coupling::Neighbours& b : c.BoundaryRows()) add_leader(b.i, b.row);
   }
   const double segment = segment_ >= 0 ? segment_ : t;
   for (const Disturbance& d : scenario_->disturbances) {
