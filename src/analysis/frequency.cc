@@ -491,26 +491,26 @@ struct LaneS {
   }
 }
 
-// One row of the forward pair: eta <- alpha theta - sub eta, theta <- eta - sup theta.
-[[gnu::always_inline]] inline void ForwardRow(const LaneRow& r, Lanes& theta, Lanes& eta) {
-  const Vec tr = theta.re, ti = theta.im;
-  const Vec er = (r.alpha.re * tr - r.alpha.im * ti) - (r.sub.re * eta.re - r.sub.im * eta.im);
-  const Vec ei = (r.alpha.re * ti + r.alpha.im * tr) - (r.sub.re * eta.im + r.sub.im * eta.re);
-  eta.re = er;
-  eta.im = ei;
-  theta.re = er - (r.sup.re * tr - r.sup.im * ti);
-  theta.im = ei - (r.sup.re * ti + r.sup.im * tr);
+// One step of a continuant pair: y <- alpha x - near y, x <- y - far x. The forward sweep takes
+// (near, far) = (sub, sup) with (x, y) = (theta, eta); the backward one (sup, sub) with
+// (phi, gamma).
+[[gnu::always_inline]] inline void PairRow(const Lanes& alpha, const Lanes& near, const Lanes& far,
+                                           Lanes& x, Lanes& y) {
+  const Vec xr = x.re, xi = x.im;
+  const Vec yr = (alpha.re * xr - alpha.im * xi) - (near.re * y.re - near.im * y.im);
+  const Vec yi = (alpha.re * xi + alpha.im * xr) - (near.re * y.im + near.im * y.re);
+  y.re = yr;
+  y.im = yi;
+  x.re = yr - (far.re * xr - far.im * xi);
+  x.im = yi - (far.re * xi + far.im * xr);
 }
 
-// One row of the backward pair: gamma <- alpha phi - sup gamma, phi <- gamma - sub phi.
+[[gnu::always_inline]] inline void ForwardRow(const LaneRow& r, Lanes& theta, Lanes& eta) {
+  PairRow(r.alpha, r.sub, r.sup, theta, eta);
+}
+
 [[gnu::always_inline]] inline void BackwardRow(const LaneRow& r, Lanes& phi, Lanes& gamma) {
-  const Vec pr = phi.re, pi = phi.im;
-  const Vec gr = (r.alpha.re * pr - r.alpha.im * pi) - (r.sup.re * gamma.re - r.sup.im * gamma.im);
-  const Vec gi = (r.alpha.re * pi + r.alpha.im * pr) - (r.sup.re * gamma.im + r.sup.im * gamma.re);
-  gamma.re = gr;
-  gamma.im = gi;
-  phi.re = gr - (r.sub.re * pr - r.sub.im * pi);
-  phi.im = gi - (r.sub.re * pi + r.sub.im * pr);
+  PairRow(r.alpha, r.sup, r.sub, phi, gamma);
 }
 
 struct SweepRequest {
