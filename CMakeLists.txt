@@ -11,6 +11,7 @@ endif()
 option(PLATOON_BUILD_TESTS "Build the GoogleTest suite" ${PLATOON_TOP_LEVEL})
 option(PLATOON_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${PLATOON_TOP_LEVEL})
 option(PLATOON_BUILD_APP "Build the platoon command line" ON)
+option(PLATOON_BUILD_FUZZERS "Build the libFuzzer targets (clang; see fuzz/CMakeLists.txt)" OFF)
 option(PLATOON_NATIVE "Optimize for the build machine's CPU (-march=native)" OFF)
 include(python/PlatoonPython.cmake)
 option(PLATOON_BUILD_PYTHON "Build the Python module (import platoon)" ${PLATOON_PYTHON_FOUND})
@@ -37,6 +38,22 @@ include(GNUInstallDirs)
 include(cmake/PlatoonDependencies.cmake)
 include(cmake/PlatoonLayer.cmake)
 
+# A sanitizer build (CI runs the whole suite under it): e.g.
+# -DPLATOON_SANITIZE=address,undefined,float-cast-overflow. The library layers, the command line,
+# the Python module and the fuzz targets are instrumented (platoon_instrument) and any report
+# aborts the run (-fno-sanitize-recover). The test programs' own code (the Eigen reference
+# solutions) is not, which halves the build; every executable links the sanitizer runtime.
+set(PLATOON_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list for platoon's own code")
+add_library(platoon_instrument INTERFACE)
+if(PLATOON_SANITIZE)
+  target_compile_options(platoon_instrument INTERFACE -fsanitize=${PLATOON_SANITIZE}
+                         -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${PLATOON_SANITIZE})
+  # Eigen decides under __SANITIZE_ADDRESS__ whether malloc is aligned enough; instrumented and
+  # plain files must agree, or a matrix freed in one was allocated by the other's rule.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=0)
+endif()
+
 add_library(platoon_warnings INTERFACE)
 target_compile_options(platoon_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
@@ -54,6 +71,9 @@ if(PLATOON_BUILD_PYTHON)
 endif()
 if(PLATOON_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(PLATOON_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 include(cmake/PlatoonInstall.cmake)

@@ -7,12 +7,31 @@
 #include <csignal>
 #include <cstdio>
 
+#include "platoon/common/output_file.h"
+
 namespace platoon::cli {
 namespace {
 
 volatile std::sig_atomic_t g_interrupted = 0;
+volatile std::sig_atomic_t g_polled = 0;  // a command polls Interrupted()
 
-void OnSignal(int) { g_interrupted = 1; }
+void OnSignal(int) {
+  if (g_polled != 0 && g_interrupted == 0) {
+    g_interrupted = 1;
+    return;
+  }
+  RemovePendingOutputFiles();
+  static const char kMessage[] = "platoon: interrupted; no output written\n";
+  [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
+  ::_exit(kExitInterrupted);
+}
+
+void Handle(int signal) {
+  struct sigaction action {};
+  action.sa_handler = OnSignal;
+  sigemptyset(&action.sa_mask);
+  ::sigaction(signal, &action, nullptr);
+}
 
 }  // namespace
 
@@ -55,9 +74,14 @@ void FieldOptions::Apply(SimulationSpec& spec) const {
 
 bool Interrupted() { return g_interrupted != 0; }
 
+void InstallSignalHandlers() {
+  Handle(SIGINT);
+  Handle(SIGTERM);
+}
+
 void InstallInterruptHandler() {
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
+  g_polled = 1;
+  InstallSignalHandlers();
 }
 
 ProgressObserver::ProgressObserver(StepObserver& inner, double t_end, std::string label)

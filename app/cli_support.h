@@ -124,6 +124,12 @@ class CommandOptions {
   std::map<std::string, Slot> slots_;
 };
 
+// SIGINT and SIGTERM, from the start of main: until a command calls InstallInterruptHandler()
+// a signal ends the process at once (exit 130) after removing the temporary files of every
+// pending OutputFile, so no stage of a command leaves one behind. After it, the first signal
+// only sets Interrupted(), which the command polls to stop cleanly; a second one ends the
+// process as before.
+void InstallSignalHandlers();
 // Set by SIGINT/SIGTERM once InstallInterruptHandler() ran.
 bool Interrupted();
 void InstallInterruptHandler();

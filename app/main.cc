@@ -14,6 +14,7 @@
 
 int main(int argc, char** argv) {
   using namespace platoon::cli;
+  InstallSignalHandlers();
   CLI::App app{
       "platoon: simulate, analyse and design vehicular platoons with different position and "
       "velocity asymmetries (Herman, Martinec, Veerman, Systems & Control Letters 2016).\n"

@@ -27,7 +27,7 @@ int RunSimulate(const SimulateArgs& args) {
   spec.Validate();
   const PlatoonParams model = spec.ResolvedModel();
 
-  const std::vector<double> times = SampleTimes(spec.t_end, spec.dt);
+  const SampleGrid times = SampleTimes(spec.t_end, spec.dt);
   std::optional<OutputFile> file;
   if (!spec.out.empty()) file.emplace(spec.out);
   std::ostream* csv = file ? &file->stream() : (args.json ? nullptr : &std::cout);
@@ -41,8 +41,7 @@ int RunSimulate(const SimulateArgs& args) {
   });
   ProgressObserver progress(sampler, spec.t_end, "simulate");
   InstallInterruptHandler();
-  const SimulationResult result =
-      Simulate(model, spec.scenario, spec.t_end, spec.solver, progress);
+  const SimulationResult result = Simulate(model, spec.scenario, spec.t_end, spec.solver, progress);
   if (Interrupted()) {
     std::cerr << "platoon: interrupted; no output written\n";
     return kExitInterrupted;

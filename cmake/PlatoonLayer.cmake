@@ -28,7 +28,8 @@ function(platoon_layer name)
     list(APPEND layer_targets platoon_${layer})
   endforeach()
   target_link_libraries(${target} PUBLIC ${layer_targets} ${ARG_PUBLIC_LIBS}
-                                  PRIVATE ${ARG_PRIVATE_LIBS} $<BUILD_INTERFACE:platoon_warnings>)
+                                  PRIVATE ${ARG_PRIVATE_LIBS} $<BUILD_INTERFACE:platoon_warnings>
+                                          $<BUILD_INTERFACE:platoon_instrument>)
   if(PLATOON_NATIVE)
     target_compile_options(${target} PRIVATE -march=native)
   endif()

@@ -11,7 +11,7 @@ set_target_properties(platoon_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT
 # reproduce() draws its figures with the command line's gnuplot driver.
 target_sources(platoon_python PRIVATE ${PROJECT_SOURCE_DIR}/app/gnuplot.cc)
 target_include_directories(platoon_python PRIVATE ${PROJECT_SOURCE_DIR}/app)
-target_link_libraries(platoon_python PRIVATE platoon::platoon platoon_warnings)
+target_link_libraries(platoon_python PRIVATE platoon::platoon platoon_warnings platoon_instrument)
 # The library's symbols are not exported from the module (archives linked as local), so its calls
 # bind directly instead of through the PLT, as in the executables.
 target_link_options(platoon_python PRIVATE -Wl,--exclude-libs,ALL)
@@ -60,6 +60,17 @@ if(PLATOON_BUILD_TESTS)
     if(TARGET platoon_cli)
       set(cli $<TARGET_FILE:platoon_cli>)
     endif()
+    if(PLATOON_SANITIZE)
+      set(PLATOON_SANITIZER_PRELOAD "")
+      foreach(runtime asan ubsan)
+        execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=lib${runtime}.so
+                        OUTPUT_VARIABLE library OUTPUT_STRIP_TRAILING_WHITESPACE)
+        if(IS_ABSOLUTE "${library}")
+          list(APPEND PLATOON_SANITIZER_PRELOAD ${library})
+        endif()
+      endforeach()
+      string(REPLACE ";" ":" PLATOON_SANITIZER_PRELOAD "${PLATOON_SANITIZER_PRELOAD}")
+    endif()
     # One CTest entry per test file; the timing test runs alone so that the two cores are its.
     file(GLOB python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.py)
     foreach(test_file IN LISTS python_tests)
@@ -69,6 +80,12 @@ if(PLATOON_BUILD_TESTS)
                WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
       set(environment PYTHONPATH=${PLATOON_PYTHON_DIR} PLATOON_CLI=${cli}
                       PLATOON_SOURCE_DIR=${PROJECT_SOURCE_DIR} MPLBACKEND=Agg)
+      if(PLATOON_SANITIZE)
+        # The interpreter is not instrumented: its sanitizer runtimes must load first, and
+        # its own allocations at exit are not this project's leaks.
+        list(APPEND environment "LD_PRELOAD=${PLATOON_SANITIZER_PRELOAD}"
+             ASAN_OPTIONS=detect_leaks=0)
+      endif()
       set_tests_properties(Python.${test_name} PROPERTIES ENVIRONMENT "${environment}"
                                                           TIMEOUT 600)
       if(test_name STREQUAL "test_gil")

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages platoon needs to build, test, benchmark and plot.
+# Installs the Debian 12 packages platoon needs to build, test, benchmark, plot and fuzz.
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build
@@ -9,6 +9,7 @@ packages=(
   pybind11-dev python3-dev python3-pytest python3-matplotlib
   libopenmpi-dev openmpi-bin
   libcmark-gfm-dev libcmark-gfm-extensions-dev chromium
+  clang libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -15,12 +15,20 @@ target_compile_definitions(platoon_tests PRIVATE
   PLATOON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(platoon_tests platoon_cli)
 target_compile_definitions(platoon_tests PRIVATE PLATOON_WITH_MPI=$<BOOL:${PLATOON_WITH_MPI}>)
+# The headers every test file reads, parsed once, and the test files compiled in batches, so
+# that the Eigen solvers of the reference solutions are instantiated once per batch (a third
+# of the suite's build time). Helpers of a test file live in its own anonymous namespace under
+# names no other test file uses.
+target_precompile_headers(platoon_tests PRIVATE <gmock/gmock.h> <gtest/gtest.h> <Eigen/Dense>
+                          <nlohmann/json.hpp> <fmt/format.h>)
+set_target_properties(platoon_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
 gtest_discover_tests(platoon_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # find_package(platoon) from an installed tree, by a project outside this one.
 add_test(NAME InstallTest.FindPackageConsumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install-consumer -P
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install-consumer
+                 -DSANITIZE=${PLATOON_SANITIZE} -P
                  ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
 set_tests_properties(InstallTest.FindPackageConsumer PROPERTIES TIMEOUT 600)
 
@@ -48,6 +56,9 @@ set_tests_properties(ReportBrowserTest.RendersInHeadlessChromium
 # MPI sweeps on one machine: mpirun --oversubscribe, allowed as root (CI containers).
 if(PLATOON_WITH_MPI)
   set(PLATOON_MPIRUN_ENV OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1)
+  if(PLATOON_SANITIZE)
+    list(APPEND PLATOON_MPIRUN_ENV ASAN_OPTIONS=detect_leaks=0)  # Open MPI's own allocations
+  endif()
   add_executable(platoon_mpi_tests mpi/mpi_evaluator_test.cc)
   target_link_libraries(platoon_mpi_tests PRIVATE platoon::mpi GTest::gtest platoon_warnings)
   add_test(NAME MpiEvaluatorTest.ThreeRanks

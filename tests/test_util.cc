@@ -2,17 +2,22 @@
 
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <algorithm>
-#include <cstdlib>
 #include <array>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <numeric>
 #include <random>
 #include <sstream>
+#include <thread>
 
 namespace platoon::testing {
 
@@ -63,6 +68,15 @@ Eigen::MatrixXd ReferenceSystemMatrix(const PlatoonParams& p) {
   return sys;
 }
 
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
 std::set<std::string> JsonKeys(const nlohmann::json& j) {
   std::set<std::string> keys;
   for (auto it = j.begin(); it != j.end(); ++it) keys.insert(it.key());
@@ -71,8 +85,7 @@ std::set<std::string> JsonKeys(const nlohmann::json& j) {
 
 PlatoonParams Heterogeneous(PlatoonParams params, unsigned seed, double spread) {
   // PLATOON_TEST_SEED_OFFSET shifts every seed, for runs beyond the fixed draws; unset, 0.
-  const char* offset = std::getenv("PLATOON_TEST_SEED_OFFSET");
-  std::mt19937_64 rng(seed + (offset ? static_cast<unsigned>(std::strtoul(offset, nullptr, 10)) : 0u));
+  std::mt19937_64 rng(seed + SeedOffset());
   std::uniform_real_distribution<double> factor(1.0 - spread, 1.0 + spread);
   const auto draw = [&](double nominal, bool clip) {
     std::vector<double> v(static_cast<std::size_t>(params.n));
@@ -88,13 +101,50 @@ PlatoonParams Heterogeneous(PlatoonParams params, unsigned seed, double spread) 
   return params;
 }
 
+unsigned SeedOffset() {
+  const char* offset = std::getenv("PLATOON_TEST_SEED_OFFSET");
+  return offset ? static_cast<unsigned>(std::strtoul(offset, nullptr, 10)) : 0u;
+}
+
+Eigen::VectorXd ReferenceState(const PlatoonParams& params, const Scenario& scenario, double t) {
+  const Eigen::MatrixXd base = ReferenceSystemMatrix(params);
+  const std::vector<double> y0 = scenario.InitialState(params);
+  const Eigen::VectorXd start = Eigen::Map<const Eigen::VectorXd>(y0.data(), base.rows());
+  if (params.topology == Topology::kCircular) return (base * t).exp() * start;
+  const Eigen::Index m = params.vehicles();
+  const Eigen::Index size = params.order == 3 ? base.rows() : base.rows() + 1;
+  const Eigen::Index accel = 2 * m;  // z_0'' (order 3) or c (order 2)
+  Eigen::MatrixXd sys = Eigen::MatrixXd::Zero(size, size);
+  sys.topLeftCorner(base.rows(), base.cols()) = base;
+  if (params.order == 3) {
+    sys.row(2 * m).setZero();
+  } else {
+    sys.row(m).setZero();
+    sys(m, accel) = 1.0;
+  }
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(size);
+  y.head(base.rows()) = start;
+  std::vector<double> breaks = {0.0};
+  if (scenario.kind == ScenarioKind::kProfile) {
+    for (const ProfilePoint& point : scenario.profile) {
+      if (point.t > 0.0 && point.t < t) breaks.push_back(point.t);
+    }
+  }
+  breaks.push_back(t);
+  for (std::size_t k = 1; k < breaks.size(); ++k) {
+    y[accel] = scenario.Leader(breaks[k - 1]).a;
+    y = (sys * (breaks[k] - breaks[k - 1])).exp() * y;
+  }
+  return y.head(base.rows());
+}
+
 Eigen::VectorXd ExpmSolution(const PlatoonParams& params, const Eigen::VectorXd& y0, double t) {
   const Eigen::MatrixXd mt = ReferenceSystemMatrix(params) * t;
   return mt.exp() * y0;
 }
 
-Samples Sample(const PlatoonParams& params, const Scenario& scenario,
-               const std::vector<double>& times, const SolverOptions& options) {
+Samples Sample(const PlatoonParams& params, const Scenario& scenario, const SampleGrid& times,
+               const SolverOptions& options) {
   Samples s;
   Sampler sampler(params, scenario, times, [&](const StateView& state) {
     s.t.push_back(state.t());
@@ -153,6 +203,29 @@ CliRun RunCli(const std::vector<std::string>& args) {
   run.out = Slurp(dir.file("stdout"));
   run.err = Slurp(dir.file("stderr"));
   return run;
+}
+
+int RunCliSignalled(const std::vector<std::string>& args, int delay_ms, int signal) {
+  std::vector<std::string> argv_text = {PLATOON_CLI_PATH};
+  argv_text.insert(argv_text.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : argv_text) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int null = ::open("/dev/null", O_RDWR);
+    ::dup2(null, 0);
+    ::dup2(null, 1);
+    ::dup2(null, 2);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+  ::kill(pid, signal);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
 TempDir::TempDir() {

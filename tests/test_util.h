@@ -5,6 +5,7 @@
 
 #include <complex>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -20,6 +21,13 @@ namespace platoon::testing {
 // assembled here from the paper's Laplacians independently of the library's SystemMatrix.
 Eigen::VectorXd ExpmSolution(const PlatoonParams& params, const Eigen::VectorXd& y0, double t);
 
+// The full state (blocks of N+1 as in SystemMatrix) of `scenario` at time t from the matrix
+// exponential: on the ring exp(M t) y0; on the path the leader's acceleration is constant
+// between the profile's points, which exp carries exactly with the leader's z'' row replaced
+// by z_0''' = 0 (order 3) or with one extra state c' = 0 driving z_0'' = c (order 2), one
+// segment at a time. No disturbances.
+Eigen::VectorXd ReferenceState(const PlatoonParams& params, const Scenario& scenario, double t);
+
 // The dense system matrix of eq. overallSystemPath / overallSystemCircle, built in the test
 // (per-vehicle parameters included: row i uses vehicle i's gains, friction and asymmetries).
 Eigen::MatrixXd ReferenceSystemMatrix(const PlatoonParams& params);
@@ -32,8 +40,8 @@ struct Samples {
 };
 
 // Runs the library simulator and records z and z' of every vehicle at `times`.
-Samples Sample(const PlatoonParams& params, const Scenario& scenario,
-               const std::vector<double>& times, const SolverOptions& options);
+Samples Sample(const PlatoonParams& params, const Scenario& scenario, const SampleGrid& times,
+               const SolverOptions& options);
 
 // Simulate() with default solver options but `integrator`, observing nothing.
 SimulationResult SimulateWith(const PlatoonParams& params, const Scenario& scenario, double t_end,
@@ -44,6 +52,12 @@ SimulationResult SimulateWith(const PlatoonParams& params, const Scenario& scena
 // environment variable PLATOON_TEST_SEED_OFFSET when set (more draws than the fixed ones:
 // PLATOON_TEST_SEED_OFFSET=1000 build/tests/platoon_tests --gtest_filter='*Expm*').
 PlatoonParams Heterogeneous(PlatoonParams params, unsigned seed, double spread = 0.3);
+
+// PLATOON_TEST_SEED_OFFSET, or 0 when it is unset: added to the fixed seeds of randomized tests.
+unsigned SeedOffset();
+
+// The message of the std::invalid_argument that f() throws, or "(no error)".
+std::string ErrorOf(const std::function<void()>& f);
 
 // The keys of a JSON object (for checking a command's documented --json keys).
 std::set<std::string> JsonKeys(const nlohmann::json& j);
@@ -56,6 +70,11 @@ struct CliRun {
 
 // Runs the built `platoon` executable with `args` (shell-quoted here).
 CliRun RunCli(const std::vector<std::string>& args);
+
+// Starts the built `platoon` with `args` (stdin, stdout and stderr on /dev/null), sends it
+// `signal` after `delay_ms` milliseconds and waits. Returns its exit status, or 128 + the signal
+// number when a signal ended it.
+int RunCliSignalled(const std::vector<std::string>& args, int delay_ms, int signal);
 
 // A fresh directory under the system temp dir, removed by the destructor.
 class TempDir {

@@ -76,7 +76,7 @@ SampledRun SimulateSampled(const SimulationSpec& spec, const Stop& stop) {
   const PlatoonParams model = spec.ResolvedModel();
   SampledRun run;
   SampledTrajectories& s = run.samples;
-  const std::vector<double> times = SampleTimes(spec.t_end, spec.dt);
+  const SampleGrid times = SampleTimes(spec.t_end, spec.dt);
   s.vehicles = spec.SelectedVehicles();
   s.quantities = spec.quantities;
   const std::size_t columns = s.vehicles.size();

@@ -1,8 +1,8 @@
 #include "platoon/common/output_file.h"
 
 #include <fcntl.h>
-#include <sys/stat.h>
 #include <fmt/format.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -52,7 +52,39 @@ std::string TempName(const std::string& path, const std::string& suffix) {
   return (target.parent_path() / (".tmp-" + suffix)).string();
 }
 
+// The temporary files a signal handler may have to remove. A slot is free (0), being filled
+// (1) or holds a pending path (2); the handler reads only slots in state 2.
+struct PendingSlot {
+  std::atomic<int> state{0};
+  char path[PATH_MAX];
+};
+PendingSlot g_pending[kTrackedOutputFiles];
+static_assert(std::atomic<int>::is_always_lock_free, "a signal handler reads the slots");
+
+int TrackPending(const std::string& path) {
+  if (path.size() >= PATH_MAX) return -1;
+  for (int k = 0; k < kTrackedOutputFiles; ++k) {
+    int expected = 0;
+    if (!g_pending[k].state.compare_exchange_strong(expected, 1)) continue;
+    std::memcpy(g_pending[k].path, path.c_str(), path.size() + 1);
+    g_pending[k].state.store(2, std::memory_order_release);
+    return k;
+  }
+  return -1;
+}
+
+void Untrack(int& slot) {
+  if (slot >= 0) g_pending[slot].state.store(0, std::memory_order_release);
+  slot = -1;
+}
+
 }  // namespace
+
+void RemovePendingOutputFiles() noexcept {
+  for (PendingSlot& slot : g_pending) {
+    if (slot.state.load(std::memory_order_acquire) == 2) ::unlink(slot.path);
+  }
+}
 
 // An unformatted buffer over a file descriptor: std::ofstream cannot adopt the descriptor
 // that O_EXCL created, and reopening the file by name would let someone swap it in between.
@@ -132,13 +164,13 @@ OutputFile::OutputFile(std::string path, std::string field)
   // (/dev/full, /dev/null), a FIFO or a directory must stay what it is.
   struct stat st {};
   if (::stat(path_.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
-    const char* kind = S_ISDIR(st.st_mode)                           ? "a directory"
+    const char* kind = S_ISDIR(st.st_mode)                          ? "a directory"
                        : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
-                       : S_ISFIFO(st.st_mode)                        ? "a FIFO"
-                                                                     : "not a regular file";
-    throw std::invalid_argument(fmt::format(
-        "{} = \"{}\" is invalid: must be a regular file or a new one (it is {})", field, path_,
-        kind));
+                       : S_ISFIFO(st.st_mode)                       ? "a FIFO"
+                                                                    : "not a regular file";
+    throw std::invalid_argument(
+        fmt::format("{} = \"{}\" is invalid: must be a regular file or a new one (it is {})", field,
+                    path_, kind));
   }
   int fd = -1;
   for (int attempt = 0; attempt < kAttempts && fd < 0; ++attempt) {
@@ -152,9 +184,11 @@ OutputFile::OutputFile(std::string path, std::string field)
   }
   buffer_ = std::make_unique<Buffer>(fd);
   stream_.rdbuf(buffer_.get());
+  slot_ = TrackPending(temp_path_);
 }
 
 OutputFile::~OutputFile() {
+  Untrack(slot_);
   if (!committed_) {
     buffer_->Close();
     ::unlink(temp_path_.c_str());
@@ -179,6 +213,7 @@ void OutputFile::Commit() {
     throw std::runtime_error(fmt::format("renaming \"{}\" to \"{}\" failed: {}", temp_path_, path_,
                                          std::strerror(errno)));
   }
+  Untrack(slot_);
   committed_ = true;
 }
 

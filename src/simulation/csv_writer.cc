@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <iterator>
+#include <stdexcept>
 
 namespace platoon {
 
@@ -29,6 +31,14 @@ void CsvTrajectoryWriter::WriteRow(const StateView& state) {
       const double value = q == Quantity::kSpacingError ? state.e(i)
                            : q == Quantity::kPosition   ? state.x(i)
                                                         : state.v(i);
+      // The driver stops a run whose state leaves the divergence bound, so this is the last
+      // line of defence: no inf or NaN ever reaches a file.
+      if (!std::isfinite(value)) {
+        throw std::runtime_error(
+            fmt::format("{}_{} at t = {} is not a finite number; the row "
+                        "is not written",
+                        QuantityName(q), i, state.t()));
+      }
       fmt::format_to(it, ",{}", value);
     }
   }

@@ -74,9 +74,15 @@ PlatoonRhs::PlatoonRhs(const PlatoonParams& params, const Scenario& scenario)
     : params_(params), coupling_(params), scenario_(&scenario) {}
 
 // AVX2 and baseline clones chosen at load time. Neither enables FMA, so both clones round
-// identically and results do not depend on the CPU.
-__attribute__((target_clones("avx2", "default"))) void PlatoonRhs::Evaluate(
-    const double* __restrict y, double* __restrict dydt, double t) const {
+// identically and results do not depend on the CPU. Clang (the fuzz build) would need the
+// attribute on the header's first declaration; it builds the baseline alone.
+#if defined(__clang__)
+#define PLATOON_RHS_CLONES
+#else
+#define PLATOON_RHS_CLONES __attribute__((target_clones("avx2", "default")))
+#endif
+PLATOON_RHS_CLONES void PlatoonRhs::Evaluate(const double* __restrict y, double* __restrict dydt,
+                                             double t) const {
   const std::int64_t n = params_.n;
   const std::int64_t m = n + 1;
   const bool third = params_.order == 3;

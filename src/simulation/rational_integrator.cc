@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <stdexcept>
 #include <utility>
@@ -14,6 +15,7 @@
 #include "platoon/common/validation.h"
 #include "platoon/linalg/tridiagonal.h"
 #include "platoon/model/coupling.h"
+#include "platoon/model/symbol.h"
 #include "platoon/simulation/platoon_rhs.h"
 #include "platoon/simulation/stepper.h"
 
@@ -123,20 +125,22 @@ class ErrorDynamics {
   // (a_i a0 in the third-derivative rows for order 3, a0 in the second-derivative rows for
   // order 2), i.e. (Lx e_p)_i = b_i / gx_i. Lx on the followers is an irreducibly diagonally
   // dominant M-matrix, so Thomas needs no pivoting. Invalidates the factors of Factor().
-  // Needs gx_i > 0.
-  void SteadyErrors(double a0, double* ep) {
+  // Needs gx_i > 0. Returns false when a pivot of Lx rounds to zero: for rho_x > 1/2 the last
+  // pivot is about ((1 - rho_x) / rho_x)^N, so the offsets are then beyond 1 / eps.
+  bool SteadyErrors(double a0, double* ep) {
     coupling().Assemble(
         [](const CouplingRow&) {
           return Coupling::RowTerms{0.0, 1.0, 0.0};
         },
         rows_.sub.data(), rows_.diag.data(), rows_.sup.data());
-    FactorRows();
+    if (!path_lu_.Factor(rows_.sub.data(), rows_.diag.data(), rows_.sup.data(), n_)) return false;
     ep[0] = 0.0;
     for (std::int64_t i = 1; i <= n_; ++i) {
       const CouplingRow r = coupling().row(i);
       ep[i] = (third_ ? r.friction * a0 : a0) / r.gx;
     }
     path_lu_.Solve(ep + 1);
+    return true;
   }
 
   // x = (I - s M)^{-1} r with s from the last Factor(); on the path r's leader entries must
@@ -452,14 +456,66 @@ double RationalSteadyOffset(const PlatoonParams& params, const Scenario& scenari
   // e_p is linear in a0.
   ErrorDynamics dynamics(params);
   std::vector<double> ep(static_cast<std::size_t>(params.vehicles()));
-  dynamics.SteadyErrors(1.0, ep.data());
+  if (!dynamics.SteadyErrors(1.0, ep.data())) return HUGE_VAL;
   double worst = 0.0;
   for (double e : ep) worst = std::max(worst, std::abs(e));
   return std::isfinite(worst) ? worst * max_a0 : HUGE_VAL;
 }
 
+double RationalSymbolAbscissa(const PlatoonParams& params) {
+  params.Validate();
+  const std::int64_t size = params.vehicles();
+  const std::int64_t modes = size / 2;  // m and N+1-m have the same real parts
+  std::vector<double> phis;
+  const auto add = [&](std::int64_t m) {
+    phis.push_back(2.0 * std::numbers::pi * static_cast<double>(m) / static_cast<double>(size));
+  };
+  if (modes <= kSymbolWaves) {
+    for (std::int64_t m = 1; m <= modes; ++m) add(m);
+  } else {
+    constexpr std::int64_t kLongest = 64;
+    for (std::int64_t m = 1; m <= kLongest; ++m) add(m);
+    const std::int64_t rest = kSymbolWaves - kLongest;
+    for (std::int64_t k = 1; k <= rest; ++k) add(kLongest + (modes - kLongest) * k / rest);
+  }
+  const std::int64_t n = params.n;
+  const bool identical = params.identical();
+  const std::int64_t count = identical ? 1 : std::min(n, kSymbolVehicles);
+  double worst = -HUGE_VAL;
+  for (std::int64_t k = 0; k < count; ++k) {
+    const std::int64_t i = identical ? 1 : 1 + (n - 1) * k / std::max<std::int64_t>(count - 1, 1);
+    const VehicleParams v = params.Vehicle(i);
+    const SymbolVehicle vehicle{v.friction, v.gx, v.gv, v.rho_x, v.rho_v, params.leader_coupling};
+    for (const double phi : phis)
+      worst = std::max(worst, SymbolMaxReal(vehicle, params.order, phi));
+  }
+  return worst;
+}
+
+double RationalNonNormality(const PlatoonParams& params) {
+  params.Validate();
+  // d_{i+1} / d_i = sqrt(left_{i+1} / right_i) symmetrizes the follower rows of Lx, with
+  // left = 1 - rho and right = rho (the regular last row [-1, 1] has left = 1).
+  double log_d = 0.0, lowest = 0.0, highest = 0.0;
+  for (std::int64_t i = 1; i < params.n; ++i) {
+    const double left = i + 1 == params.n ? 1.0 : 1.0 - params.Vehicle(i + 1).rho_x;
+    const double right = params.Vehicle(i).rho_x;
+    if (!(left > 0.0) || !(right > 0.0)) return HUGE_VAL;  // a one-way row: no symmetrizer
+    log_d += 0.5 * std::log10(left / right);
+    lowest = std::min(lowest, log_d);
+    highest = std::max(highest, log_d);
+  }
+  return highest - lowest;
+}
+
+bool RationalNonNormalUnstable(const PlatoonParams& params) {
+  return params.topology == Topology::kPath && RationalNonNormality(params) > kNonNormalDecades &&
+         RationalSymbolAbscissa(params) > 0.0;
+}
+
 bool RationalIntegratorAccurate(const PlatoonParams& params, const Scenario& scenario,
                                 const SolverOptions& options) {
+  if (RationalNonNormalUnstable(params)) return false;
   return kRationalOffsetRounding * RationalSteadyOffset(params, scenario) <= options.atol;
 }
 
@@ -524,7 +580,9 @@ class RationalStepper final : public Stepper {
     }
     frame_.a0 = frame_.ring ? 0.0 : scenario_.Leader(t).a;
     if (frame_.a0 != 0.0) {
-      dynamics_.SteadyErrors(frame_.a0, frame_.steady.data());
+      if (!dynamics_.SteadyErrors(frame_.a0, frame_.steady.data())) {
+        throw std::logic_error("rational integrator: steady errors taken where they do not exist");
+      }
       factored_h_ = -1.0;
     } else {
       std::fill(frame_.steady.begin(), frame_.steady.end(), 0.0);
@@ -632,6 +690,16 @@ std::unique_ptr<Stepper> MakeRationalStepper(const PlatoonParams& params, const 
     ThrowInvalid("integrator", "\"rational\"",
                  "needs friction, gx, gv >= 0 for every vehicle and, for a profile, gx > 0; use "
                  "\"dopri5\"");
+  }
+  if (RationalNonNormalUnstable(params)) {
+    ThrowInvalid("integrator", "\"rational\"",
+                 fmt::format("is not accurate on this path: it is strongly non-normal (the "
+                             "similarity that symmetrizes Lx has condition 1e{:.1f} > 1e{:.0f}) "
+                             "and its symbol has a root with real part {} > 0, so the method's "
+                             "rounding grows along the platoon whatever the tolerance; use "
+                             "\"dopri5\"",
+                             RationalNonNormality(params), kNonNormalDecades,
+                             FormatNumber(RationalSymbolAbscissa(params))));
   }
   if (!RationalIntegratorAccurate(params, scenario, options)) {
     const double offset = RationalSteadyOffset(params, scenario);

@@ -7,12 +7,13 @@
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <limits>
 
 #include "platoon/common/validation.h"
@@ -572,9 +573,19 @@ void LoadSpecFile(SimulationSpec& spec, const std::string& path) {
     throw std::invalid_argument(fmt::format(
         "scenario file = \"{}\" is invalid: cannot be read ({})", path, std::strerror(errno)));
   }
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) {
+    throw std::invalid_argument(
+        fmt::format("scenario file = \"{}\" is invalid: cannot be read", path));
+  }
+  LoadSpecText(spec, text, path);
+}
+
+void LoadSpecText(SimulationSpec& spec, std::string_view text, const std::string& path) {
   toml::table table;
   try {
-    table = toml::parse_file(path);
+    table = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     const auto& where = e.source().begin;
     throw std::invalid_argument(fmt::format("scenario file = \"{}\" is invalid: {} at line {}",

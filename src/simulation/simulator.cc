@@ -175,25 +175,34 @@ StateView::StateView(const PlatoonParams& params, const Scenario& scenario, doub
   }
 }
 
-std::vector<double> SampleTimes(double t_end, double dt) {
+SampleGrid SampleGrid::Regular(double t_end, double dt) {
   RequirePositive("t_end", t_end);
   RequirePositive("dt", dt);
+  // The 1e-12 keeps a t_end that is a multiple of dt up to rounding on the grid.
   const double count = std::floor(t_end / dt * (1.0 + 1e-12));
-  if (count > 1e9) {
+  if (!(count < 0x1p53)) {
     ThrowInvalid("dt", dt,
-                 fmt::format("gives more than 1e9 samples for t_end = {}", FormatNumber(t_end)));
+                 fmt::format("gives more than 2^53 samples for t_end = {}", FormatNumber(t_end)));
   }
-  std::vector<double> times;
-  times.reserve(static_cast<std::size_t>(count) + 2);
-  for (std::int64_t k = 0; k <= static_cast<std::int64_t>(count); ++k) {
-    times.push_back(std::min(static_cast<double>(k) * dt, t_end));
-  }
-  if (times.back() < t_end) times.push_back(t_end);
-  return times;
+  SampleGrid grid;
+  grid.t_end_ = t_end;
+  grid.dt_ = dt;
+  grid.size_ = static_cast<std::int64_t>(count) + 1;
+  grid.tail_ = std::min(count * dt, t_end) < t_end;
+  if (grid.tail_) ++grid.size_;
+  return grid;
 }
 
-Sampler::Sampler(const PlatoonParams& params, const Scenario& scenario, std::vector<double> times,
-                 Sink sink)
+SampleGrid::SampleGrid(std::vector<double> times) : list_(std::move(times)) {
+  if (list_.empty()) ThrowInvalid("times", "[]", "must list at least one sample time");
+  for (std::size_t k = 0; k < list_.size(); ++k) {
+    if (!(list_[k] >= 0.0) || !std::isfinite(list_[k]) || (k > 0 && !(list_[k] > list_[k - 1]))) {
+      ThrowInvalid("times", list_[k], "must be finite, >= 0 and increasing");
+    }
+  }
+}
+
+Sampler::Sampler(const PlatoonParams& params, const Scenario& scenario, SampleGrid times, Sink sink)
     : params_(params), scenario_(scenario), times_(std::move(times)), sink_(std::move(sink)) {}
 
 void Sampler::OnStart(const std::vector<double>& y0) {

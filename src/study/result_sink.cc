@@ -19,6 +19,7 @@
 #include <optional>
 #include <stdexcept>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "platoon/common/csv_table.h"
 #include "platoon/common/output_file.h"
@@ -27,9 +28,9 @@
 namespace platoon {
 namespace {
 
-// The stamp recorded by an earlier run (without its newline), or none when there is no
-// regular, readable record.
-std::optional<std::string> ReadStamp(const std::string& path) {
+// The text of a record written by an earlier run (without its final newlines), or none when
+// there is no regular, readable file.
+std::optional<std::string> ReadRegularFile(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return std::nullopt;
   std::ifstream in(path, std::ios::binary);
@@ -50,11 +51,14 @@ std::string StampDifference(const std::string& recorded, const std::string& curr
   };
   for (const auto& [key, value] : new_fields.items()) {
     const auto it = old_fields.find(key);
-    if (it == old_fields.end()) return fmt::format("no {} (this sweep: {})", name(key), value.dump());
-    if (*it != value) return fmt::format("{} = {} (this sweep: {})", name(key), it->dump(), value.dump());
+    if (it == old_fields.end())
+      return fmt::format("no {} (this sweep: {})", name(key), value.dump());
+    if (*it != value)
+      return fmt::format("{} = {} (this sweep: {})", name(key), it->dump(), value.dump());
   }
   for (const auto& [key, value] : old_fields.items()) {
-    if (!new_fields.contains(key)) return fmt::format("{} = {} (this sweep: none)", name(key), value.dump());
+    if (!new_fields.contains(key))
+      return fmt::format("{} = {} (this sweep: none)", name(key), value.dump());
   }
   return "another sweep's parameters";
 }
@@ -132,9 +136,20 @@ CsvJournalSink::CsvJournalSink(std::string path, bool resume, std::string field)
 
 CsvJournalSink::~CsvJournalSink() {
   if (journal_ >= 0) ::close(journal_);
+  if (sums_ >= 0) ::close(sums_);
 }
 
 std::string StampPath(const std::string& csv_path) { return csv_path + ".sweep.json"; }
+std::string SumsPath(const std::string& csv_path) { return csv_path + ".sweep.sums"; }
+
+std::string RowChecksum(std::string_view row) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (const char c : row) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ull;
+  }
+  return fmt::format("{:016x}", h);
+}
 
 std::vector<bool> CsvJournalSink::Open(const SweepLayout& layout) {
   if (journal_ >= 0) throw std::logic_error("CsvJournalSink::Open called twice");
@@ -200,7 +215,7 @@ std::vector<bool> CsvJournalSink::Open(const SweepLayout& layout) {
   // The stamp recorded beside the journal decides whether its rows may be reused; it is
   // checked before anything is written.
   if (resume_ && !layout.stamp.empty() && std::find(done.begin(), done.end(), true) != done.end()) {
-    const std::optional<std::string> recorded = ReadStamp(StampPath(path_));
+    const std::optional<std::string> recorded = ReadRegularFile(StampPath(path_));
     if (!recorded) {
       std::fill(done.begin(), done.end(), false);
       for (std::string& row : rows_) row.clear();
@@ -211,13 +226,40 @@ std::vector<bool> CsvJournalSink::Open(const SweepLayout& layout) {
           path_, StampDifference(*recorded, layout.stamp)));
     }
   }
+  // A row is kept only when its checksum was recorded with it.
+  if (resume_ && std::find(done.begin(), done.end(), true) != done.end()) {
+    const std::optional<std::string> sums = ReadRegularFile(SumsPath(path_));
+    std::unordered_set<std::string> recorded;
+    if (sums) {
+      for (std::size_t at = 0; at < sums->size();) {
+        const std::size_t end = std::min(sums->find('\n', at), sums->size());
+        recorded.insert(sums->substr(at, end - at));
+        at = end + 1;
+      }
+    }
+    for (std::size_t i = 0; i < rows_.size(); ++i) {
+      if (done[i] && !recorded.contains(RowChecksum(rows_[i]))) {
+        done[i] = false;
+        rows_[i].clear();
+      }
+    }
+  }
   if (!layout.stamp.empty()) {
     OutputFile record(StampPath(path_), field_);
     record.stream() << layout.stamp << '\n';
     record.Commit();
   }
 
-  // The fresh journal: the header and the kept rows, in grid order, replacing the file at once.
+  // The checksums of the kept rows, then the fresh journal: the header and the kept rows, in
+  // grid order, replacing the file at once. A kill between the two leaves rows without a
+  // checksum, which the next resume computes again.
+  {
+    OutputFile sums(SumsPath(path_), field_);
+    for (std::size_t i = 0; i < rows_.size(); ++i) {
+      if (done[i]) sums.stream() << RowChecksum(rows_[i]) << '\n';
+    }
+    sums.Commit();
+  }
   {
     OutputFile fresh(path_, field_);
     fresh.stream() << header_ << '\n';
@@ -241,7 +283,13 @@ std::vector<bool> CsvJournalSink::Open(const SweepLayout& layout) {
     throw std::runtime_error(
         fmt::format("\"{}\" was taken over by another sweep while this one opened it", path_));
   }
+  Descriptor sums(::open(SumsPath(path_).c_str(), O_WRONLY | O_APPEND | O_CLOEXEC));
+  if (sums.get() < 0) {
+    throw std::runtime_error(
+        fmt::format("cannot append to \"{}\": {}", SumsPath(path_), std::strerror(errno)));
+  }
   journal_ = journal.release();
+  sums_ = sums.release();
   return done;
 }
 
@@ -253,6 +301,7 @@ void CsvJournalSink::Add(const PointRow& row) {
     line += FormatCell(cell);
   }
   WriteAll(journal_, line + '\n', path_);
+  WriteAll(sums_, RowChecksum(line) + '\n', SumsPath(path_));
   rows_[static_cast<std::size_t>(row.index)] = std::move(line);
 }
 
@@ -260,6 +309,8 @@ void CsvJournalSink::Close(bool complete) {
   if (journal_ < 0) return;
   Descriptor journal(journal_);  // the lock is held until the sorted file has replaced it
   journal_ = -1;
+  Descriptor sums(sums_);  // the checksums stay valid: the sorted file has the same rows
+  sums_ = -1;
   if (!complete) return;
   OutputFile sorted(path_, field_);
   sorted.stream() << header_ << '\n';

@@ -16,8 +16,16 @@ foreach(f include/platoon/model/coupling.h lib/cmake/platoon/platoonConfig.cmake
     message(FATAL_ERROR "not installed: ${f}")
   endif()
 endforeach()
+# An instrumented platoon (-DSANITIZE=...) needs the sanitizer runtime in the consumer's link.
+set(link_flags "")
+set(compile_flags "")
+if(SANITIZE)
+  set(link_flags "-fsanitize=${SANITIZE}")
+  set(compile_flags "-DEIGEN_MALLOC_ALREADY_ALIGNED=0")  # as in the instrumented build
+endif()
 run(${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install/consumer -B ${WORK_DIR}/build -G Ninja
-    -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix)
+    -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix
+    "-DCMAKE_EXE_LINKER_FLAGS=${link_flags}" "-DCMAKE_CXX_FLAGS=${compile_flags}")
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build -j2)
 run(${WORK_DIR}/build/consumer)
 if(NOT last_output MATCHES "critical_friction 1.51443 status completed")

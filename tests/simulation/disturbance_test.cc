@@ -117,7 +117,7 @@ std::vector<Eigen::VectorXd> Reference(const PlatoonParams& p, const Scenario& s
   return out;
 }
 
-struct Case {
+struct DisturbanceCase {
   std::int64_t n;
   Topology topology;
   int order;
@@ -127,21 +127,21 @@ struct Case {
   ScenarioKind kind = ScenarioKind::kLeaderStep;
 };
 
-std::string Name(const Case& c) {
+std::string Name(const DisturbanceCase& c) {
   return std::string(TopologyName(c.topology)) + "_order" + std::to_string(c.order) + "_n" +
          std::to_string(c.n) + "_" + std::string(IntegratorName(c.integrator)) +
          (c.heterogeneous ? "_heterogeneous" : "") + (c.leader_velocity == 0 ? "_rest" : "") +
          (c.kind == ScenarioKind::kInitial ? "_initial" : "");
 }
 
-class DisturbanceExpmTest : public ::testing::TestWithParam<Case> {};
+class DisturbanceExpmTest : public ::testing::TestWithParam<DisturbanceCase> {};
 
 // At rtol = atol = 1e-10 every z_i and z_i' agree with the reference to 1e-7 (relative to
 // max(1, |y|)). dopri5 runs a step, a pulse and a sine together; the rational method runs what
 // it takes (order 3 step and pulse). N = 7 starts the step at T0 = 0 (a jump of the initial
 // state).
 TEST_P(DisturbanceExpmTest, MatchesAugmentedMatrixExponential) {
-  const Case c = GetParam();
+  const DisturbanceCase c = GetParam();
   PlatoonParams p;
   p.n = c.n;
   p.topology = c.topology;
@@ -183,8 +183,8 @@ TEST_P(DisturbanceExpmTest, MatchesAugmentedMatrixExponential) {
   EXPECT_GT(moved, 1e-2);
 }
 
-std::vector<Case> Cases() {
-  std::vector<Case> cases;
+std::vector<DisturbanceCase> Cases() {
+  std::vector<DisturbanceCase> cases;
   for (std::int64_t n : {7, 30}) {
     for (Topology t : {Topology::kPath, Topology::kCircular}) {
       for (int order : {2, 3}) {

@@ -2,12 +2,14 @@
 
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <complex>
 #include <random>
 
+#include "platoon/analysis/circular_spectrum.h"
 #include "test_util.h"
 
 namespace platoon {
@@ -229,19 +231,9 @@ TEST(RationalIntegratorTest, ProfileWithLargeSteadyOffsetUsesTheReference) {
   const auto samples = testing::Sample(p, s, {0.0, 10.69}, opt);
   ASSERT_EQ(samples.result.status, SimulationStatus::kCompleted);
   EXPECT_EQ(samples.result.stats.integrator, Integrator::kDopri5);
-  // Order 2 with constant leader acceleration a0 on [0, 48.35): an extra state c' = 0 drives
-  // z_0'' = c, so exp of the augmented matrix carries the leader exactly.
-  const std::int64_t m = p.vehicles();
-  const Eigen::MatrixXd base = testing::ReferenceSystemMatrix(p);
-  Eigen::MatrixXd sys = Eigen::MatrixXd::Zero(base.rows() + 1, base.cols() + 1);
-  sys.topLeftCorner(base.rows(), base.cols()) = base;
-  sys.row(m).setZero();
-  sys(m, 2 * m) = 1.0;
-  Eigen::VectorXd y = Eigen::VectorXd::Zero(2 * m + 1);
-  const std::vector<double> y0 = s.InitialState(p);
-  y.head(2 * m) = Eigen::Map<const Eigen::VectorXd>(y0.data(), 2 * m);
-  y[2 * m] = s.Leader(0.0).a;
-  y = (sys * 10.69).exp() * y;
+  // Order 2 with constant leader acceleration a0 on [0, 48.35), carried exactly by the matrix
+  // exponential.
+  const Eigen::VectorXd y = testing::ReferenceState(p, s, 10.69);
   const double e25 = y[0] - y[25];
   EXPECT_NEAR(e25, -2.0716, 1e-4);
   EXPECT_NEAR(samples.z[1][0] - samples.z[1][25], e25, 1e-8);
@@ -255,6 +247,55 @@ TEST(RationalIntegratorTest, ProfileWithLargeSteadyOffsetUsesTheReference) {
   braking.kind = ScenarioKind::kProfile;
   braking.profile = {{0, 25}, {30, 25}, {40, 15}, {200, 15}, {220, 25}};
   EXPECT_TRUE(RationalIntegratorAccurate(paper, braking, SolverOptions{}));
+}
+
+}  // namespace
+}  // namespace platoon
+
+namespace platoon {
+namespace {
+
+// A path whose ring is unstable is strongly non-normal: the rational method's rounding grew to
+// 1e-3 of the state there whatever the tolerance (issue example: N = 53, order 2). auto takes
+// dopri5, which agrees with the matrix exponential; the rational integrator refuses the case.
+TEST(RationalIntegratorTest, UnstableSymbolOnThePathUsesTheReference) {
+  PlatoonParams p;
+  p.n = 53;
+  p.order = 2;
+  p.rho_x = 0.767337;
+  p.rho_v = 0.3698;
+  p.gx = 2.56684;
+  p.gv = 0.325916;
+  EXPECT_GT(RationalSymbolAbscissa(p), 0.4);
+  EXPECT_NEAR(RationalSymbolAbscissa(p), CircularMaxReal(p), 1e-12);
+  // sqrt(rho_x / (1 - rho_x)) for each of the 51 interior ratios of the followers' rows.
+  EXPECT_NEAR(RationalNonNormality(p), 25.5 * std::log10(0.767337 / 0.232663), 1e-9);
+  SolverOptions opt;
+  opt.rtol = opt.atol = 1e-10;
+  EXPECT_FALSE(RationalIntegratorAccurate(p, Scenario{}, opt));
+  const double t = 79.5641;
+  const auto samples = testing::Sample(p, Scenario{}, {0.0, t}, opt);
+  EXPECT_EQ(samples.result.stats.integrator, Integrator::kDopri5);
+  const Eigen::VectorXd y = testing::ReferenceState(p, Scenario{}, t);
+  EXPECT_NEAR(samples.z[1][1], y[1], 1e-7 * 80.0);
+  opt.integrator = Integrator::kRational;
+  NullObserver null;
+  EXPECT_THAT(testing::ErrorOf([&] { Simulate(p, Scenario{}, t, opt, null); }),
+              ::testing::HasSubstr("is not accurate on this path: it is strongly non-normal"));
+  // The ring of the same gains is normal (circulant): the rational method keeps it.
+  p.topology = Topology::kCircular;
+  EXPECT_TRUE(RationalIntegratorAccurate(p, Scenario{}, opt));
+  // The paper's design has a stable symbol and D = I but for the last row; with 10% spread in every
+  // parameter the local symbols of vehicles with rho_x != 1/2 are unstable, but D stays well
+  // conditioned.
+  PlatoonParams paper;
+  EXPECT_LT(RationalSymbolAbscissa(paper), 0.0);
+  EXPECT_NEAR(RationalSymbolAbscissa(paper), CircularMaxReal(paper), 1e-12);
+  EXPECT_NEAR(RationalNonNormality(paper), 0.5 * std::log10(2.0), 1e-12);  // the last row
+  const PlatoonParams spread = testing::Heterogeneous(paper, 7, 0.1);
+  EXPECT_GT(RationalSymbolAbscissa(spread), 0.0);
+  EXPECT_LT(RationalNonNormality(spread), kNonNormalDecades);
+  EXPECT_TRUE(RationalIntegratorAccurate(spread, Scenario{}, SolverOptions{}));
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "platoon/simulation/simulator.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -215,25 +216,9 @@ void ExpectProfileMatchesExpm(Integrator integrator, int order, bool heterogeneo
   const auto samples = Sample(p, s, breaks, opt);
   ASSERT_EQ(samples.result.status, SimulationStatus::kCompleted);
   EXPECT_EQ(samples.result.stats.integrator, integrator);
-  // Order 3: the leader's z'' row becomes z_0''' = 0 and z_0'' is set per segment. Order 2:
-  // one extra state c (c' = 0) drives z_0'' = c.
   const std::int64_t m = p.vehicles();
-  const Eigen::MatrixXd base = testing::ReferenceSystemMatrix(p);
-  const Eigen::Index size = order == 3 ? base.rows() : base.rows() + 1;
-  const Eigen::Index accel = 2 * m;  // z_0'' (order 3) or c (order 2)
-  Eigen::MatrixXd sys = Eigen::MatrixXd::Zero(size, size);
-  sys.topLeftCorner(base.rows(), base.cols()) = base;
-  if (order == 3) {
-    sys.row(2 * m).setZero();
-  } else {
-    sys(m, accel) = 1.0;
-  }
-  std::vector<double> y0 = s.InitialState(p);
-  Eigen::VectorXd y = Eigen::VectorXd::Zero(size);
-  y.head(y0.size()) = Eigen::Map<Eigen::VectorXd>(y0.data(), y0.size());
   for (std::size_t k = 1; k < breaks.size(); ++k) {
-    y[accel] = s.Leader(breaks[k - 1]).a;
-    y = (sys * (breaks[k] - breaks[k - 1])).exp() * y;
+    const Eigen::VectorXd y = testing::ReferenceState(p, s, breaks[k]);
     EXPECT_NEAR(s.Leader(breaks[k]).z, y[0], 1e-9);
     for (std::int64_t i = 0; i < m; ++i) {
       EXPECT_NEAR(samples.z[k][i], y[i], 1e-7) << "z_" << i << " at t = " << breaks[k];
@@ -274,6 +259,23 @@ TEST(SimulatorTest, SampleTimesCoverTheIntervalOnAFixedGrid) {
   EXPECT_EQ(t[4], 1.0);
   EXPECT_EQ(SampleTimes(10.0, 1.0).size(), 11u);
   EXPECT_EQ(SampleTimes(0.1 * 3, 0.1).back(), 0.1 * 3);
+}
+
+// t_end = 1000 at dt = 1e-6 is 10^9 + 1 samples: generated on demand (the grid holds no list),
+// each k dt exactly as a stored list would hold it.
+TEST(SimulatorTest, SampleTimesAreGeneratedNotStored) {
+  const SampleGrid grid = SampleTimes(1000.0, 1e-6);
+  ASSERT_EQ(grid.size(), 1'000'000'001u);
+  EXPECT_EQ(grid[0], 0.0);
+  EXPECT_EQ(grid[123'456'789], 123'456'789.0 * 1e-6);
+  EXPECT_EQ(grid.back(), 1000.0);
+  EXPECT_LE(sizeof(grid), 64u);
+  EXPECT_THAT(testing::ErrorOf([] { SampleTimes(1e300, 1e-300); }),
+              ::testing::HasSubstr("gives more than 2^53 samples"));
+  EXPECT_THAT(testing::ErrorOf([] {
+                SampleGrid({0.0, 2.0, 1.0});
+              }),
+              ::testing::HasSubstr("must be finite, >= 0 and increasing"));
 }
 
 }  // namespace

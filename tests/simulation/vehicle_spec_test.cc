@@ -15,14 +15,7 @@ namespace {
 using testing::ExpmSolution;
 using testing::Sample;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing::ErrorOf;
 
 TEST(VehicleSpecTest, FileIsReadWhenSetAndAppliedOnceNIsKnown) {
   testing::TempDir dir;

@@ -119,7 +119,7 @@ TEST(SweepEvaluatorTest, ThreadPoolCapsItsWorkers) {
   EXPECT_EQ(pool.workers(), 2);
 }
 
-SweepSpec SmallSweep() {
+SweepSpec EvaluatorSweep() {
   SweepSpec s;
   s.base.n = 12;
   s.axes = {ParseSweepAxis("friction", "1.6:2.4:3"), ParseSweepAxis("rho_v", "0.38,0.42")};
@@ -131,7 +131,7 @@ SweepSpec SmallSweep() {
 // orders; the final file is in grid order).
 TEST(SweepEvaluatorTest, CsvIsByteIdenticalForOneTwoAndThreeThreads) {
   testing::TempDir dir;
-  SweepSpec s = SmallSweep();
+  SweepSpec s = EvaluatorSweep();
   std::vector<std::string> csv;
   for (int threads : {1, 2, 3}) {
     s.threads = threads;

@@ -9,20 +9,14 @@
 #include "platoon/study/statistics.h"
 #include "platoon/study/sweep.h"
 #include "platoon/study/sweep_plan.h"
+#include "test_util.h"
 
 namespace platoon {
 namespace {
 
 using ::testing::HasSubstr;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing::ErrorOf;
 
 TEST(StatisticsTest, QuantilesInterpolateBetweenOrderStatistics) {
   // numpy.quantile([1, 2, 4, 8, 16], [0.5, 0.95]) = 4, 14.4 (linear, type 7).

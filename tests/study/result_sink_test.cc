@@ -107,8 +107,9 @@ TEST(CsvJournalSinkTest, ResumeAfterAKillMidRowGivesIdenticalBytes) {
   EXPECT_TRUE(resumed.complete());
   EXPECT_EQ(testing::Slurp(dir.file("part.csv")), full);
   // No temporary file is left; each journal keeps its record of the sweep's parameters.
-  EXPECT_EQ(Names(dir.path()), (std::vector<std::string>{"full.csv", "full.csv.sweep.json",
-                                                         "part.csv", "part.csv.sweep.json"}));
+  EXPECT_EQ(Names(dir.path()),
+            (std::vector<std::string>{"full.csv", "full.csv.sweep.json", "full.csv.sweep.sums",
+                                      "part.csv", "part.csv.sweep.json", "part.csv.sweep.sums"}));
 }
 
 TEST(CsvJournalSinkTest, RefusesRowsOfAnotherGrid) {

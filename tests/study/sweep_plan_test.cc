@@ -9,20 +9,14 @@
 #include <vector>
 
 #include "platoon/study/sweep.h"
+#include "test_util.h"
 
 namespace platoon {
 namespace {
 
 using ::testing::HasSubstr;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing::ErrorOf;
 
 SweepAxis Axis(std::string param, std::size_t count) {
   SweepAxis a;

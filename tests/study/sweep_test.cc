@@ -125,6 +125,51 @@ TEST(SweepTest, ResumeRefusesChangedParametersAndRecomputesUnverifiableRows) {
   EXPECT_EQ(again.computed, 9);
 }
 
+// Each row carries its own checksum: an altered value, or a row cut at a field boundary with
+// its newline kept, is computed again instead of reused; the rest are kept.
+TEST(SweepTest, ResumeRecomputesRowsWhoseChecksumDoesNotMatch) {
+  testing::TempDir dir;
+  const std::string csv = dir.file("s.csv");
+  RunSweep(SmallSweep(), csv, false);
+  const std::string original = testing::Slurp(csv);
+  ASSERT_EQ(testing::Slurp(SumsPath(csv)).size(), 6u * 17u);  // one 16-digit sum per row
+
+  std::vector<std::string> lines;
+  for (std::size_t at = 0; at < original.size();) {
+    const std::size_t end = original.find('\n', at);
+    lines.push_back(original.substr(at, end - at));
+    at = end + 1;
+  }
+  ASSERT_EQ(lines.size(), 7u);  // the header and 6 rows
+  // Row 2: one digit of its last number changed. Row 4: cut after its last comma, so that it
+  // still has every cell, the last one empty.
+  std::string& altered = lines[2];
+  const std::size_t digit = altered.find_last_of("0123456789");
+  altered[digit] = altered[digit] == '1' ? '2' : '1';
+  std::string& cut = lines[4];
+  cut.resize(cut.rfind(',') + 1);
+  std::string tampered;
+  for (const std::string& line : lines) tampered += line + '\n';
+  std::ofstream(csv, std::ios::binary | std::ios::trunc) << tampered;
+
+  const SweepOutcome resumed = RunSweep(SmallSweep(), csv, true);
+  EXPECT_EQ(resumed.reused, 4);
+  EXPECT_EQ(resumed.computed, 2);
+  EXPECT_EQ(testing::Slurp(csv), original);
+  // Without the checksums no row can be verified.
+  std::filesystem::remove(SumsPath(csv));
+  const SweepOutcome again = RunSweep(SmallSweep(), csv, true);
+  EXPECT_EQ(again.reused, 0);
+  EXPECT_EQ(again.computed, 6);
+  EXPECT_EQ(testing::Slurp(csv), original);
+}
+
+// FNV-1a 64 of the empty string and of "a" (the published test vectors).
+TEST(SweepTest, RowChecksumIsFnv1a64) {
+  EXPECT_EQ(RowChecksum(""), "cbf29ce484222325");
+  EXPECT_EQ(RowChecksum("a"), "af63dc4c8601ec8c");
+}
+
 TEST(SweepTest, RejectsBadSpecs) {
   SweepSpec s = SmallSweep();
   s.metrics = {"speed"};

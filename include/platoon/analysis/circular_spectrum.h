@@ -9,28 +9,9 @@
 #include <vector>
 
 #include "platoon/model/platoon_params.h"
+#include "platoon/model/symbol.h"
 
 namespace platoon {
-
-// Eigenvalue of the circulant Laplacian (eq. lxc) for wave number phi, scaled by `gain`:
-//   gain [1 - cos phi + i (1 - 2 rho) sin phi]   (eqs. characteristic3, lxTaylorSer).
-// 1 - cos phi is evaluated as 2 sin^2(phi / 2), which keeps full relative accuracy for small
-// phi, where the slow (signal-carrying) modes live.
-std::complex<double> LaplacianEigenvalue(double gain, double rho, double phi);
-
-// The three roots nu of nu^3 + a nu^2 + lv nu + lx = 0 (eq. chareqNoPlug), with
-// lv = gv lambda_v(phi) and lx = gx lambda_x(phi).
-//
-// Cardano's formula in complex arithmetic (cube-root branch chosen so that no cancellation
-// occurs) gives the root of largest modulus, which is well conditioned; the other two come
-// from the deflated quadratic with the stable quadratic formula, and every root is then
-// polished by Newton's method on the original cubic. This keeps full relative accuracy when
-// two roots are O(phi) and one is near -a (small phi), where plain Cardano loses about half
-// the digits of the small roots.
-//
-// Sorted by real part, descending, ties by imaginary part, descending.
-std::array<std::complex<double>, 3> CubicRoots(double a, std::complex<double> lv,
-                                               std::complex<double> lx);
 
 struct CircularMode {
   std::int64_t m = 0;  // mode index, 0..N

@@ -38,6 +38,14 @@ class OutputFile {
   std::unique_ptr<Buffer> buffer_;
   std::ostream stream_;
   bool committed_ = false;
+  int slot_ = -1;  // where RemovePendingOutputFiles finds temp_path_, or -1
 };
+
+// Unlinks the temporary file of every OutputFile that is neither committed nor destroyed.
+// Async-signal-safe (it only reads fixed slots and calls unlink), for a signal handler that
+// ends the process at once: a run killed that way leaves no "<path>.tmp-..." behind. At most
+// kTrackedOutputFiles files are tracked at a time; any beyond are left to their destructors.
+void RemovePendingOutputFiles() noexcept;
+inline constexpr int kTrackedOutputFiles = 64;
 
 }  // namespace platoon

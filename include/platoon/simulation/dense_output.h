@@ -2,8 +2,11 @@
 // What an integration shows while it runs: the state at one time, the continuous extension of
 // each accepted step, the observers that receive them, and sampling on a time grid.
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <initializer_list>
 #include <vector>
 
 #include "platoon/model/platoon_params.h"
@@ -61,23 +64,55 @@ class NullObserver : public StepObserver {
   void OnStep(const DenseStep&) override {}
 };
 
-// Sample times 0, dt, 2 dt, ... up to t_end, plus t_end itself when it is not on the grid.
-// Each time is k * dt (not a running sum), so the grid is reproducible.
-std::vector<double> SampleTimes(double t_end, double dt);
+// The times at which a run is sampled, in increasing order. The regular grid is 0, dt, 2 dt,
+// ... up to t_end, plus t_end itself when it is not on the grid; each time is k * dt (not a
+// running sum), so the grid is reproducible, and it is generated on demand, never stored, so
+// that 10^9 samples cost no memory. An explicit list is kept as given.
+class SampleGrid {
+ public:
+  // The regular grid. Throws std::invalid_argument unless t_end, dt > 0 and the grid has at
+  // most 2^53 times (beyond that k * dt no longer names distinct instants).
+  static SampleGrid Regular(double t_end, double dt);
+  // An explicit, non-empty, increasing list of times >= 0 (so that {0.0, 10.0} is a list).
+  SampleGrid(std::vector<double> times);           // NOLINT: a list of times is a grid
+  SampleGrid(std::initializer_list<double> times)  // NOLINT
+      : SampleGrid(std::vector<double>(times)) {}
+
+  std::size_t size() const {
+    return list_.empty() ? static_cast<std::size_t>(size_) : list_.size();
+  }
+  double operator[](std::size_t k) const {
+    if (!list_.empty()) return list_[k];
+    return k + 1 < static_cast<std::size_t>(size_) || !tail_
+               ? std::min(static_cast<double>(k) * dt_, t_end_)
+               : t_end_;
+  }
+  double back() const { return (*this)[size() - 1]; }
+
+ private:
+  double t_end_ = 0.0, dt_ = 0.0;
+  std::int64_t size_ = 0;  // regular grid: the number of times, t_end included
+  bool tail_ = false;      // regular grid: t_end is not a multiple of dt and comes last
+  std::vector<double> list_;
+
+  SampleGrid() = default;
+};
+
+// The regular grid of `t_end` and `dt` (SampleGrid::Regular).
+inline SampleGrid SampleTimes(double t_end, double dt) { return SampleGrid::Regular(t_end, dt); }
 
 // Calls `sink` with the state at each of `times` (increasing) as the integration passes them.
 class Sampler : public StepObserver {
  public:
   using Sink = std::function<void(const StateView&)>;
-  Sampler(const PlatoonParams& params, const Scenario& scenario, std::vector<double> times,
-          Sink sink);
+  Sampler(const PlatoonParams& params, const Scenario& scenario, SampleGrid times, Sink sink);
   void OnStart(const std::vector<double>& y0) override;
   void OnStep(const DenseStep& step) override;
 
  private:
   const PlatoonParams& params_;
   const Scenario& scenario_;
-  std::vector<double> times_;
+  SampleGrid times_;
   std::size_t next_ = 0;
   Sink sink_;
   std::vector<double> buffer_;

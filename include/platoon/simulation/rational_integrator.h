@@ -31,6 +31,7 @@
 
 #include <array>
 #include <complex>
+#include <cstdint>
 
 #include "platoon/model/platoon_params.h"
 #include "platoon/model/scenario.h"
@@ -77,6 +78,32 @@ const Disturbance* RationalDisturbanceForcing(const PlatoonParams& params,
 // dopri5 otherwise, and the rational integrator, when asked for, refuses the case.
 inline constexpr double kRationalOffsetRounding = 64.0 * 2.220446049250313e-16;
 double RationalSteadyOffset(const PlatoonParams& params, const Scenario& scenario);
+//
+// A path that is both strongly non-normal and has an unstable symbol (model/symbol.h): its
+// pseudospectra reach into the right half plane, and the rounding of the method's implicit
+// solves and power combinations (about 1e-14 of the state per step, against 1e-16 for dopri5)
+// can grow along the platoon by many orders. Measured: N = 53, rho_x = 0.767, order 2, a leader
+// step gave errors of 1e-3 of the state at every tolerance from 1e-6 to 1e-12, where dopri5
+// converged with the tolerance. No one-step error estimate sees this, so
+// RationalIntegratorAccurate() also rejects (RationalNonNormalUnstable) a path with
+//  - RationalNonNormality() > kNonNormalDecades: log10 of the condition number of the diagonal
+//    similarity D that symmetrizes the followers' Lx (d_{i+1}/d_i = sqrt((1 - rho_{i+1})/rho_i);
+//    (rho/(1-rho))^{N/2} for identical vehicles), beyond 1/sqrt(eps); and
+//  - RationalSymbolAbscissa() > 0: the largest real part of the symbol's roots over the wave
+//    numbers phi = 2 pi m / (N + 1), m = 1..(N+1)/2 (at most kSymbolWaves of them: the 64
+//    longest waves and the rest evenly spaced), for each vehicle's own coefficients (at most
+//    kSymbolVehicles vehicles, evenly spaced); with identical vehicles the ring's
+//    CircularMaxReal of the same size.
+// In 3000 random paths of the differential test (N <= 60, rho in [0.2, 0.8]) the three whose
+// error exceeded 1e-6 of the state (up to 1.8e-3) had 1e13.7 .. 1e24 and abscissas of 0.3 ..
+// 0.7; most paths beyond both limits were still accurate, so the rule is conservative. The
+// paper's designs (rho_x = 1/2, D = I) keep the method, and so does the ring (normal).
+inline constexpr double kNonNormalDecades = 8.0;
+inline constexpr std::int64_t kSymbolWaves = 4096;
+inline constexpr std::int64_t kSymbolVehicles = 256;
+double RationalNonNormality(const PlatoonParams& params);
+double RationalSymbolAbscissa(const PlatoonParams& params);
+bool RationalNonNormalUnstable(const PlatoonParams& params);
 bool RationalIntegratorAccurate(const PlatoonParams& params, const Scenario& scenario,
                                 const SolverOptions& options);
 

@@ -83,5 +83,8 @@ std::string GetField(const SimulationSpec& spec, std::string_view key);
 // relative to the scenario file's folder.
 // Unknown keys, wrong types and an unreadable file throw std::invalid_argument.
 void LoadSpecFile(SimulationSpec& spec, const std::string& path);
+// The same for the file's text; `path` names it in messages and anchors a relative
+// `vehicle_params`.
+void LoadSpecText(SimulationSpec& spec, std::string_view text, const std::string& path);
 
 }  // namespace platoon

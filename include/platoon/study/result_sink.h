@@ -40,6 +40,14 @@ class ResultSink {
   virtual void Close(bool complete) = 0;
 };
 
+// "<csv>.sweep.json", the record of the sweep's stamp.
+std::string StampPath(const std::string& csv_path);
+// "<csv>.sweep.sums", the checksums of the journal's rows.
+std::string SumsPath(const std::string& csv_path);
+// The 64-bit FNV-1a hash of a row's text (without its newline), as 16 hex digits: it catches
+// any accidental change; it is no defence against someone who rewrites both files.
+std::string RowChecksum(std::string_view row);
+
 // The CSV file of a sweep, kept crash-safe as a journal:
 //  - Open writes the header (and, with `resume`, the finished rows found in the file) to a
 //    fresh file that atomically replaces `path`;
@@ -61,8 +69,11 @@ class ResultSink {
 // from this process or another, is refused with std::invalid_argument instead of interleaving
 // its rows. Temporary files are unique (OutputFile), so sweeps writing beside each other in
 // one directory do not collide.
-// "<csv>.sweep.json", the record of the sweep's stamp.
-std::string StampPath(const std::string& csv_path);
+// Each row is verifiable on its own: "<path>.sweep.sums" (SumsPath) holds one checksum line per
+// row written (RowChecksum of the row's exact text), appended after the row. A resume keeps only
+// rows whose checksum is recorded, so a row whose values were altered, or that was cut at a
+// field boundary with its newline kept, is computed again; so is every row of a journal without
+// the record.
 
 class CsvJournalSink final : public ResultSink {
  public:
@@ -86,6 +97,7 @@ class CsvJournalSink final : public ResultSink {
   std::string header_;
   std::vector<std::string> rows_;  // the finished lines by point index, without '\n'
   int journal_ = -1;               // the open, locked file the rows are appended to
+  int sums_ = -1;                  // the open file their checksums are appended to
 };
 
 // One column of a MemorySink.

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# The whole test suite under AddressSanitizer and UndefinedBehaviorSanitizer (with
+# float-cast-overflow), in build-sanitize: platoon's own code is instrumented, -O1, and any
+# report fails its test.
+#   bash scripts/sanitize.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
+  -DPLATOON_SANITIZE=address,undefined,float-cast-overflow -DPLATOON_BUILD_BENCHMARKS=OFF \
+  >/dev/null
+cmake --build build-sanitize -j"$(nproc)"
+ctest --test-dir build-sanitize -j"$(nproc)" --output-on-failure

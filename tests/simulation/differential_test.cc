@@ -1,0 +1,159 @@
+// Randomized differential test of the simulator against the matrix exponential: random models
+// (both topologies, both orders, rho_x and rho_v in [0.2, 0.8], identical or per-vehicle
+// parameters, leader coupling) and every scenario, with each integrator.
+//
+// CI runs the fixed draws 0..kDraws-1. For more, shift them and raise the count:
+//   bash bench/differential.sh build 2000 1000
+// (2000 draws from seed 1000, through PLATOON_DIFFERENTIAL_DRAWS and PLATOON_TEST_SEED_OFFSET).
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "platoon/simulation/rational_integrator.h"
+#include "platoon/simulation/simulator.h"
+#include "test_util.h"
+
+namespace platoon {
+namespace {
+
+constexpr int kDraws = 40;
+// At rtol = atol = 1e-10 the global error stays below this fraction of the state's size (worst
+// of 3000 draws: 8e-7, an unstable N = 4 platoon growing for 60 s); the matrix exponential
+// itself is good to about 1e-13 of it.
+constexpr double kTolerance = 1e-5;
+
+int Draws() {
+  const char* count = std::getenv("PLATOON_DIFFERENTIAL_DRAWS");
+  return count ? std::max(1, std::atoi(count)) : kDraws;
+}
+
+struct ModelDraw {
+  PlatoonParams params;
+  Scenario scenario;
+  double t_end = 0.0;
+  std::string text;  // the draw, to repeat a failure
+};
+
+ModelDraw MakeModelDraw(unsigned seed) {
+  std::mt19937_64 rng(seed);
+  const auto uniform = [&](double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng);
+  };
+  const auto pick = [&](int count) {
+    return static_cast<int>(rng() % static_cast<unsigned>(count));
+  };
+  ModelDraw d;
+  PlatoonParams& p = d.params;
+  p.topology = pick(4) == 0 ? Topology::kCircular : Topology::kPath;
+  p.order = pick(2) == 0 ? 2 : 3;
+  p.n = 3 + pick(58);
+  p.rho_x = uniform(0.2, 0.8);
+  p.rho_v = uniform(0.2, 0.8);
+  p.gx = uniform(0.3, 3.0);
+  p.gv = uniform(0.3, 3.0);
+  p.friction = uniform(0.5, 3.0);
+  if (p.topology == Topology::kPath && pick(4) == 0) p.leader_coupling = uniform(0.0, 1.0);
+  const bool heterogeneous = pick(2) == 0;
+  if (heterogeneous) p = testing::Heterogeneous(p, seed, 0.2);
+
+  Scenario& s = d.scenario;
+  const int kinds = p.topology == Topology::kPath ? 3 : 2;
+  s.kind = static_cast<ScenarioKind>(pick(kinds));
+  s.leader_velocity = uniform(-2.0, 2.0);
+  s.vehicle = 1 + pick(static_cast<int>(p.n));
+  s.delta = uniform(-2.0, 2.0);
+  if (s.kind == ScenarioKind::kProfile) {
+    double t = 0.0;
+    const int points = 2 + pick(3);
+    for (int k = 0; k < points; ++k) {
+      s.profile.push_back({t, uniform(-2.0, 2.0)});
+      t += uniform(1.0, 8.0);
+    }
+  }
+  d.t_end = uniform(3.0, 100.0);
+  std::ostringstream text;
+  text << "seed " << seed << ": " << (p.topology == Topology::kPath ? "path" : "ring") << " order "
+       << p.order << " n " << p.n << " rho_x " << p.rho_x << " rho_v " << p.rho_v << " gx " << p.gx
+       << " gv " << p.gv << " friction " << p.friction << " W " << p.leader_coupling
+       << (heterogeneous ? " heterogeneous" : "") << " scenario " << static_cast<int>(s.kind)
+       << " t_end " << d.t_end;
+  d.text = text.str();
+  return d;
+}
+
+// Largest |simulated - reference| over z and z' of every vehicle at four times, relative to
+// the largest reference value (at least 1).
+double RelativeError(const ModelDraw& d, Integrator integrator, SimulationResult* result) {
+  SolverOptions opt;
+  opt.rtol = opt.atol = 1e-10;
+  opt.integrator = integrator;
+  const std::vector<double> times = {0.0, 0.25 * d.t_end, 0.6 * d.t_end, d.t_end};
+  const testing::Samples samples = testing::Sample(d.params, d.scenario, times, opt);
+  *result = samples.result;
+  const std::int64_t m = d.params.vehicles();
+  double error = 0.0, scale = 1.0;
+  for (std::size_t k = 0; k < times.size() && k < samples.t.size(); ++k) {
+    const Eigen::VectorXd y = testing::ReferenceState(d.params, d.scenario, times[k]);
+    for (std::int64_t i = 0; i < m; ++i) {
+      scale = std::max({scale, std::abs(y[i]), std::abs(y[m + i])});
+      error = std::max({error, std::abs(samples.z[k][static_cast<std::size_t>(i)] - y[i]),
+                        std::abs(samples.v[k][static_cast<std::size_t>(i)] - y[m + i])});
+    }
+  }
+  if (samples.t.size() != times.size()) return std::numeric_limits<double>::infinity();
+  return error / scale;
+}
+
+// auto and dopri5 always answer and agree with the reference; the rational method either
+// agrees or refuses the model with a reason (never a wrong answer).
+TEST(DifferentialTest, EveryScenarioAgreesWithTheMatrixExponential) {
+  const unsigned offset = testing::SeedOffset();
+  const int draws = Draws();
+  int refused = 0;
+  double worst = 0.0;
+  for (int k = 0; k < draws; ++k) {
+    const ModelDraw d = MakeModelDraw(offset + static_cast<unsigned>(k));
+    for (Integrator integrator : {Integrator::kAuto, Integrator::kDopri5, Integrator::kRational}) {
+      SCOPED_TRACE(d.text + " integrator " + std::string(IntegratorName(integrator)));
+      SimulationResult result;
+      double error = 0.0;
+      try {
+        error = RelativeError(d, integrator, &result);
+      } catch (const std::invalid_argument& e) {
+        EXPECT_EQ(integrator, Integrator::kRational) << e.what();
+        EXPECT_NE(std::string(e.what()).find("rational"), std::string::npos) << e.what();
+        ++refused;
+        continue;
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << e.what();
+        continue;
+      }
+      if (result.status == SimulationStatus::kDiverged) {
+        // Only an unstable model may diverge: its spacing errors really leave the bound.
+        const Eigen::VectorXd y = testing::ReferenceState(d.params, d.scenario, d.t_end);
+        double spread = 0.0;
+        for (std::int64_t i = 1; i <= d.params.n; ++i)
+          spread = std::max(spread, std::abs(y[0] - y[i]));
+        EXPECT_GT(spread, 0.1 * SolverOptions{}.EffectiveBound(d.params));
+        continue;
+      }
+      EXPECT_EQ(result.status, SimulationStatus::kCompleted);
+      EXPECT_LE(error, kTolerance) << "symbol abscissa " << RationalSymbolAbscissa(d.params);
+      worst = std::max(worst, error);
+    }
+  }
+  RecordProperty("rational_refused", refused);
+  std::ostringstream worst_text;
+  worst_text << std::scientific << worst;
+  RecordProperty("worst_relative_error", worst_text.str());
+}
+
+}  // namespace
+}  // namespace platoon
