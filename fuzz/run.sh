@@ -11,8 +11,9 @@ here=$(cd "$(dirname "$0")" && pwd)
 corpus="$build/fuzz-corpus"   # grows while fuzzing; the repository's seeds stay as they are
 findings="$build/fuzz-findings"
 mkdir -p "$corpus" "$findings"
-# No leak checking: a rejected input unwinds by exception, and the target keeps no state.
-ASAN_OPTIONS=detect_leaks=0:${ASAN_OPTIONS:-} \
+# Leaks count as findings. The resident size grows with the corpus and ASan's quarantine
+# (about 900 MB after 5 minutes), hence the quarantine cap and the 4 GB limit.
+ASAN_OPTIONS=quarantine_size_mb=64:${ASAN_OPTIONS:-} \
   "$build/fuzz/platoon_spec_fuzzer" -max_total_time="$seconds" -max_len=4096 -timeout=10 \
-  -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$findings/" \
+  -rss_limit_mb=4096 -print_final_stats=1 -artifact_prefix="$findings/" \
   "$corpus" "$here/corpus"

@@ -89,7 +89,8 @@ SweepAxis ParseSweepAxis(std::string_view param, std::string_view spec,
     const double start = parse(parts[0]), stop = parse(parts[1]);
     const double count = parse(parts[2]);
     if (count < 1 || count != std::floor(count) || count > 1e7) {
-      ThrowInvalid(field, fmt::format("\"{}\"", text), "count must be an integer >= 1");
+      ThrowInvalid(field, fmt::format("\"{}\"", text),
+                   "count must be an integer from 1 to 10000000 (values per axis)");
     }
     const auto k = static_cast<std::int64_t>(count);
     for (std::int64_t i = 0; i < k; ++i) {

@@ -36,7 +36,10 @@ TEST(SweepPlanTest, ParsesRangesAndLists) {
   EXPECT_THAT(error("speed", "1,2"), HasSubstr("param = \"speed\" is invalid"));
   EXPECT_THAT(error("gx", ""), HasSubstr("must not be empty"));
   EXPECT_THAT(error("gx", "1,x"), HasSubstr("must be a number"));
-  EXPECT_THAT(error("gx", "1:2:0"), HasSubstr("count must be an integer >= 1"));
+  EXPECT_THAT(error("gx", "1:2:0"), HasSubstr("count must be an integer from 1 to 10000000"));
+  // Found by the fuzzer as a slow input (7.8e6 values); one more digit is refused at once.
+  EXPECT_THAT(error("friction", "6:8:77777777"),
+              HasSubstr("count must be an integer from 1 to 10000000"));
   EXPECT_THAT(error("gx", "1:2"), HasSubstr("start:stop:count"));
   EXPECT_THAT(error("rho_v", "0.2,1.5"), HasSubstr("must be in [0, 1]"));
   EXPECT_THAT(error("n", "10,2.5"), HasSubstr("integer"));

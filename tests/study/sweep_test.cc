@@ -193,7 +193,7 @@ TEST(SweepTest, CliWritesCsvAndRejectsBadInput) {
   const auto bad = testing::RunCli(
       {"sweep", "--param", "rho_v", "--values", "0.3:0.4:0", "--out", dir.file("bad.csv")});
   EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_THAT(bad.err, HasSubstr("count must be an integer >= 1"));
+  EXPECT_THAT(bad.err, HasSubstr("count must be an integer from 1 to 10000000"));
   EXPECT_FALSE(std::filesystem::exists(dir.file("bad.csv")));
 }
 

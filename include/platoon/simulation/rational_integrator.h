@@ -88,17 +88,21 @@ double RationalSteadyOffset(const PlatoonParams& params, const Scenario& scenari
 // RationalIntegratorAccurate() also rejects (RationalNonNormalUnstable) a path with
 //  - RationalNonNormality() > kNonNormalDecades: log10 of the condition number of the diagonal
 //    similarity D that symmetrizes the followers' Lx (d_{i+1}/d_i = sqrt((1 - rho_{i+1})/rho_i);
-//    (rho/(1-rho))^{N/2} for identical vehicles), beyond 1/sqrt(eps); and
+//    (rho/(1-rho))^{N/2} for identical vehicles) above 10; and
 //  - RationalSymbolAbscissa() > 0: the largest real part of the symbol's roots over the wave
 //    numbers phi = 2 pi m / (N + 1), m = 1..(N+1)/2 (at most kSymbolWaves of them: the 64
 //    longest waves and the rest evenly spaced), for each vehicle's own coefficients (at most
 //    kSymbolVehicles vehicles, evenly spaced); with identical vehicles the ring's
 //    CircularMaxReal of the same size.
-// In 3000 random paths of the differential test (N <= 60, rho in [0.2, 0.8]) the three whose
-// error exceeded 1e-6 of the state (up to 1.8e-3) had 1e13.7 .. 1e24 and abscissas of 0.3 ..
-// 0.7; most paths beyond both limits were still accurate, so the rule is conservative. The
-// paper's designs (rho_x = 1/2, D = I) keep the method, and so does the ring (normal).
-inline constexpr double kNonNormalDecades = 8.0;
+// The limit is measured, not derived: the paper's Fig. pathCircResp (b) (N = 70, rho = 0.33,
+// cond D = 1e10.6) was off by 1.2e-5 of the state at rtol = 1e-8, 1000 times its tolerance;
+// in 3000 random paths of the differential test (N <= 60, rho in [0.2, 0.8]) the three whose
+// error exceeded 1e-6 of the state (up to 1.8e-3) had cond D from 1e13.2 and abscissas of 0.3
+// to 0.7; the paper's asymmetric strategy (N = 100, rho = 0.4, cond D = 1e8.7) stays within
+// its tolerance (1.2e-8 of the state at rtol = 1e-8, converging with it). Most paths beyond
+// both limits were still accurate, so the rule is conservative. rho_x = 1/2 (the paper's
+// designs) keeps the method, and so does the ring (normal).
+inline constexpr double kNonNormalDecades = 10.0;
 inline constexpr std::int64_t kSymbolWaves = 4096;
 inline constexpr std::int64_t kSymbolVehicles = 256;
 double RationalNonNormality(const PlatoonParams& params);
