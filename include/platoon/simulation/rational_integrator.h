@@ -95,10 +95,10 @@ double RationalSteadyOffset(const PlatoonParams& params, const Scenario& scenari
 //    kSymbolVehicles vehicles, evenly spaced); with identical vehicles the ring's
 //    CircularMaxReal of the same size.
 // The limit is measured, not derived: the paper's Fig. pathCircResp (b) (N = 70, rho = 0.33,
-// cond D = 1e10.6) was off by 1.2e-5 of the state at rtol = 1e-8, 1000 times its tolerance;
+// cond D = 1e10.7) was off by 1.2e-5 of the state at rtol = 1e-8, 1000 times its tolerance;
 // in 3000 random paths of the differential test (N <= 60, rho in [0.2, 0.8]) the three whose
 // error exceeded 1e-6 of the state (up to 1.8e-3) had cond D from 1e13.2 and abscissas of 0.3
-// to 0.7; the paper's asymmetric strategy (N = 100, rho = 0.4, cond D = 1e8.7) stays within
+// to 0.7; the paper's asymmetric strategy (N = 100, rho = 0.4, cond D = 1e8.8) stays within
 // its tolerance (1.2e-8 of the state at rtol = 1e-8, converging with it). Most paths beyond
 // both limits were still accurate, so the rule is conservative. rho_x = 1/2 (the paper's
 // designs) keeps the method, and so does the ring (normal).
