@@ -24,3 +24,6 @@ if(PLATOON_WITH_MPI)
   add_executable(platoon_bench_mpi_scheduling bench_mpi_scheduling.cc)
   target_link_libraries(platoon_bench_mpi_scheduling PRIVATE platoon::mpi platoon_warnings)
 endif()
+add_executable(platoon_bench_large bench_large.cc)
+target_link_libraries(platoon_bench_large PRIVATE platoon::platoon benchmark::benchmark
+                                                  benchmark::benchmark_main platoon_warnings)

@@ -43,6 +43,23 @@ struct Samples {
 Samples Sample(const PlatoonParams& params, const Scenario& scenario, const SampleGrid& times,
                const SolverOptions& options);
 
+// Records the full state (all blocks, DenseStep::StateAt) at given times.
+class FullStateRecorder : public StepObserver {
+ public:
+  explicit FullStateRecorder(std::vector<double> times) : times_(std::move(times)) {}
+  void OnStep(const DenseStep& step) override {
+    while (next_ < times_.size() && times_[next_] <= step.t1()) {
+      states.emplace_back();
+      step.StateAt(times_[next_++], states.back());
+    }
+  }
+  std::vector<std::vector<double>> states;
+
+ private:
+  std::vector<double> times_;
+  std::size_t next_ = 0;
+};
+
 // Simulate() with default solver options but `integrator`, observing nothing.
 SimulationResult SimulateWith(const PlatoonParams& params, const Scenario& scenario, double t_end,
                               Integrator integrator);

@@ -91,22 +91,28 @@ class EndGapObserver : public StepObserver {
  public:
   EndGapObserver(const Scenario& scenario, std::int64_t n, const std::function<bool()>& stop)
       : scenario_(scenario), n_(n), stop_(stop) {}
-  void OnStart(const std::vector<double>& y0) override { Record(0.0, y0); }
+  void OnStart(const std::vector<double>& y0) override {
+    Record(0.0, y0[static_cast<std::size_t>(n_)]);
+  }
+  // Vehicle N alone matters: the window's part of the state (O(window)), or the far field.
   void OnStep(const DenseStep& step) override {
+    const std::size_t size = static_cast<std::size_t>(step.blocks() * (n_ + 1));
+    if (buffer_.size() != size) buffer_.Reset(size);
+    const bool inside = step.window().Contains(n_);
     for (int k = 1; k < kInterior + 1; ++k) {
       const double t = step.t0() + (step.t1() - step.t0()) * k / (kInterior + 1.0);
-      step.StateAt(t, buffer_);
-      Record(t, buffer_);
+      if (inside) step.WindowStateAt(t, buffer_.data());
+      Record(t, inside ? buffer_[static_cast<std::size_t>(n_)] : step.far_field().z(t));
     }
-    Record(step.t1(), step.end_state());
+    Record(step.t1(), inside ? step.window_end_state()[n_] : step.far_field().z(step.t1()));
   }
   bool Done() const override { return stop_ && stop_(); }
   double max_gap() const { return max_gap_; }
 
  private:
   static constexpr int kInterior = 3;
-  void Record(double t, const std::vector<double>& y) {
-    const double gap = std::abs(scenario_.Leader(t).z - y[static_cast<std::size_t>(n_)]);
+  void Record(double t, double z_n) {
+    const double gap = std::abs(scenario_.Leader(t).z - z_n);
     // A non-finite state counts as unbounded (max would silently drop a NaN).
     max_gap_ =
         std::isfinite(gap) ? std::max(max_gap_, gap) : std::numeric_limits<double>::infinity();
@@ -115,7 +121,7 @@ class EndGapObserver : public StepObserver {
   std::int64_t n_;
   const std::function<bool()>& stop_;
   double max_gap_ = 0.0;
-  std::vector<double> buffer_;
+  ZeroBuffer buffer_;
 };
 
 }  // namespace

@@ -47,23 +47,61 @@ class TransientObserver : public StepObserver {
     cumulative_.push_back({0.0, 0.0});
   }
 
+  // With an active window whose far field is at rest, only the window's vehicles are
+  // interpolated: every buffer is written on windows alone, which only grow, so the others
+  // hold the far field's z = 0, and the far vehicles' share of E is one integral of |z_0|
+  // times their number. A moving far field takes the full state.
   void OnStep(const DenseStep& step) override {
     const double t0 = step.t0(), t1 = step.t1(), h = t1 - t0;
+    const ActiveWindow& window = step.window();
+    const bool windowed = !window.full() && step.far_field().velocity == 0.0;
     // nodes_[0] holds z at t0 (the previous step's end).
     for (int k = 1; k < StepPolynomial::kDegree; ++k) {
-      step.PositionsAt(t0 + h * k / StepPolynomial::kDegree, nodes_[k].data());
+      const double t = t0 + h * k / StepPolynomial::kDegree;
+      if (windowed) {
+        step.WindowPositionsAt(t, nodes_[k].data());
+      } else {
+        step.PositionsAt(t, nodes_[k].data());
+      }
     }
-    const auto& end = step.end_state();
-    std::copy(end.begin(), end.begin() + n_ + 1, nodes_[5].begin());
+    if (windowed) {
+      const double* end = step.window_end_state();
+      nodes_[5][0] = end[0];
+      for (const VehicleRange& r : window.ranges()) {
+        std::copy(end + r.first, end + r.last + 1, nodes_[5].begin() + r.first);
+      }
+    } else {
+      const auto& end = step.end_state();
+      std::copy(end.begin(), end.begin() + n_ + 1, nodes_[5].begin());
+    }
     std::array<double, 6> z0;
     for (int k = 0; k < 6; ++k) z0[k] = scenario_.Leader(t0 + h * k / 5.0).z;
 
     std::array<const double*, 6> nodes;
     for (int k = 0; k < 6; ++k) nodes[k] = nodes_[k].data();
-    StepPolynomial::AbsIntegralBatch(z0, nodes, 1, n_ + 1, integrals_.data());
     CompensatedSum step_total;
-    for (std::int64_t i = 1; i <= n_; ++i) {
-      step_total.Add(h * integrals_[i]);
+    if (windowed) {
+      std::int64_t far = n_;
+      for (const VehicleRange& r : window.ranges()) {
+        const std::int64_t first = std::max<std::int64_t>(r.first, 1);
+        if (first > r.last) continue;
+        StepPolynomial::AbsIntegralBatch(z0, nodes, first, r.last + 1, integrals_.data());
+        for (std::int64_t i = first; i <= r.last; ++i) step_total.Add(h * integrals_[i]);
+        far -= r.last - first + 1;
+      }
+      if (far > 0) {
+        static const std::array<double, 1> kRest{0.0};
+        std::array<const double*, 6> rest;
+        rest.fill(kRest.data());
+        double one = 0.0;
+        StepPolynomial::AbsIntegralBatch(z0, rest, 0, 1, &one);
+        step_total.Add(static_cast<double>(far) * h * one);
+      }
+    } else {
+      StepPolynomial::AbsIntegralBatch(z0, nodes, 1, n_ + 1, integrals_.data());
+      for (std::int64_t i = 1; i <= n_; ++i) {
+        step_total.Add(h * integrals_[i]);
+      }
     }
     std::array<double, 6> e;
     for (int k = 0; k < 6; ++k) e[k] = z0[k] - nodes_[k][n_];

@@ -40,7 +40,8 @@ const OptionTable<TransientRequest>& TransientOptionsTable() {
   static const OptionTable<TransientRequest> table = [] {
     using R = TransientRequest;
     OptionTable<R> t;
-    AddSimulationFields(t, &R::spec, {FieldGroup::kModel}, {"integrator", "disturbance"});
+    AddSimulationFields(t, &R::spec, {FieldGroup::kModel},
+                        {"integrator", "active_window", "disturbance"});
     AddInteger(t, "amplitudes", "number K of amplitudes A_1..A_K",
                [](R& r) -> int& { return r.options.amplitudes; });
     AddReal(t, "error_rtol", "relative accuracy of E: stop once the estimated tail is below it",
@@ -67,6 +68,7 @@ TransientRun RunTransient(const TransientRequest& request, const Stop& stop,
   request.spec.ResolvedModel().Validate();
   TransientOptions options = request.options;
   options.solver.integrator = request.spec.solver.integrator;
+  options.solver.active_window = request.spec.solver.active_window;
   options.disturbances = request.spec.scenario.disturbances;
   options.Validate();
   const std::vector<std::int64_t> ns = Sizes(request);

@@ -62,6 +62,8 @@ nlohmann::json ToJson(const SolverStats& stats) {
           {"rejected_steps", stats.rejected_steps},
           {"rhs_evaluations", stats.rhs_evaluations},
           {"linear_solves", stats.linear_solves},
+          {"window_vehicles", stats.window_vehicles},
+          {"window_rows", stats.window_rows},
           {"wall_seconds", stats.wall_seconds}};
 }
 

@@ -81,8 +81,9 @@ PlatoonRhs::PlatoonRhs(const PlatoonParams& params, const Scenario& scenario)
 #else
 #define PLATOON_RHS_CLONES __attribute__((target_clones("avx2", "default")))
 #endif
-PLATOON_RHS_CLONES void PlatoonRhs::Evaluate(const double* __restrict y, double* __restrict dydt,
-                                             double t) const {
+PLATOON_RHS_CLONES void PlatoonRhs::EvaluateRows(const double* __restrict y,
+                                                 double* __restrict dydt, double t,
+                                                 std::int64_t first, std::int64_t last) const {
   const std::int64_t n = params_.n;
   const std::int64_t m = n + 1;
   const bool third = params_.order == 3;
@@ -94,9 +95,10 @@ PLATOON_RHS_CLONES void PlatoonRhs::Evaluate(const double* __restrict y, double*
   // The block that receives the coupling: z''' for order 3, z'' for order 2.
   double* __restrict out = dydt + (params_.order - 1) * m;
   const Coupling& c = coupling_;
+  const auto in_rows = [&](std::int64_t i) { return i >= first && i <= last; };
 
-  std::copy(v, v + m, dz);
-  if (third) std::copy(w, w + m, dv);
+  std::copy(v + first, v + last + 1, dz + first);
+  if (third) std::copy(w + first, w + last + 1, dv + first);
   const auto finish = [&](std::int64_t i, const CouplingRow& r, double eps) {
     out[i] = third ? eps - r.friction * w[i] : eps;
   };
@@ -106,20 +108,23 @@ PLATOON_RHS_CLONES void PlatoonRhs::Evaluate(const double* __restrict y, double*
     const LeaderState leader = scenario_->Leader(t);
     z0 = leader.z;
     v0 = leader.v;
-    dz[0] = leader.v;
-    if (third) {
-      dv[0] = leader.a;
-      out[0] = 0.0;
-    } else {
-      out[0] = leader.a;
+    if (first == 0) {
+      dz[0] = leader.v;
+      if (third) {
+        dv[0] = leader.a;
+        out[0] = 0.0;
+      } else {
+        out[0] = leader.a;
+      }
     }
     // Row 1 reads the leader from the scenario, not from the state.
-    if (n >= 2) {
+    if (n >= 2 && in_rows(1)) {
       const CouplingRow r1 = c.interior_row(1);
       finish(1, r1, Eps(r1, z0, z[1], z[2], v0, v[1], v[2]));
     }
   }
   for (const Coupling::Neighbours& b : c.BoundaryRows()) {
+    if (!in_rows(b.i)) continue;
     const CouplingRow& r = b.row;
     const double zl = !c.ring() && b.left == 0 ? z0 : z[b.left];
     const double vl = !c.ring() && b.left == 0 ? v0 : v[b.left];
@@ -130,10 +135,13 @@ PLATOON_RHS_CLONES void PlatoonRhs::Evaluate(const double* __restrict y, double*
 
   // Interior rows (ring 1..N-1; path 2..N-1, row 1 reads the leader above): the hot loop,
   // branch-free and vectorizable.
-  c.ForInterior(
-      c.ring() ? 1 : 2, n - 1,
-      [&](std::int64_t first, std::int64_t last, const auto& rows)
-          __attribute__((always_inline)) { Interior(rows, first, last, third, z, v, w, out); });
+  const std::int64_t lo = std::max<std::int64_t>(first, c.ring() ? 1 : 2);
+  const std::int64_t hi = std::min<std::int64_t>(last, n - 1);
+  if (lo <= hi) {
+    c.ForInterior(lo, hi,
+                  [&](std::int64_t a, std::int64_t b, const auto& rows)
+                      __attribute__((always_inline)) { Interior(rows, a, b, third, z, v, w, out); });
+  }
   // Leader coupling: the z_0 term of every follower row, W (gx_i z_0 + gv_i z_0'), after all
   // rows are written.
   if (c.leader_coupling() != 0.0) {
@@ -141,12 +149,16 @@ PLATOON_RHS_CLONES void PlatoonRhs::Evaluate(const double* __restrict y, double*
       out[i] += (r.gx * r.x.leader) * z0 + (r.gv * r.v.leader) * v0;
     };
     // The stored rows, not row(i), which rebuilds each one on this hot path.
-    for (std::int64_t i = 1; i < n; ++i) add_leader(i, c.interior_row(i));
-    for (const Coupling::Neighbours& b : c.BoundaryRows()) add_leader(b.i, b.row);
+    for (std::int64_t i = std::max<std::int64_t>(first, 1); i <= std::min(last, n - 1); ++i) {
+      add_leader(i, c.interior_row(i));
+    }
+    for (const Coupling::Neighbours& b : c.BoundaryRows()) {
+      if (in_rows(b.i)) add_leader(b.i, b.row);
+    }
   }
   const double segment = segment_ >= 0 ? segment_ : t;
   for (const Disturbance& d : scenario_->disturbances) {
-    out[d.vehicle] += d.Forcing(params_.order, t, segment);
+    if (in_rows(d.vehicle)) out[d.vehicle] += d.Forcing(params_.order, t, segment);
   }
 }
 

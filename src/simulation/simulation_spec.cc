@@ -310,6 +310,20 @@ const std::vector<Field>& Fields() {
            s.solver.integrator = ParseIntegrator(Trim(t));
          },
          [](const SimulationSpec& s) { return std::string(IntegratorName(s.solver.integrator)); }});
+    f.push_back({{"active_window", G::kSolver,
+                  "on: integrate only the vehicles the motion has reached (exact for dopri5, "
+                  "truncated below 1e-3 atol for rational); off: every vehicle throughout"},
+                 [](SimulationSpec& s, std::string_view t) {
+                   const std::string text = Trim(t);
+                   if (text != "on" && text != "off") {
+                     ThrowInvalid("active_window", fmt::format("\"{}\"", text),
+                                  "must be \"on\" or \"off\"");
+                   }
+                   s.solver.active_window = text == "on";
+                 },
+                 [](const SimulationSpec& s) {
+                   return std::string(s.solver.active_window ? "on" : "off");
+                 }});
     f.push_back({{"vehicles", G::kOutput, "vehicles to output: all, or a list like 1,10,250"},
                  [](SimulationSpec& s, std::string_view text) {
                    const std::string trimmed = Trim(text);

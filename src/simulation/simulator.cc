@@ -13,18 +13,30 @@
 namespace platoon {
 namespace {
 
-// max_i |z_0 - z_i| of the user's state y at t, or +inf when a position is not finite. Only
-// positions are checked: a non-finite velocity or acceleration reaches them within one step.
-double MaxSpacingError(const PlatoonParams& params, const Scenario& scenario, double t,
-                       const std::vector<double>& y) {
-  const std::int64_t m = params.vehicles();
-  const double z0 = params.topology == Topology::kPath ? scenario.Leader(t).z : y[0];
+// max_i |z_0 - z_i| over the followers at the end of `step`, or +inf when a position is not
+// finite: the window's vehicles, and the far field once for all the others. Only positions
+// are checked: a non-finite velocity or acceleration reaches them within one step.
+double MaxSpacingError(const PlatoonParams& params, const Scenario& scenario,
+                       const DenseStep& step) {
+  const double t = step.t1();
+  const double* y = step.window_end_state();
+  const ActiveWindow& window = step.window();
+  const bool path = params.topology == Topology::kPath;
+  const double z0 = path                ? scenario.Leader(t).z
+                    : window.Contains(0) ? y[0]
+                                         : step.far_field().z(t);
   double worst = 0.0;
   bool finite = std::isfinite(z0);
-  for (std::int64_t i = 1; i < m; ++i) {
-    const double d = std::abs(z0 - y[i]);
+  const auto add = [&](double z) {
+    const double d = std::abs(z0 - z);
     worst = d > worst ? d : worst;
     finite &= d <= HUGE_VAL;  // false for NaN
+  };
+  for (const VehicleRange& r : window.ranges()) {
+    for (std::int64_t i = std::max<std::int64_t>(r.first, 1); i <= r.last; ++i) add(y[i]);
+  }
+  for (const VehicleRange& r : window.outside()) {
+    if (r.last >= 1) add(step.far_field().z(t));
   }
   return finite ? worst : HUGE_VAL;
 }
@@ -138,8 +150,10 @@ SimulationResult Simulate(const PlatoonParams& params, const Scenario& scenario,
         continue;
       }
       ++result.stats.steps;
+      result.stats.window_rows += stepper->step().window().size();
+      result.stats.window_vehicles = stepper->step().window().size();
       observer.OnStep(stepper->step());
-      const double worst = MaxSpacingError(params, scenario, t_new, stepper->step().end_state());
+      const double worst = MaxSpacingError(params, scenario, stepper->step());
       stepper->Advance();
       t = t_new;
       h = clamped ? std::max(h, trial.h_next) : trial.h_next;
@@ -172,6 +186,46 @@ StateView::StateView(const PlatoonParams& params, const Scenario& scenario, doub
   } else {
     z0_ = y[0];
     v0_ = y[m_];
+  }
+}
+
+StateView::StateView(const PlatoonParams& params, const Scenario& scenario, double t,
+                     const double* y, const ActiveWindow& window, FarField far)
+    : StateView(params, scenario, t, y) {
+  if (window.full()) return;
+  window_ = &window;
+  far_z_ = far.z(t);
+  far_v_ = far.velocity;
+  if (params.topology == Topology::kCircular && !window.Contains(0)) {
+    z0_ = far_z_;
+    v0_ = far_v_;
+  }
+}
+
+void DenseStep::StateAt(double t, std::vector<double>& y) const {
+  const ActiveWindow& w = window();
+  const std::int64_t m = w.vehicles();
+  const int blocks = this->blocks();
+  y.resize(static_cast<std::size_t>(blocks * m));
+  WindowStateAt(t, y.data());
+  const FarField far = far_field();
+  // The path leader's entries are the stepper's (WindowStateAt writes them).
+  const bool path = !w.cyclic();
+  for (const VehicleRange& r : w.outside()) {
+    for (int b = 0; b < blocks; ++b) {
+      const double value = far.Block(b, t);
+      std::fill(y.begin() + b * m + std::max<std::int64_t>(r.first, path ? 1 : 0),
+                y.begin() + b * m + r.last + 1, value);
+    }
+  }
+}
+
+void DenseStep::PositionsAt(double t, double* z) const {
+  WindowPositionsAt(t, z);
+  const ActiveWindow& w = window();
+  const double value = far_field().z(t);
+  for (const VehicleRange& r : w.outside()) {
+    std::fill(z + std::max<std::int64_t>(r.first, w.cyclic() ? 0 : 1), z + r.last + 1, value);
   }
 }
 
@@ -216,10 +270,12 @@ void Sampler::OnStep(const DenseStep& step) {
   while (next_ < times_.size() && times_[next_] <= step.t1()) {
     const double t = times_[next_];
     if (t >= step.t1()) {
-      sink_(StateView(params_, scenario_, t, step.end_state().data()));
+      sink_(StateView(params_, scenario_, t, step.window_end_state(), step.window(),
+                      step.far_field()));
     } else {
-      step.StateAt(t, buffer_);
-      sink_(StateView(params_, scenario_, t, buffer_.data()));
+      if (buffer_.size() == 0) buffer_.Reset(static_cast<std::size_t>(params_.state_size()));
+      step.WindowStateAt(t, buffer_.data());
+      sink_(StateView(params_, scenario_, t, buffer_.data(), step.window(), step.far_field()));
     }
     ++next_;
   }

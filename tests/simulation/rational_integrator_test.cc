@@ -91,9 +91,9 @@ TEST(RationalIntegratorTest, AppliesWithNonNegativeGains) {
   opt.rtol = 1e-12;  // below the rational method's round-off floor: the reference
   EXPECT_EQ(Simulate(p, s, 10.0, opt, null).stats.integrator, Integrator::kDopri5);
   opt.rtol = SolverOptions{}.rtol;
-  // A profile needs the steady errors gx Lx e_p = b, so gx > 0.
+  // The leader's clock needs no steady errors, so a profile also runs with gx = 0.
   p.gx = 0.0;
-  EXPECT_FALSE(RationalIntegratorApplies(p, s));
+  EXPECT_TRUE(RationalIntegratorApplies(p, s));
   s.kind = ScenarioKind::kLeaderStep;
   EXPECT_TRUE(RationalIntegratorApplies(p, s));
   // Negative gains would break the diagonal dominance of the tridiagonal solves.
@@ -109,23 +109,6 @@ TEST(RationalIntegratorTest, AppliesWithNonNegativeGains) {
   opt.integrator = Integrator::kAuto;
   EXPECT_EQ(Simulate(p, s, 10.0, opt, null).stats.integrator, Integrator::kRational);
 }
-
-// Records the full state (all blocks) at given times through DenseStep::StateAt.
-class FullStateRecorder : public StepObserver {
- public:
-  explicit FullStateRecorder(std::vector<double> times) : times_(std::move(times)) {}
-  void OnStep(const DenseStep& step) override {
-    while (next_ < times_.size() && times_[next_] <= step.t1()) {
-      states.emplace_back();
-      step.StateAt(times_[next_++], states.back());
-    }
-  }
-  std::vector<std::vector<double>> states;
-
- private:
-  std::vector<double> times_;
-  std::size_t next_ = 0;
-};
 
 // Every state component (z, z', z'') between step ends against exp(M t) y0, and the error
 // falls with the tolerance: at rtol = atol = tol the error stays below 100 tol (scaled by
@@ -147,7 +130,7 @@ TEST(RationalIntegratorTest, DenseStateMatchesMatrixExponentialAndConverges) {
         SolverOptions opt;
         opt.integrator = Integrator::kRational;
         opt.rtol = opt.atol = tol;
-        FullStateRecorder rec(times);
+        testing::FullStateRecorder rec(times);
         const SimulationResult r = Simulate(p, s, 80.0, opt, rec);
         ASSERT_EQ(r.status, SimulationStatus::kCompleted);
         ASSERT_EQ(rec.states.size(), times.size());
@@ -197,7 +180,7 @@ TEST(RationalIntegratorTest, SameInputGivesBitwiseSameOutput) {
   const std::vector<double> times = {1.0, 10.0, 100.0};
   SolverOptions opt;
   opt.integrator = Integrator::kRational;
-  FullStateRecorder a(times), b(times);
+  testing::FullStateRecorder a(times), b(times);
   Simulate(p, Scenario{}, 100.0, opt, a);
   Simulate(p, Scenario{}, 100.0, opt, b);
   EXPECT_EQ(a.states, b.states);
@@ -209,11 +192,11 @@ TEST(RationalIntegratorTest, SameInputGivesBitwiseSameOutput) {
 namespace platoon {
 namespace {
 
-// A profile on a path with rho_x > 1/2: the steady errors under the leader's acceleration grow
-// geometrically with N, and the rational method's frame would return a small difference of
-// huge numbers (it gave e_25 = 0.000194 instead of -2.0716 here). auto takes dopri5, which
-// agrees with the segment-wise matrix exponential; the rational integrator refuses the case.
-TEST(RationalIntegratorTest, ProfileWithLargeSteadyOffsetUsesTheReference) {
+// A profile on a path with rho_x > 1/2: the steady errors under the leader's acceleration
+// grow geometrically with N (|Lx^-1 1| ~ 1e7 here), and a frame about them gave e_25 =
+// 0.000194 instead of -2.0716. The relative frame with the leader's clock needs no steady
+// errors: the rational method agrees with the segment-wise matrix exponential, as dopri5 does.
+TEST(RationalIntegratorTest, ProfileWithLargeSteadyOffsetIsAccurate) {
   PlatoonParams p;
   p.n = 48;
   p.order = 2;
@@ -226,27 +209,20 @@ TEST(RationalIntegratorTest, ProfileWithLargeSteadyOffsetUsesTheReference) {
   s.profile = {{0.0, -0.183}, {48.35, -1.936}};
   SolverOptions opt;
   opt.rtol = opt.atol = 1e-10;
-  EXPECT_GT(RationalSteadyOffset(p, s), 1e6);
-  EXPECT_FALSE(RationalIntegratorAccurate(p, s, opt));
-  const auto samples = testing::Sample(p, s, {0.0, 10.69}, opt);
-  ASSERT_EQ(samples.result.status, SimulationStatus::kCompleted);
-  EXPECT_EQ(samples.result.stats.integrator, Integrator::kDopri5);
+  EXPECT_TRUE(RationalIntegratorAccurate(p, s, opt));
   // Order 2 with constant leader acceleration a0 on [0, 48.35), carried exactly by the matrix
   // exponential.
   const Eigen::VectorXd y = testing::ReferenceState(p, s, 10.69);
   const double e25 = y[0] - y[25];
   EXPECT_NEAR(e25, -2.0716, 1e-4);
-  EXPECT_NEAR(samples.z[1][0] - samples.z[1][25], e25, 1e-8);
-  opt.integrator = Integrator::kRational;
-  NullObserver null;
-  EXPECT_THROW(Simulate(p, s, 10.69, opt, null), std::invalid_argument);
-  // The paper's braking manoeuvre keeps the rational method: its offsets are moderate.
-  PlatoonParams paper;
-  paper.n = 100;
-  Scenario braking;
-  braking.kind = ScenarioKind::kProfile;
-  braking.profile = {{0, 25}, {30, 25}, {40, 15}, {200, 15}, {220, 25}};
-  EXPECT_TRUE(RationalIntegratorAccurate(paper, braking, SolverOptions{}));
+  for (const Integrator integrator : {Integrator::kAuto, Integrator::kRational, Integrator::kDopri5}) {
+    opt.integrator = integrator;
+    const auto samples = testing::Sample(p, s, {0.0, 10.69}, opt);
+    ASSERT_EQ(samples.result.status, SimulationStatus::kCompleted);
+    EXPECT_EQ(samples.result.stats.integrator,
+              integrator == Integrator::kDopri5 ? Integrator::kDopri5 : Integrator::kRational);
+    EXPECT_NEAR(samples.z[1][0] - samples.z[1][25], e25, 1e-8) << IntegratorName(integrator);
+  }
 }
 
 }  // namespace

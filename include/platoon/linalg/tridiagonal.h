@@ -37,6 +37,31 @@ class ThomasLu {
   bool Factor(const T* sub, const T* diag, const T* sup, std::int64_t n);
   // Solves A x = b in place (x holds b on entry).
   void Solve(T* x) const;
+  // The same sweeps with the caller's passes fused into them, so that a row is touched while
+  // it is in cache: b_i = rhs(i) is formed during the forward sweep, and back(i, x_i) is
+  // called as soon as x_i is final (i descending) for whatever uses the solution. The
+  // arithmetic is Solve()'s, so the result is bitwise the same.
+  template <class Rhs, class Back>
+  [[gnu::always_inline]] inline void SolveFused(T* __restrict x, Rhs&& rhs, Back&& back) const {
+    const std::int64_t n = n_;
+    if (n == 0) return;
+    const T* __restrict lower = lower_.data();
+    const T* __restrict inv_pivot = inv_pivot_.data();
+    const T* __restrict upper = upper_.data();
+    T g = rhs(std::int64_t{0});
+    x[0] = g * inv_pivot[0];
+    for (std::int64_t i = 1; i < n; ++i) {
+      g = rhs(i) - lower[i] * g;
+      x[i] = g * inv_pivot[i];
+    }
+    T y = x[n - 1];
+    back(n - 1, y);
+    for (std::int64_t i = n - 2; i >= 0; --i) {
+      y = x[i] - upper[i] * y;
+      x[i] = y;
+      back(i, y);
+    }
+  }
   std::int64_t size() const { return n_; }
 
  private:

@@ -15,6 +15,7 @@
 // (PlatoonParams::leader_coupling, path only) every follower row also holds W (z_i - z_0):
 //   (L z)_i = (1 + W) z_i - left_i z_{i-1} - right_i z_{i+1} - W z_0.
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -109,16 +110,28 @@ class Coupling {
   // sub[0] and A[N][0] in sup[N], as linalg's cyclic solver reads them.
   template <typename T, class Terms>
   void Assemble(const Terms& terms, T* sub, T* diag, T* sup) const {
-    const std::int64_t first = ring_ ? 0 : 1;
+    AssembleRows(ring_ ? 0 : 1, n_, terms, sub, diag, sup);
+  }
+  // Rows first..last alone (within the rows with dynamics), row i to index i - first: the
+  // block of an active window (simulation/active_window.h), whose neighbours outside it are
+  // cut off (sub[0] and sup[last - first] are then ignored by a plain tridiagonal solver).
+  template <typename T, class Terms>
+  void AssembleRows(std::int64_t first, std::int64_t last, const Terms& terms, T* sub, T* diag,
+                    T* sup) const {
+    const std::int64_t base = first;
     const auto put = [&](std::int64_t i, const CouplingRow& r) {
       const BasicRowTerms<T> t = terms(r);
-      const auto k = static_cast<std::size_t>(i - first);
+      const auto k = static_cast<std::size_t>(i - base);
       diag[k] = t.alpha + t.bx * r.x.diag + t.dv * r.v.diag;
       sub[k] = -(t.bx * r.x.left + t.dv * r.v.left);
       sup[k] = -(t.bx * r.x.right + t.dv * r.v.right);
     };
-    for (std::int64_t i = 1; i < n_; ++i) put(i, interior_row(i));
-    for (const Neighbours& b : boundary_) put(b.i, b.row);
+    for (std::int64_t i = std::max<std::int64_t>(first, 1); i <= std::min(last, n_ - 1); ++i) {
+      put(i, interior_row(i));
+    }
+    for (const Neighbours& b : boundary_) {
+      if (b.i >= first && b.i <= last) put(b.i, b.row);
+    }
   }
 
  private:

@@ -9,27 +9,35 @@
 #include <initializer_list>
 #include <vector>
 
+#include "platoon/common/zero_buffer.h"
 #include "platoon/model/platoon_params.h"
 #include "platoon/model/scenario.h"
+#include "platoon/simulation/active_window.h"
 
 namespace platoon {
 
-// Read access to the state of all vehicles at one time, in the user's quantities.
+// Read access to the state of all vehicles at one time, in the user's quantities. With an
+// active window, y need only hold the window's vehicles: the others read the far field.
 class StateView {
  public:
   StateView(const PlatoonParams& params, const Scenario& scenario, double t, const double* y);
+  StateView(const PlatoonParams& params, const Scenario& scenario, double t, const double* y,
+            const ActiveWindow& window, FarField far);
   double t() const { return t_; }
-  double z(std::int64_t i) const { return i == 0 ? z0_ : y_[i]; }
+  double z(std::int64_t i) const { return i == 0 ? z0_ : Far(i) ? far_z_ : y_[i]; }
   double e(std::int64_t i) const { return z0_ - z(i); }  // spacing error z_0 - z_i
   double x(std::int64_t i) const { return z(i) - static_cast<double>(i) * spacing_; }
-  double v(std::int64_t i) const { return i == 0 ? v0_ : y_[m_ + i]; }
+  double v(std::int64_t i) const { return i == 0 ? v0_ : Far(i) ? far_v_ : y_[m_ + i]; }
 
  private:
+  bool Far(std::int64_t i) const { return window_ != nullptr && !window_->Contains(i); }
   double t_;
   const double* y_;
   std::int64_t m_;
   double z0_, v0_;
   double spacing_;
+  const ActiveWindow* window_ = nullptr;
+  double far_z_ = 0.0, far_v_ = 0.0;
 };
 
 // The continuous extension of one accepted step [t0, t1].
@@ -38,14 +46,28 @@ class DenseStep {
   virtual ~DenseStep() = default;
   virtual double t0() const = 0;
   virtual double t1() const = 0;
+  // The vehicles whose state the integrator computed on this step (active_window.h); every
+  // other follower is in far_field() throughout the step. The path leader is the scenario's.
+  virtual const ActiveWindow& window() const = 0;
+  virtual FarField far_field() const = 0;
+  // The number of blocks of the state (the model's order): z, z'[, z''].
+  virtual int blocks() const = 0;
   // Full state (blocks of N+1 as in SystemMatrix) at t in [t0, t1]; `y` is resized.
-  virtual void StateAt(double t, std::vector<double>& y) const = 0;
+  void StateAt(double t, std::vector<double>& y) const;
+  // The same for the window's vehicles alone: writes their entries of every block of y (which
+  // holds blocks() x (N+1) values), and the path leader's; the other entries keep what they
+  // held. O(window) instead of O(N).
+  virtual void WindowStateAt(double t, double* y) const = 0;
   // State at the step's end (exact, no interpolation).
   virtual const std::vector<double>& end_state() const = 0;
+  // The same, valid on the window's vehicles and the path leader (the rest may be stale).
+  virtual const double* window_end_state() const = 0;
   // Positions z_0..z_N only (the first block of StateAt) at t in [t0, t1], written to
   // z[0..N]; a third of the cost of StateAt. The continuous extension is a polynomial of
   // degree 5 in (t - t0) / (t1 - t0).
-  virtual void PositionsAt(double t, double* z) const = 0;
+  void PositionsAt(double t, double* z) const;
+  // The same for the window's vehicles (and the path leader) alone.
+  virtual void WindowPositionsAt(double t, double* z) const = 0;
 };
 
 class StepObserver {
@@ -115,7 +137,7 @@ class Sampler : public StepObserver {
   SampleGrid times_;
   std::size_t next_ = 0;
   Sink sink_;
-  std::vector<double> buffer_;
+  ZeroBuffer buffer_;  // the window's state at a sample time
 };
 
 }  // namespace platoon

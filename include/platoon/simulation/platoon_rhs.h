@@ -24,7 +24,14 @@ class PlatoonRhs {
   // The scenario's disturbances add their forcing (Disturbance::Forcing: d_j' to z_j''' for
   // order 3, d_j to z_j'' for order 2) to their vehicle's row; the jumps of z'' are the
   // driver's (Scenario::Jumps).
-  void Evaluate(const double* y, double* dydt, double t) const;
+  void Evaluate(const double* y, double* dydt, double t) const {
+    EvaluateRows(y, dydt, t, 0, params_.n);
+  }
+  // Rows first..last (0 <= first <= last <= N) of every block of dydt alone, each computed
+  // exactly as Evaluate computes it: the active window's form (active_window.h). The rows read
+  // y at first - 1 .. last + 1 (cyclically on the ring); nothing else of dydt is written.
+  void EvaluateRows(const double* y, double* dydt, double t, std::int64_t first,
+                    std::int64_t last) const;
 
   // An integration segment starts at t (the driver's breakpoints include every switching time
   // of a disturbance): from now on whether a disturbance is on is decided at t, so that the

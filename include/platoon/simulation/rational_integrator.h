@@ -1,14 +1,18 @@
 #pragma once
-// An L-stable integrator of order 6 for the linear dynamics of the platoon (the spacing errors
-// of the path, the deviations from the mean on the ring), exact up to its error control and
+// An L-stable integrator of order 6 for the linear dynamics of the platoon (the state relative
+// to the far field on the path, the deviations from the mean on the ring), exact up to its
+// error control and
 // much faster than an explicit method on this problem.
 //
-// Why: while the leader's acceleration a0 is constant (all of a leader step or an initial
-// displacement, each segment of a velocity profile), the spacing errors e_i = z_0 - z_i obey
-//   e''' = -a e'' - gx Lx e - gv Lv e' + a a0   (e_0 = 0; eq. overallSystemPath in error
-// form; order 2: e'' = -gx Lx e - gv Lv e' + a0), and u = y - y_p, y = (e, e', e''), about
-// the steady errors y_p = (e_p, 0, 0), gx Lx e_p = a a0 (order 2: a0), obeys u' = M u.
-// On the ring, u is the state minus the members' mean motion (known in closed form).
+// Why: the dynamics are linear. On the path the method integrates the relative state x = y - F
+// (F the far field's uniform motion, active_window.h: zero where the motion has not arrived)
+// together with the leader's state C = (z_0, z_0', z_0''), which obeys C' = A C with A
+// nilpotent while the leader's acceleration is constant (all of a leader step or an initial
+// displacement, each segment of a velocity profile) and drives row 1 (every row under leader
+// coupling) through the leader column B of Lx and Lv:
+//   (x, C)' = [[M, B], [0, A]] (x, C),  M x = (x', x'', -a x'' - gx Lx x - gv Lv x')
+// (eq. overallSystemPath; order 2 without the friction block). On the ring x is the state
+// minus the members' mean motion (known in closed form), and x' = M x.
 // Explicit Runge-Kutta methods (dopri5) are held to h ~ 0.65 s by the oscillatory modes with
 // |nu| ~ 4.5, while the transient lasts ~10^4 s.
 //
@@ -17,17 +21,23 @@
 //   R(z) = sum_{j=1..6} c_j (1 - gamma z)^{-j},
 // with gamma = 1/x_3 (x_3 the third root of the Laguerre polynomial L_6), which makes
 // R(z) - e^z = O(z^7) (order 6), R(inf) = 0 and |R(z)| <= 1 for Re z <= 0 (L-stability).
-// Applying it needs the powers W^j y, W = (I - gamma h M)^{-1}: six solves with one matrix.
-// Eliminating e and e' reduces each solve to one tridiagonal system of size N,
+// Applying it needs the powers W^j y, W = (I - gamma h M)^{-1}: six solves with one matrix
+// (on the path of the augmented matrix: the leader's block is solved in closed form and adds
+// s B C to row 1). Eliminating x and x' reduces each solve to one tridiagonal system of size N,
 //   (alpha I + beta Lx + delta Lv) u = r,  alpha > 0,
 // strictly diagonally dominant (Lx, Lv have zero row sums), so Thomas' algorithm without
 // pivoting is stable (on the ring, the circulant via Sherman-Morrison); a step costs O(N).
+// Active window (path, SolverOptions::active_window): only the vehicles the motion has reached,
+// with the rows beyond cut off; the cut is monitored on every solve and kept below 1e-3 atol
+// of the step's result (the bound is stated at the stepper, rational_integrator.cc).
 // Error estimate: the local error's leading term C_7 (hM)^7 y, evaluated as
 // C_7 gamma^-7 (W - I)^7 y (one more solve), which equals it to leading order and stays
 // bounded on stiff modes; its round-off floor is about 1e-14 max|y|, so tolerances below about
 // 1e-11 cost many more steps (dopri5 is the better choice there). Dense output: on each step every
 // component is the quintic Hermite interpolant of its value, first and second derivative at both
-// ends (the first derivative is M y, and for e the derivatives e', e'' are state components).
+// ends (the first derivative is M y, and for x the derivatives x', x'' are state components).
+// The tolerances apply to the spacing errors e_i = z_0 - z_i and their derivatives on the path
+// (e = C - x), to the deviations from the mean on the ring.
 
 #include <array>
 #include <complex>
@@ -56,7 +66,7 @@ struct RationalMethod {
 inline constexpr double kRationalRtolFloor = 1e-11;
 
 // True when the rational integrator can run this case: friction, gx, gv >= 0 for every vehicle
-// (the diagonal dominance of the solves), for a profile gx > 0 (e_p exists), and no disturbance
+// (the diagonal dominance of the solves), and no disturbance
 // with a time-dependent force (RationalDisturbanceForcing). Every scenario of both topologies
 // qualifies with the paper's gains.
 bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scenario);
@@ -68,17 +78,6 @@ bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scen
 const Disturbance* RationalDisturbanceForcing(const PlatoonParams& params,
                                               const Scenario& scenario);
 
-// On a leader segment with acceleration a0 the method integrates u about the steady errors
-// e_p (gx_i (Lx e_p)_i = a_i a0), and the user's errors are y = (leader) - u - e_p: every value
-// carries the rounding of e_p, about eps |e_p|. For rho_x > 1/2, |e_p| grows geometrically
-// with N (|Lx^-1 1| ~ 1e10 at N = 28, rho_x = 0.69) while the errors themselves stay moderate,
-// so the result would be a small difference of huge numbers. RationalSteadyOffset() is
-// max_i |e_p,i| over the scenario's segments (0 without leader acceleration);
-// RationalIntegratorAccurate() requires kRationalOffsetRounding * that <= atol. auto takes
-// dopri5 otherwise, and the rational integrator, when asked for, refuses the case.
-inline constexpr double kRationalOffsetRounding = 64.0 * 2.220446049250313e-16;
-double RationalSteadyOffset(const PlatoonParams& params, const Scenario& scenario);
-//
 // A path that is both strongly non-normal and has an unstable symbol (model/symbol.h): its
 // pseudospectra reach into the right half plane, and the rounding of the method's implicit
 // solves and power combinations (about 1e-14 of the state per step, against 1e-16 for dopri5)

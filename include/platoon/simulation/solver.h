@@ -33,6 +33,13 @@ struct SolverOptions {
   double divergence_bound = 0.0;
   std::int64_t max_steps = 100'000'000;
   Integrator integrator = Integrator::kAuto;
+  // Integrate only the vehicles the motion has reached (active_window.h, stepper.h); false
+  // integrates every vehicle throughout (the reference the window is tested against).
+  bool active_window = true;
+  // The rational method's solves on the path with the accumulation fused into the sweeps
+  // (ErrorDynamics::SolvePath); false runs them as separate passes, bitwise the same: the
+  // reference that bench_large compares against. Not a user option.
+  bool fuse_passes = true;
 
   void Validate() const;
   double EffectiveBound(const PlatoonParams& params) const;
@@ -44,6 +51,8 @@ struct SolverStats {
   std::int64_t rejected_steps = 0;              // steps rejected by the error control
   std::int64_t rhs_evaluations = 0;             // applications of the right-hand side (or of M)
   std::int64_t linear_solves = 0;               // tridiagonal solves (rational integrator only)
+  std::int64_t window_vehicles = 0;             // the active window's size at the end
+  std::int64_t window_rows = 0;                 // sum over accepted steps of the window's size
   double wall_seconds = 0.0;
 };
 
