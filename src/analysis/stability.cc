@@ -12,12 +12,12 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "line_fit.h"
 #include "platoon/analysis/wave_speeds.h"
 #include "platoon/common/validation.h"
 #include "platoon/model/scenario.h"
 #include "platoon/model/system_matrix.h"
 #include "platoon/simulation/simulator.h"
-#include "line_fit.h"
 
 namespace platoon {
 namespace {
@@ -83,7 +83,6 @@ std::string Verdict(const PlatoonParams& p, const StabilityConditions& c) {
   }
   return text;
 }
-
 
 // Records max_t |z_0(t) - z_N(t)| over the run, at each step's end and, because the extreme
 // of an oscillation falls inside a step, at three interior points of the dense output.

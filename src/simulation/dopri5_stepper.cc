@@ -174,8 +174,8 @@ class Dopri5DenseStep final : public DenseStep {
     boost::iterator_range<double*> out(z, z + m_);
     if (t >= t1_ || t <= t0_) {
       const State& from = t >= t1_ ? y1_ : y0_;
-      const_cast<Dopri5&>(stepper_).algebra().for_each2(
-          out, from, [](double& o, double in) { o = in; });
+      const_cast<Dopri5&>(stepper_).algebra().for_each2(out, from,
+                                                        [](double& o, double in) { o = in; });
       z[0] = from[0];
     } else {
       stepper_.calc_state(t, out, y0_, f0_, t0_, y1_, f1_, t1_);
@@ -206,8 +206,7 @@ class Dopri5DenseStep final : public DenseStep {
 
 class Dopri5Stepper final : public Stepper {
  public:
-  Dopri5Stepper(const PlatoonParams& params, const Scenario& scenario,
-                const SolverOptions& options)
+  Dopri5Stepper(const PlatoonParams& params, const Scenario& scenario, const SolverOptions& options)
       : relative_(RelativeScenario(scenario)),
         rhs_(params, relative_),
         m_(params.vehicles()),

@@ -138,9 +138,11 @@ PLATOON_RHS_CLONES void PlatoonRhs::EvaluateRows(const double* __restrict y,
   const std::int64_t lo = std::max<std::int64_t>(first, c.ring() ? 1 : 2);
   const std::int64_t hi = std::min<std::int64_t>(last, n - 1);
   if (lo <= hi) {
-    c.ForInterior(lo, hi,
-                  [&](std::int64_t a, std::int64_t b, const auto& rows)
-                      __attribute__((always_inline)) { Interior(rows, a, b, third, z, v, w, out); });
+    c.ForInterior(
+        lo,
+        hi, [&](std::int64_t a, std::int64_t b, const auto& rows) __attribute__((always_inline)) {
+          Interior(rows, a, b, third, z, v, w, out);
+        });
   }
   // Leader coupling: the z_0 term of every follower row, W (gx_i z_0 + gv_i z_0'), after all
   // rows are written.

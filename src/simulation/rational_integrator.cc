@@ -4,8 +4,8 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
-#include <cstdlib>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <numbers>
 #include <optional>
@@ -194,10 +194,9 @@ class ErrorDynamics {
           return Coupling::RowTerms{third ? 1.0 + s * r.friction : 1.0, beta * r.gx, delta * r.gv};
         },
         rows_.sub.data(), rows_.diag.data(), rows_.sup.data());
-    const bool ok = ring_ ? ring_lu_.Factor(rows_.sub.data(), rows_.diag.data(),
-                                            rows_.sup.data(), m_)
-                          : path_lu_.Factor(rows_.sub.data(), rows_.diag.data(),
-                                            rows_.sup.data(), hi - lo + 1);
+    const bool ok =
+        ring_ ? ring_lu_.Factor(rows_.sub.data(), rows_.diag.data(), rows_.sup.data(), m_)
+              : path_lu_.Factor(rows_.sub.data(), rows_.diag.data(), rows_.sup.data(), hi - lo + 1);
     // The solvers cannot fail on these matrices (RationalIntegratorApplies guarantees the
     // non-negative couplings); a failure is a broken invariant.
     if (!ok) throw std::logic_error("rational integrator: a tridiagonal pivot vanished");
@@ -228,8 +227,7 @@ class ErrorDynamics {
     // r, no temporaries, on the hottest loop of the method.
     const auto q = [&](std::int64_t k) { return r1[k] + s * r2[k]; };
     // Row i with its coupling row and left and right neighbours (ir < 0: none).
-    const auto row = [&](const CouplingRow& cr, std::int64_t i, std::int64_t il,
-                         std::int64_t ir) {
+    const auto row = [&](const CouplingRow& cr, std::int64_t i, std::int64_t il, std::int64_t ir) {
       const double sgx = s * cr.gx, sgv = s * cr.gv;
       if (ir < 0) {
         return third ? r3[i] - sgx * (cr.x.diag * q(i) - cr.x.left * q(il)) -
@@ -247,15 +245,16 @@ class ErrorDynamics {
           for (std::int64_t i = a; i <= b; ++i) {
             const CouplingRow cr = rows(i);
             const double sgx = s * cr.gx, sgv = s * cr.gv;
-            out[i] = r3[i] - sgx * (cr.x.diag * q(i) - cr.x.left * q(i - 1) - cr.x.right * q(i + 1)) -
+            out[i] = r3[i] -
+                     sgx * (cr.x.diag * q(i) - cr.x.left * q(i - 1) - cr.x.right * q(i + 1)) -
                      sgv * (cr.v.diag * r2[i] - cr.v.left * r2[i - 1] - cr.v.right * r2[i + 1]);
           }
         } else {
           for (std::int64_t i = a; i <= b; ++i) {
             const CouplingRow cr = rows(i);
             const double sgx = s * cr.gx;
-            out[i] = r2[i] -
-                     sgx * (cr.x.diag * r1[i] - cr.x.left * r1[i - 1] - cr.x.right * r1[i + 1]);
+            out[i] =
+                r2[i] - sgx * (cr.x.diag * r1[i] - cr.x.left * r1[i - 1] - cr.x.right * r1[i + 1]);
           }
         }
       });
@@ -299,9 +298,7 @@ class ErrorDynamics {
     double* x1 = x;
     double* x2 = x + m;
     double* out = third ? x + 2 * m : x2;
-    const auto q = [&](std::int64_t k) __attribute__((always_inline)) {
-      return r1[k] + s * r2[k];
-    };
+    const auto q = [&](std::int64_t k) __attribute__((always_inline)) { return r1[k] + s * r2[k]; };
     const Coupling::Neighbours* tail = nullptr;
     for (const Coupling::Neighbours& b : coupling().BoundaryRows()) tail = &b;  // row N
     const bool errors = errors_;
@@ -333,7 +330,7 @@ class ErrorDynamics {
     };
     // AddForcing's term and the ghosts' terms of Solve(), or AddDrive's, in its order.
     const auto finish = [&](double value, std::int64_t i, const CouplingRow& row)
-                            __attribute__((always_inline)) {
+        __attribute__((always_inline)) {
       if (!errors) {
         if (drive && i == 1) {
           value += s * ((row.gx * row.x.left) * c.z + (row.gv * row.v.left) * c.v);
@@ -354,22 +351,21 @@ class ErrorDynamics {
             if (i > last) {  // the tail row N
               const CouplingRow& t = tail->row;
               const double sgx = s * t.gx, sgv = s * t.gv;
-              const double value =
-                  third ? r3[i] - sgx * (t.x.diag * q(i) - t.x.left * q(i - 1)) -
-                              sgv * (t.v.diag * r2[i] - t.v.left * r2[i - 1])
-                        : r2[i] - sgx * (t.x.diag * r1[i] - t.x.left * r1[i - 1]);
+              const double value = third ? r3[i] - sgx * (t.x.diag * q(i) - t.x.left * q(i - 1)) -
+                                               sgv * (t.v.diag * r2[i] - t.v.left * r2[i - 1])
+                                         : r2[i] - sgx * (t.x.diag * r1[i] - t.x.left * r1[i - 1]);
               return finish(value, i, t);
             }
             const CouplingRow row = rows(i);
             const double sgx = s * row.gx, sgv = s * row.gv;
-            const double value =
-                third ? r3[i] -
-                            sgx * (row.x.diag * q(i) - row.x.left * q(i - 1) -
-                                   row.x.right * q(i + 1)) -
-                            sgv * (row.v.diag * r2[i] - row.v.left * r2[i - 1] -
-                                   row.v.right * r2[i + 1])
-                      : r2[i] - sgx * (row.x.diag * r1[i] - row.x.left * r1[i - 1] -
-                                       row.x.right * r1[i + 1]);
+            const double value = third
+                                     ? r3[i] -
+                                           sgx * (row.x.diag * q(i) - row.x.left * q(i - 1) -
+                                                  row.x.right * q(i + 1)) -
+                                           sgv * (row.v.diag * r2[i] - row.v.left * r2[i - 1] -
+                                                  row.v.right * r2[i + 1])
+                                     : r2[i] - sgx * (row.x.diag * r1[i] - row.x.left * r1[i - 1] -
+                                                      row.x.right * r1[i + 1]);
             return finish(value, i, row);
           };
           path_lu_.SolveFused(out + lo, rhs, back);
@@ -412,7 +408,7 @@ struct Frame {
   std::array<double, 3> mean0{};       // ring: the mean of z, z', z'' at t = base
   double base = 0.0;                   // ring: the start of the segment (a jump moves the mean)
 
-  bool errors = true;                  // path: the error frame (else relative to the far field)
+  bool errors = true;  // path: the error frame (else relative to the far field)
 
   double Sign() const { return ring || !errors ? 1.0 : -1.0; }
   double Offset(double t, int block) const {
@@ -507,8 +503,8 @@ class RationalDenseStep final : public DenseStep {
     // The derivatives of x are f's block 0 and, since M's first block row is [0 I 0],
     // the second derivatives are f's block 1.
     const std::int64_t m = dynamics_.vehicles();
-    Interpolate(t, 0, d_.x0->data(), d_.f0->data(), d_.f0->data() + m, d_.x1->data(),
-                d_.f1->data(), d_.f1->data() + m, z);
+    Interpolate(t, 0, d_.x0->data(), d_.f0->data(), d_.f0->data() + m, d_.x1->data(), d_.f1->data(),
+                d_.f1->data() + m, z);
     if (!frame_.ring) z[0] = scenario_.Leader(t).z;
   }
 
@@ -518,16 +514,14 @@ class RationalDenseStep final : public DenseStep {
       // u'' = M u' + B C' (C' = (z_0', z_0'', 0) on a segment: no forcing); f's ghosts hold
       // the far value C'.
       const VehicleRange rows = DynamicRows(window_, frame_.ring, params_.n);
-      dynamics_.Apply(d_.f0->data(), d_.g0->data(), rows.first, rows.last,
-                      {d_.c0.v, d_.c0.a, 0.0});
-      dynamics_.Apply(d_.f1->data(), d_.g1->data(), rows.first, rows.last,
-                      {d_.c1.v, d_.c1.a, 0.0});
+      dynamics_.Apply(d_.f0->data(), d_.g0->data(), rows.first, rows.last, {d_.c0.v, d_.c0.a, 0.0});
+      dynamics_.Apply(d_.f1->data(), d_.g1->data(), rows.first, rows.last, {d_.c1.v, d_.c1.a, 0.0});
       second_derivatives_ = true;
     }
     for (int b = 0; b < params_.order; ++b) {
       const std::int64_t o = b * m;
-      Interpolate(t, b, d_.x0->data() + o, d_.f0->data() + o, d_.g0->data() + o,
-                  d_.x1->data() + o, d_.f1->data() + o, d_.g1->data() + o, y + o);
+      Interpolate(t, b, d_.x0->data() + o, d_.f0->data() + o, d_.g0->data() + o, d_.x1->data() + o,
+                  d_.f1->data() + o, d_.g1->data() + o, y + o);
     }
     if (!frame_.ring) {
       const LeaderState leader = scenario_.Leader(t);
@@ -551,8 +545,8 @@ class RationalDenseStep final : public DenseStep {
     const double sign = frame_.Sign();
     for (const VehicleRange& r : window_.ranges()) {
       for (std::int64_t i = r.first; i <= r.last; ++i) {
-        out[i] = offset + sign * (w0 * p0[i] + w1 * d0[i] + w2 * dd0[i] + w3 * p1[i] +
-                                  w4 * d1[i] + w5 * dd1[i]);
+        out[i] = offset + sign * (w0 * p0[i] + w1 * d0[i] + w2 * dd0[i] + w3 * p1[i] + w4 * d1[i] +
+                                  w5 * dd1[i]);
       }
     }
   }
@@ -602,9 +596,8 @@ double ErrorNorm(const ActiveWindow& window, std::int64_t m, int blocks, bool er
     const double q0 = errors ? 0.0 : now.Block(blk), q1 = errors ? 0.0 : then.Block(blk);
     for (const VehicleRange& r : window.ranges()) {
       for (std::int64_t k = blk * m + r.first; k <= blk * m + r.last; ++k) {
-        const double scale =
-            options.atol +
-            options.rtol * std::max(std::abs(q0 + sign * x[k]), std::abs(q1 + sign * next[k]));
+        const double scale = options.atol + options.rtol * std::max(std::abs(q0 + sign * x[k]),
+                                                                    std::abs(q1 + sign * next[k]));
         const double e = std::abs(estimate[k]) / scale;
         worst = e > worst ? e : worst;
         finite &= e <= HUGE_VAL;
@@ -645,6 +638,44 @@ bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scen
     if (!(v.friction >= 0 && v.gx >= 0 && v.gv >= 0)) return false;
   }
   return true;
+}
+
+double RationalSteadyOffset(const PlatoonParams& params, const Scenario& scenario) {
+  params.Validate();
+  scenario.Validate(params);
+  if (params.topology == Topology::kCircular || scenario.kind != ScenarioKind::kProfile ||
+      !RationalIntegratorApplies(params, scenario)) {
+    return 0.0;
+  }
+  double max_a0 = 0.0;
+  for (const ProfilePoint& point : scenario.profile)
+    max_a0 = std::max(max_a0, std::abs(scenario.Leader(point.t).a));
+  if (max_a0 == 0.0) return 0.0;
+  // e_p is linear in a0: (Lx e_p)_i = b_i / gx_i with b_i = a_i (order 3) or 1 (order 2).
+  // Lx on the followers is an irreducibly diagonally dominant M-matrix, so Thomas needs no
+  // pivoting; for rho_x > 1/2 its last pivot is about ((1 - rho_x) / rho_x)^N and may round
+  // to zero, when the offsets are beyond 1 / eps.
+  const Coupling coupling(params);
+  const std::int64_t n = params.n;
+  linalg::TridiagonalRows<double> rows;
+  rows.Resize(n);
+  coupling.AssembleRows(
+      1, n,
+      [](const CouplingRow&) {
+        return Coupling::RowTerms{0.0, 1.0, 0.0};
+      },
+      rows.sub.data(), rows.diag.data(), rows.sup.data());
+  linalg::ThomasLu<double> lu;
+  if (!lu.Factor(rows.sub.data(), rows.diag.data(), rows.sup.data(), n)) return HUGE_VAL;
+  std::vector<double> ep(static_cast<std::size_t>(n));
+  for (std::int64_t i = 1; i <= n; ++i) {
+    const CouplingRow r = coupling.row(i);
+    ep[static_cast<std::size_t>(i - 1)] = (params.order == 3 ? r.friction : 1.0) / r.gx;
+  }
+  lu.Solve(ep.data());
+  double worst = 0.0;
+  for (double e : ep) worst = std::max(worst, std::abs(e));
+  return std::isfinite(worst) ? worst * max_a0 : HUGE_VAL;
 }
 
 double RationalSymbolAbscissa(const PlatoonParams& params) {
@@ -700,31 +731,35 @@ bool RationalNonNormalUnstable(const PlatoonParams& params) {
 
 bool RationalIntegratorAccurate(const PlatoonParams& params, const Scenario& scenario,
                                 const SolverOptions& options) {
-  (void)scenario;
-  (void)options;
-  return !RationalNonNormalUnstable(params);
+  if (RationalNonNormalUnstable(params)) return false;
+  return kRationalOffsetRounding * RationalSteadyOffset(params, scenario) <= options.atol;
 }
 
 namespace {
 
 // The rational method behind the driver's Stepper interface. The state it integrates is x of
-// the Frame; state() and the dense steps show the user's y.
+// the Frame (relative or error frame on the path); state() and the dense steps show the
+// user's y.
 //
-// The active window (path): x is zero wherever the motion has not arrived, but each implicit
-// solve spreads values along the whole platoon, decaying geometrically away from the window
-// (T(s) is a diagonally dominant M-matrix). The window's solves cut the rows beyond it off
-// (x = 0 there). What that changes is bounded by the cut-off coupling: with T_W the window's
-// block, the full solution x differs on the window by T_W^{-1} T_{W,out} x_out, so
+// The active window (path): x is its far value wherever the motion has not arrived (zero in
+// the relative frame), but each implicit solve spreads values along the whole platoon,
+// decaying geometrically away from the window (T(s) is a diagonally dominant M-matrix). The
+// window's solves cut the rows beyond it off (x = far value there). What that changes is bounded by
+// the cut-off coupling: with T_W the window's block, the full solution x differs on the window by
+// T_W^{-1} T_{W,out} x_out, so
 //   |delta x_top| <= |T_{hi,hi+1}| |x_top(hi + 1)| / min alpha_i,  alpha_i >= 1,
 // and the lower blocks (x2 = r2 + s x_top, x1 = r1 + s x2) by s and s^2 times that; beyond
 // the window the full solution decays, so |x_top(hi + 1)| is at most the computed edge value
 // (which the cut moves by about half of it). Each step monitors
-//   max(1, s^(order-1)) |T_{hi,hi+1}| max |x_top| over the two edge rows
-// (likewise at the lower edge) for every solve, and grows the window and repeats the step
-// until it is at most kWindowTruncation atol / sum_j |c_j|: the step's result then moves by
-// less than kWindowTruncation atol, well inside its own error control. After every step the
-// window keeps a margin (which doubles whenever a step had to repeat) beyond the last vehicle
-// whose state exceeds that level.
+//   max(1, s^(order-1)) |T_{hi,hi+1}| max |x_top - far| over the two edge rows
+// (likewise at the lower edge; far is the far value, zero in the relative frame) for every
+// solve, and grows the window and repeats the step until it is at most
+// kWindowTruncation (atol + rtol |far|) / sum_j |c_j|: the step's result then moves by less
+// than kWindowTruncation of the error control's scale there, well inside its own tolerance.
+// In the error frame the edge rows hold values of the size of the far value, whose rounding
+// in the solve (about 16 eps |T_{hi,hi+1}| |far|) the full run has too; the monitor does not
+// act below it. After every step the window keeps a margin (which doubles whenever a step had
+// to repeat) beyond the last vehicle whose state differs from the far field by that level.
 constexpr double kWindowTruncation = 1e-3;
 constexpr std::int64_t kInitialMargin = 32;
 
@@ -1048,8 +1083,7 @@ class RationalStepper final : public Stepper {
     double ratio = 0.0;
     const auto check = [&](double cut, std::int64_t first, std::int64_t last) {
       if (cut == 0.0) return;
-      const double limit =
-          std::max(Level(size), frame_.errors ? 16.0 * kEps * cut * size : 0.0);
+      const double limit = std::max(Level(size), frame_.errors ? 16.0 * kEps * cut * size : 0.0);
       for (std::int64_t i = first; i <= last; ++i)
         ratio = std::max(ratio, lift * cut * std::abs(top[i] - far) / limit);
     };
@@ -1146,6 +1180,16 @@ std::unique_ptr<Stepper> MakeRationalStepper(const PlatoonParams& params, const 
                              "\"dopri5\"",
                              RationalNonNormality(params), kNonNormalDecades,
                              FormatNumber(RationalSymbolAbscissa(params))));
+  }
+  if (!RationalIntegratorAccurate(params, scenario, options)) {
+    const double offset = RationalSteadyOffset(params, scenario);
+    ThrowInvalid("integrator", "\"rational\"",
+                 fmt::format("cannot meet atol = {}: under the leader's acceleration the steady "
+                             "spacing errors reach {} m, so the path amplifies the method's "
+                             "rounding to about {} m (rho_x > 1/2 makes them grow "
+                             "geometrically with N); use \"dopri5\"",
+                             FormatNumber(options.atol), FormatNumber(offset),
+                             FormatNumber(kRationalOffsetRounding * offset)));
   }
   return std::make_unique<RationalStepper>(params, scenario, options);
 }

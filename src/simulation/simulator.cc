@@ -22,9 +22,7 @@ double MaxSpacingError(const PlatoonParams& params, const Scenario& scenario,
   const double* y = step.window_end_state();
   const ActiveWindow& window = step.window();
   const bool path = params.topology == Topology::kPath;
-  const double z0 = path                ? scenario.Leader(t).z
-                    : window.Contains(0) ? y[0]
-                                         : step.far_field().z(t);
+  const double z0 = path ? scenario.Leader(t).z : window.Contains(0) ? y[0] : step.far_field().z(t);
   double worst = 0.0;
   bool finite = std::isfinite(z0);
   const auto add = [&](double z) {

@@ -192,11 +192,11 @@ TEST(RationalIntegratorTest, SameInputGivesBitwiseSameOutput) {
 namespace platoon {
 namespace {
 
-// A profile on a path with rho_x > 1/2: the steady errors under the leader's acceleration
-// grow geometrically with N (|Lx^-1 1| ~ 1e7 here), and a frame about them gave e_25 =
-// 0.000194 instead of -2.0716. The relative frame with the leader's clock needs no steady
-// errors: the rational method agrees with the segment-wise matrix exponential, as dopri5 does.
-TEST(RationalIntegratorTest, ProfileWithLargeSteadyOffsetIsAccurate) {
+// A profile on a path with rho_x > 1/2: the steady errors under the leader's acceleration grow
+// geometrically with N, and the path amplifies the rational method's rounding alike (a frame
+// about the steady errors gave e_25 = 0.000194 instead of -2.0716 here). auto takes dopri5,
+// which agrees with the segment-wise matrix exponential; the rational integrator refuses.
+TEST(RationalIntegratorTest, ProfileWithLargeSteadyOffsetUsesTheReference) {
   PlatoonParams p;
   p.n = 48;
   p.order = 2;
@@ -209,20 +209,27 @@ TEST(RationalIntegratorTest, ProfileWithLargeSteadyOffsetIsAccurate) {
   s.profile = {{0.0, -0.183}, {48.35, -1.936}};
   SolverOptions opt;
   opt.rtol = opt.atol = 1e-10;
-  EXPECT_TRUE(RationalIntegratorAccurate(p, s, opt));
+  EXPECT_GT(RationalSteadyOffset(p, s), 1e6);
+  EXPECT_FALSE(RationalIntegratorAccurate(p, s, opt));
+  const auto samples = testing::Sample(p, s, {0.0, 10.69}, opt);
+  ASSERT_EQ(samples.result.status, SimulationStatus::kCompleted);
+  EXPECT_EQ(samples.result.stats.integrator, Integrator::kDopri5);
   // Order 2 with constant leader acceleration a0 on [0, 48.35), carried exactly by the matrix
   // exponential.
   const Eigen::VectorXd y = testing::ReferenceState(p, s, 10.69);
   const double e25 = y[0] - y[25];
   EXPECT_NEAR(e25, -2.0716, 1e-4);
-  for (const Integrator integrator : {Integrator::kAuto, Integrator::kRational, Integrator::kDopri5}) {
-    opt.integrator = integrator;
-    const auto samples = testing::Sample(p, s, {0.0, 10.69}, opt);
-    ASSERT_EQ(samples.result.status, SimulationStatus::kCompleted);
-    EXPECT_EQ(samples.result.stats.integrator,
-              integrator == Integrator::kDopri5 ? Integrator::kDopri5 : Integrator::kRational);
-    EXPECT_NEAR(samples.z[1][0] - samples.z[1][25], e25, 1e-8) << IntegratorName(integrator);
-  }
+  EXPECT_NEAR(samples.z[1][0] - samples.z[1][25], e25, 1e-8);
+  opt.integrator = Integrator::kRational;
+  NullObserver null;
+  EXPECT_THROW(Simulate(p, s, 10.69, opt, null), std::invalid_argument);
+  // The paper's braking manoeuvre keeps the rational method: its offsets are moderate.
+  PlatoonParams paper;
+  paper.n = 100;
+  Scenario braking;
+  braking.kind = ScenarioKind::kProfile;
+  braking.profile = {{0, 25}, {30, 25}, {40, 15}, {200, 15}, {220, 25}};
+  EXPECT_TRUE(RationalIntegratorAccurate(paper, braking, SolverOptions{}));
 }
 
 }  // namespace

@@ -165,7 +165,7 @@ class Coupling {
       const double *xl, *xd, *xr, *vl, *vd, *vr, *friction;
     };
     Products products() const {
-      return {arrays->kxl.data(), arrays->kxd.data(), arrays->kxr.data(), arrays->kvl.data(),
+      return {arrays->kxl.data(), arrays->kxd.data(), arrays->kxr.data(),     arrays->kvl.data(),
               arrays->kvd.data(), arrays->kvr.data(), arrays->friction.data()};
     }
   };

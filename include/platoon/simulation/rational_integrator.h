@@ -1,18 +1,21 @@
 #pragma once
-// An L-stable integrator of order 6 for the linear dynamics of the platoon (the state relative
-// to the far field on the path, the deviations from the mean on the ring), exact up to its
-// error control and
-// much faster than an explicit method on this problem.
+// An L-stable integrator of order 6 for the linear dynamics of the platoon, exact up to its
+// error control and much faster than an explicit method on this problem.
 //
-// Why: the dynamics are linear. On the path the method integrates the relative state x = y - F
-// (F the far field's uniform motion, active_window.h: zero where the motion has not arrived)
-// together with the leader's state C = (z_0, z_0', z_0''), which obeys C' = A C with A
-// nilpotent while the leader's acceleration is constant (all of a leader step or an initial
-// displacement, each segment of a velocity profile) and drives row 1 (every row under leader
-// coupling) through the leader column B of Lx and Lv:
-//   (x, C)' = [[M, B], [0, A]] (x, C),  M x = (x', x'', -a x'' - gx Lx x - gv Lv x')
-// (eq. overallSystemPath; order 2 without the friction block). On the ring x is the state
-// minus the members' mean motion (known in closed form), and x' = M x.
+// Why: the dynamics are linear. On the path the leader's state C = (z_0, z_0', z_0'') obeys
+// C' = A C with A nilpotent while its acceleration is constant (all of a leader step or an
+// initial displacement, each segment of a velocity profile), and the method integrates the
+// augmented system (u, C)' = [[M, B], [0, A]] (u, C), which is linear and homogeneous:
+//  - the error frame: u = (e, e'[, e'']), the spacing errors e_i = z_0 - z_i, with
+//    M u = (u', u'', -a u'' - gx Lx u - gv Lv u') (eq. overallSystemPath in error form; order 2
+//    without the friction block) and B C = a_i z_0'' in e''' (z_0'' in e'' for order 2);
+//  - the relative frame, while part of the platoon is in the far field (active_window.h):
+//    x = y - F, exactly zero where the motion has not arrived, driven by the leader through
+//    row 1's leader column of Lx and Lv. Once the active window holds every vehicle the error
+//    frame takes over: its values stay small however far the leader has gone.
+// No steady errors under the leader's acceleration are needed (they grow geometrically with N
+// for rho_x > 1/2). On the ring u is the state minus the members' mean motion (known in closed
+// form), and u' = M u.
 // Explicit Runge-Kutta methods (dopri5) are held to h ~ 0.65 s by the oscillatory modes with
 // |nu| ~ 4.5, while the transient lasts ~10^4 s.
 //
@@ -23,21 +26,22 @@
 // R(z) - e^z = O(z^7) (order 6), R(inf) = 0 and |R(z)| <= 1 for Re z <= 0 (L-stability).
 // Applying it needs the powers W^j y, W = (I - gamma h M)^{-1}: six solves with one matrix
 // (on the path of the augmented matrix: the leader's block is solved in closed form and adds
-// s B C to row 1). Eliminating x and x' reduces each solve to one tridiagonal system of size N,
+// s B C). Eliminating e and e' reduces each solve to one tridiagonal system of size N,
 //   (alpha I + beta Lx + delta Lv) u = r,  alpha > 0,
 // strictly diagonally dominant (Lx, Lv have zero row sums), so Thomas' algorithm without
 // pivoting is stable (on the ring, the circulant via Sherman-Morrison); a step costs O(N).
 // Active window (path, SolverOptions::active_window): only the vehicles the motion has reached,
-// with the rows beyond cut off; the cut is monitored on every solve and kept below 1e-3 atol
-// of the step's result (the bound is stated at the stepper, rational_integrator.cc).
+// with the rows beyond cut off (their far value in the error frame); the cut is monitored on
+// every solve and kept below 1e-3 of the error control's scale of the step's result (the bound
+// is stated at the stepper, rational_integrator.cc).
 // Error estimate: the local error's leading term C_7 (hM)^7 y, evaluated as
 // C_7 gamma^-7 (W - I)^7 y (one more solve), which equals it to leading order and stays
 // bounded on stiff modes; its round-off floor is about 1e-14 max|y|, so tolerances below about
 // 1e-11 cost many more steps (dopri5 is the better choice there). Dense output: on each step every
 // component is the quintic Hermite interpolant of its value, first and second derivative at both
-// ends (the first derivative is M y, and for x the derivatives x', x'' are state components).
+// ends (the first derivative is M y, and the derivatives of positions are state components).
 // The tolerances apply to the spacing errors e_i = z_0 - z_i and their derivatives on the path
-// (e = C - x), to the deviations from the mean on the ring.
+// (in the relative frame e = C - x), to the deviations from the mean on the ring.
 
 #include <array>
 #include <complex>
@@ -78,6 +82,20 @@ bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scen
 const Disturbance* RationalDisturbanceForcing(const PlatoonParams& params,
                                               const Scenario& scenario);
 
+// Under a constant leader acceleration a0 the spacing errors head for their steady value e_p
+// (gx_i (Lx e_p)_i = a_i a0): |e_p| / |a0| measures how much the path amplifies a constant
+// forcing along the platoon, and for rho_x > 1/2 it grows geometrically with N (|Lx^-1 1| ~
+// 1e10 at N = 28, rho_x = 0.69). The method's rounding, about 1e-14 of the state per step
+// (against 1e-16 for dopri5), is amplified alike: measured, a profile on N = 38, rho_x = 0.65
+// (|e_p| ~ 1e10) was off by 2e-6 to 8e-6 of the state at every tolerance from 1e-8 to 1e-11,
+// with and without the active window, where dopri5 converged. RationalSteadyOffset() is
+// max_i |e_p,i| over the scenario's segments (0 without leader acceleration);
+// RationalIntegratorAccurate() requires kRationalOffsetRounding * that <= atol. auto takes
+// dopri5 otherwise, and the rational integrator, when asked for, refuses the case. (The rule
+// is conservative for rho_x = 1/2, where |e_p| grows like N^2 without that amplification.)
+inline constexpr double kRationalOffsetRounding = 64.0 * 2.220446049250313e-16;
+double RationalSteadyOffset(const PlatoonParams& params, const Scenario& scenario);
+//
 // A path that is both strongly non-normal and has an unstable symbol (model/symbol.h): its
 // pseudospectra reach into the right half plane, and the rounding of the method's implicit
 // solves and power combinations (about 1e-14 of the state per step, against 1e-16 for dopri5)
