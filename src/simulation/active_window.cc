@@ -114,19 +114,36 @@ bool LeaderDrives(const Scenario& relative) {
   return true;
 }
 
-ActiveWindow InitialSupport(const PlatoonParams& params, const std::vector<double>& y0) {
+ActiveWindow InitialSupport(const PlatoonParams& params, const std::vector<double>& y0,
+                            FarField far, std::int64_t margin) {
   const std::int64_t m = params.vehicles();
   ActiveWindow window(m, params.topology == Topology::kCircular);
-  const auto blocks = static_cast<std::int64_t>(y0.size()) / m;
+  const auto blocks = static_cast<int>(static_cast<std::int64_t>(y0.size()) / m);
   for (std::int64_t i = 0; i < m; ++i) {
-    for (std::int64_t b = 0; b < blocks; ++b) {
-      if (y0[static_cast<std::size_t>(b * m + i)] != 0.0) {
+    for (int b = 0; b < blocks; ++b) {
+      if (y0[static_cast<std::size_t>(b * m + i)] != far.Block(b, 0.0)) {
         window.Cover(i, 0);
         break;
       }
     }
   }
+  const VehicleRange extent = window.Extent([](std::int64_t) { return true; });
+  if (extent.first >= 0) {
+    window.Cover(extent.first, margin);
+    window.Cover(extent.last, margin);
+  }
   return window;
+}
+
+void FillFarField(const ActiveWindow& window, FarField far, double t, int blocks, double* y) {
+  const std::int64_t m = window.vehicles();
+  const std::int64_t lowest = window.cyclic() ? 0 : 1;
+  for (const VehicleRange& r : window.outside()) {
+    const std::int64_t first = std::max(r.first, lowest);
+    for (int b = 0; b < blocks; ++b) {
+      std::fill(y + b * m + first, y + b * m + std::max(first, r.last + 1), far.Block(b, t));
+    }
+  }
 }
 
 }  // namespace platoon

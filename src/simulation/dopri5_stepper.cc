@@ -217,6 +217,7 @@ class Dopri5Stepper final : public Stepper {
                     odeint::default_step_adjuster<double, double>(),
                     Dopri5(WindowAlgebra{&m_, &window_})),
         y_(relative_.InitialState(params)),
+        user_y_(scenario.InitialState(params)),
         f_(y_.size()),
         y_new_(y_.size()),
         f_new_(y_.size()),
@@ -227,23 +228,8 @@ class Dopri5Stepper final : public Stepper {
     frame_.path = path_;
     const bool driven = path_ && LeaderDrives(relative_);
     if (options.active_window && !(driven && params.leader_coupling != 0.0)) {
-      window_ = InitialSupport(params, y_);
-      const VehicleRange s = window_.Extent([](std::int64_t) { return true; });
-      if (s.first >= 0) {
-        window_.Cover(s.first, kMargin);
-        window_.Cover(s.last, kMargin);
-      }
+      window_ = InitialSupport(params, y_, FarField{}, kMargin);
       if (driven) window_.Cover(0, kMargin + 1);
-    }
-    user_y_ = y_;
-    frame_.ToUser(0.0, m_, params.order, user_y_.data());
-    if (frame_.far.velocity != 0.0 && !window_.full()) {
-      for (const VehicleRange& r : window_.outside()) {
-        for (int b = 0; b < 2; ++b) {
-          for (std::int64_t i = std::max<std::int64_t>(r.first, path_ ? 1 : 0); i <= r.last; ++i)
-            user_y_[b * m_ + i] = frame_.far.Block(b, 0.0);
-        }
-      }
     }
   }
 
@@ -320,8 +306,9 @@ class Dopri5Stepper final : public Stepper {
   ActiveWindow window_;
   Frame frame_;
   Controlled controlled_;
-  State y_, f_, y_new_, f_new_;
-  State user_y_;           // the user's initial state
+  State y_;
+  State user_y_;  // the user's initial state
+  State f_, y_new_, f_new_;
   Dopri5DenseStep dense_;  // refers to the buffers above, which swap but never move
   std::int64_t evaluations_ = 0;
 };

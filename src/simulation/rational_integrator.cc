@@ -206,6 +206,55 @@ class ErrorDynamics {
   double cut_below() const { return !ring_ && lo_ > 1 ? rows_.sub.front() : 0.0; }
   double cut_above() const { return !ring_ && hi_ < n_ ? rows_.sup.back() : 0.0; }
 
+  // The blocks of a solve's right-hand side r = (r1, r2[, r3]) and solution x, and row i of
+  // the reduced right-hand side that T(s) solves for:
+  //   order 3: r3 - s Gx Lx (r1 + s r2) - s Gv Lv r2,   order 2: r2 - s Gx Lx r1,
+  // with the row's neighbours il and ir (Tail: the path's last row, no right neighbour). Formed
+  // here rather than with PlatoonRhs: one pass over r, no temporaries, on the hottest loop of
+  // the method; Solve() and SolvePath() share it, so they round alike.
+  struct Blocks {
+    const double* __restrict r1;
+    const double* __restrict r2;
+    const double* __restrict r3;
+    double* __restrict x1;
+    double* __restrict x2;
+    double* __restrict out;  // the block T(s) solves for: x3 (order 3) or x2 (order 2)
+    double s;
+    double q(std::int64_t k) const { return r1[k] + s * r2[k]; }
+    template <bool kThird>
+    [[gnu::always_inline]] double Row(const CouplingRow& c, std::int64_t i, std::int64_t il,
+                                      std::int64_t ir) const {
+      const double sgx = s * c.gx, sgv = s * c.gv;
+      if constexpr (kThird) {
+        return r3[i] - sgx * (c.x.diag * q(i) - c.x.left * q(il) - c.x.right * q(ir)) -
+               sgv * (c.v.diag * r2[i] - c.v.left * r2[il] - c.v.right * r2[ir]);
+      } else {
+        return r2[i] - sgx * (c.x.diag * r1[i] - c.x.left * r1[il] - c.x.right * r1[ir]);
+      }
+    }
+    template <bool kThird>
+    [[gnu::always_inline]] double Tail(const CouplingRow& c, std::int64_t i,
+                                       std::int64_t il) const {
+      const double sgx = s * c.gx, sgv = s * c.gv;
+      if constexpr (kThird) {
+        return r3[i] - sgx * (c.x.diag * q(i) - c.x.left * q(il)) -
+               sgv * (c.v.diag * r2[i] - c.v.left * r2[il]);
+      } else {
+        return r2[i] - sgx * (c.x.diag * r1[i] - c.x.left * r1[il]);
+      }
+    }
+    double Boundary(bool third, const Coupling::Neighbours& b) const {
+      if (b.right < 0)
+        return third ? Tail<true>(b.row, b.i, b.left) : Tail<false>(b.row, b.i, b.left);
+      return third ? Row<true>(b.row, b.i, b.left, b.right)
+                   : Row<false>(b.row, b.i, b.left, b.right);
+    }
+  };
+  Blocks SolveBlocks(const double* r, double* x) const {
+    const std::int64_t m = m_;
+    return {r, r + m, r + 2 * m, x, x + m, third_ ? x + 2 * m : x + m, s_};
+  }
+
   // u = (I - s M)^{-1} (r + s B C) on the factored rows, with s and the rows from the last
   // Factor(); r's ghosts hold its far value, and u's are set to c (the clock's power, the far
   // value of u). Order 3: with r = (r1, r2, r3) the last block solves
@@ -214,53 +263,27 @@ class ErrorDynamics {
   // x2 = r2 + s x3 and x1 = r1 + s x2 (no division by s, so small steps lose nothing).
   // Order 2: T(s) x2 = r2 + s c_a - s Gx Lx r1 - T_{hi,hi+1} c_v, x1 = r1 + s x2.
   void Solve(const double* __restrict r, double* __restrict x, Clock c) const {
-    const std::int64_t m = m_, n = n_, lo = lo_, hi = hi_;
+    const std::int64_t n = n_, lo = lo_, hi = hi_;
     const double s = s_;
     const bool third = third_;
-    const double* r1 = r;
-    const double* r2 = r + m;
-    const double* r3 = r + 2 * m;
-    double* x1 = x;
-    double* x2 = x + m;
-    double* out = third ? x + 2 * m : x2;  // the block T(s) solves for
-    // The right-hand side is fused here rather than built with PlatoonRhs: one pass over
-    // r, no temporaries, on the hottest loop of the method.
-    const auto q = [&](std::int64_t k) { return r1[k] + s * r2[k]; };
-    // Row i with its coupling row and left and right neighbours (ir < 0: none).
-    const auto row = [&](const CouplingRow& cr, std::int64_t i, std::int64_t il, std::int64_t ir) {
-      const double sgx = s * cr.gx, sgv = s * cr.gv;
-      if (ir < 0) {
-        return third ? r3[i] - sgx * (cr.x.diag * q(i) - cr.x.left * q(il)) -
-                           sgv * (cr.v.diag * r2[i] - cr.v.left * r2[il])
-                     : r2[i] - sgx * (cr.x.diag * r1[i] - cr.x.left * r1[il]);
-      }
-      return third ? r3[i] - sgx * (cr.x.diag * q(i) - cr.x.left * q(il) - cr.x.right * q(ir)) -
-                         sgv * (cr.v.diag * r2[i] - cr.v.left * r2[il] - cr.v.right * r2[ir])
-                   : r2[i] - sgx * (cr.x.diag * r1[i] - cr.x.left * r1[il] - cr.x.right * r1[ir]);
-    };
+    const Blocks k = SolveBlocks(r, x);
+    const double* __restrict r1 = k.r1;
+    const double* __restrict r2 = k.r2;
+    double* __restrict x1 = k.x1;
+    double* __restrict x2 = k.x2;
+    double* __restrict out = k.out;
     const std::int64_t first = std::max<std::int64_t>(lo, 1), last = std::min(hi, n - 1);
     if (first <= last) {
       coupling().ForInterior(first, last, [&](std::int64_t a, std::int64_t b, const auto& rows) {
         if (third) {
-          for (std::int64_t i = a; i <= b; ++i) {
-            const CouplingRow cr = rows(i);
-            const double sgx = s * cr.gx, sgv = s * cr.gv;
-            out[i] = r3[i] -
-                     sgx * (cr.x.diag * q(i) - cr.x.left * q(i - 1) - cr.x.right * q(i + 1)) -
-                     sgv * (cr.v.diag * r2[i] - cr.v.left * r2[i - 1] - cr.v.right * r2[i + 1]);
-          }
+          for (std::int64_t i = a; i <= b; ++i) out[i] = k.Row<true>(rows(i), i, i - 1, i + 1);
         } else {
-          for (std::int64_t i = a; i <= b; ++i) {
-            const CouplingRow cr = rows(i);
-            const double sgx = s * cr.gx;
-            out[i] =
-                r2[i] - sgx * (cr.x.diag * r1[i] - cr.x.left * r1[i - 1] - cr.x.right * r1[i + 1]);
-          }
+          for (std::int64_t i = a; i <= b; ++i) out[i] = k.Row<false>(rows(i), i, i - 1, i + 1);
         }
       });
     }
     for (const Coupling::Neighbours& b : coupling().BoundaryRows()) {
-      if (b.i >= lo && b.i <= hi) out[b.i] = row(b.row, b.i, b.left, b.right);
+      if (b.i >= lo && b.i <= hi) out[b.i] = k.Boundary(third, b);
     }
     if (ring_) {
       ring_lu_.Solve(out);
@@ -292,21 +315,19 @@ class ErrorDynamics {
     const std::int64_t m = m_, n = n_, lo = lo_, hi = hi_;
     const double s = s_;
     const bool third = third_;
-    const double* r1 = r;
-    const double* r2 = r + m;
-    const double* r3 = r + 2 * m;
-    double* x1 = x;
-    double* x2 = x + m;
-    double* out = third ? x + 2 * m : x2;
-    const auto q = [&](std::int64_t k) __attribute__((always_inline)) { return r1[k] + s * r2[k]; };
+    const Blocks k = SolveBlocks(r, x);
+    const double* __restrict r1 = k.r1;
+    const double* __restrict r2 = k.r2;
+    double* __restrict x1 = k.x1;
+    double* __restrict x2 = k.x2;
     const Coupling::Neighbours* tail = nullptr;
     for (const Coupling::Neighbours& b : coupling().BoundaryRows()) tail = &b;  // row N
     const bool errors = errors_;
     const double a0 = c.a, top = c.Block(top_block());
     const double below = cut_below() * top, above = cut_above() * top;
     const bool drive = c.z != 0.0 || c.v != 0.0;
-    const auto back = [&](std::int64_t k, double y) __attribute__((always_inline)) {
-      const std::int64_t i = lo + k;
+    const auto back = [&](std::int64_t j, double y) __attribute__((always_inline)) {
+      const std::int64_t i = lo + j;
       if (third) {
         x2[i] = r2[i] + s * y;
         x1[i] = r1[i] + s * x2[i];
@@ -346,29 +367,18 @@ class ErrorDynamics {
     coupling().ForInterior(
         std::max<std::int64_t>(lo, 1), std::max(last, lo),
         [&](std::int64_t, std::int64_t, const auto& rows) __attribute__((always_inline)) {
-          const auto rhs = [&](std::int64_t k) __attribute__((always_inline)) {
-            const std::int64_t i = lo + k;
+          const auto rhs = [&](std::int64_t j) __attribute__((always_inline)) {
+            const std::int64_t i = lo + j;
             if (i > last) {  // the tail row N
               const CouplingRow& t = tail->row;
-              const double sgx = s * t.gx, sgv = s * t.gv;
-              const double value = third ? r3[i] - sgx * (t.x.diag * q(i) - t.x.left * q(i - 1)) -
-                                               sgv * (t.v.diag * r2[i] - t.v.left * r2[i - 1])
-                                         : r2[i] - sgx * (t.x.diag * r1[i] - t.x.left * r1[i - 1]);
-              return finish(value, i, t);
+              return finish(third ? k.Tail<true>(t, i, i - 1) : k.Tail<false>(t, i, i - 1), i, t);
             }
             const CouplingRow row = rows(i);
-            const double sgx = s * row.gx, sgv = s * row.gv;
-            const double value = third
-                                     ? r3[i] -
-                                           sgx * (row.x.diag * q(i) - row.x.left * q(i - 1) -
-                                                  row.x.right * q(i + 1)) -
-                                           sgv * (row.v.diag * r2[i] - row.v.left * r2[i - 1] -
-                                                  row.v.right * r2[i + 1])
-                                     : r2[i] - sgx * (row.x.diag * r1[i] - row.x.left * r1[i - 1] -
-                                                      row.x.right * r1[i + 1]);
-            return finish(value, i, row);
+            return finish(
+                third ? k.Row<true>(row, i, i - 1, i + 1) : k.Row<false>(row, i, i - 1, i + 1), i,
+                row);
           };
-          path_lu_.SolveFused(out + lo, rhs, back);
+          path_lu_.SolveFused(k.out + lo, rhs, back);
         });
     SetGhosts(x, lo, hi, c);
   }
@@ -485,15 +495,8 @@ class RationalDenseStep final : public DenseStep {
   // The full end state, written on demand (O(N)): the window's part and the far field.
   const std::vector<double>& end_state() const override {
     if (!end_written_) {
-      end_.resize(y1_.size());
-      std::copy(y1_.data(), y1_.data() + y1_.size(), end_.begin());
-      const std::int64_t m = dynamics_.vehicles();
-      for (const VehicleRange& r : window_.outside()) {
-        for (int b = 0; b < params_.order; ++b) {
-          std::fill(end_.begin() + b * m + std::max<std::int64_t>(r.first, frame_.ring ? 0 : 1),
-                    end_.begin() + b * m + r.last + 1, frame_.far.Block(b, d_.t1));
-        }
-      }
+      end_.assign(y1_.data(), y1_.data() + y1_.size());
+      FillFarField(window_, frame_.far, d_.t1, params_.order, end_.data());
       end_written_ = true;
     }
     return end_;
@@ -809,15 +812,7 @@ class RationalStepper final : public Stepper {
     const bool driven = !ring_ && LeaderDrives(relative_);
     if (!ring_ && options.active_window && !(driven && params.leader_coupling != 0.0)) {
       // The vehicles that do not start in the far field, and the leader's neighbours.
-      window_ = ActiveWindow(m_, false);
-      for (std::int64_t i = 1; i < m_; ++i) {
-        for (int b = 0; b < blocks_; ++b) {
-          if (y_[static_cast<std::size_t>(b * m_ + i)] != frame_.far.Block(b, 0.0)) {
-            window_.Cover(i, margin_);
-            break;
-          }
-        }
-      }
+      window_ = InitialSupport(params, y_, frame_.far, margin_);
       if (driven || window_.empty()) window_.Cover(1, margin_);
     }
     // While part of the platoon is in the far field the state relative to it is exactly zero
@@ -838,12 +833,8 @@ class RationalStepper final : public Stepper {
   // from the window's part and the far field (O(N)).
   const std::vector<double>& state() const override {
     if (t_ > 0.0 && state_time_ != t_) {
-      for (int b = 0; b < blocks_; ++b) {
-        const double far = frame_.far.Block(b, t_);
-        for (std::int64_t i = 0; i < m_; ++i) {
-          y_[b * m_ + i] = window_.Contains(i) ? yu_[b * m_ + i] : far;
-        }
-      }
+      y_.assign(yu_.data(), yu_.data() + yu_.size());
+      FillFarField(window_, frame_.far, t_, blocks_, y_.data());
       state_time_ = t_;
     }
     return y_;

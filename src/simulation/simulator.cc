@@ -206,25 +206,12 @@ void DenseStep::StateAt(double t, std::vector<double>& y) const {
   const int blocks = this->blocks();
   y.resize(static_cast<std::size_t>(blocks * m));
   WindowStateAt(t, y.data());
-  const FarField far = far_field();
-  // The path leader's entries are the stepper's (WindowStateAt writes them).
-  const bool path = !w.cyclic();
-  for (const VehicleRange& r : w.outside()) {
-    for (int b = 0; b < blocks; ++b) {
-      const double value = far.Block(b, t);
-      std::fill(y.begin() + b * m + std::max<std::int64_t>(r.first, path ? 1 : 0),
-                y.begin() + b * m + r.last + 1, value);
-    }
-  }
+  FillFarField(w, far_field(), t, blocks, y.data());
 }
 
 void DenseStep::PositionsAt(double t, double* z) const {
   WindowPositionsAt(t, z);
-  const ActiveWindow& w = window();
-  const double value = far_field().z(t);
-  for (const VehicleRange& r : w.outside()) {
-    std::fill(z + std::max<std::int64_t>(r.first, w.cyclic() ? 0 : 1), z + r.last + 1, value);
-  }
+  FillFarField(window(), far_field(), t, 1, z);
 }
 
 SampleGrid SampleGrid::Regular(double t_end, double dt) {

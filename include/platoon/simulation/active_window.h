@@ -99,8 +99,15 @@ Scenario RelativeScenario(const Scenario& scenario);
 // drives row 1 of the platoon (and every row under leader coupling).
 bool LeaderDrives(const Scenario& relative);
 
-// The vehicles whose initial state (in the relative scenario) is not zero, as the smallest
-// window that holds them (empty when all are zero).
-ActiveWindow InitialSupport(const PlatoonParams& params, const std::vector<double>& y0);
+// The smallest window that holds, with `margin` vehicles around them, the vehicles whose
+// initial state y0 (blocks of N+1) differs from the far field's at t = 0 (empty when none
+// does).
+ActiveWindow InitialSupport(const PlatoonParams& params, const std::vector<double>& y0,
+                            FarField far, std::int64_t margin);
+
+// Writes the far field's state at t into the entries of every vehicle outside the window
+// (blocks of N+1, `blocks` of them; the path leader, whose state is the scenario's, is left
+// as it is).
+void FillFarField(const ActiveWindow& window, FarField far, double t, int blocks, double* y);
 
 }  // namespace platoon
