@@ -3,8 +3,14 @@
 //
 // "tiny" spreads every follower's gx and gv by at most 1e-9 relative: the per-vehicle code
 // path (PlatoonParams::identical() is false) with the uniform run's steps, so the times
-// compare the kernels alone. "spread10" is a real 10% spread, whose step counts differ.
-// The ratio is per_vehicle / uniform of the "ns_per_vehicle_step" counters in one run.
+// compare the kernels alone. "tiny_friction" spreads the friction too, and "tiny_all" every
+// field (the asymmetries too), the three kinds of per-vehicle rows (Coupling::ForInterior).
+// "spread10" is a real 10% spread of gx and gv, whose step counts differ.
+// The ratio is per_vehicle / uniform of the "ns_per_vehicle" ("ns_per_vehicle_step")
+// counters in one run (--benchmark_enable_random_interleaving=true: the machine is noisy).
+// At N = 1200 the bare kernel is bound by the bytes it moves: 48 per row for identical
+// vehicles, 8 more for each field that varies, so the ratio's floor is about 1 + k/6 for k
+// varying fields.
 
 #include <benchmark/benchmark.h>
 
@@ -18,24 +24,47 @@
 
 namespace {
 
-enum Variant : std::int64_t { kUniform = 0, kTiny = 1, kSpread10 = 2 };
+enum Variant : std::int64_t {
+  kUniform = 0,
+  kTiny = 1,
+  kSpread10 = 2,
+  kTinyFriction = 3,
+  kTinyAll = 4
+};
 
 platoon::PlatoonParams Platoon(std::int64_t n, std::int64_t variant) {
   platoon::PlatoonParams p;
   p.n = n;
   if (variant == kUniform) return p;
-  const double s = variant == kTiny ? 1e-9 : 0.1;
+  const double s = variant == kSpread10 ? 0.1 : 1e-9;
   std::mt19937_64 rng(11);  // fixed: the same platoon in every run
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (std::int64_t i = 0; i < n; ++i) {
-    p.per_vehicle.gx.push_back(p.gx * (1.0 + s * u(rng)));
-    p.per_vehicle.gv.push_back(p.gv * (1.0 + s * u(rng)));
+  const auto spread = [&](std::vector<double>& values, double nominal) {
+    for (std::int64_t i = 0; i < n; ++i) values.push_back(nominal * (1.0 + s * u(rng)));
+  };
+  spread(p.per_vehicle.gx, p.gx);
+  spread(p.per_vehicle.gv, p.gv);
+  if (variant == kTinyFriction || variant == kTinyAll) spread(p.per_vehicle.friction, p.friction);
+  if (variant == kTinyAll) {
+    spread(p.per_vehicle.rho_x, p.rho_x);
+    spread(p.per_vehicle.rho_v, p.rho_v);
   }
   return p;
 }
 
 std::string Label(std::int64_t variant) {
-  return variant == kUniform ? "uniform" : variant == kTiny ? "per_vehicle_tiny" : "spread10";
+  switch (variant) {
+    case kUniform:
+      return "uniform";
+    case kTiny:
+      return "per_vehicle_gains";
+    case kTinyFriction:
+      return "per_vehicle_gains_friction";
+    case kTinyAll:
+      return "per_vehicle_all";
+    default:
+      return "spread10";
+  }
 }
 
 void BM_RhsPerVehicle(benchmark::State& state) {
@@ -58,7 +87,7 @@ void BM_RhsPerVehicle(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(params.vehicles()) * state.iterations(),
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_RhsPerVehicle)->ArgsProduct({{1200}, {kUniform, kTiny}});
+BENCHMARK(BM_RhsPerVehicle)->ArgsProduct({{1200}, {kUniform, kTiny, kTinyFriction, kTinyAll}});
 
 // Args: N, variant, integrator (0: dopri5, 1: rational). Leader step to t = 2000.
 void BM_LeaderStepPerVehicle(benchmark::State& state) {
@@ -81,7 +110,7 @@ void BM_LeaderStepPerVehicle(benchmark::State& state) {
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_LeaderStepPerVehicle)
-    ->ArgsProduct({{1200}, {kUniform, kTiny, kSpread10}, {1, 0}})
+    ->ArgsProduct({{1200}, {kUniform, kTiny, kTinyFriction, kTinyAll, kSpread10}, {1, 0}})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

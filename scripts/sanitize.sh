@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The whole test suite under AddressSanitizer and UndefinedBehaviorSanitizer (with
+# The test suite under AddressSanitizer and UndefinedBehaviorSanitizer (with
 # float-cast-overflow), in build-sanitize: platoon's own code is instrumented, -O1, and any
 # report fails its test.
 #   bash scripts/sanitize.sh
@@ -10,4 +10,9 @@ cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DPLATOON_SANITIZE=address,undefined,float-cast-overflow -DPLATOON_BUILD_BENCHMARKS=OFF \
   >/dev/null
 cmake --build build-sanitize -j"$(nproc)"
-ctest --test-dir build-sanitize -j"$(nproc)" --output-on-failure
+# Not here: the report in headless chromium and the find_package consumer, whose subjects
+# (the page as rendered, an installed tree's CMake files) no sanitizer looks at; the code that
+# writes the report runs here in ReproduceTest.*.
+ctest --test-dir build-sanitize -j"$(nproc)" --output-on-failure \
+  -E '^(ReportBrowserTest|InstallTest)\.'
+

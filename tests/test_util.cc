@@ -21,6 +21,24 @@
 
 namespace platoon::testing {
 
+std::vector<std::complex<double>> Eigenvalues(const Eigen::MatrixXd& m) {
+  const Eigen::EigenSolver<Eigen::MatrixXd> solver(m, false);
+  return {solver.eigenvalues().begin(), solver.eigenvalues().end()};
+}
+
+std::vector<std::complex<double>> Eigenvalues(const Eigen::MatrixXcd& m) {
+  const Eigen::ComplexEigenSolver<Eigen::MatrixXcd> solver(m, false);
+  return {solver.eigenvalues().begin(), solver.eigenvalues().end()};
+}
+
+Eigen::VectorXd SymmetricEigenvalues(const Eigen::MatrixXd& m) {
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m, Eigen::EigenvaluesOnly).eigenvalues();
+}
+
+double SmallestSingularValue(const Eigen::MatrixXcd& m) {
+  return Eigen::JacobiSVD<Eigen::MatrixXcd>(m).singularValues().minCoeff();
+}
+
 Eigen::MatrixXd ReferenceSystemMatrix(const PlatoonParams& p) {
   const int m = static_cast<int>(p.n) + 1;
   // Vehicle i's value: its per-vehicle entry (followers 1..N) where given, else the scalar.
@@ -83,7 +101,7 @@ std::set<std::string> JsonKeys(const nlohmann::json& j) {
   return keys;
 }
 
-PlatoonParams Heterogeneous(PlatoonParams params, unsigned seed, double spread) {
+PlatoonParams Heterogeneous(PlatoonParams params, unsigned seed, double spread, Spread fields) {
   // PLATOON_TEST_SEED_OFFSET shifts every seed, for runs beyond the fixed draws; unset, 0.
   std::mt19937_64 rng(seed + SeedOffset());
   std::uniform_real_distribution<double> factor(1.0 - spread, 1.0 + spread);
@@ -93,11 +111,17 @@ PlatoonParams Heterogeneous(PlatoonParams params, unsigned seed, double spread) 
       x = clip ? std::clamp(nominal * factor(rng), 0.0, 1.0) : nominal * factor(rng);
     return v;
   };
+  // Drawn in the same order whatever `fields` is, so each kind keeps the same gains.
   params.per_vehicle.friction = draw(params.friction, false);
   params.per_vehicle.gx = draw(params.gx, false);
   params.per_vehicle.gv = draw(params.gv, false);
   params.per_vehicle.rho_x = draw(params.rho_x, true);
   params.per_vehicle.rho_v = draw(params.rho_v, true);
+  if (fields != Spread::kAll) {
+    params.per_vehicle.rho_x.clear();
+    params.per_vehicle.rho_v.clear();
+  }
+  if (fields == Spread::kGains) params.per_vehicle.friction.clear();
   return params;
 }
 

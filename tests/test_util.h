@@ -32,6 +32,13 @@ Eigen::VectorXd ReferenceState(const PlatoonParams& params, const Scenario& scen
 // (per-vehicle parameters included: row i uses vehicle i's gains, friction and asymmetries).
 Eigen::MatrixXd ReferenceSystemMatrix(const PlatoonParams& params);
 
+// Dense spectra of the reference matrices, values only. Each Eigen solver is instantiated
+// once, here, rather than in every test file that needs it (most of those files' build time).
+std::vector<std::complex<double>> Eigenvalues(const Eigen::MatrixXd& m);   // EigenSolver
+std::vector<std::complex<double>> Eigenvalues(const Eigen::MatrixXcd& m);  // ComplexEigenSolver
+Eigen::VectorXd SymmetricEigenvalues(const Eigen::MatrixXd& m);            // SelfAdjointEigenSolver
+double SmallestSingularValue(const Eigen::MatrixXcd& m);                   // JacobiSVD
+
 struct Samples {
   std::vector<double> t;
   std::vector<std::vector<double>> z;  // z[k][i]: z_i at t[k] (leader from the scenario)
@@ -68,7 +75,11 @@ SimulationResult SimulateWith(const PlatoonParams& params, const Scenario& scena
 // [1 - spread, 1 + spread], rho clipped to [0, 1]) with a fixed seed, shifted by the
 // environment variable PLATOON_TEST_SEED_OFFSET when set (more draws than the fixed ones:
 // PLATOON_TEST_SEED_OFFSET=1000 build/tests/platoon_tests --gtest_filter='*Expm*').
-PlatoonParams Heterogeneous(PlatoonParams params, unsigned seed, double spread = 0.3);
+// `fields` picks what is drawn, one of the three kinds of per-vehicle rows of the kernels
+// (Coupling::RowKind): every field, the gains alone, or the gains and the friction.
+enum class Spread { kAll, kGains, kGainsAndFriction };
+PlatoonParams Heterogeneous(PlatoonParams params, unsigned seed, double spread = 0.3,
+                            Spread fields = Spread::kAll);
 
 // PLATOON_TEST_SEED_OFFSET, or 0 when it is unset: added to the fixed seeds of randomized tests.
 unsigned SeedOffset();

@@ -1,5 +1,7 @@
 #include "platoon/model/coupling.h"
 
+#include <algorithm>
+
 namespace platoon {
 
 LaplacianWeights LaplacianRow(Topology topology, std::int64_t n, std::int64_t i, double rho,
@@ -35,8 +37,7 @@ Coupling::Coupling(const PlatoonParams& params)
 void Coupling::FillArrays(const PlatoonParams& params) {
   const auto m = static_cast<std::size_t>(n_ + 1);
   for (auto* v : {&arrays_.gx, &arrays_.gv, &arrays_.friction, &arrays_.xl, &arrays_.xr,
-                  &arrays_.vl, &arrays_.vr, &arrays_.kxl, &arrays_.kxd, &arrays_.kxr,
-                  &arrays_.kvl, &arrays_.kvd, &arrays_.kvr}) {
+                  &arrays_.vl, &arrays_.vr}) {
     v->resize(m);
   }
   for (std::int64_t i = 0; i <= n_; ++i) {
@@ -51,13 +52,18 @@ void Coupling::FillArrays(const PlatoonParams& params) {
     arrays_.xr[k] = x.right;
     arrays_.vl[k] = v.left;
     arrays_.vr[k] = v.right;
-    arrays_.kxl[k] = p.gx * x.left;
-    arrays_.kxd[k] = p.gx * arrays_.diag;
-    arrays_.kxr[k] = p.gx * x.right;
-    arrays_.kvl[k] = p.gv * v.left;
-    arrays_.kvd[k] = p.gv * arrays_.diag;
-    arrays_.kvr[k] = p.gv * v.right;
   }
+  // What rows 1..N-1 share (compared exactly: a row kind must reproduce ArrayRows' rows).
+  const auto shared = [&](const std::vector<double>& a) {
+    const auto first = a.begin() + 1, last = a.begin() + n_;
+    return first >= last || std::all_of(first, last, [&](double x) { return x == *first; });
+  };
+  if (!(shared(arrays_.xl) && shared(arrays_.xr) && shared(arrays_.vl) && shared(arrays_.vr))) {
+    kind_ = RowKind::kArrays;
+    return;
+  }
+  if (n_ >= 2) interior_ = arrays_.Row(1);
+  kind_ = shared(arrays_.friction) ? RowKind::kGains : RowKind::kGainsAndFriction;
 }
 
 CouplingRow Coupling::row(std::int64_t i) const {

@@ -44,25 +44,50 @@ template <class Rows>
       }
     }
     return;
-  } else {
-    // Per-vehicle rows: the products of Eps read from the coupling's arrays, one stream each.
-    const Coupling::ArrayRows::Products k = rows.products();
-    const double* __restrict xl = k.xl;
-    const double* __restrict xd = k.xd;
-    const double* __restrict xr = k.xr;
-    const double* __restrict vl = k.vl;
-    const double* __restrict vd = k.vd;
-    const double* __restrict vr = k.vr;
-    const double* __restrict a = k.friction;
+  } else if constexpr (requires { rows.gx; }) {
+    // Per-vehicle gains (and friction) with shared asymmetries: two (three) streams, and the
+    // products of Eps formed here, with the same roundings as the coupling's stored ones.
+    const CouplingRow& r = rows.row;
+    const double xl = r.x.left, xd = r.x.diag, xr = r.x.right;
+    const double vl = r.v.left, vd = r.v.diag, vr = r.v.right;
+    const double* __restrict gx = rows.gx;
+    const double* __restrict gv = rows.gv;
+    constexpr bool kFriction = std::is_same_v<Rows, Coupling::GainRows<true>>;
+    const double* __restrict a = rows.friction;
+    const double a0 = r.friction;
     if (third) {
       for (std::int64_t i = first; i <= last; ++i) {
-        out[i] = xl[i] * z[i - 1] - xd[i] * z[i] + xr[i] * z[i + 1] + vl[i] * v[i - 1] -
-                 vd[i] * v[i] + vr[i] * v[i + 1] - a[i] * w[i];
+        out[i] = (gx[i] * xl) * z[i - 1] - (gx[i] * xd) * z[i] + (gx[i] * xr) * z[i + 1] +
+                 (gv[i] * vl) * v[i - 1] - (gv[i] * vd) * v[i] + (gv[i] * vr) * v[i + 1] -
+                 (kFriction ? a[i] : a0) * w[i];
       }
     } else {
       for (std::int64_t i = first; i <= last; ++i) {
-        out[i] = xl[i] * z[i - 1] - xd[i] * z[i] + xr[i] * z[i + 1] + vl[i] * v[i - 1] -
-                 vd[i] * v[i] + vr[i] * v[i + 1];
+        out[i] = (gx[i] * xl) * z[i - 1] - (gx[i] * xd) * z[i] + (gx[i] * xr) * z[i + 1] +
+                 (gv[i] * vl) * v[i - 1] - (gv[i] * vd) * v[i] + (gv[i] * vr) * v[i + 1];
+      }
+    }
+  } else {
+    // Every field per vehicle: five streams (gx_i, gv_i, rho_x_i, rho_v_i, a_i). The weights
+    // 1 - rho_i are formed here as LaplacianRow forms them, so the rows round as the stored ones.
+    const Coupling::ArrayRows::Streams k = rows.streams();
+    const double* __restrict gx = k.gx;
+    const double* __restrict gv = k.gv;
+    const double* __restrict rx = k.rho_x;
+    const double* __restrict rv = k.rho_v;
+    const double* __restrict a = k.friction;
+    const double d = k.diag;
+    if (third) {
+      for (std::int64_t i = first; i <= last; ++i) {
+        out[i] = (gx[i] * (1.0 - rx[i])) * z[i - 1] - (gx[i] * d) * z[i] +
+                 (gx[i] * rx[i]) * z[i + 1] + (gv[i] * (1.0 - rv[i])) * v[i - 1] -
+                 (gv[i] * d) * v[i] + (gv[i] * rv[i]) * v[i + 1] - a[i] * w[i];
+      }
+    } else {
+      for (std::int64_t i = first; i <= last; ++i) {
+        out[i] = (gx[i] * (1.0 - rx[i])) * z[i - 1] - (gx[i] * d) * z[i] +
+                 (gx[i] * rx[i]) * z[i + 1] + (gv[i] * (1.0 - rv[i])) * v[i - 1] -
+                 (gv[i] * d) * v[i] + (gv[i] * rv[i]) * v[i + 1];
       }
     }
   }

@@ -16,12 +16,8 @@ namespace platoon {
 namespace {
 
 using Complex = std::complex<double>;
+using testing::Eigenvalues;
 using testing::MatchedDistances;
-
-std::vector<Complex> EigenvaluesOf(const Eigen::MatrixXd& m) {
-  const Eigen::EigenSolver<Eigen::MatrixXd> solver(m, false);
-  return {solver.eigenvalues().begin(), solver.eigenvalues().end()};
-}
 
 double Phi(std::int64_t m, std::int64_t n) {
   return 2.0 * std::numbers::pi * static_cast<double>(m) / static_cast<double>(n + 1);
@@ -51,7 +47,7 @@ TEST(CircularSpectrumTest, LaplacianEigenvaluesMatchDenseCirculant) {
         expected.push_back(LaplacianEigenvalue(1.0, rho, Phi(m, n)));
       }
       const auto dist =
-          MatchedDistances(expected, EigenvaluesOf(Laplacian(n, rho, Topology::kCircular)));
+          MatchedDistances(expected, Eigenvalues(Laplacian(n, rho, Topology::kCircular)));
       for (std::size_t i = 0; i < dist.size(); ++i) {
         EXPECT_LT(dist[i], 1e-10) << "n = " << n << ", rho = " << rho << ", m = " << i;
       }
@@ -82,8 +78,7 @@ TEST(CubicRootsTest, MatchCompanionMatrixForRandomCoefficients) {
     companion(2, 0) = -lx;
     companion(2, 1) = -lv;
     companion(2, 2) = -a;
-    const Eigen::ComplexEigenSolver<Eigen::Matrix3cd> solver(companion, false);
-    const std::vector<Complex> ref(solver.eigenvalues().begin(), solver.eigenvalues().end());
+    const std::vector<Complex> ref = Eigenvalues(Eigen::MatrixXcd(companion));
     // Near-multiple roots are ill conditioned for both methods; skip them.
     double separation = std::abs(ref[0] - ref[1]);
     separation = std::min({separation, std::abs(ref[0] - ref[2]), std::abs(ref[1] - ref[2])});
@@ -152,7 +147,7 @@ TEST(CircularSpectrumTest, MatchesEigenvaluesOfAssembledSystemMatrix) {
         EXPECT_TRUE(std::isnan(mode.nu[2].real()));
       }
     }
-    const auto dist = MatchedDistances(expected, EigenvaluesOf(SystemMatrix(p)));
+    const auto dist = MatchedDistances(expected, Eigenvalues(SystemMatrix(p)));
     for (std::size_t i = 0; i < dist.size(); ++i) {
       EXPECT_LT(dist[i], tolerance[i]) << "case n = " << c.n << ", rho_x = " << c.rho_x << ", root "
                                        << i << " = " << expected[i];
@@ -226,7 +221,7 @@ TEST(CircularSpectrumTest, MaxRealMatchesDenseEigenvalues) {
       p.n = n;
       p.rho_v = rho_v;
       p.topology = Topology::kCircular;
-      std::vector<Complex> eig = EigenvaluesOf(SystemMatrix(p));
+      std::vector<Complex> eig = Eigenvalues(SystemMatrix(p));
       // Remove the two eigenvalues nearest 0 and the one nearest -a (mode m = 0).
       for (Complex target : {Complex(0.0), Complex(0.0), Complex(-p.friction)}) {
         const auto it = std::min_element(eig.begin(), eig.end(), [&](Complex x, Complex y) {

@@ -311,12 +311,14 @@ std::int64_t ExactEqualRhoUnstableCount(const PlatoonParams& p) {
     const double off = std::sqrt(left * p.rho_x);
     sym(i, i - 1) = sym(i - 1, i) = -off;
   }
-  const Eigen::VectorXd mu = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(sym).eigenvalues();
+  const Eigen::VectorXd mu = testing::SymmetricEigenvalues(sym);
   std::int64_t count = 0;
   for (int i = 0; i < n; ++i) {
     Eigen::Matrix3d companion;
     companion << -p.friction, -p.gv * mu(i), -p.gx * mu(i), 1, 0, 0, 0, 1, 0;
-    for (const cd& root : companion.eigenvalues()) count += root.real() >= 0 ? 1 : 0;
+    for (const cd& root : testing::Eigenvalues(Eigen::MatrixXd(companion))) {
+      count += root.real() >= 0 ? 1 : 0;
+    }
   }
   return count;
 }
@@ -420,10 +422,8 @@ void ExpectNormMatchesDense(const PlatoonParams& p, const FrequencyInput& input,
     return std::abs(
         OutputOf(reference.PositionsFast(cd(0.0, omega)), output, vehicle, ring, &scale));
   };
-  const Eigen::VectorXcd poles =
-      Eigen::EigenSolver<Eigen::MatrixXd>(testing::ReferenceSystemMatrix(p), false).eigenvalues();
   const auto [ref, ref_at] =
-      ReferenceSup(mag, 1e-4, 50.0, 8000, std::vector<cd>(poles.begin(), poles.end()));
+      ReferenceSup(mag, 1e-4, 50.0, 8000, testing::Eigenvalues(testing::ReferenceSystemMatrix(p)));
   const HinfResult r = ComputeHinf(p, input, output, {vehicle});
   ASSERT_TRUE(r.reason.empty()) << r.reason;
   ASSERT_TRUE(r.per_vehicle[0].hinf_norm.has_value());

@@ -8,8 +8,8 @@
 #include <stdexcept>
 
 #include "platoon/analysis/circular_spectrum.h"
-#include "platoon/model/system_matrix.h"
 #include "platoon/analysis/wave_speeds.h"
+#include "platoon/model/system_matrix.h"
 #include "test_util.h"
 
 namespace platoon {
@@ -178,8 +178,7 @@ TEST(PathSpectrumTest, StableSmallPlatoonHasNegativeMaxReal) {
   const double norm = m.norm();
   for (const Complex& e : s.eigenvalues) {
     const Eigen::MatrixXcd shifted = m - e * Eigen::MatrixXcd::Identity(m.rows(), m.cols());
-    const Eigen::JacobiSVD<Eigen::MatrixXcd> svd(shifted);
-    EXPECT_LT(svd.singularValues().minCoeff() / norm, 1e-10) << e;
+    EXPECT_LT(testing::SmallestSingularValue(shifted) / norm, 1e-10) << e;
   }
 }
 
@@ -192,9 +191,8 @@ TEST(PathSpectrumTest, EqualAsymmetriesFactorThroughTheLaplacian) {
     p.n = 30;
     p.rho_x = p.rho_v = rho;
     const Eigen::MatrixXd l = Laplacian(p.n, rho, Topology::kPath).bottomRightCorner(p.n, p.n);
-    const Eigen::EigenSolver<Eigen::MatrixXd> ls(l, false);
     std::vector<Complex> expected;
-    for (const Complex& mu : ls.eigenvalues()) {
+    for (const Complex& mu : testing::Eigenvalues(l)) {
       for (const Complex& nu : CubicRoots(p.friction, p.gv * mu, p.gx * mu)) expected.push_back(nu);
     }
     const auto dist = MatchedDistances(expected, ComputePathSpectrum(p).eigenvalues);

@@ -120,6 +120,55 @@ TEST(CouplingTest, EqualArraysReproduceScalarsBitwise) {
   }
 }
 
+// Each kind of per-vehicle rows (gains; gains and friction; every field) is the kind the
+// coupling picks, and the kernel's specialised loop for it rounds exactly as the row's own
+// products do: bitwise the value formed from Coupling::row(i) in the kernel's order. Order 3
+// and 2, path (with leader coupling) and ring.
+TEST(CouplingTest, RowKindsRoundAsTheirRows) {
+  using Kind = Coupling::RowKind;
+  const std::vector<std::pair<testing::Spread, Kind>> kinds = {
+      {testing::Spread::kGains, Kind::kGains},
+      {testing::Spread::kGainsAndFriction, Kind::kGainsAndFriction},
+      {testing::Spread::kAll, Kind::kArrays}};
+  for (const auto& [fields, kind] : kinds) {
+    for (Topology topology : {Topology::kPath, Topology::kCircular}) {
+      for (int order : {2, 3}) {
+        PlatoonParams p;
+        p.n = 23;
+        p.topology = topology;
+        p.order = order;
+        p = testing::Heterogeneous(p, 29, 0.3, fields);
+        if (topology == Topology::kPath) p.leader_coupling = 0.3;
+        const Coupling c(p);
+        ASSERT_EQ(c.row_kind(), kind);
+        Scenario s;
+        const PlatoonRhs rhs(p, s);
+        std::vector<double> y(static_cast<std::size_t>(p.state_size()));
+        for (std::size_t k = 0; k < y.size(); ++k) y[k] = std::sin(0.4 + 1.3 * k);
+        std::vector<double> f(y.size());
+        const double t = 1.5;
+        rhs.Evaluate(y.data(), f.data(), t);
+        const std::int64_t m = p.vehicles();
+        const double* z = y.data();
+        const double* v = z + m;
+        const double* w = v + m;
+        const double z0 = topology == Topology::kPath ? s.Leader(t).z : z[0];
+        const double v0 = topology == Topology::kPath ? s.Leader(t).v : v[0];
+        for (std::int64_t i = 2; i < p.n; ++i) {
+          const CouplingRow r = c.row(i);
+          double expected = (r.gx * r.x.left) * z[i - 1] - (r.gx * r.x.diag) * z[i] +
+                            (r.gx * r.x.right) * z[i + 1] + (r.gv * r.v.left) * v[i - 1] -
+                            (r.gv * r.v.diag) * v[i] + (r.gv * r.v.right) * v[i + 1];
+          if (order == 3) expected -= r.friction * w[i];
+          expected += (r.gx * r.x.leader) * z0 + (r.gv * r.v.leader) * v0;
+          EXPECT_EQ(f[static_cast<std::size_t>((order - 1) * m + i)], expected)
+              << TopologyName(topology) << " order " << order << " row " << i;
+        }
+      }
+    }
+  }
+}
+
 TEST(CouplingTest, LeaderCouplingAddsTheLeaderToEveryFollowerRow) {
   PlatoonParams p;
   p.n = 6;

@@ -61,7 +61,10 @@ ModelDraw MakeModelDraw(unsigned seed) {
   p.friction = uniform(0.5, 3.0);
   if (p.topology == Topology::kPath && pick(4) == 0) p.leader_coupling = uniform(0.0, 1.0);
   const bool heterogeneous = pick(2) == 0;
-  if (heterogeneous) p = testing::Heterogeneous(p, seed, 0.2);
+  // The kind of per-vehicle rows from the seed, so the draws that follow stay as they were.
+  if (heterogeneous) {
+    p = testing::Heterogeneous(p, seed, 0.2, static_cast<testing::Spread>(seed % 3));
+  }
 
   Scenario& s = d.scenario;
   const int kinds = p.topology == Topology::kPath ? 3 : 2;

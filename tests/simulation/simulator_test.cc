@@ -43,7 +43,11 @@ TEST_P(SimulatorExpmTest, MatchesMatrixExponential) {
   p.n = c.n;
   p.topology = c.topology;
   p.order = c.order;
-  if (c.heterogeneous) p = testing::Heterogeneous(p, static_cast<unsigned>(c.n));
+  // Per-vehicle rows of each kind: N = 1, 7 the gains, 2 the gains and friction, 30 all.
+  if (c.heterogeneous) {
+    p = testing::Heterogeneous(p, static_cast<unsigned>(c.n), 0.3,
+                               static_cast<testing::Spread>(c.n % 3));
+  }
   p.leader_coupling = c.leader_coupling;
   Scenario s;
   s.kind = c.scenario;

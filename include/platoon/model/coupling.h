@@ -85,13 +85,31 @@ class Coupling {
   // a hand-written uniform kernel would be.
   // Always inlined, so that the caller's loop is compiled for the caller's target (the AVX2
   // clone of a kernel) and keeps its restrict-qualified pointers.
+  // Per-vehicle rows come in three kinds, by what varies over rows 1..N-1: the gains alone,
+  // the gains and the friction, or the asymmetries too. Every kind returns the same rows, with
+  // the same roundings; the first two let a kernel read two or three numbers per vehicle
+  // instead of five.
+  enum class RowKind { kUniform, kGains, kGainsAndFriction, kArrays };
+  RowKind row_kind() const { return kind_; }
   template <class Body>
   [[gnu::always_inline]] inline void ForInterior(std::int64_t first, std::int64_t last,
                                                  Body&& body) const {
-    if (uniform_) {
-      body(first, last, UniformRows{interior_});
-    } else {
-      body(first, last, ArrayRows{&arrays_});
+    switch (kind_) {
+      case RowKind::kUniform:
+        body(first, last, UniformRows{interior_});
+        break;
+      case RowKind::kGains:
+        body(first, last,
+             GainRows<false>{interior_, arrays_.gx.data(), arrays_.gv.data(), nullptr});
+        break;
+      case RowKind::kGainsAndFriction:
+        body(first, last,
+             GainRows<true>{interior_, arrays_.gx.data(), arrays_.gv.data(),
+                            arrays_.friction.data()});
+        break;
+      case RowKind::kArrays:
+        body(first, last, ArrayRows{&arrays_});
+        break;
     }
   }
 
@@ -137,9 +155,6 @@ class Coupling {
  private:
   struct Arrays {
     std::vector<double> gx, gv, friction, xl, xr, vl, vr;
-    // gx_i and gv_i times the weights of row i, the products a kernel forms per row (the same
-    // roundings: gx_i * left_i is one product either way), so that it need not form them.
-    std::vector<double> kxl, kxd, kxr, kvl, kvd, kvr;
     double diag = 1.0, leader = 0.0;  // 1 + W and W on the follower rows
     CouplingRow Row(std::size_t i) const {
       return {
@@ -154,19 +169,35 @@ class Coupling {
     CouplingRow row;
     CouplingRow operator()(std::int64_t) const { return row; }
   };
+  // Rows whose asymmetries (and, unless kFriction, friction) are `row`'s, with vehicle i's
+  // gains gx[i], gv[i] (and friction[i]).
+  template <bool kFriction>
+  struct GainRows {
+    CouplingRow row;
+    const double *gx, *gv, *friction;
+    CouplingRow operator()(std::int64_t i) const {
+      const auto k = static_cast<std::size_t>(i);
+      CouplingRow r = row;
+      r.gx = gx[k];
+      r.gv = gv[k];
+      if constexpr (kFriction) r.friction = friction[k];
+      return r;
+    }
+  };
   struct ArrayRows {
     const Arrays* arrays;
     CouplingRow operator()(std::int64_t i) const {
       return arrays->Row(static_cast<std::size_t>(i));
     }
-    // Per vehicle i: gx_i left_i, gx_i diag_i, gx_i right_i of Lx; the same with gv_i of Lv;
-    // and a_i. Entry i belongs to vehicle i.
-    struct Products {
-      const double *xl, *xd, *xr, *vl, *vd, *vr, *friction;
+    // Per vehicle i: gx_i, gv_i, rho_x_i, rho_v_i (right_i; left_i = 1 - right_i on rows
+    // 1..N-1) and a_i; entry i belongs to vehicle i. diag is every follower row's 1 + W.
+    struct Streams {
+      const double *gx, *gv, *rho_x, *rho_v, *friction;
+      double diag;
     };
-    Products products() const {
-      return {arrays->kxl.data(), arrays->kxd.data(), arrays->kxr.data(),     arrays->kvl.data(),
-              arrays->kvd.data(), arrays->kvr.data(), arrays->friction.data()};
+    Streams streams() const {
+      return {arrays->gx.data(), arrays->gv.data(),       arrays->xr.data(),
+              arrays->vr.data(), arrays->friction.data(), arrays->diag};
     }
   };
 
@@ -175,11 +206,14 @@ class Coupling {
   bool ring_;
   int order_;
   bool uniform_;
+  RowKind kind_ = RowKind::kUniform;
   Topology topology_;
   double leader_;
   VehicleParams scalars_;
-  CouplingRow interior_;  // identical vehicles: the row of every interior vehicle
-  Arrays arrays_;         // per-vehicle rows 0..N (empty for identical vehicles)
+  // Identical vehicles: the row of every interior vehicle. Otherwise the weights (and the
+  // friction) that rows 1..N-1 share, where kind_ says they share them.
+  CouplingRow interior_;
+  Arrays arrays_;  // per-vehicle rows 0..N (empty for identical vehicles)
   std::vector<Neighbours> boundary_;
 
   void FillArrays(const PlatoonParams& params);
