@@ -59,7 +59,7 @@ CASES = [
     ("simulate", dict(n=10, t_end=20, quantities="e,x,v", vehicles=[0, 10])),
     ("simulate", dict(topology="circular", n=30, friction=3, gx=2, gv=3, rho_x=0.33,
                       rho_v=0.33, t_end=1e6, dt=100, vehicles=[30])),
-    ("stability", dict()),
+    ("stability", dict(n=60)),  # the default N = 250's dense path spectrum is slow under ASan
     ("stability", dict(n=30, rho_v=0.33, flock=True, flock_n=[10, 20, 40])),
     ("stability", dict(n=30, path_cap=10)),
     ("stability", dict(n=20, no_path=True, gv=0)),

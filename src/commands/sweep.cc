@@ -133,7 +133,7 @@ const OptionTable<SweepRequest>& SweepOptions() {
             [](R& r) -> bool& { return r.resume; });
     AddReal(t, "error_rtol", "relative accuracy of E",
             [](R& r) -> double& { return r.transient.error_rtol; });
-    AddSimulationFields(t, &R::spec, {FieldGroup::kModel}, {"integrator"});
+    AddSimulationFields(t, &R::spec, {FieldGroup::kModel}, {"integrator", "disturbance"});
     return t;
   }();
   return table;
@@ -146,6 +146,7 @@ SweepSpec MakeSweepSpec(const SweepRequest& request, bool require_out) {
   spec.threads = request.threads;
   spec.transient = request.transient;
   spec.transient.solver.integrator = request.spec.solver.integrator;
+  spec.transient.disturbances = request.spec.scenario.disturbances;
   if (request.params.size() != request.values.size()) {
     ThrowInvalid("param", fmt::format("{} times", request.params.size()),
                  fmt::format("each --param needs one --values (got {})", request.values.size()));

@@ -124,10 +124,12 @@ class ErrorDynamics {
   const Coupling& coupling() const { return rhs_.coupling(); }
   int top_block() const { return third_ ? 2 : 1; }  // the block that the coupling drives
 
-  // f = M u + B C on rows lo..hi: PlatoonRhs with a leader at rest, plus the leader's
-  // acceleration term.
-  void Apply(const double* u, double* f, std::int64_t lo, std::int64_t hi, Clock c) const {
+  // f = M u + B C (+ E d when `forced`) on rows lo..hi: PlatoonRhs with a leader at rest,
+  // plus the leader's acceleration term (and the segment's constant forces).
+  void Apply(const double* u, double* f, std::int64_t lo, std::int64_t hi, Clock c,
+             bool forced) const {
     rhs_.EvaluateRows(u, f, 0.0, lo, hi);
+    if (forced) AddForces(f + top_block() * m_, lo, hi, 1.0);
     if (ring_) return;
     if (errors_) {
       AddForcing(f + top_block() * m_, lo, hi, 1.0, c.a);
@@ -165,6 +167,37 @@ class ErrorDynamics {
     for (const Coupling::Neighbours& b : k.BoundaryRows()) {
       if (b.i >= lo && b.i <= hi) out[b.i] += scale * (b.row.friction * a0);
     }
+  }
+
+  // Order 2: the segment's constant forces d (steps and pulses on z_j'', summed per vehicle,
+  // as Disturbance::Forcing decides them at the segment's start t). In the augmented system
+  // (u, C, d)' they are states with d' = 0, so, like the clock's acceleration, each solve
+  // passes them unchanged and takes s E d into its right-hand side; E d is +d_j in the
+  // relative frame and on the ring, -d_j in the error frame (e = z_0 - z). Order 3 has none:
+  // there a step of d is a jump of z'' (RationalStepper::Jump).
+  void SetForces(const Scenario& scenario, double t) {
+    for (const std::int64_t j : forced_) force_[static_cast<std::size_t>(j)] = 0.0;
+    forced_.clear();
+    if (third_) return;
+    for (const Disturbance& d : scenario.disturbances) {
+      const double value = d.Forcing(2, t, t);
+      if (value == 0.0) continue;
+      if (force_.size() == 0) force_.Reset(static_cast<std::size_t>(m_));
+      if (std::find(forced_.begin(), forced_.end(), d.vehicle) == forced_.end()) {
+        forced_.push_back(d.vehicle);
+      }
+      force_[static_cast<std::size_t>(d.vehicle)] += value;
+    }
+  }
+  // The forces per vehicle in the current frame's sign (nullptr: none this segment), and
+  // out_i += scale (E d)_i on rows lo..hi, every row alike, as the fused solve adds them.
+  const double* forces() const { return forced_.empty() ? nullptr : force_.data(); }
+  double force_sign() const { return !ring_ && errors_ ? -1.0 : 1.0; }
+  void AddForces(double* out, std::int64_t lo, std::int64_t hi, double scale) const {
+    const double* d = forces();
+    if (d == nullptr) return;
+    const double sign = force_sign();
+    for (std::int64_t i = lo; i <= hi; ++i) out[i] += scale * (sign * d[i]);
   }
 
   // Writes the far value c (block by block) into the ghost entries of the window lo..hi.
@@ -286,6 +319,7 @@ class ErrorDynamics {
       if (b.i >= lo && b.i <= hi) out[b.i] = k.Boundary(third, b);
     }
     if (ring_) {
+      AddForces(out, lo, hi, s);
       ring_lu_.Solve(out);
     } else {
       if (errors_) {
@@ -296,6 +330,7 @@ class ErrorDynamics {
       } else {
         AddDrive(out, lo, hi, s, c);
       }
+      AddForces(out, lo, hi, s);
       path_lu_.Solve(out + lo);
     }
     if (third) {
@@ -349,18 +384,22 @@ class ErrorDynamics {
         estimate[m + i] += bj * y;
       }
     };
-    // AddForcing's term and the ghosts' terms of Solve(), or AddDrive's, in its order.
+    // AddForcing's term and the ghosts' terms of Solve(), or AddDrive's, then AddForces', in
+    // its order.
+    const double* __restrict force = forces();
+    const double fsign = force_sign();
     const auto finish = [&](double value, std::int64_t i, const CouplingRow& row)
         __attribute__((always_inline)) {
       if (!errors) {
         if (drive && i == 1) {
           value += s * ((row.gx * row.x.left) * c.z + (row.gv * row.v.left) * c.v);
         }
-        return value;
+      } else {
+        if (a0 != 0.0) value += s * (third ? row.friction * a0 : a0);
+        if (i == lo) value -= below;
+        if (i == hi) value -= above;
       }
-      if (a0 != 0.0) value += s * (third ? row.friction * a0 : a0);
-      if (i == lo) value -= below;
-      if (i == hi) value -= above;
+      if (force != nullptr) value += s * (fsign * force[i]);
       return value;
     };
     const std::int64_t last = std::min(hi, n - 1);
@@ -397,6 +436,8 @@ class ErrorDynamics {
   PlatoonRhs rhs_;
   double s_ = 0.0;
   std::int64_t lo_ = 0, hi_ = -1;
+  ZeroBuffer force_;                  // d per vehicle (allocated with the first force)
+  std::vector<std::int64_t> forced_;  // the vehicles with a force this segment
   linalg::TridiagonalRows<double> rows_;
   linalg::ThomasLu<double> path_lu_;
   linalg::CyclicTridiagonalLu<double> ring_lu_;
@@ -514,11 +555,13 @@ class RationalDenseStep final : public DenseStep {
   void WindowStateAt(double t, double* y) const override {
     const std::int64_t m = dynamics_.vehicles();
     if (!second_derivatives_) {
-      // u'' = M u' + B C' (C' = (z_0', z_0'', 0) on a segment: no forcing); f's ghosts hold
-      // the far value C'.
+      // u'' = M u' + B C' (C' = (z_0', z_0'', 0) on a segment, and d' = 0: no forcing); f's
+      // ghosts hold the far value C'.
       const VehicleRange rows = DynamicRows(window_, frame_.ring, params_.n);
-      dynamics_.Apply(d_.f0->data(), d_.g0->data(), rows.first, rows.last, {d_.c0.v, d_.c0.a, 0.0});
-      dynamics_.Apply(d_.f1->data(), d_.g1->data(), rows.first, rows.last, {d_.c1.v, d_.c1.a, 0.0});
+      dynamics_.Apply(d_.f0->data(), d_.g0->data(), rows.first, rows.last, {d_.c0.v, d_.c0.a, 0.0},
+                      false);
+      dynamics_.Apply(d_.f1->data(), d_.g1->data(), rows.first, rows.last, {d_.c1.v, d_.c1.a, 0.0},
+                      false);
       second_derivatives_ = true;
     }
     for (int b = 0; b < params_.order; ++b) {
@@ -635,7 +678,7 @@ std::complex<double> RationalMethod::Stability(std::complex<double> z) const {
 }
 
 bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scenario) {
-  if (RationalDisturbanceForcing(params, scenario) != nullptr) return false;
+  if (RationalDisturbanceForcing(scenario) != nullptr) return false;
   for (std::int64_t i = params.topology == Topology::kCircular ? 0 : 1; i <= params.n; ++i) {
     const VehicleParams v = params.Vehicle(i);
     if (!(v.friction >= 0 && v.gx >= 0 && v.gv >= 0)) return false;
@@ -646,14 +689,18 @@ bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scen
 double RationalSteadyOffset(const PlatoonParams& params, const Scenario& scenario) {
   params.Validate();
   scenario.Validate(params);
-  if (params.topology == Topology::kCircular || scenario.kind != ScenarioKind::kProfile ||
-      !RationalIntegratorApplies(params, scenario)) {
+  if (params.topology == Topology::kCircular || !RationalIntegratorApplies(params, scenario)) {
     return 0.0;
   }
   double max_a0 = 0.0;
-  for (const ProfilePoint& point : scenario.profile)
-    max_a0 = std::max(max_a0, std::abs(scenario.Leader(point.t).a));
-  if (max_a0 == 0.0) return 0.0;
+  if (scenario.kind == ScenarioKind::kProfile) {
+    for (const ProfilePoint& point : scenario.profile)
+      max_a0 = std::max(max_a0, std::abs(scenario.Leader(point.t).a));
+  }
+  // Order 2: a constant force d_j (step, pulse) holds gx_j (Lx e_d)_j = -d_j, the same
+  // amplification of a constant forcing from one vehicle; the offsets of several add at most.
+  const bool forces = params.order == 2 && !scenario.disturbances.empty();
+  if (max_a0 == 0.0 && !forces) return 0.0;
   // e_p is linear in a0: (Lx e_p)_i = b_i / gx_i with b_i = a_i (order 3) or 1 (order 2).
   // Lx on the followers is an irreducibly diagonally dominant M-matrix, so Thomas needs no
   // pivoting; for rho_x > 1/2 its last pivot is about ((1 - rho_x) / rho_x)^N and may round
@@ -670,15 +717,29 @@ double RationalSteadyOffset(const PlatoonParams& params, const Scenario& scenari
       rows.sub.data(), rows.diag.data(), rows.sup.data());
   linalg::ThomasLu<double> lu;
   if (!lu.Factor(rows.sub.data(), rows.diag.data(), rows.sup.data(), n)) return HUGE_VAL;
-  std::vector<double> ep(static_cast<std::size_t>(n));
-  for (std::int64_t i = 1; i <= n; ++i) {
-    const CouplingRow r = coupling.row(i);
-    ep[static_cast<std::size_t>(i - 1)] = (params.order == 3 ? r.friction : 1.0) / r.gx;
+  std::vector<double> e(static_cast<std::size_t>(n));
+  const auto largest = [&] {
+    lu.Solve(e.data());
+    double worst = 0.0;
+    for (const double x : e) worst = std::max(worst, std::abs(x));
+    return worst;
+  };
+  double offset = 0.0;
+  if (max_a0 > 0.0) {
+    for (std::int64_t i = 1; i <= n; ++i) {
+      const CouplingRow r = coupling.row(i);
+      e[static_cast<std::size_t>(i - 1)] = (params.order == 3 ? r.friction : 1.0) / r.gx;
+    }
+    offset += largest() * max_a0;
   }
-  lu.Solve(ep.data());
-  double worst = 0.0;
-  for (double e : ep) worst = std::max(worst, std::abs(e));
-  return std::isfinite(worst) ? worst * max_a0 : HUGE_VAL;
+  if (forces) {
+    for (const Disturbance& d : scenario.disturbances) {
+      std::fill(e.begin(), e.end(), 0.0);
+      e[static_cast<std::size_t>(d.vehicle - 1)] = 1.0 / coupling.row(d.vehicle).gx;
+      offset += largest() * std::abs(d.amplitude);
+    }
+  }
+  return std::isfinite(offset) ? offset : HUGE_VAL;
 }
 
 double RationalSymbolAbscissa(const PlatoonParams& params) {
@@ -840,9 +901,9 @@ class RationalStepper final : public Stepper {
     return y_;
   }
 
-  // Disturbances of this method are jumps of z'' (RationalIntegratorApplies); BeginSegment
-  // follows and takes the new state into the segment's frame. The disturbed vehicle joins the
-  // window.
+  // Steps and pulses of order 3 are jumps of z'' (those of order 2 constant forces of the
+  // segment, ErrorDynamics::SetForces); BeginSegment follows and takes the new state into the
+  // segment's frame. The disturbed vehicle joins the window.
   void Jump(const std::vector<StateJump>& jumps) override {
     for (const StateJump& jump : jumps) {
       if (!ring_) Grow(jump.index % m_, margin_);
@@ -882,6 +943,7 @@ class RationalStepper final : public Stepper {
     }
     const Clock c = ClockAt(t);
     dynamics_.SetGhosts(x_.data(), rows.first, rows.last, c);
+    dynamics_.SetForces(scenario_, t);
     Derivative(x_, f_, c);
   }
 
@@ -1011,7 +1073,7 @@ class RationalStepper final : public Stepper {
   // f = M u + B C on the window, and f's ghosts: the far value of u' = (C', C'', 0).
   void Derivative(const ZeroBuffer& u, ZeroBuffer& f, Clock c) {
     const VehicleRange rows = Rows();
-    dynamics_.Apply(u.data(), f.data(), rows.first, rows.last, c);
+    dynamics_.Apply(u.data(), f.data(), rows.first, rows.last, c, true);
     dynamics_.SetGhosts(f.data(), rows.first, rows.last, {c.v, c.a, 0.0});
     ++evaluations_;
   }
@@ -1141,21 +1203,20 @@ class RationalStepper final : public Stepper {
 
 }  // namespace
 
-const Disturbance* RationalDisturbanceForcing(const PlatoonParams& params,
-                                              const Scenario& scenario) {
+const Disturbance* RationalDisturbanceForcing(const Scenario& scenario) {
   for (const Disturbance& d : scenario.disturbances) {
-    if (!d.OnlyJumps(params.order)) return &d;
+    if (d.kind == DisturbanceKind::kSine) return &d;
   }
   return nullptr;
 }
 
 std::unique_ptr<Stepper> MakeRationalStepper(const PlatoonParams& params, const Scenario& scenario,
                                              const SolverOptions& options) {
-  if (const Disturbance* d = RationalDisturbanceForcing(params, scenario)) {
+  if (const Disturbance* d = RationalDisturbanceForcing(scenario)) {
     ThrowInvalid("integrator", "\"rational\"",
                  fmt::format("cannot integrate the time-dependent force of disturbance \"{}\" "
-                             "(the method integrates jumps of z'', i.e. step and pulse of order "
-                             "3, not a sine or any disturbance of order 2); use \"dopri5\"",
+                             "(the method integrates forces that are constant between switching "
+                             "times, steps and pulses, not a sine); use \"dopri5\"",
                              d->Text()));
   }
   if (!RationalIntegratorApplies(params, scenario)) {

@@ -305,7 +305,7 @@ const std::vector<Field>& Fields() {
     f.push_back(
         {{"integrator", G::kSolver,
           "auto (rational where it applies: friction, gx, gv >= 0, rtol >= 1e-11 and no sine "
-          "or order-2 disturbance; else dopri5), dopri5 (the reference) or rational"},
+          "disturbance; else dopri5), dopri5 (the reference) or rational"},
          [](SimulationSpec& s, std::string_view t) {
            s.solver.integrator = ParseIntegrator(Trim(t));
          },

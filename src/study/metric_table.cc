@@ -144,13 +144,18 @@ std::vector<const Metric*> SelectMetrics(const std::vector<std::string>& names) 
   return selected;
 }
 
-Applicability MetricApplies(const Metric& metric, const PlatoonParams& params) {
+Applicability MetricApplies(const Metric& metric, const PlatoonParams& params,
+                            const TransientOptions& transient) {
   const MetricNeeds& n = metric.needs;
   if (n.transient) {
     if (Applicability a = TransientApplies(params); !a) return a;
   }
   if (n.prediction) {
     if (Applicability a = SignalVelocitiesApply(params); !a) return a;
+    if (!transient.disturbances.empty()) {
+      return Applicability::No("disturbance", transient.disturbances.front().Text(),
+                               "the predictions are for the undisturbed leader step");
+    }
   }
   if (n.stability_theorem) {
     if (Applicability a = StabilityTheoremApplies(params); !a) return a;
@@ -177,7 +182,7 @@ std::vector<MetricCell> EvaluatePoint(const PlatoonParams& params,
   if (wanted.transient && TransientApplies(params)) {
     analyses.transient = AnalyzeTransient(params, transient);
     analyses.prediction = analyses.transient->predicted;
-  } else if (wanted.prediction && SignalVelocitiesApply(params)) {
+  } else if (wanted.prediction && SignalVelocitiesApply(params) && transient.disturbances.empty()) {
     analyses.prediction = PredictTransient(params);
   }
   if (wanted.stability_theorem && StabilityTheoremApplies(params)) {
@@ -189,7 +194,7 @@ std::vector<MetricCell> EvaluatePoint(const PlatoonParams& params,
   std::vector<MetricCell> cells;
   cells.reserve(metrics.size());
   for (const Metric* m : metrics) {
-    cells.push_back(MetricApplies(*m, params) ? m->extract(analyses) : std::nullopt);
+    cells.push_back(MetricApplies(*m, params, transient) ? m->extract(analyses) : std::nullopt);
   }
   return cells;
 }

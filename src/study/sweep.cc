@@ -60,6 +60,8 @@ Prepared Prepare(const SweepSpec& spec) {
   PlatoonParams p = prep.plan.base();
   for (std::int64_t i = 0; i < prep.plan.size(); ++i) {
     prep.plan.Apply(i, p);
+    // A disturbance must name a vehicle of every point's platoon (a swept N included).
+    for (const Disturbance& d : spec.transient.disturbances) d.Validate(p);
     if (transient_metric != distinct.end()) {
       if (Applicability a = TransientApplies(p)) {
         ++transient_points;
@@ -68,7 +70,7 @@ Prepared Prepare(const SweepSpec& spec) {
       }
     }
     for (std::size_t k = 0; k < distinct.size(); ++k) {
-      const Applicability a = MetricApplies(*distinct[k], p);
+      const Applicability a = MetricApplies(*distinct[k], p, spec.transient);
       if (a) continue;
       auto g = std::find_if(groups[k].begin(), groups[k].end(), [&](const ReasonGroup& r) {
         return r.field == a.field && r.rule == a.rule;
@@ -116,25 +118,25 @@ std::string SweepStamp(const SweepSpec& spec) {
   for (const VehicleTable::Row& row : spec.variation.table.rows) {
     nlohmann::json values = nlohmann::json::array();
     // A cell not given is NaN, which JSON has no number for.
-    for (const double v : row.values) values.push_back(std::isnan(v) ? nlohmann::json() : nlohmann::json(v));
+    for (const double v : row.values)
+      values.push_back(std::isnan(v) ? nlohmann::json() : nlohmann::json(v));
     variation["table_rows"].push_back({{"vehicle", row.vehicle}, {"values", values}});
   }
   const TransientOptions& t = spec.transient;
   const SolverOptions& solver = t.solver;
-  const nlohmann::json stamp = {
-      {"model", ToJson(spec.base)},
-      {"variation", variation},
-      {"transient",
-       {{"amplitudes", t.amplitudes},
-        {"error_rtol", t.error_rtol},
-        {"horizon", t.horizon},
-        {"disturbances", ToJson(t.disturbances)}}},
-      {"solver",
-       {{"rtol", solver.rtol},
-        {"atol", solver.atol},
-        {"divergence_bound", solver.divergence_bound},
-        {"max_steps", solver.max_steps},
-        {"integrator", std::string(IntegratorName(solver.integrator))}}}};
+  const nlohmann::json stamp = {{"model", ToJson(spec.base)},
+                                {"variation", variation},
+                                {"transient",
+                                 {{"amplitudes", t.amplitudes},
+                                  {"error_rtol", t.error_rtol},
+                                  {"horizon", t.horizon},
+                                  {"disturbances", ToJson(t.disturbances)}}},
+                                {"solver",
+                                 {{"rtol", solver.rtol},
+                                  {"atol", solver.atol},
+                                  {"divergence_bound", solver.divergence_bound},
+                                  {"max_steps", solver.max_steps},
+                                  {"integrator", std::string(IntegratorName(solver.integrator))}}}};
   return stamp.dump();
 }
 

@@ -104,5 +104,43 @@ TEST(DisturbanceCliTest, TomlArrayOfTablesAndOptionAdd) {
   EXPECT_EQ(j["solver"]["integrator"], "rational");
 }
 
+// sweep --disturbance measures every point's leader step with the disturbance, as transient
+// does; the predictions (of the undisturbed step) are left empty with the reason, and a
+// disturbance beyond the smallest swept N is bad input.
+TEST(DisturbanceCliTest, SweepMeasuresEveryPointWithTheDisturbance) {
+  TempDir dir;
+  const std::string out = dir.file("d.csv");
+  const auto run =
+      RunCli({"sweep", "--param", "n", "--values", "20,30", "--disturbance", "pulse:15:0.5:20:2",
+              "--metrics", "total_abs_error,predicted_total_abs_error", "--out", out, "--json"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto j = nlohmann::json::parse(run.out);
+  EXPECT_THAT(
+      j["not_applicable"]["predicted_total_abs_error"].get<std::string>(),
+      HasSubstr("disturbance = pulse:15:0.5:20:2: the predictions are for the undisturbed"));
+  const testing::Csv csv = testing::ReadCsv(out);
+  ASSERT_EQ(csv.rows.size(), 2u);
+  const auto plain = RunCli({"sweep", "--param", "n", "--values", "20,30", "--metrics",
+                             "total_abs_error", "--out", dir.file("plain.csv")});
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  const testing::Csv undisturbed = testing::ReadCsv(dir.file("plain.csv"));
+  for (std::size_t k = 0; k < 2; ++k) {
+    const std::string n = k == 0 ? "20" : "30";
+    const auto transient =
+        RunCli({"transient", "--n", n, "--disturbance", "pulse:15:0.5:20:2", "--json"});
+    ASSERT_EQ(transient.exit_code, 0) << transient.err;
+    const double e = nlohmann::json::parse(transient.out)["measured"]["total_abs_error"];
+    EXPECT_NEAR(csv.rows[k][1], e, 1e-9 * e) << n;
+    EXPECT_GT(std::abs(csv.rows[k][1] - undisturbed.rows[k][1]), 1e-4 * e) << n;
+  }
+  const std::string bad = dir.file("bad.csv");
+  const auto beyond = RunCli(
+      {"sweep", "--param", "n", "--values", "10,20", "--disturbance", "step:15:1:0", "--out", bad});
+  EXPECT_EQ(beyond.exit_code, 2);
+  EXPECT_THAT(beyond.err, HasSubstr("disturbance = \"step:15:1:0\" is invalid"));
+  EXPECT_THAT(beyond.err, HasSubstr("1..N = 1..10"));
+  EXPECT_FALSE(std::filesystem::exists(bad));
+}
+
 }  // namespace
 }  // namespace platoon

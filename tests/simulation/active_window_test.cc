@@ -90,6 +90,10 @@ std::vector<WindowCase> WindowCases(bool with_forcing) {
   pulse.disturbances.push_back(
       {DisturbanceKind::kPulse, 1100, 0.5, 5.0, 3.0});  // kind, vehicle, amplitude, t0, p
   cases.push_back({"pulse disturbance at rest", p, pulse, 40.0});
+  Scenario force = pulse;  // order 2: a constant force from t0 on
+  force.disturbances = {{DisturbanceKind::kStep, 1100, 0.5, 5.0}};
+  // The force's displacement grows like t^2 and the method's support with it: a short run.
+  cases.push_back({"order 2, step disturbance at rest", order2, force, 12.0});
   if (with_forcing) {
     Scenario sine = step;
     sine.disturbances.push_back({DisturbanceKind::kSine, 700, 0.5, 10.0, 0.3});

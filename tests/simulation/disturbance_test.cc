@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "platoon/model/coupling.h"
 #include "platoon/model/disturbance.h"
 #include "platoon/simulation/rational_integrator.h"
 #include "platoon/simulation/simulation_spec.h"
@@ -138,8 +139,8 @@ class DisturbanceExpmTest : public ::testing::TestWithParam<DisturbanceCase> {};
 
 // At rtol = atol = 1e-10 every z_i and z_i' agree with the reference to 1e-7 (relative to
 // max(1, |y|)). dopri5 runs a step, a pulse and a sine together; the rational method runs what
-// it takes (order 3 step and pulse). N = 7 starts the step at T0 = 0 (a jump of the initial
-// state).
+// it takes, the step and the pulse (order 3: jumps of z''; order 2: constant forces of their
+// segments). N = 7 starts the step at T0 = 0 (a jump of the initial state).
 TEST_P(DisturbanceExpmTest, MatchesAugmentedMatrixExponential) {
   const DisturbanceCase c = GetParam();
   PlatoonParams p;
@@ -190,15 +191,10 @@ std::vector<DisturbanceCase> Cases() {
       for (int order : {2, 3}) {
         for (bool het : {false, true}) {
           cases.push_back({n, t, order, Integrator::kDopri5, het, het ? 0.0 : 1.0});
-          if (order == 3) {
-            cases.push_back({n, t, order, Integrator::kRational, het, het ? 1.0 : 0.0});
-          }
+          cases.push_back({n, t, order, Integrator::kRational, het, het ? 1.0 : 0.0});
           if (n == 7 && het) {  // the displaced vehicle of the initial scenario
             cases.push_back({n, t, order, Integrator::kDopri5, het, 0.0, ScenarioKind::kInitial});
-            if (order == 3) {
-              cases.push_back(
-                  {n, t, order, Integrator::kRational, het, 0.0, ScenarioKind::kInitial});
-            }
+            cases.push_back({n, t, order, Integrator::kRational, het, 0.0, ScenarioKind::kInitial});
           }
         }
       }
@@ -229,7 +225,7 @@ TEST(DisturbanceTest, BreakpointsMergeProfileAndSwitchingTimes) {
   EXPECT_TRUE(s.Jumps(p, 5.0).empty());  // order 2: a forcing term, no jump
 }
 
-TEST(DisturbanceTest, AutoTakesTheRationalMethodOnlyForJumps) {
+TEST(DisturbanceTest, AutoTakesTheRationalMethodForStepsAndPulses) {
   PlatoonParams p;
   p.n = 10;
   Scenario s;
@@ -248,11 +244,48 @@ TEST(DisturbanceTest, AutoTakesTheRationalMethodOnlyForJumps) {
               std::string::npos);
     EXPECT_NE(std::string(e.what()).find("sine:3:1:1:2"), std::string::npos) << e.what();
   }
+  // Order 2: the pulse is a constant force on its segment, which the rational method carries;
+  // the sine is not.
   p.order = 2;
-  s.disturbances.pop_back();
   EXPECT_EQ(testing::SimulateWith(p, s, 20.0, Integrator::kAuto).stats.integrator,
             Integrator::kDopri5);
   EXPECT_THROW(testing::SimulateWith(p, s, 20.0, Integrator::kRational), std::invalid_argument);
+  s.disturbances.pop_back();
+  EXPECT_EQ(testing::SimulateWith(p, s, 20.0, Integrator::kAuto).stats.integrator,
+            Integrator::kRational);
+}
+
+// Order 2 under a constant force on a path with rho_x > 1/2: the force's steady offsets grow
+// geometrically along the platoon (gx_j (Lx e_d)_j = -d_j), so RationalSteadyOffset counts
+// them as it counts the leader's acceleration, against an independent dense solve, and auto
+// leaves such a case to dopri5.
+TEST(DisturbanceTest, SteadyOffsetOfAnOrderTwoForceIsTheDenseSolve) {
+  PlatoonParams p;
+  p.n = 12;
+  p.order = 2;
+  p.rho_x = 0.7;
+  Scenario s;
+  s.leader_velocity = 0.0;
+  s.disturbances = {{DisturbanceKind::kStep, 4, -0.8, 1.0}};
+  Eigen::MatrixXd lx = Eigen::MatrixXd::Zero(p.n, p.n);
+  for (std::int64_t i = 1; i <= p.n; ++i) {
+    const LaplacianWeights w = LaplacianRow(p.topology, p.n, i, p.rho_x);
+    lx(i - 1, i - 1) = w.diag;
+    if (i > 1) lx(i - 1, i - 2) = -w.left;
+    if (i < p.n) lx(i - 1, i) = -w.right;
+  }
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(p.n);
+  b(3) = 0.8 / p.gx;
+  const double expected = lx.partialPivLu().solve(b).cwiseAbs().maxCoeff();
+  // Both solves round at about cond(Lx) eps, cond(Lx) ~ (0.7 / 0.3)^12 ~ 3e4.
+  EXPECT_NEAR(RationalSteadyOffset(p, s), expected, 1e-10 * expected);
+  p.order = 3;  // the integral controller rejects a constant force: no offset
+  EXPECT_EQ(RationalSteadyOffset(p, s), 0.0);
+  p.order = 2;
+  p.n = 60;  // offsets ~ (0.7 / 0.3)^60
+  EXPECT_GT(kRationalOffsetRounding * RationalSteadyOffset(p, s), 1.0);
+  EXPECT_EQ(testing::SimulateWith(p, s, 5.0, Integrator::kAuto).stats.integrator,
+            Integrator::kDopri5);
 }
 
 // The integral controller rejects a constant force (order 3: G(0) = 0), so after a step the

@@ -70,17 +70,17 @@ struct RationalMethod {
 inline constexpr double kRationalRtolFloor = 1e-11;
 
 // True when the rational integrator can run this case: friction, gx, gv >= 0 for every vehicle
-// (the diagonal dominance of the solves), and no disturbance
-// with a time-dependent force (RationalDisturbanceForcing). Every scenario of both topologies
-// qualifies with the paper's gains.
+// (the diagonal dominance of the solves), and no disturbance with a time-dependent force
+// (RationalDisturbanceForcing). Every scenario of both topologies qualifies with the paper's
+// gains.
 bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scenario);
 
-// The first disturbance that is a forcing term rather than jumps of z'' (disturbance.h: a
-// sine, or any disturbance of order 2), or nullptr. Steps and pulses of order 3 keep the
-// dynamics between breakpoints homogeneous, so the method takes them as state jumps; a forcing
-// would need its particular solution on every step.
-const Disturbance* RationalDisturbanceForcing(const PlatoonParams& params,
-                                              const Scenario& scenario);
+// The first disturbance whose force varies between switching times (a sine), or nullptr.
+// Steps and pulses keep the dynamics linear with constant coefficients on each segment: of
+// order 3 they are jumps of z'' at the switching times, of order 2 a constant force that the
+// method carries as a state with d' = 0. A sine would need its particular solution on every
+// step.
+const Disturbance* RationalDisturbanceForcing(const Scenario& scenario);
 
 // Under a constant leader acceleration a0 the spacing errors head for their steady value e_p
 // (gx_i (Lx e_p)_i = a_i a0): |e_p| / |a0| measures how much the path amplifies a constant
@@ -89,7 +89,9 @@ const Disturbance* RationalDisturbanceForcing(const PlatoonParams& params,
 // (against 1e-16 for dopri5), is amplified alike: measured, a profile on N = 38, rho_x = 0.65
 // (|e_p| ~ 1e10) was off by 2e-6 to 8e-6 of the state at every tolerance from 1e-8 to 1e-11,
 // with and without the active window, where dopri5 converged. RationalSteadyOffset() is
-// max_i |e_p,i| over the scenario's segments (0 without leader acceleration);
+// max_i |e_p,i| over the scenario's segments (0 without leader acceleration), plus, for
+// order 2, the steady offsets of the disturbances' constant forces (gx_j (Lx e_d)_j = -d_j,
+// amplified alike);
 // RationalIntegratorAccurate() requires kRationalOffsetRounding * that <= atol. auto takes
 // dopri5 otherwise, and the rational integrator, when asked for, refuses the case. (The rule
 // is conservative for rho_x = 1/2, where |e_p| grows like N^2 without that amplification.)

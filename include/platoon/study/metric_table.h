@@ -69,9 +69,11 @@ const Metric* FindMetric(std::string_view name);
 // naming `metrics` for an empty list or an unknown name (listing the known ones).
 std::vector<const Metric*> SelectMetrics(const std::vector<std::string>& names);
 
-// Whether `metric` applies to a model: every need applies; otherwise the first need that does
-// not, with its reason.
-Applicability MetricApplies(const Metric& metric, const PlatoonParams& params);
+// Whether `metric` applies to a model measured with `transient`: every need applies (the
+// predictions also need an undisturbed step); otherwise the first need that does not, with its
+// reason.
+Applicability MetricApplies(const Metric& metric, const PlatoonParams& params,
+                            const TransientOptions& transient = {});
 
 // The metrics at one parameter set: each needed analysis once, and only where it applies;
 // a metric that does not apply gives an empty cell. Analyses throw std::invalid_argument for
