@@ -2,6 +2,7 @@
 // field, the value and the rule, leaves no file behind and leaves what was there untouched; a
 // lost write exits non-zero.
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -126,7 +127,7 @@ TEST(HostileInputTest, LostStandardOutputExitsNonZero) {
        {std::string("simulate --n 5 --t-end 10"), std::string("stability --n 5 --json"),
         std::string("waves --n 5 --json")}) {
     const std::string command =
-        std::string("'") + PLATOON_CLI_PATH + "' " + args + " > /dev/full 2>/dev/null";
+        fmt::format("'{}' {} > /dev/full 2>/dev/null", PLATOON_CLI_PATH, args);
     const int status = std::system(command.c_str());
     ASSERT_TRUE(WIFEXITED(status)) << args;
     EXPECT_EQ(WEXITSTATUS(status), 1) << args;
