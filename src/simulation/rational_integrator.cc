@@ -169,24 +169,68 @@ class ErrorDynamics {
     }
   }
 
-  // Order 2: the segment's constant forces d (steps and pulses on z_j'', summed per vehicle,
-  // as Disturbance::Forcing decides them at the segment's start t). In the augmented system
-  // (u, C, d)' they are states with d' = 0, so, like the clock's acceleration, each solve
-  // passes them unchanged and takes s E d into its right-hand side; E d is +d_j in the
-  // relative frame and on the ring, -d_j in the error frame (e = z_0 - z). Order 3 has none:
-  // there a step of d is a jump of z'' (RationalStepper::Jump).
+  // The disturbances' forces on the top block on a segment that starts at t, as states of
+  // the augmented system (u, C, d, q)': a step or pulse of order 2 is a constant d (d' = 0);
+  // a sine is an oscillator q = (S, K) = (sin, cos)(W (t - T0)), q' = Omega q with
+  // Omega = [[0, W], [-W, 0]], whose force is A S (order 2, A sin) or A W K (order 3, d' of
+  // A sin). Like the clock, each solve takes the states' next power ((I - s Omega)^-1 q for
+  // the oscillators, NextForces) and adds s E d to its right-hand side; E d is +d_j in the
+  // relative frame and on the ring, -d_j in the error frame (e = z_0 - z). The error estimate
+  // then covers the oscillators' rational approximation too; each step starts from their
+  // exact phase (ForcesAt). Steps and pulses of order 3 are jumps of z'' instead
+  // (RationalStepper::Jump).
   void SetForces(const Scenario& scenario, double t) {
     for (const std::int64_t j : forced_) force_[static_cast<std::size_t>(j)] = 0.0;
     forced_.clear();
-    if (third_) return;
+    constants_.clear();
+    sines_.clear();
     for (const Disturbance& d : scenario.disturbances) {
-      const double value = d.Forcing(2, t, t);
-      if (value == 0.0) continue;
+      if (!d.Active(t)) continue;
+      if (d.kind == DisturbanceKind::kSine) {
+        sines_.push_back({d.vehicle, third_ ? d.amplitude * d.p : d.amplitude, d.p, d.t0});
+      } else if (!third_) {
+        constants_.push_back({d.vehicle, d.amplitude});
+      } else {
+        continue;
+      }
       if (force_.size() == 0) force_.Reset(static_cast<std::size_t>(m_));
       if (std::find(forced_.begin(), forced_.end(), d.vehicle) == forced_.end()) {
         forced_.push_back(d.vehicle);
       }
-      force_[static_cast<std::size_t>(d.vehicle)] += value;
+    }
+    phase_.resize(sines_.size());
+    ForcesAt(t);
+  }
+  // The forces at t, from the oscillators' exact phase (the powers of a step start here).
+  void ForcesAt(double t) {
+    if (forced_.empty()) return;
+    for (std::size_t k = 0; k < sines_.size(); ++k) {
+      const double angle = sines_[k].omega * (t - sines_[k].t0);
+      phase_[k] = {std::sin(angle), std::cos(angle)};
+    }
+    WriteForces();
+  }
+  // The next power of the oscillators, (I - s Omega)^-1 q, and the forces from it.
+  void NextForces(double s) {
+    if (sines_.empty()) return;
+    for (std::size_t k = 0; k < sines_.size(); ++k) {
+      const double sw = s * sines_[k].omega, scale = 1.0 / (1.0 + sw * sw);
+      const auto [sine, cosine] = phase_[k];
+      phase_[k] = {(sine + sw * cosine) * scale, (cosine - sw * sine) * scale};
+    }
+    WriteForces();
+  }
+  // out_i += scale d_i'(t) on rows lo..hi: the forces' rates (the constants' are zero), for
+  // u'' = M u' + B C' + E d' of the dense output.
+  void AddForceRates(double* out, std::int64_t lo, std::int64_t hi, double scale,
+                     double t) const {
+    const double sign = force_sign();
+    for (const Sine& q : sines_) {
+      if (q.vehicle < lo || q.vehicle > hi) continue;
+      const double angle = q.omega * (t - q.t0);
+      const double rate = third_ ? -q.coefficient * q.omega * std::sin(angle)
+                                 : q.coefficient * q.omega * std::cos(angle);
+      out[q.vehicle] += scale * (sign * rate);
     }
   }
   // The forces per vehicle in the current frame's sign (nullptr: none this segment), and
@@ -436,8 +480,31 @@ class ErrorDynamics {
   PlatoonRhs rhs_;
   double s_ = 0.0;
   std::int64_t lo_ = 0, hi_ = -1;
-  ZeroBuffer force_;                  // d per vehicle (allocated with the first force)
-  std::vector<std::int64_t> forced_;  // the vehicles with a force this segment
+  // The forces of the segment: d per vehicle (allocated with the first force), the vehicles
+  // that have one, the constant ones, and the oscillators with their current power.
+  struct Constant {
+    std::int64_t vehicle;
+    double value;
+  };
+  struct Sine {
+    std::int64_t vehicle;
+    double coefficient, omega, t0;  // the force is coefficient S (order 2) or coefficient K
+  };
+  void WriteForces() {
+    for (const std::int64_t j : forced_) force_[static_cast<std::size_t>(j)] = 0.0;
+    for (const Constant& c : constants_) force_[static_cast<std::size_t>(c.vehicle)] += c.value;
+    for (std::size_t k = 0; k < sines_.size(); ++k) {
+      const auto [sine, cosine] = phase_[k];
+      force_[static_cast<std::size_t>(sines_[k].vehicle)] +=
+          sines_[k].coefficient * (third_ ? cosine : sine);
+    }
+  }
+  ZeroBuffer force_;
+  std::vector<std::int64_t> forced_;
+  std::vector<Constant> constants_;
+  std::vector<Sine> sines_;
+  std::vector<std::pair<double, double>> phase_;
+
   linalg::TridiagonalRows<double> rows_;
   linalg::ThomasLu<double> path_lu_;
   linalg::CyclicTridiagonalLu<double> ring_lu_;
@@ -555,13 +622,16 @@ class RationalDenseStep final : public DenseStep {
   void WindowStateAt(double t, double* y) const override {
     const std::int64_t m = dynamics_.vehicles();
     if (!second_derivatives_) {
-      // u'' = M u' + B C' (C' = (z_0', z_0'', 0) on a segment, and d' = 0: no forcing); f's
-      // ghosts hold the far value C'.
+      // u'' = M u' + B C' + E d' (C' = (z_0', z_0'', 0) on a segment; d' = 0 but for a
+      // sine); f's ghosts hold the far value C'.
       const VehicleRange rows = DynamicRows(window_, frame_.ring, params_.n);
+      const std::int64_t top = dynamics_.top_block() * m;
       dynamics_.Apply(d_.f0->data(), d_.g0->data(), rows.first, rows.last, {d_.c0.v, d_.c0.a, 0.0},
                       false);
+      dynamics_.AddForceRates(d_.g0->data() + top, rows.first, rows.last, 1.0, d_.t0);
       dynamics_.Apply(d_.f1->data(), d_.g1->data(), rows.first, rows.last, {d_.c1.v, d_.c1.a, 0.0},
                       false);
+      dynamics_.AddForceRates(d_.g1->data() + top, rows.first, rows.last, 1.0, d_.t1);
       second_derivatives_ = true;
     }
     for (int b = 0; b < params_.order; ++b) {
@@ -677,8 +747,7 @@ std::complex<double> RationalMethod::Stability(std::complex<double> z) const {
   return sum;
 }
 
-bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scenario) {
-  if (RationalDisturbanceForcing(scenario) != nullptr) return false;
+bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario&) {
   for (std::int64_t i = params.topology == Topology::kCircular ? 0 : 1; i <= params.n; ++i) {
     const VehicleParams v = params.Vehicle(i);
     if (!(v.friction >= 0 && v.gx >= 0 && v.gv >= 0)) return false;
@@ -698,7 +767,8 @@ double RationalSteadyOffset(const PlatoonParams& params, const Scenario& scenari
       max_a0 = std::max(max_a0, std::abs(scenario.Leader(point.t).a));
   }
   // Order 2: a constant force d_j (step, pulse) holds gx_j (Lx e_d)_j = -d_j, the same
-  // amplification of a constant forcing from one vehicle; the offsets of several add at most.
+  // amplification of a constant forcing from one vehicle (a sine's, at its amplitude, is
+  // bounded alike at low frequency); the offsets of several add at most.
   const bool forces = params.order == 2 && !scenario.disturbances.empty();
   if (max_a0 == 0.0 && !forces) return 0.0;
   // e_p is linear in a0: (Lx e_p)_i = b_i / gx_i with b_i = a_i (order 3) or 1 (order 2).
@@ -952,6 +1022,7 @@ class RationalStepper final : public Stepper {
     double err = 0.0;
     for (;;) {
       const VehicleRange rows = Rows();
+      dynamics_.ForcesAt(t);
       if (h != factored_h_ || rows.first != factored_.first || rows.last != factored_.last) {
         dynamics_.Factor(s, rows.first, rows.last);
         factored_h_ = h;
@@ -971,6 +1042,7 @@ class RationalStepper final : public Stepper {
       for (int j = 1; j <= kPoles + 1; ++j) {
         double* cur = powers_[j % 2].data();
         clock = clock.Solve(s);
+        dynamics_.NextForces(s);
         const bool in_solution = j <= kPoles;
         const double cj = in_solution ? method_.c[j - 1] : 0.0;
         double* next = in_solution ? next_.data() : nullptr;
@@ -1004,6 +1076,7 @@ class RationalStepper final : public Stepper {
     }
     x_new_.swap(next_);
     const Clock c_new = ClockAt(t_new);
+    dynamics_.ForcesAt(t_new);
     const VehicleRange rows = Rows();
     dynamics_.SetGhosts(x_new_.data(), rows.first, rows.last, c_new);
     Derivative(x_new_, f_new_, c_new);
@@ -1203,22 +1276,8 @@ class RationalStepper final : public Stepper {
 
 }  // namespace
 
-const Disturbance* RationalDisturbanceForcing(const Scenario& scenario) {
-  for (const Disturbance& d : scenario.disturbances) {
-    if (d.kind == DisturbanceKind::kSine) return &d;
-  }
-  return nullptr;
-}
-
 std::unique_ptr<Stepper> MakeRationalStepper(const PlatoonParams& params, const Scenario& scenario,
                                              const SolverOptions& options) {
-  if (const Disturbance* d = RationalDisturbanceForcing(scenario)) {
-    ThrowInvalid("integrator", "\"rational\"",
-                 fmt::format("cannot integrate the time-dependent force of disturbance \"{}\" "
-                             "(the method integrates forces that are constant between switching "
-                             "times, steps and pulses, not a sine); use \"dopri5\"",
-                             d->Text()));
-  }
   if (!RationalIntegratorApplies(params, scenario)) {
     ThrowInvalid("integrator", "\"rational\"",
                  "needs friction, gx, gv >= 0 for every vehicle; use \"dopri5\"");

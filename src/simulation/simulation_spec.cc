@@ -304,8 +304,8 @@ const std::vector<Field>& Fields() {
         [](SimulationSpec & s) -> auto& { return s.solver.max_steps; }));
     f.push_back(
         {{"integrator", G::kSolver,
-          "auto (rational where it applies: friction, gx, gv >= 0, rtol >= 1e-11 and no sine "
-          "disturbance; else dopri5), dopri5 (the reference) or rational"},
+          "auto (rational where it applies: friction, gx, gv >= 0 and rtol >= 1e-11; else "
+          "dopri5), dopri5 (the reference) or rational"},
          [](SimulationSpec& s, std::string_view t) {
            s.solver.integrator = ParseIntegrator(Trim(t));
          },

@@ -32,8 +32,8 @@ TEST(DisturbanceCliTest, RepeatedOptionsAddAndJsonEchoesThem) {
   EXPECT_EQ(d[0]["duration"], 2.0);
   EXPECT_EQ(d[1]["text"], "sine:3:0.5:0:0.8");
   EXPECT_EQ(d[1]["omega"], 0.8);
-  // A sine is a forcing term: auto integrates with dopri5.
-  EXPECT_EQ(j["solver"]["integrator"], "dopri5");
+  // The rational method carries the sine as an oscillator: auto keeps it.
+  EXPECT_EQ(j["solver"]["integrator"], "rational");
   // The platoon at rest moves only because of the disturbances.
   const auto csv = testing::ReadCsv(out);
   double moved = 0.0;
@@ -70,8 +70,6 @@ TEST(DisturbanceCliTest, BadInputExitsWithCode2AndWritesNoFile) {
       {{"--disturbance", "step:1:1"}, "a step has 4 parts"},
       {{"--disturbance", "sine:1:1:0:1:2"}, "a sine has 5 parts"},
       {{"--disturbance", "step:1:1:0", "--disturbance", "pulse:1:1:0"}, "a pulse has 5 parts"},
-      {{"--integrator", "rational", "--disturbance", "sine:1:1:0:1"},
-       "integrator = \"rational\" is invalid: cannot integrate the time-dependent force"},
   };
   for (const auto& [extra, message] : cases) {
     std::vector<std::string> args = {"simulate", "--t-end", "5", "--out", out};

@@ -137,7 +137,7 @@ TEST_F(DocumentTest, MissingImageIsAnError) {
 
 Check MakeCheck(std::string what, CheckStatus status) {
   Check c;
-  c.figure = "f";
+  c.figure = std::string(1, 'f');  // not = "f": a GCC 12 -Wstringop-overflow false positive
   c.what = std::move(what);
   c.computed = 1.0;
   c.status = status;

@@ -58,7 +58,8 @@ struct WindowCase {
 
 // Every scenario kind, both topologies, a heterogeneous platoon and disturbances, each large
 // enough that the motion has not reached the far end by t_end.
-std::vector<WindowCase> WindowCases(bool with_forcing) {
+// `with_leader_coupling` adds a case of leader coupling (dopri5's test).
+std::vector<WindowCase> WindowCases(bool with_leader_coupling) {
   std::vector<WindowCase> cases;
   PlatoonParams p;
   p.n = 1500;
@@ -94,10 +95,10 @@ std::vector<WindowCase> WindowCases(bool with_forcing) {
   force.disturbances = {{DisturbanceKind::kStep, 1100, 0.5, 5.0}};
   // The force's displacement grows like t^2 and the method's support with it: a short run.
   cases.push_back({"order 2, step disturbance at rest", order2, force, 12.0});
-  if (with_forcing) {
-    Scenario sine = step;
-    sine.disturbances.push_back({DisturbanceKind::kSine, 700, 0.5, 10.0, 0.3});
-    cases.push_back({"sine disturbance", p, sine, 40.0});
+  Scenario sine = step;
+  sine.disturbances.push_back({DisturbanceKind::kSine, 700, 0.5, 10.0, 0.3});
+  cases.push_back({"sine disturbance", p, sine, 40.0});
+  if (with_leader_coupling) {
     PlatoonParams coupled = p;
     coupled.leader_coupling = 0.2;
     cases.push_back({"leader coupling, initial displacement", coupled, middle, 40.0});

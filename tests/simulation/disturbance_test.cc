@@ -138,9 +138,10 @@ std::string Name(const DisturbanceCase& c) {
 class DisturbanceExpmTest : public ::testing::TestWithParam<DisturbanceCase> {};
 
 // At rtol = atol = 1e-10 every z_i and z_i' agree with the reference to 1e-7 (relative to
-// max(1, |y|)). dopri5 runs a step, a pulse and a sine together; the rational method runs what
-// it takes, the step and the pulse (order 3: jumps of z''; order 2: constant forces of their
-// segments). N = 7 starts the step at T0 = 0 (a jump of the initial state).
+// max(1, |y|)). Both integrators run a step, a pulse and a sine together (the rational
+// method: order 3 steps and pulses as jumps of z'', order 2 as constant forces of their
+// segments, the sine as an oscillator). N = 7 starts the step at T0 = 0 (a jump of the
+// initial state).
 TEST_P(DisturbanceExpmTest, MatchesAugmentedMatrixExponential) {
   const DisturbanceCase c = GetParam();
   PlatoonParams p;
@@ -157,9 +158,7 @@ TEST_P(DisturbanceExpmTest, MatchesAugmentedMatrixExponential) {
   const double t_step = c.n == 7 ? 0.0 : 1.5;
   s.disturbances.push_back({DisturbanceKind::kStep, std::max<std::int64_t>(j1, 1), 0.7, t_step});
   s.disturbances.push_back({DisturbanceKind::kPulse, j2, -1.2, 2.25, 3.5});
-  if (c.integrator == Integrator::kDopri5) {
-    s.disturbances.push_back({DisturbanceKind::kSine, j3, 0.8, 4.0, 1.3});
-  }
+  s.disturbances.push_back({DisturbanceKind::kSine, j3, 0.8, 4.0, 1.3});
   SolverOptions opt;
   opt.rtol = opt.atol = 1e-10;
   opt.integrator = c.integrator;
@@ -225,34 +224,22 @@ TEST(DisturbanceTest, BreakpointsMergeProfileAndSwitchingTimes) {
   EXPECT_TRUE(s.Jumps(p, 5.0).empty());  // order 2: a forcing term, no jump
 }
 
-TEST(DisturbanceTest, AutoTakesTheRationalMethodForStepsAndPulses) {
+// The rational method carries every disturbance of both orders (jumps, constant forces,
+// oscillators), so auto keeps it.
+TEST(DisturbanceTest, AutoTakesTheRationalMethodForEveryDisturbance) {
   PlatoonParams p;
   p.n = 10;
   Scenario s;
   s.leader_velocity = 0.0;
-  s.disturbances = {{DisturbanceKind::kPulse, 5, 1.0, 1.0, 2.0}};
-  EXPECT_EQ(testing::SimulateWith(p, s, 20.0, Integrator::kAuto).stats.integrator,
-            Integrator::kRational);
-  s.disturbances.push_back({DisturbanceKind::kSine, 3, 1.0, 1.0, 2.0});
-  EXPECT_EQ(testing::SimulateWith(p, s, 20.0, Integrator::kAuto).stats.integrator,
-            Integrator::kDopri5);
-  try {
-    testing::SimulateWith(p, s, 20.0, Integrator::kRational);
-    FAIL() << "the rational method took a sine";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("integrator = \"rational\" is invalid"),
-              std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("sine:3:1:1:2"), std::string::npos) << e.what();
+  s.disturbances = {{DisturbanceKind::kPulse, 5, 1.0, 1.0, 2.0},
+                    {DisturbanceKind::kSine, 3, 1.0, 1.0, 2.0},
+                    {DisturbanceKind::kStep, 8, -0.5, 4.0}};
+  for (int order : {3, 2}) {
+    p.order = order;
+    EXPECT_EQ(testing::SimulateWith(p, s, 20.0, Integrator::kAuto).stats.integrator,
+              Integrator::kRational)
+        << order;
   }
-  // Order 2: the pulse is a constant force on its segment, which the rational method carries;
-  // the sine is not.
-  p.order = 2;
-  EXPECT_EQ(testing::SimulateWith(p, s, 20.0, Integrator::kAuto).stats.integrator,
-            Integrator::kDopri5);
-  EXPECT_THROW(testing::SimulateWith(p, s, 20.0, Integrator::kRational), std::invalid_argument);
-  s.disturbances.pop_back();
-  EXPECT_EQ(testing::SimulateWith(p, s, 20.0, Integrator::kAuto).stats.integrator,
-            Integrator::kRational);
 }
 
 // Order 2 under a constant force on a path with rho_x > 1/2: the force's steady offsets grow

@@ -70,17 +70,11 @@ struct RationalMethod {
 inline constexpr double kRationalRtolFloor = 1e-11;
 
 // True when the rational integrator can run this case: friction, gx, gv >= 0 for every vehicle
-// (the diagonal dominance of the solves), and no disturbance with a time-dependent force
-// (RationalDisturbanceForcing). Every scenario of both topologies qualifies with the paper's
-// gains.
+// (the diagonal dominance of the solves). Every scenario of both topologies qualifies with the
+// paper's gains, with any disturbances: steps and pulses of order 3 are jumps of z'' at their
+// switching times, those of order 2 constant forces, and a sine an oscillator, which the
+// method carries as states of its augmented linear system.
 bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scenario);
-
-// The first disturbance whose force varies between switching times (a sine), or nullptr.
-// Steps and pulses keep the dynamics linear with constant coefficients on each segment: of
-// order 3 they are jumps of z'' at the switching times, of order 2 a constant force that the
-// method carries as a state with d' = 0. A sine would need its particular solution on every
-// step.
-const Disturbance* RationalDisturbanceForcing(const Scenario& scenario);
 
 // Under a constant leader acceleration a0 the spacing errors head for their steady value e_p
 // (gx_i (Lx e_p)_i = a_i a0): |e_p| / |a0| measures how much the path amplifies a constant
@@ -90,8 +84,8 @@ const Disturbance* RationalDisturbanceForcing(const Scenario& scenario);
 // (|e_p| ~ 1e10) was off by 2e-6 to 8e-6 of the state at every tolerance from 1e-8 to 1e-11,
 // with and without the active window, where dopri5 converged. RationalSteadyOffset() is
 // max_i |e_p,i| over the scenario's segments (0 without leader acceleration), plus, for
-// order 2, the steady offsets of the disturbances' constant forces (gx_j (Lx e_d)_j = -d_j,
-// amplified alike);
+// order 2, the steady offsets of the disturbances' forces at their amplitude (gx_j (Lx e_d)_j
+// = -A_j, amplified alike);
 // RationalIntegratorAccurate() requires kRationalOffsetRounding * that <= atol. auto takes
 // dopri5 otherwise, and the rational integrator, when asked for, refuses the case. (The rule
 // is conservative for rho_x = 1/2, where |e_p| grows like N^2 without that amplification.)
