@@ -130,23 +130,30 @@ unsigned SeedOffset() {
   return offset ? static_cast<unsigned>(std::strtoul(offset, nullptr, 10)) : 0u;
 }
 
-Eigen::VectorXd ReferenceState(const PlatoonParams& params, const Scenario& scenario, double t) {
-  const Eigen::MatrixXd base = ReferenceSystemMatrix(params);
+namespace {
+
+template <typename Scalar>
+Eigen::VectorXd ReferenceStateIn(const PlatoonParams& params, const Scenario& scenario, double t) {
+  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  const Matrix base = ReferenceSystemMatrix(params).cast<Scalar>();
   const std::vector<double> y0 = scenario.InitialState(params);
-  const Eigen::VectorXd start = Eigen::Map<const Eigen::VectorXd>(y0.data(), base.rows());
-  if (params.topology == Topology::kCircular) return (base * t).exp() * start;
+  const Vector start = Eigen::Map<const Eigen::VectorXd>(y0.data(), base.rows()).cast<Scalar>();
+  if (params.topology == Topology::kCircular) {
+    return ((base * Scalar(t)).exp() * start).template cast<double>();
+  }
   const Eigen::Index m = params.vehicles();
   const Eigen::Index size = params.order == 3 ? base.rows() : base.rows() + 1;
   const Eigen::Index accel = 2 * m;  // z_0'' (order 3) or c (order 2)
-  Eigen::MatrixXd sys = Eigen::MatrixXd::Zero(size, size);
+  Matrix sys = Matrix::Zero(size, size);
   sys.topLeftCorner(base.rows(), base.cols()) = base;
   if (params.order == 3) {
     sys.row(2 * m).setZero();
   } else {
     sys.row(m).setZero();
-    sys(m, accel) = 1.0;
+    sys(m, accel) = Scalar(1);
   }
-  Eigen::VectorXd y = Eigen::VectorXd::Zero(size);
+  Vector y = Vector::Zero(size);
   y.head(base.rows()) = start;
   std::vector<double> breaks = {0.0};
   if (scenario.kind == ScenarioKind::kProfile) {
@@ -156,10 +163,18 @@ Eigen::VectorXd ReferenceState(const PlatoonParams& params, const Scenario& scen
   }
   breaks.push_back(t);
   for (std::size_t k = 1; k < breaks.size(); ++k) {
-    y[accel] = scenario.Leader(breaks[k - 1]).a;
-    y = (sys * (breaks[k] - breaks[k - 1])).exp() * y;
+    y[accel] = Scalar(scenario.Leader(breaks[k - 1]).a);
+    y = (sys * Scalar(breaks[k] - breaks[k - 1])).exp() * y;
   }
-  return y.head(base.rows());
+  return y.head(base.rows()).template cast<double>();
+}
+
+}  // namespace
+
+Eigen::VectorXd ReferenceState(const PlatoonParams& params, const Scenario& scenario, double t,
+                               bool extended) {
+  return extended ? ReferenceStateIn<long double>(params, scenario, t)
+                  : ReferenceStateIn<double>(params, scenario, t);
 }
 
 Eigen::VectorXd ExpmSolution(const PlatoonParams& params, const Eigen::VectorXd& y0, double t) {

@@ -26,7 +26,11 @@ Eigen::VectorXd ExpmSolution(const PlatoonParams& params, const Eigen::VectorXd&
 // between the profile's points, which exp carries exactly with the leader's z'' row replaced
 // by z_0''' = 0 (order 3) or with one extra state c' = 0 driving z_0'' = c (order 2), one
 // segment at a time. No disturbances.
-Eigen::VectorXd ReferenceState(const PlatoonParams& params, const Scenario& scenario, double t);
+// `extended`: the same in long double (64-bit mantissa), for a strongly non-normal model whose
+// exponential in double loses digits relative to the state (its error scales with
+// |exp(M t)|, which may exceed |y| by orders of magnitude).
+Eigen::VectorXd ReferenceState(const PlatoonParams& params, const Scenario& scenario, double t,
+                               bool extended = false);
 
 // The dense system matrix of eq. overallSystemPath / overallSystemCircle, built in the test
 // (per-vehicle parameters included: row i uses vehicle i's gains, friction and asymmetries).

@@ -92,8 +92,9 @@ ModelDraw MakeModelDraw(unsigned seed) {
 }
 
 // Largest |simulated - reference| over z and z' of every vehicle at four times, relative to
-// the largest reference value (at least 1).
-double RelativeError(const ModelDraw& d, Integrator integrator, SimulationResult* result) {
+// the largest reference value (at least 1); `extended`: the reference in long double.
+double RelativeError(const ModelDraw& d, Integrator integrator, SimulationResult* result,
+                     bool extended = false) {
   SolverOptions opt;
   opt.rtol = opt.atol = 1e-10;
   opt.integrator = integrator;
@@ -103,7 +104,7 @@ double RelativeError(const ModelDraw& d, Integrator integrator, SimulationResult
   const std::int64_t m = d.params.vehicles();
   double error = 0.0, scale = 1.0;
   for (std::size_t k = 0; k < times.size() && k < samples.t.size(); ++k) {
-    const Eigen::VectorXd y = testing::ReferenceState(d.params, d.scenario, times[k]);
+    const Eigen::VectorXd y = testing::ReferenceState(d.params, d.scenario, times[k], extended);
     for (std::int64_t i = 0; i < m; ++i) {
       scale = std::max({scale, std::abs(y[i]), std::abs(y[m + i])});
       error = std::max({error, std::abs(samples.z[k][static_cast<std::size_t>(i)] - y[i]),
@@ -119,7 +120,7 @@ double RelativeError(const ModelDraw& d, Integrator integrator, SimulationResult
 TEST(DifferentialTest, EveryScenarioAgreesWithTheMatrixExponential) {
   const unsigned offset = testing::SeedOffset();
   const int draws = Draws();
-  int refused = 0;
+  int refused = 0, extended = 0;
   double worst = 0.0;
   for (int k = 0; k < draws; ++k) {
     const ModelDraw d = MakeModelDraw(offset + static_cast<unsigned>(k));
@@ -148,11 +149,18 @@ TEST(DifferentialTest, EveryScenarioAgreesWithTheMatrixExponential) {
         continue;
       }
       EXPECT_EQ(result.status, SimulationStatus::kCompleted);
+      if (error > kTolerance) {
+        // A strongly non-normal path (seed 7565: rho_x = 0.78, N = 49, unstable) can cost the
+        // exponential in double 1e-4 of the state; the truth is then the long double one.
+        error = RelativeError(d, integrator, &result, true);
+        ++extended;
+      }
       EXPECT_LE(error, kTolerance) << "symbol abscissa " << RationalSymbolAbscissa(d.params);
       worst = std::max(worst, error);
     }
   }
   RecordProperty("rational_refused", refused);
+  RecordProperty("reference_in_long_double", extended);
   std::ostringstream worst_text;
   worst_text << std::scientific << worst;
   RecordProperty("worst_relative_error", worst_text.str());
