@@ -25,8 +25,9 @@ namespace {
 
 constexpr int kDraws = 40;
 // At rtol = atol = 1e-10 the global error stays below this fraction of the state's size (worst
-// of 3000 draws: 8e-7, an unstable N = 4 platoon growing for 60 s); the matrix exponential
-// itself is good to about 1e-13 of it.
+// of 3000 draws: 8e-7, an unstable N = 4 platoon growing for 60 s; of 3000 from seed 10000:
+// 4.7e-6); the matrix exponential itself is good to about 1e-13 of it, except on strongly
+// non-normal paths (below).
 constexpr double kTolerance = 1e-5;
 
 int Draws() {
