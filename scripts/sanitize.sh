@@ -10,9 +10,10 @@ cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DPLATOON_SANITIZE=address,undefined,float-cast-overflow -DPLATOON_BUILD_BENCHMARKS=OFF \
   >/dev/null
 cmake --build build-sanitize -j"$(nproc)"
-# Not here: the report in headless chromium and the find_package consumer, whose subjects
-# (the page as rendered, an installed tree's CMake files) no sanitizer looks at; the code that
-# writes the report runs here in ReproduceTest.*.
+# Not here: the report in headless chromium, the find_package consumer and the kill -9 of an
+# MPI sweep, whose subjects (the page as rendered, an installed tree's CMake files, what a
+# killed job leaves on disk) no sanitizer looks at; the code they run runs here in
+# ReproduceTest.* and MpiSweepTest.same_bytes.
 ctest --test-dir build-sanitize -j"$(nproc)" --output-on-failure \
-  -E '^(ReportBrowserTest|InstallTest)\.'
+  -E '^(ReportBrowserTest\.|InstallTest\.|MpiSweepTest\.kill_resume$)'
 
