@@ -125,7 +125,7 @@ class ErrorDynamics {
   int top_block() const { return third_ ? 2 : 1; }  // the block that the coupling drives
 
   // f = M u + B C (+ E d when `forced`) on rows lo..hi: PlatoonRhs with a leader at rest,
-  // plus the leader's acceleration term (and the segment's constant forces).
+  // plus the leader's acceleration term (and the disturbances' forces, SetForces).
   void Apply(const double* u, double* f, std::int64_t lo, std::int64_t hi, Clock c,
              bool forced) const {
     rhs_.EvaluateRows(u, f, 0.0, lo, hi);
