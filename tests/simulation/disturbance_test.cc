@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "platoon/model/coupling.h"
 #include "platoon/model/disturbance.h"
+#include "platoon/model/system_matrix.h"
 #include "platoon/simulation/rational_integrator.h"
 #include "platoon/simulation/simulation_spec.h"
 #include "platoon/simulation/simulator.h"
@@ -254,13 +254,8 @@ TEST(DisturbanceTest, SteadyOffsetOfAnOrderTwoForceIsTheDenseSolve) {
   Scenario s;
   s.leader_velocity = 0.0;
   s.disturbances = {{DisturbanceKind::kStep, 4, -0.8, 1.0}};
-  Eigen::MatrixXd lx = Eigen::MatrixXd::Zero(p.n, p.n);
-  for (std::int64_t i = 1; i <= p.n; ++i) {
-    const LaplacianWeights w = LaplacianRow(p.topology, p.n, i, p.rho_x);
-    lx(i - 1, i - 1) = w.diag;
-    if (i > 1) lx(i - 1, i - 2) = -w.left;
-    if (i < p.n) lx(i - 1, i) = -w.right;
-  }
+  // The followers' block of Lx (e_0 = 0 drops the leader's column).
+  const Eigen::MatrixXd lx = Laplacian(p.n, p.rho_x, Topology::kPath).bottomRightCorner(p.n, p.n);
   Eigen::VectorXd b = Eigen::VectorXd::Zero(p.n);
   b(3) = 0.8 / p.gx;
   const double expected = lx.partialPivLu().solve(b).cwiseAbs().maxCoeff();
