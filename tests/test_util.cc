@@ -1,5 +1,7 @@
 #include "test_util.h"
 
+#include "platoon/model/presets.h"
+
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include <fcntl.h>
@@ -388,6 +390,169 @@ Eigen::VectorXcd ReferenceTransfer::PositionsFast(std::complex<double> s) const 
     y.head(j) += t_.col(j).head(j) * y(j);
   }
   return ToPositions(u_ * y);
+}
+
+}  // namespace platoon::testing
+
+namespace platoon::testing {
+
+static PlatoonParams SmallFamilyMember(Plant plant, double h, int r, double w, bool ff) {
+  PlatoonParams p;
+  p.n = 7;
+  p.plant = plant;
+  p.tau = 0.3;
+  p.friction = 2.0;
+  p.gx = plant == Plant::kLag ? 0.8 : 6.2;
+  p.gv = plant == Plant::kLag ? 1.4 : 10.0;
+  p.rho_x = 0.3;
+  p.rho_v = 0.2;
+  p.headway = h;
+  p.look_ahead = r;
+  p.leader_coupling = w;
+  p.feedforward = ff;
+  return p;
+}
+
+std::vector<FamilyCase> FamilyCases() {
+  std::vector<FamilyCase> c = {
+      {"paper_headway", SmallFamilyMember(Plant::kPaper, 0.7, 1, 0.0, false)},
+      {"paper_lookahead2", SmallFamilyMember(Plant::kPaper, 0.0, 2, 0.0, false)},
+      {"lag", SmallFamilyMember(Plant::kLag, 0.0, 1, 0.0, false)},
+      {"lag_headway_lookahead3", SmallFamilyMember(Plant::kLag, 0.9, 3, 0.0, false)},
+      {"lag_leader_coupling", SmallFamilyMember(Plant::kLag, 0.6, 2, 0.3, false)},
+      {"cacc", SmallFamilyMember(Plant::kLag, 0.5, 1, 0.0, true)},
+      {"cacc_lookahead2_bidirectional", SmallFamilyMember(Plant::kLag, 0.8, 2, 0.2, true)},
+  };
+  PlatoonParams weights = SmallFamilyMember(Plant::kLag, 0.7, 3, 0.0, false);
+  weights.look_ahead_weights = {1.0, 0.5, 0.25};
+  c.push_back({"lag_weights", weights});
+  PlatoonParams taus = SmallFamilyMember(Plant::kLag, 0.5, 1, 0.0, true);
+  taus.per_vehicle.tau = {0.1, 0.2, 0.3, 0.15, 0.25, 0.35, 0.12};
+  c.push_back({"cacc_per_vehicle_tau", taus});
+  PlatoonParams second = SmallFamilyMember(Plant::kPaper, 0.0, 2, 0.1, false);
+  second.order = 2;
+  second.gx = 1.0;
+  second.gv = 2.0;
+  c.push_back({"order2_lookahead2", second});
+  PlatoonParams acc;
+  ApplyPreset(Preset::kAcc, acc);
+  acc.n = 6;
+  c.push_back({"preset_acc", acc});
+  return c;
+}
+
+Eigen::MatrixXd ExpOf(const Eigen::MatrixXd& m, double t) { return (m * t).exp(); }
+
+FamilyReference::FamilyReference(const PlatoonParams& p, double spacing)
+    : params(p), d(spacing), stride_(3 + (p.feedforward ? 1 : 0)) {
+  const std::int64_t n = p.n;
+  const Eigen::Index size = stride_ * (n + 1) + 1;
+  const Eigen::Index one = size - 1;
+  a = Eigen::MatrixXd::Zero(size, size);
+  using Row = Eigen::RowVectorXd;
+  const auto unit = [&](Eigen::Index k) {
+    Row r = Row::Zero(size);
+    r(k) = 1.0;
+    return r;
+  };
+  const auto X = [&](std::int64_t j) { return unit(index(j, 0)); };
+  const auto V = [&](std::int64_t j) { return unit(index(j, 1)); };
+  // The vehicle's own acceleration: -a v + c (paper), al (lag); the leader's a_0.
+  const auto Acc = [&](std::int64_t j) -> Row {
+    if (j == 0) return unit(index(0, 2));
+    const VehicleParams v = p.Vehicle(j);
+    if (p.plant == Plant::kLag) return unit(index(j, 2));
+    return -v.friction * V(j) + unit(index(j, 2));
+  };
+  const Row One = unit(one);
+  const double h = p.headway;
+  // Leader: x_0' = v_0, v_0' = a_0, a_0' = 0.
+  a(index(0, 0), index(0, 1)) = 1.0;
+  a(index(0, 1), index(0, 2)) = 1.0;
+  for (std::int64_t i = 1; i <= n; ++i) {
+    const VehicleParams v = p.Vehicle(i);
+    const auto g = [&](std::int64_t k) { return Row(X(i - k) - X(i) - k * d * One - k * h * V(i)); };
+    const auto r = [&](std::int64_t k) { return Row(V(i - k) - V(i) - k * h * Acc(i)); };
+    Row fb = Row::Zero(size);
+    const double cx = i < n ? 1.0 - v.rho_x : 1.0, cv = i < n ? 1.0 - v.rho_v : 1.0;
+    for (std::int64_t k = 1; k <= std::min<std::int64_t>(p.look_ahead, i); ++k) {
+      const double w = p.look_ahead_weights.empty() ? 1.0 : p.look_ahead_weights[k - 1];
+      fb += w * (v.gx * cx * g(k) + v.gv * cv * r(k));
+    }
+    if (i < n) {
+      const Row rear_g = X(i) - X(i + 1) - d * One - h * V(i + 1);
+      const Row rear_r = V(i) - V(i + 1) - h * Acc(i + 1);
+      fb -= v.gx * v.rho_x * rear_g + v.gv * v.rho_v * rear_r;
+    }
+    fb += p.leader_coupling * (v.gx * g(i) + v.gv * r(i));
+    Row u = fb;
+    if (p.feedforward) {
+      const Row f = i == 1 ? Acc(0) : unit(index(i - 1, 3));
+      a.row(index(i, 3)) = (-unit(index(i, 3)) + fb + f) / h;
+      u = unit(index(i, 3));
+    }
+    a(index(i, 0), index(i, 1)) = 1.0;
+    if (p.order == 2) {
+      a.row(index(i, 1)) = u;
+    } else if (p.plant == Plant::kLag) {
+      a(index(i, 1), index(i, 2)) = 1.0;
+      a.row(index(i, 2)) = (-unit(index(i, 2)) + u) / v.tau;
+    } else {
+      a(index(i, 1), index(i, 1)) = -v.friction;
+      a(index(i, 1), index(i, 2)) = 1.0;
+      a.row(index(i, 2)) = u;
+    }
+  }
+}
+
+std::vector<double> FamilyReference::Positions(const Scenario& scenario, double t) const {
+  const std::int64_t n = params.n;
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(size());
+  y(size() - 1) = 1.0;
+  const double v0 = scenario.Leader(0.0).v;
+  std::vector<double> breaks;
+  if (scenario.kind == ScenarioKind::kProfile) {
+    // Uniform motion at v(0) with gaps d + h v(0); the paper plant's c_i = a_i v(0).
+    for (std::int64_t i = 0; i <= n; ++i) {
+      y(index(i, 0)) = -static_cast<double>(i) * (d + params.headway * v0);
+      y(index(i, 1)) = v0;
+      if (i >= 1 && params.order == 3 && params.plant == Plant::kPaper) {
+        y(index(i, 2)) = params.Vehicle(i).friction * v0;
+      }
+    }
+    for (const ProfilePoint& q : scenario.profile) {
+      if (q.t > 0 && q.t < t) breaks.push_back(q.t);
+    }
+  } else {
+    // Leader step: at rest with gaps d, then v_0 = v; F_0 = v delta(t) makes U_1 = v / h.
+    for (std::int64_t i = 0; i <= n; ++i) y(index(i, 0)) = -static_cast<double>(i) * d;
+    y(index(0, 1)) = scenario.leader_velocity;
+    if (params.feedforward) y(index(1, 3)) = scenario.leader_velocity / params.headway;
+  }
+  breaks.push_back(t);
+  double now = 0.0;
+  for (double b : breaks) {
+    y(index(0, 2)) = scenario.Leader(now).a;
+    y = (a * (b - now)).exp() * y;
+    now = b;
+  }
+  std::vector<double> z(static_cast<std::size_t>(n + 1));
+  for (std::int64_t i = 0; i <= n; ++i) z[i] = y(index(i, 0)) + static_cast<double>(i) * d;
+  return z;
+}
+
+std::vector<std::complex<double>> FamilyReference::Transfer(std::complex<double> s) const {
+  const std::int64_t n = params.n;
+  const Eigen::Index f = stride_ * n;  // the followers' states, stride_ .. stride_ (n + 1) - 1
+  const Eigen::MatrixXcd af = a.block(stride_, stride_, f, f).cast<std::complex<double>>();
+  Eigen::VectorXcd b = a.block(stride_, index(0, 0), f, 1).cast<std::complex<double>>() +
+                       s * a.block(stride_, index(0, 1), f, 1).cast<std::complex<double>>() +
+                       s * s * a.block(stride_, index(0, 2), f, 1).cast<std::complex<double>>();
+  const Eigen::MatrixXcd m = s * Eigen::MatrixXcd::Identity(f, f) - af;
+  const Eigen::VectorXcd x = m.partialPivLu().solve(b);
+  std::vector<std::complex<double>> out(static_cast<std::size_t>(n));
+  for (std::int64_t i = 1; i <= n; ++i) out[i - 1] = x(stride_ * (i - 1));
+  return out;
 }
 
 }  // namespace platoon::testing

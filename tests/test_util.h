@@ -36,6 +36,9 @@ Eigen::VectorXd ReferenceState(const PlatoonParams& params, const Scenario& scen
 // (per-vehicle parameters included: row i uses vehicle i's gains, friction and asymmetries).
 Eigen::MatrixXd ReferenceSystemMatrix(const PlatoonParams& params);
 
+// exp(M t) (Eigen's Pade with scaling and squaring), instantiated here once.
+Eigen::MatrixXd ExpOf(const Eigen::MatrixXd& m, double t);
+
 // Dense spectra of the reference matrices, values only. Each Eigen solver is instantiated
 // once, here, rather than in every test file that needs it (most of those files' build time).
 std::vector<std::complex<double>> Eigenvalues(const Eigen::MatrixXd& m);   // EigenSolver
@@ -158,5 +161,41 @@ class ReferenceTransfer {
   Eigen::MatrixXcd a_, u_, t_;
   Eigen::MatrixXcd drive_;  // leader input: columns multiplying 1, s, s^2
 };
+
+}  // namespace platoon::testing
+
+namespace platoon::testing {
+
+// The model family (model/family.h) built here from its defining equations, independently of
+// the library's FamilyModel: absolute positions x_i with the standstill gap d as a constant
+// state, each vehicle's own states (x, v, c) for the paper plant, (x, v, al) for the lag plant,
+// (x, v, unused) for order 2, and U with feedforward; the leader (x_0, v_0, a_0) with a_0' = 0.
+// State layout: vehicle i's states at stride() i + k, then the constant 1 last.
+struct FamilyReference {
+  explicit FamilyReference(const PlatoonParams& params, double spacing = 0.0);
+  int stride() const { return stride_; }
+  Eigen::Index size() const { return a.rows(); }
+  Eigen::Index index(std::int64_t i, int k) const { return stride_ * i + k; }
+  // z_i = x_i + i d of every vehicle at t for the scenario (leader step or profile): exp(A dt)
+  // segment by segment, with a_0 set to the profile's slope at each profile point.
+  std::vector<double> Positions(const Scenario& scenario, double t) const;
+  // Z_i / Z_0 for the followers 1..N by a dense solve of (sI - A_f) X = (B_x + s B_v + s^2 B_a)
+  // over the followers' states.
+  std::vector<std::complex<double>> Transfer(std::complex<double> s) const;
+
+  PlatoonParams params;
+  double d = 0.0;
+  int stride_ = 3;
+  Eigen::MatrixXd a;
+};
+
+// Members of the family at N = 6..7 that cover every option: each plant, headway, look-ahead
+// 2 and 3 with and without weights, leader coupling, feedforward, per-vehicle tau, order 2 and
+// the acc preset.
+struct FamilyCase {
+  const char* name;
+  PlatoonParams params;
+};
+std::vector<FamilyCase> FamilyCases();
 
 }  // namespace platoon::testing

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "platoon/common/output_file.h"
+#include "platoon/model/json.h"
 #include "platoon/common/validation.h"
 #include "platoon/study/sweep.h"
 
@@ -209,6 +210,28 @@ FrequencyRun RunFrequency(const FrequencyRequest& request, bool bode, const Draw
   options.Validate();
   if (!request.plot.empty()) PlotExtension(request.plot);
 
+  if (!model.paper_member()) {
+    // The family's analysis (analysis/family_frequency.h): leader to position, one size.
+    const auto refuse = [](std::string_view field, const std::string& value) {
+      ThrowInvalid(field, fmt::format("\"{}\"", value),
+                   "is not available for this member of the model family yet (leader input, "
+                   "position output, one N; no CSV or plot)");
+    };
+    if (request.input != "leader") refuse("input", request.input);
+    if (request.output != "position") refuse("output", request.output);
+    if (!request.n_list.empty()) refuse("n_list", request.n_list);
+    if (!request.vehicles.empty()) refuse("vehicles", request.vehicles);
+    if (!request.out.empty()) refuse("out", request.out);
+    if (!request.plot.empty()) refuse("plot", request.plot);
+    if (request.stability != "auto") refuse("stability", request.stability);
+    FamilyFrequencyOptions fo;
+    fo.omega_min = options.omega_min;
+    fo.omega_max = options.omega_max;
+    fo.points = options.points;
+    run.family = ComputeFamilyFrequency(model, fo);
+    return run;
+  }
+
   if (!request.n_list.empty()) {
     run.growth_mode = true;
     const std::vector<std::int64_t> ns = Sizes(request);
@@ -290,7 +313,46 @@ void WriteBodeCsv(std::ostream& os, const BodeTable& table) {
   }
 }
 
+namespace {
+
+nlohmann::json FamilyJson(const FrequencyRun& run) {
+  const FamilyFrequency& f = *run.family;
+  nlohmann::json j;
+  j["n"] = run.params.n;
+  j["model"] = ToJson(run.params);
+  j["input"] = "leader";
+  j["output"] = "position";
+  j["stable"] = f.stability.stable ? nlohmann::json(*f.stability.stable) : nlohmann::json(nullptr);
+  j["stability_method"] = std::string(FamilyStabilityMethodName(f.stability.method));
+  j["unstable_poles"] = f.stability.unstable_poles >= 0 ? nlohmann::json(f.stability.unstable_poles)
+                                                        : nlohmann::json(nullptr);
+  j["max_real"] = NumberOrNull(f.stability.max_real);
+  j["hinf_norm"] = NumberOrNull(f.hinf_norm);
+  j["peak_frequency"] = f.hinf_norm ? nlohmann::json(f.peak_frequency) : nlohmann::json(nullptr);
+  j["string_stable"] = f.string_stable ? nlohmann::json(*f.string_stable) : nlohmann::json(nullptr);
+  if (f.string_stable) {
+    nlohmann::json per = nlohmann::json::array();
+    for (const GammaPeak& g : f.gamma) {
+      per.push_back({{"vehicle", g.vehicle}, {"sup_gamma", g.value}, {"frequency", g.frequency}});
+    }
+    j["string_stability"] = {{"worst_vehicle", f.worst.vehicle},
+                             {"worst_value", f.worst.value},
+                             {"worst_frequency", f.worst.frequency},
+                             {"per_vehicle", per}};
+  }
+  if (!f.reason.empty()) j["reason"] = f.reason;
+  if (!f.string_stable && f.reason.empty()) j["reason"] = "N = 1: no ratio Gamma_i with i >= 2";
+  j["omega_min"] = f.omega_min;
+  j["omega_max"] = f.omega_max;
+  j["points"] = f.points;
+  j["evaluations"] = f.evaluations;
+  return j;
+}
+
+}  // namespace
+
 nlohmann::json ToJson(const FrequencyRequest& request, const FrequencyRun& run) {
+  if (run.family) return FamilyJson(run);
   nlohmann::json j;
   if (run.growth_mode) {
     const HinfGrowth& g = run.growth;

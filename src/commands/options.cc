@@ -21,4 +21,21 @@ bool ParseFlag(std::string_view field, std::string_view text) {
   ThrowInvalid(field, fmt::format("\"{}\"", text), "must be true or false");
 }
 
+void RequirePaperMember(const PlatoonParams& params, std::string_view command) {
+  if (params.paper_member()) return;
+  const std::string rule = fmt::format(
+      "`platoon {}` covers the paper's member of the model family (plant paper, headway 0, "
+      "look-ahead 1 with weight 1, no feedforward); `platoon simulate` and `platoon frequency` "
+      "take every member",
+      command);
+  if (params.plant != Plant::kPaper) {
+    ThrowInvalid("plant", fmt::format("\"{}\"", PlantName(params.plant)), rule);
+  }
+  if (params.headway != 0) ThrowInvalid("headway", params.headway, rule);
+  if (params.feedforward) ThrowInvalid("feedforward", "true", rule);
+  if (params.look_ahead != 1) ThrowInvalid("look_ahead", fmt::format("{}", params.look_ahead), rule);
+  ThrowInvalid("look_ahead_weights", fmt::format("{}", fmt::join(params.look_ahead_weights, ",")),
+               rule);
+}
+
 }  // namespace platoon::commands

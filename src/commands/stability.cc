@@ -65,6 +65,7 @@ StabilityReport RunStability(const StabilityRequest& request, bool cap_is_error,
                              const PlatoonOfSize& platoon_of_size) {
   StabilityReport report;
   report.params = request.spec.ResolvedModel();
+  RequirePaperMember(report.params, "stability");
   report.variation = request.spec.variation;
   const PlatoonParams& p = report.params;
   p.Validate();

@@ -66,6 +66,7 @@ const OptionTable<TransientRequest>& TransientOptionsTable() {
 TransientRun RunTransient(const TransientRequest& request, const Stop& stop,
                           const TransientCallbacks& callbacks) {
   request.spec.ResolvedModel().Validate();
+  RequirePaperMember(request.spec.ResolvedModel(), "transient");
   TransientOptions options = request.options;
   options.solver.integrator = request.spec.solver.integrator;
   options.solver.active_window = request.spec.solver.active_window;

@@ -38,6 +38,7 @@ const OptionTable<WavesRequest>& WavesOptions() {
 WavesReport RunWaves(const WavesRequest& request, bool spectrum) {
   WavesReport report;
   report.params = request.spec.ResolvedModel();
+  RequirePaperMember(report.params, "waves");
   const PlatoonParams& p = report.params;
   p.Validate();
   RequireApplies(CircularSpectrumApplies(p), "the circular spectrum");

@@ -2,15 +2,18 @@
 
 #include <algorithm>
 
+#include "platoon/model/family.h"
+
 namespace platoon {
 
 LaplacianWeights LaplacianRow(Topology topology, std::int64_t n, std::int64_t i, double rho,
                               double leader) {
   if (topology == Topology::kCircular) return {1.0 - rho, 1.0, rho, 0.0};
   if (i == 0) return {0.0, 0.0, 0.0, 0.0};  // the leader listens to nobody
-  const double diag = 1.0 + leader;
-  if (i == n) return {1.0, diag, 0.0, leader};  // regular boundary condition: z_N - z_{N-1}
-  return {1.0 - rho, diag, rho, leader};
+  // The family's stencil with one predecessor of weight 1 (model/family.h): left 1 - rho (1 on
+  // row N, the regular boundary), diagonal 1 + W, right rho (0 on row N), leader W.
+  const GapWeights g = StencilRow(n, i, rho, 1, {}, leader);
+  return {g.pred[0], g.self, g.rear, g.leader};
 }
 
 Coupling::Coupling(const PlatoonParams& params)

@@ -15,6 +15,14 @@ nlohmann::json ToJson(const PlatoonParams& p) {
                       {"leader_coupling", p.leader_coupling},
                       {"topology", std::string(TopologyName(p.topology))},
                       {"order", p.order}};
+  if (!p.paper_member()) {  // the family's fields (model/family.h); absent for the paper's
+    j["plant"] = std::string(PlantName(p.plant));
+    if (p.plant == Plant::kLag) j["tau"] = p.tau;
+    j["headway"] = p.headway;
+    j["look_ahead"] = p.look_ahead;
+    if (!p.look_ahead_weights.empty()) j["look_ahead_weights"] = p.look_ahead_weights;
+    j["feedforward"] = p.feedforward;
+  }
   if (!p.per_vehicle.empty()) {
     nlohmann::json arrays = nlohmann::json::object();
     const VehicleArrays& a = p.per_vehicle;
@@ -22,7 +30,8 @@ nlohmann::json ToJson(const PlatoonParams& p) {
                                        {"gx", &a.gx},
                                        {"gv", &a.gv},
                                        {"rho_x", &a.rho_x},
-                                       {"rho_v", &a.rho_v}}) {
+                                       {"rho_v", &a.rho_v},
+                                       {"tau", &a.tau}}) {
       if (!values->empty()) arrays[name] = *values;
     }
     j["per_vehicle"] = arrays;

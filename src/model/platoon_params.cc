@@ -1,6 +1,9 @@
 #include "platoon/model/platoon_params.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <cmath>
 
 #include "platoon/common/validation.h"
 
@@ -16,13 +19,27 @@ Topology ParseTopology(std::string_view text, std::string_view field) {
   ThrowInvalid(field, fmt::format("\"{}\"", text), "must be \"path\" or \"circular\"");
 }
 
+std::string_view PlantName(Plant plant) { return plant == Plant::kLag ? "lag" : "paper"; }
+
+Plant ParsePlant(std::string_view text, std::string_view field) {
+  if (text == "paper") return Plant::kPaper;
+  if (text == "lag") return Plant::kLag;
+  ThrowInvalid(field, fmt::format("\"{}\"", text), "must be \"paper\" or \"lag\"");
+}
+
+bool PlatoonParams::paper_member() const {
+  const bool unit_weight =
+      look_ahead_weights.empty() || (look_ahead_weights.size() == 1 && look_ahead_weights[0] == 1);
+  return plant == Plant::kPaper && headway == 0 && look_ahead == 1 && unit_weight && !feedforward;
+}
+
 void PlatoonParams::Validate() const {
   RequireAtLeast("n", n, 1);
   if (order != 2 && order != 3) ThrowInvalid("order", fmt::format("{}", order), "must be 2 or 3");
   // Every analysis keeps a few dozen vectors of the state (the integrators' stages, the dense
   // output, the factorizations): refused up front rather than killed by the system mid-run.
   RequireMemory("n", fmt::format("{}", n),
-                kStateVectors * 8.0 * order * (static_cast<double>(n) + 1.0),
+                kStateVectors * 8.0 * blocks() * (static_cast<double>(n) + 1.0),
                 fmt::format("the state ({} vectors of order (N + 1) doubles)", kStateVectors));
   RequireFinite("friction", friction);
   RequireFinite("gx", gx);
@@ -35,6 +52,7 @@ void PlatoonParams::Validate() const {
     ThrowInvalid("leader_coupling", leader_coupling,
                  "needs topology \"path\" (a ring has no leader to measure)");
   }
+  ValidateFamily();
   const auto check = [&](std::string_view name, const std::vector<double>& values, double lo,
                          double hi) {
     if (values.empty()) return;
@@ -56,14 +74,62 @@ void PlatoonParams::Validate() const {
   check("gv", per_vehicle.gv, 1.0, 0.0);
   check("rho_x", per_vehicle.rho_x, 0.0, 1.0);
   check("rho_v", per_vehicle.rho_v, 0.0, 1.0);
+  check("tau", per_vehicle.tau, 1.0, 0.0);
+  for (std::size_t k = 0; k < per_vehicle.tau.size(); ++k) {
+    RequirePositive(fmt::format("tau[vehicle {}]", k + 1), per_vehicle.tau[k]);
+  }
+}
+
+// The combinations the family defines (model/family.h); any other is refused with the reason.
+void PlatoonParams::ValidateFamily() const {
+  RequirePositive("tau", tau);
+  RequireFinite("headway", headway);
+  if (headway < 0) ThrowInvalid("headway", headway, "must be >= 0");
+  if (look_ahead < 1 || look_ahead > 3) {
+    ThrowInvalid("look_ahead", fmt::format("{}", look_ahead), "must be 1, 2 or 3");
+  }
+  if (!look_ahead_weights.empty()) {
+    const std::string text = fmt::format("{}", fmt::join(look_ahead_weights, ","));
+    if (static_cast<int>(look_ahead_weights.size()) != look_ahead) {
+      ThrowInvalid("look_ahead_weights", text,
+                   fmt::format("must hold one weight per predecessor, look_ahead = {}", look_ahead));
+    }
+    double sum = 0.0;
+    for (double w : look_ahead_weights) {
+      if (!std::isfinite(w) || w < 0) ThrowInvalid("look_ahead_weights", text, "must be >= 0");
+      sum += w;
+    }
+    if (!(sum > 0)) ThrowInvalid("look_ahead_weights", text, "must not all be 0");
+  }
+  if (topology == Topology::kCircular && !paper_member()) {
+    const char* rule = "is not defined on the ring (topology circular), which takes the paper's "
+                       "member only";
+    if (plant != Plant::kPaper) ThrowInvalid("plant", fmt::format("\"{}\"", PlantName(plant)), rule);
+    if (headway != 0) ThrowInvalid("headway", headway, rule);
+    if (feedforward) ThrowInvalid("feedforward", "true", rule);
+    ThrowInvalid("look_ahead", fmt::format("{}", look_ahead), rule);
+  }
+  if (order == 2) {
+    const char* rule = "is not defined for order 2 (the double integrator x'' = U)";
+    if (plant != Plant::kPaper) ThrowInvalid("plant", fmt::format("\"{}\"", PlantName(plant)), rule);
+    if (headway != 0) ThrowInvalid("headway", headway, rule);
+    if (feedforward) ThrowInvalid("feedforward", "true", rule);
+  }
+  if (feedforward) {
+    if (plant != Plant::kLag) {
+      ThrowInvalid("feedforward", "true", "needs plant = \"lag\" (Ploeg's CACC)");
+    }
+    if (!(headway > 0)) ThrowInvalid("feedforward", "true", "needs headway > 0 (h U' = -U + ...)");
+  }
 }
 
 VehicleParams PlatoonParams::Vehicle(std::int64_t i) const {
   const auto pick = [i](const std::vector<double>& values, double scalar) {
     return i >= 1 && !values.empty() ? values[static_cast<std::size_t>(i - 1)] : scalar;
   };
-  return {pick(per_vehicle.friction, friction), pick(per_vehicle.gx, gx), pick(per_vehicle.gv, gv),
-          pick(per_vehicle.rho_x, rho_x), pick(per_vehicle.rho_v, rho_v)};
+  return {pick(per_vehicle.friction, friction), pick(per_vehicle.gx, gx),
+          pick(per_vehicle.gv, gv),       pick(per_vehicle.rho_x, rho_x),
+          pick(per_vehicle.rho_v, rho_v), pick(per_vehicle.tau, tau)};
 }
 
 bool PlatoonParams::identical() const {
@@ -75,7 +141,7 @@ bool PlatoonParams::identical() const {
   };
   return same(per_vehicle.friction, friction) && same(per_vehicle.gx, gx) &&
          same(per_vehicle.gv, gv) && same(per_vehicle.rho_x, rho_x) &&
-         same(per_vehicle.rho_v, rho_v);
+         same(per_vehicle.rho_v, rho_v) && same(per_vehicle.tau, tau);
 }
 
 }  // namespace platoon

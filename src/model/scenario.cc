@@ -30,6 +30,11 @@ ScenarioKind ParseScenario(std::string_view text, std::string_view field) {
 
 void Scenario::Validate(const PlatoonParams& params) const {
   RequireFinite("spacing", spacing);
+  if (!disturbances.empty() && !params.paper_member()) {
+    ThrowInvalid("disturbance", fmt::format("\"{}\"", disturbances.front().Text()),
+                 "is defined for the paper's member of the model family only (plant paper, "
+                 "headway 0, look-ahead 1, no feedforward)");
+  }
   for (const Disturbance& d : disturbances) d.Validate(params);
   switch (kind) {
     case ScenarioKind::kLeaderStep:
@@ -131,13 +136,23 @@ std::vector<double> Scenario::InitialState(const PlatoonParams& params) const {
   switch (kind) {
     case ScenarioKind::kLeaderStep:
       v[0] = leader_velocity;
+      // Feedforward: the leader's acceleration is the impulse v delta(t), so
+      // h U_1' = ... + F_0 makes U_1 jump by v / h at t = 0 (model/family.h).
+      if (params.feedforward) y[static_cast<std::size_t>(3 * m + 1)] = leader_velocity / params.headway;
       break;
     case ScenarioKind::kInitial:
       z[vehicle] = delta;
       break;
-    case ScenarioKind::kProfile:
-      std::fill(v, v + m, Leader(0.0).v);
+    case ScenarioKind::kProfile: {
+      // The equilibrium of uniform motion at v(0): gaps d + h v(0), i.e. z_i = -i h v(0) (U = 0;
+      // the paper plant's c_i = a_i v(0) is acc_i = 0).
+      const double v0 = Leader(0.0).v;
+      std::fill(v, v + m, v0);
+      if (params.headway != 0) {
+        for (std::int64_t i = 1; i < m; ++i) z[i] = -static_cast<double>(i) * params.headway * v0;
+      }
       break;
+    }
   }
   for (const StateJump& jump : Jumps(params, 0.0)) {
     y[static_cast<std::size_t>(jump.index)] += jump.delta;

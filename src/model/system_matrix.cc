@@ -1,6 +1,7 @@
 #include "platoon/model/system_matrix.h"
 
 #include "platoon/model/coupling.h"
+#include "platoon/model/family.h"
 
 namespace platoon {
 
@@ -16,7 +17,31 @@ Eigen::MatrixXd Laplacian(std::int64_t n, double rho, Topology topology) {
   return l;
 }
 
+namespace {
+
+// The family's members other than the paper's, from FamilyModel::VisitLinear: the followers'
+// entries moved into the blocks of N+1, the leader's inputs into its columns, and the leader's
+// own rows z_0' = z_0', z_0'' = z_0'' (a leader of constant acceleration; the scenario drives
+// it in a simulation).
+Eigen::MatrixXd FamilySystemMatrix(const PlatoonParams& params) {
+  const FamilyModel family(params);
+  const std::int64_t n = params.n;
+  const Eigen::Index m = params.vehicles();
+  const Eigen::Index size = params.blocks() * m;
+  Eigen::MatrixXd sys = Eigen::MatrixXd::Zero(size, size);
+  const auto place = [n, m](std::int64_t k) {
+    return static_cast<Eigen::Index>(k / n) * m + static_cast<Eigen::Index>(k % n) + 1;
+  };
+  family.VisitLinear([&](std::int64_t r, std::int64_t c, double v) { sys(place(r), place(c)) += v; },
+                     [&](std::int64_t r, int which, double v) { sys(place(r), which * m) += v; });
+  for (int b = 0; b + 1 < params.order; ++b) sys(b * m, (b + 1) * m) = 1.0;
+  return sys;
+}
+
+}  // namespace
+
 Eigen::MatrixXd SystemMatrix(const PlatoonParams& params) {
+  if (!params.paper_member()) return FamilySystemMatrix(params);
   const Coupling coupling(params);
   const Eigen::Index m = params.vehicles();
   Eigen::MatrixXd sys = Eigen::MatrixXd::Zero(params.order * m, params.order * m);

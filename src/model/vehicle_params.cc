@@ -53,6 +53,8 @@ std::string_view VehicleParamName(VehicleParam p) {
       return "rho_x";
     case VehicleParam::kRhoV:
       return "rho_v";
+    case VehicleParam::kTau:
+      return "tau";
   }
   return "friction";
 }
@@ -79,6 +81,8 @@ std::vector<double>& ArrayOf(VehicleArrays& a, VehicleParam p) {
       return a.rho_x;
     case VehicleParam::kRhoV:
       return a.rho_v;
+    case VehicleParam::kTau:
+      return a.tau;
   }
   return a.friction;
 }
@@ -99,6 +103,8 @@ double& ScalarOf(PlatoonParams& params, VehicleParam p) {
       return params.rho_x;
     case VehicleParam::kRhoV:
       return params.rho_v;
+    case VehicleParam::kTau:
+      return params.tau;
   }
   return params.friction;
 }

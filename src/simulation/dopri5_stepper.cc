@@ -207,7 +207,7 @@ class Dopri5DenseStep final : public DenseStep {
 class Dopri5Stepper final : public Stepper {
  public:
   Dopri5Stepper(const PlatoonParams& params, const Scenario& scenario, const SolverOptions& options)
-      : relative_(RelativeScenario(scenario)),
+      : relative_(params.paper_member() ? RelativeScenario(scenario) : scenario),
         rhs_(params, relative_),
         m_(params.vehicles()),
         path_(params.topology == Topology::kPath),
@@ -221,13 +221,17 @@ class Dopri5Stepper final : public Stepper {
         f_(y_.size()),
         y_new_(y_.size()),
         f_new_(y_.size()),
-        dense_(controlled_.stepper(), y_, f_, y_new_, f_new_, params.order, frame_) {
+        dense_(controlled_.stepper(), y_, f_, y_new_, f_new_, params.blocks(), frame_) {
     frame_.window = &window_;
-    frame_.far = ScenarioFarField(scenario);
+    // The far field and the window rest on the paper member's invariance under a uniform
+    // motion; a headway's gaps depend on the velocities themselves, so the family's other
+    // members integrate every vehicle in the user's frame.
+    frame_.far = params.paper_member() ? ScenarioFarField(scenario) : FarField{};
     frame_.scenario = &relative_;
     frame_.path = path_;
     const bool driven = path_ && LeaderDrives(relative_);
-    if (options.active_window && !(driven && params.leader_coupling != 0.0)) {
+    if (options.active_window && params.paper_member() &&
+        !(driven && params.leader_coupling != 0.0)) {
       window_ = InitialSupport(params, y_, FarField{}, kMargin);
       if (driven) window_.Cover(0, kMargin + 1);
     }

@@ -96,7 +96,9 @@ template <class Rows>
 }  // namespace
 
 PlatoonRhs::PlatoonRhs(const PlatoonParams& params, const Scenario& scenario)
-    : params_(params), coupling_(params), scenario_(&scenario) {}
+    : params_(params), coupling_(params), scenario_(&scenario) {
+  if (!params_.paper_member()) family_.emplace(params_);
+}
 
 // AVX2 and baseline clones chosen at load time. Neither enables FMA, so both clones round
 // identically and results do not depend on the CPU. Clang (the fuzz build) would need the
@@ -112,6 +114,15 @@ PLATOON_RHS_CLONES void PlatoonRhs::EvaluateRows(const double* __restrict y,
   const std::int64_t n = params_.n;
   const std::int64_t m = n + 1;
   const bool third = params_.order == 3;
+  if (family_) {
+    const LeaderState leader = scenario_->Leader(t);
+    family_->Evaluate(y, dydt, {leader.z, leader.v, leader.a});
+    dydt[0] = leader.v;
+    dydt[m] = leader.a;
+    if (third) dydt[2 * m] = 0.0;
+    if (params_.feedforward) dydt[3 * m] = 0.0;
+    return;
+  }
   const double* __restrict z = y;
   const double* __restrict v = y + m;
   const double* __restrict w = y + 2 * m;  // z'' (order 3 only)

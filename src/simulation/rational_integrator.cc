@@ -748,6 +748,8 @@ std::complex<double> RationalMethod::Stability(std::complex<double> z) const {
 }
 
 bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario&) {
+  // The method's solves are the paper member's scalar tridiagonal ones (model/family.h).
+  if (!params.paper_member()) return false;
   for (std::int64_t i = params.topology == Topology::kCircular ? 0 : 1; i <= params.n; ++i) {
     const VehicleParams v = params.Vehicle(i);
     if (!(v.friction >= 0 && v.gx >= 0 && v.gv >= 0)) return false;
@@ -1278,6 +1280,11 @@ class RationalStepper final : public Stepper {
 
 std::unique_ptr<Stepper> MakeRationalStepper(const PlatoonParams& params, const Scenario& scenario,
                                              const SolverOptions& options) {
+  if (!params.paper_member()) {
+    ThrowInvalid("integrator", "\"rational\"",
+                 "covers the paper's member of the model family (plant paper, headway 0, "
+                 "look-ahead 1, no feedforward); use \"dopri5\"");
+  }
   if (!RationalIntegratorApplies(params, scenario)) {
     ThrowInvalid("integrator", "\"rational\"",
                  "needs friction, gx, gv >= 0 for every vehicle; use \"dopri5\"");

@@ -1,5 +1,7 @@
 #include "platoon/simulation/simulation_spec.h"
 
+#include "platoon/model/presets.h"
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -171,6 +173,18 @@ const std::vector<Field>& Fields() {
   using G = FieldGroup;
   static const std::vector<Field> fields = [] {
     std::vector<Field> f;
+    // First, so that every option given with it (applied in this order) overrides it.
+    f.push_back({{"preset", G::kModel,
+                  "a named platoon that sets the model options (model/presets.h): paper (the "
+                  "paper's, Section 8), acc (lag plant, predecessor following, h = 1.5 s: string "
+                  "unstable) or ploeg-cacc (Ploeg et al. 2011: lag, feedforward, h = 0.5 s); "
+                  "options given with it override it"},
+                 [](SimulationSpec& s, std::string_view text) {
+                   const std::string name = Trim(text);
+                   ApplyPreset(ParsePreset(name), s.model);
+                   s.preset = name;
+                 },
+                 [](const SimulationSpec& s) { return s.preset; }});
     f.push_back(IntegerField(
         "n", G::kModel, "number of followers N (vehicles 1..N), >= 1",
         [](SimulationSpec & s) -> auto& { return s.model.n; }));
@@ -223,6 +237,53 @@ const std::vector<Field>& Fields() {
     f.push_back(IntegerField(
         "order", G::kModel, "3: friction + integral controller; 2: double integrator",
         [](SimulationSpec & s) -> auto& { return s.model.order; }));
+    f.push_back({{"plant", G::kModel,
+                  "the vehicle (model/family.h): paper (x'' = -a v + c, c' = U) or lag "
+                  "(x'' = al, tau al' = -al + U)"},
+                 [](SimulationSpec& s, std::string_view t) { s.model.plant = ParsePlant(Trim(t)); },
+                 [](const SimulationSpec& s) { return std::string(PlantName(s.model.plant)); }});
+    f.push_back(VehicleField(
+        "tau", "actuator time constant tau [s] of the lag plant, > 0; a comma list: one value per "
+        "follower 1..N", &PlatoonParams::tau, &VehicleArrays::tau));
+    f.push_back(RealField(
+        "headway", G::kModel,
+        "time headway h [s] >= 0: desired gap d + h v_i (constant time-headway spacing)",
+        [](SimulationSpec & s) -> auto& { return s.model.headway; }));
+    f.push_back(IntegerField(
+        "look_ahead", G::kModel, "predecessors r each follower measures, 1..3",
+        [](SimulationSpec & s) -> auto& { return s.model.look_ahead; }));
+    f.push_back({{"look_ahead_weights", G::kModel,
+                  "weights w_1..w_r >= 0 of the predecessors' gaps, a comma list of r values; "
+                  "empty: all 1"},
+                 [](SimulationSpec& s, std::string_view text) {
+                   std::vector<double> w;
+                   const std::string trimmed = Trim(text);
+                   if (!trimmed.empty()) {
+                     for (const std::string& item : SplitList(trimmed, ',')) {
+                       w.push_back(ParseNumber("look_ahead_weights", item));
+                     }
+                   }
+                   s.model.look_ahead_weights = std::move(w);
+                 },
+                 [](const SimulationSpec& s) {
+                   std::vector<std::string> items;
+                   for (double w : s.model.look_ahead_weights) items.push_back(FormatNumber(w));
+                   return fmt::format("{}", fmt::join(items, ","));
+                 }});
+    f.push_back({{"feedforward", G::kModel,
+                  "Ploeg's cooperative feedforward (CACC): h U_i' = -U_i + fb_i + U_{i-1}; "
+                  "needs plant lag and headway > 0",
+                  false, true},
+                 [](SimulationSpec& s, std::string_view t) {
+                   const std::string text = Trim(t);
+                   if (text != "true" && text != "false") {
+                     ThrowInvalid("feedforward", Quoted(text), "must be true or false");
+                   }
+                   s.model.feedforward = text == "true";
+                 },
+                 [](const SimulationSpec& s) {
+                   return std::string(s.model.feedforward ? "true" : "false");
+                 }});
     f.push_back(
         {{"scenario", G::kScenario, "leader-step, initial or profile"},
          [](SimulationSpec& s, std::string_view t) { s.scenario.kind = ParseScenario(Trim(t)); },
@@ -396,6 +457,7 @@ std::string TomlToText(const toml::node& node, std::string_view key) {
   if (const auto* s = node.as_string()) return s->get();
   if (const auto* i = node.as_integer()) return fmt::format("{}", i->get());
   if (const auto* d = node.as_floating_point()) return FormatNumber(d->get());
+  if (const auto* b = node.as_boolean()) return b->get() ? "true" : "false";
   if (const auto* arr = node.as_array()) {
     std::vector<std::string> items;
     for (const toml::node& item : *arr) {
@@ -419,7 +481,7 @@ void LoadVehicleArrays(SimulationSpec& spec, const toml::table& table, const std
     if (!FindVehicleParam(NormalizeKey(key.str()), p)) {
       throw std::invalid_argument(
           fmt::format("scenario file \"{}\": unknown key \"vehicles.{}\": the [vehicles] table "
-                      "takes friction, gx, gv, rho_x, rho_v",
+                      "takes friction, gx, gv, rho_x, rho_v, tau",
                       path, key.str()));
     }
     const std::string field = fmt::format("vehicles.{}", VehicleParamName(p));
@@ -526,6 +588,11 @@ void AddField(SimulationSpec& spec, std::string_view key, std::string_view text)
 }
 
 void SimulationSpec::Validate() const {
+  if (solver.integrator == Integrator::kRational && !model.paper_member()) {
+    ThrowInvalid("integrator", "\"rational\"",
+                 "covers the paper's member of the model family (plant paper, headway 0, "
+                 "look-ahead 1, no feedforward); use \"dopri5\"");
+  }
   const PlatoonParams used = ResolvedModel();
   used.Validate();
   scenario.Validate(used);
@@ -605,7 +672,12 @@ void LoadSpecText(SimulationSpec& spec, std::string_view text, const std::string
     throw std::invalid_argument(fmt::format("scenario file = \"{}\" is invalid: {} at line {}",
                                             path, e.description(), where.line));
   }
+  // A preset sets several fields; the file's other keys override it, wherever they stand.
+  if (const toml::node* preset = table.get("preset")) {
+    FindField("preset", "").set(spec, TomlToText(*preset, "preset"));
+  }
   for (const auto& [key, node] : table) {
+    if (key.str() == "preset") continue;
     if (key.str() == "disturbance" && node.is_array_of_tables()) {
       spec.scenario.disturbances = ParseDisturbanceList(DisturbanceTablesText(*node.as_array()));
       continue;

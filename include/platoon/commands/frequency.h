@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "platoon/analysis/family_frequency.h"
 #include "platoon/analysis/frequency.h"
 #include "platoon/commands/options.h"
 #include "platoon/simulation/simulation_spec.h"
@@ -50,6 +51,9 @@ struct FrequencyRun {
   BodeTable bode;            // single N, when asked (Python, out or plot)
   HinfGrowth growth;         // n_list
   bool stopped = false;      // `stop` ended the run; nothing was written
+  // A member of the model family other than the paper's (PlatoonParams::paper_member() false):
+  // its stability, ||T_{0,N}||_inf and string stability (analysis/family_frequency.h).
+  std::optional<FamilyFrequency> family;
 };
 
 // Draws the Bode plot of a run to request.plot (the CLI and the Python module run gnuplot).
@@ -73,6 +77,9 @@ std::string BodeTitle(const FrequencyRun& run);
 // The CSV of the Bode data: omega, then mag_<i>, phase_<i> [deg] per vehicle.
 void WriteBodeCsv(std::ostream& os, const BodeTable& table);
 
+// The --json of a family member: n, model, stable, stability_method, unstable_poles, max_real,
+// hinf_norm (of T_{0,N}, leader to the last position), peak_frequency, string_stable,
+// string_stability {worst_vehicle, worst_value, worst_frequency, per_vehicle}, reason, grid.
 // The --json: n, input, output, stable, stability_method, unstable_poles, hinf_norm,
 // peak_frequency (last listed vehicle), per_vehicle, local_string_stable (output gap), reason
 // (when no norm), omega_min, omega_max, points, out, plot; with n_list {points, growth}.

@@ -33,6 +33,11 @@ struct CommandHelp {
   std::string_view footer;   // more detail (may be empty)
 };
 
+// Throws "<field> = <value> is invalid: `platoon <command>` covers the paper's member of the
+// model family ..." naming the first family option that differs from the paper's member, for
+// the commands whose analyses are the paper's alone (model/family.h).
+void RequirePaperMember(const PlatoonParams& params, std::string_view command);
+
 // Parses an integer written in full ("12"; not "12.5", "1e3" or "x"), else throws
 // "<field> = "<text>" is invalid: must be an integer".
 std::int64_t ParseInteger(std::string_view field, std::string_view text);
@@ -59,6 +64,12 @@ void AddSimulationFields(OptionTable<Request>& table, SimulationSpec Request::*s
       table.Add({name, std::string(FieldGroupName(f.group)), std::string(f.help),
                  OptionKind::kRepeated, default_text},
                 [spec, name](Request& r, std::string_view text) { AddField(r.*spec, name, text); });
+      continue;
+    }
+    if (f.flag) {  // on when given
+      table.Add({name, std::string(FieldGroupName(f.group)), std::string(f.help),
+                 OptionKind::kFlag, ""},
+                [spec, name](Request& r, std::string_view text) { SetField(r.*spec, name, text); });
       continue;
     }
     table.Add({name, std::string(FieldGroupName(f.group)), std::string(f.help), OptionKind::kValue,

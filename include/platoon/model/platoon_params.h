@@ -19,6 +19,18 @@ enum class Topology {
 };
 
 std::string_view TopologyName(Topology topology);
+
+// The vehicle of the model family (model/family.h). Names: "paper", "lag".
+enum class Plant {
+  // x_i'' = -a_i v_i + c_i, c_i' = U_i (the paper's friction plus integral controller); with
+  // order 2 the double integrator x_i'' = U_i.
+  kPaper,
+  // The CACC plant with actuator time constant tau_i: x_i'' = al_i, tau_i al_i' = -al_i + U_i
+  // (Ploeg et al. 2011).
+  kLag,
+};
+std::string_view PlantName(Plant plant);
+Plant ParsePlant(std::string_view text, std::string_view field = "plant");
 // Accepts "path" and "circular"; anything else throws std::invalid_argument naming `field`.
 Topology ParseTopology(std::string_view text, std::string_view field = "topology");
 
@@ -26,15 +38,16 @@ Topology ParseTopology(std::string_view text, std::string_view field = "topology
 // means every follower takes the scalar of PlatoonParams; otherwise it holds exactly N values.
 // On the ring, vehicle 0 is a member too and takes the scalars.
 struct VehicleArrays {
-  std::vector<double> friction, gx, gv, rho_x, rho_v;
+  std::vector<double> friction, gx, gv, rho_x, rho_v, tau;
   bool empty() const {
-    return friction.empty() && gx.empty() && gv.empty() && rho_x.empty() && rho_v.empty();
+    return friction.empty() && gx.empty() && gv.empty() && rho_x.empty() && rho_v.empty() &&
+           tau.empty();
   }
 };
 
 // The parameters of one vehicle.
 struct VehicleParams {
-  double friction = 0.0, gx = 0.0, gv = 0.0, rho_x = 0.0, rho_v = 0.0;
+  double friction = 0.0, gx = 0.0, gv = 0.0, rho_x = 0.0, rho_v = 0.0, tau = 0.0;
 };
 
 // Defaults are the paper's optimized platoon (Section 8): N = 250, a = 2, gx = 6.2, gv = 10,
@@ -59,9 +72,22 @@ struct PlatoonParams {
   // nearest-neighbour platoon.
   double leader_coupling = 0.0;
 
+  // The model family (model/family.h): plant, time headway, look-ahead and feedforward. The
+  // defaults are the paper's member, on which every analysis of the paper applies.
+  Plant plant = Plant::kPaper;
+  double tau = 0.1;      // actuator time constant tau [s] of the lag plant, > 0
+  double headway = 0.0;  // time headway h [s] >= 0: desired gap d + h v_i
+  int look_ahead = 1;    // r: the predecessors each follower measures, 1..3
+  // w_1..w_r >= 0 (not all 0); empty: all 1.
+  std::vector<double> look_ahead_weights;
+  // Ploeg's cooperative feedforward (CACC): h U_i' = -U_i + fb_i + F_{i-1}; needs plant lag
+  // and h > 0.
+  bool feedforward = false;
+
   // Throws std::invalid_argument "<field> = <value> is invalid: <rule>" on the first bad field,
   // and names n when kStateVectors copies of the state would not fit in physical memory.
   void Validate() const;
+  void ValidateFamily() const;
   static constexpr int kStateVectors = 32;
 
   std::int64_t vehicles() const { return n + 1; }
@@ -70,8 +96,14 @@ struct PlatoonParams {
   // True when every vehicle has the scalar values (no per-vehicle entry differs from them): the
   // analyses of the paper, which assume identical vehicles, apply.
   bool identical() const;
-  // Dimension of the state (z, z', z'') or (z, z') of all N+1 vehicles.
-  std::int64_t state_size() const { return order * vehicles(); }
+  // The paper's member of the family: plant paper, headway 0, look-ahead 1 with weight 1, no
+  // feedforward. The paper's theorem, predictions and the rational method apply to it alone.
+  bool paper_member() const;
+  // States per vehicle, each a block of N+1 in the state vector: z, z'[, z''] (the order) and,
+  // with feedforward, U.
+  int blocks() const { return order + (feedforward ? 1 : 0); }
+  // Dimension of the state (z, z', z''[, U]) or (z, z') of all N+1 vehicles.
+  std::int64_t state_size() const { return blocks() * vehicles(); }
 };
 
 }  // namespace platoon

@@ -47,11 +47,13 @@ inline double UnitInterval(std::uint64_t bits) {
 }
 
 // The per-vehicle parameters, in the fixed order of the spread streams and of the CSV columns.
-enum class VehicleParam { kFriction, kGx, kGv, kRhoX, kRhoV };
-inline constexpr std::array<VehicleParam, 5> kVehicleParams = {
-    VehicleParam::kFriction, VehicleParam::kGx, VehicleParam::kGv, VehicleParam::kRhoX,
-    VehicleParam::kRhoV};
-// "friction", "gx", "gv", "rho_x", "rho_v"
+// tau (the lag plant's time constant, model/family.h) came last, so the streams of the first
+// five are those they always were.
+enum class VehicleParam { kFriction, kGx, kGv, kRhoX, kRhoV, kTau };
+inline constexpr std::array<VehicleParam, 6> kVehicleParams = {
+    VehicleParam::kFriction, VehicleParam::kGx,  VehicleParam::kGv,
+    VehicleParam::kRhoX,     VehicleParam::kRhoV, VehicleParam::kTau};
+// "friction", "gx", "gv", "rho_x", "rho_v", "tau"
 std::string_view VehicleParamName(VehicleParam p);
 // The parameter called `name`, or false.
 bool FindVehicleParam(std::string_view name, VehicleParam& p);
@@ -62,7 +64,7 @@ double ScalarOf(const PlatoonParams& params, VehicleParam p);
 
 // The relative half-widths s_p of the uniform spread, each in [0, 1); 0: not drawn.
 struct VehicleSpread {
-  std::array<double, 5> s = {0, 0, 0, 0, 0};  // by VehicleParam
+  std::array<double, 6> s = {0, 0, 0, 0, 0, 0};  // by VehicleParam
 
   double& operator[](VehicleParam p) { return s[static_cast<std::size_t>(p)]; }
   double operator[](VehicleParam p) const { return s[static_cast<std::size_t>(p)]; }
@@ -106,7 +108,7 @@ struct VehicleVariation {
 
 // The spread of `spread` drawn around the nominal values of `nominal` (per_vehicle entries where
 // given, else the scalars): a pure function of its arguments. Parameter p's stream is
-// SplitMix64(k_p), where k_0..k_4 are the first five outputs of SplitMix64(seed) in VehicleParam
+// SplitMix64(k_p), where k_0..k_5 are the first six outputs of SplitMix64(seed) in VehicleParam
 // order; follower i = 1..N takes the stream's i-th output x and the value
 //   nominal_i * fma(s_p, 2 u - 1, 1),   u = UnitInterval(x)
 // (2 u - 1 is exact, and the explicit fma leaves no rounding to the compiler). Parameters

@@ -3,9 +3,11 @@
 // O(N) from the rows of the model's Coupling; no matrix is assembled.
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "platoon/model/coupling.h"
+#include "platoon/model/family.h"
 #include "platoon/model/platoon_params.h"
 #include "platoon/model/scenario.h"
 
@@ -27,6 +29,8 @@ class PlatoonRhs {
   void Evaluate(const double* y, double* dydt, double t) const {
     EvaluateRows(y, dydt, t, 0, params_.n);
   }
+  // Any other member of the model family (PlatoonParams::paper_member() false) is evaluated by
+  // FamilyModel::Evaluate on every row (its callers run without an active window).
   // Rows first..last (0 <= first <= last <= N) of every block of dydt alone, each computed
   // exactly as Evaluate computes it: the active window's form (active_window.h). The rows read
   // y at first - 1 .. last + 1 (cyclically on the ring); nothing else of dydt is written.
@@ -49,6 +53,7 @@ class PlatoonRhs {
  private:
   PlatoonParams params_;
   Coupling coupling_;
+  std::optional<FamilyModel> family_;  // members other than the paper's
   const Scenario* scenario_;
   double segment_ = -1.0;  // < 0: no segment given
 };

@@ -21,6 +21,8 @@ std::string_view QuantityName(Quantity q);  // "e", "x", "v"
 struct SimulationSpec {
   // The scalars and per-vehicle lists as given; the vehicles as used are ResolvedModel().
   PlatoonParams model;
+  // The last preset applied (model/presets.h), for the record; the model fields hold its values.
+  std::string preset = "paper";
   // The --vehicle-params table (read when the option is set) and the --spread/--seed draw,
   // applied by ResolvedModel() once every option is known (so --n may come after the file).
   VehicleVariation variation;
@@ -54,6 +56,8 @@ struct FieldInfo {
   std::string_view help;  // meaning, unit and syntax
   // A list whose CLI option may be given several times, each adding items (AddField).
   bool repeated = false;
+  // An on/off switch: the CLI's --name alone, text "true" or "false" (TOML booleans).
+  bool flag = false;
 };
 
 // Every settable field, in the order --help lists them.

@@ -1,0 +1,96 @@
+#pragma once
+// Frequency domain of the model family (model/family.h) on the path: the transfer functions
+// T_i(s) = Z_i / Z_0 from the leader's position to every follower's, the stability of the
+// platoon, the H-infinity norm of T_{0,N}, and string stability by the per-vehicle ratios
+//   Gamma_i(j w) = X_i / X_{i-1} = T_i / T_{i-1}   (Ploeg et al. 2014; T_0 = 1),
+// string stable when sup_w |Gamma_i(j w)| <= 1 for every i >= 2.
+//
+// The Laplace form of row i (FamilyModel::Own, Feed) is a banded system in Z_1..Z_N with r
+// sub-diagonals and one super-diagonal; one pivoted banded solve (linalg/banded_lu.h) gives
+// every T_i at one frequency in O(N r^2). For identical predecessor-following vehicles Gamma is
+// the same for every i >= 2 and has the closed forms
+//   ACC:  K / ((1 + h s) K + s^2 (tau s + 1)),   CACC: (G K + 1) / ((1 + h s)(1 + G K)),
+// G = 1 / (s^2 (tau s + 1)), K = kp + kd s (kp = gx, kd = gv), which the tests check.
+
+#include <complex>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "platoon/model/family.h"
+#include "platoon/model/platoon_params.h"
+
+namespace platoon {
+
+class FamilyTransfer {
+ public:
+  // Validates params; path only.
+  explicit FamilyTransfer(const PlatoonParams& params);
+  // T_i(s) = Z_i / Z_0 for i = 1..N into out[i - 1]. False where the banded matrix is singular
+  // (s is a pole) or a value is not finite.
+  bool EvaluateAll(std::complex<double> s, std::vector<std::complex<double>>& out) const;
+  const FamilyModel& model() const { return model_; }
+
+ private:
+  FamilyModel model_;
+  std::vector<FamilyRow> rows_;  // rows 1..N, formed once
+};
+
+// How the stability of a family member is decided. Names: "vehicle blocks", "dense spectrum",
+// "undecided".
+enum class FamilyStabilityMethod {
+  // Predecessor following (rho_x = rho_v = 0 for every follower): the system matrix is block
+  // lower triangular in the vehicles, so its poles are the roots of each vehicle's own
+  // polynomial (D_i(s) - own terms; degree 2 to 4), exact and O(N).
+  kVehicleBlocks,
+  // Bidirectional members: the dense eigenvalues of the follower block, for blocks * N <= 1200.
+  kDense,
+  kUndecided,
+};
+std::string_view FamilyStabilityMethodName(FamilyStabilityMethod method);
+
+struct FamilyStability {
+  std::optional<bool> stable;  // absent: undecided (reason)
+  FamilyStabilityMethod method = FamilyStabilityMethod::kUndecided;
+  std::int64_t unstable_poles = -1;  // in the closed right half plane; -1 when undecided
+  std::optional<double> max_real;    // max Re over the poles
+  std::string reason;                // why not stable or undecided; empty when stable
+};
+
+FamilyStability DecideFamilyStability(const PlatoonParams& params);
+
+struct FamilyFrequencyOptions {
+  // The search grid: `points` log-spaced frequencies in [omega_min, omega_max] [rad/s];
+  // 0: the automatic grid 1e-4 .. 1e3 rad/s with 250 points per decade.
+  double omega_min = 0.0, omega_max = 0.0;
+  std::int64_t points = 0;
+};
+
+struct GammaPeak {
+  std::int64_t vehicle = 0;
+  double value = 0.0;      // sup_w |Gamma_i(j w)| on the grid, refined at the worst vehicle
+  double frequency = 0.0;  // [rad/s]
+};
+
+struct FamilyFrequency {
+  FamilyStability stability;
+  std::string reason;  // why the norms are absent
+  // ||T_{0,N}||_inf and where it is reached (grid, then refined).
+  std::optional<double> hinf_norm;
+  double peak_frequency = 0.0;
+  // String stability: sup |Gamma_i| <= 1 + 1e-9 for every i >= 2 (the tolerance covers the
+  // rounding of |Gamma| -> 1 as w -> 0). Absent for N = 1 (no i >= 2) or when not stable.
+  std::optional<bool> string_stable;
+  std::vector<GammaPeak> gamma;  // per vehicle 2..N
+  GammaPeak worst;
+  double omega_min = 0.0, omega_max = 0.0;
+  std::int64_t points = 0;
+  std::int64_t evaluations = 0;  // banded solves
+};
+
+FamilyFrequency ComputeFamilyFrequency(const PlatoonParams& params,
+                                       const FamilyFrequencyOptions& options = {});
+
+}  // namespace platoon

@@ -1,0 +1,73 @@
+#pragma once
+// Gaussian elimination with partial pivoting on a band matrix (LAPACK's gbsv scheme): kl
+// sub-diagonals and ku super-diagonals, the pivoting's fill kept in kl more super-diagonals.
+// Cost O(n kl (kl + ku)); the model family's rows (model/family.h) have kl = look-ahead, ku = 1.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace platoon {
+
+template <typename T>
+class BandedSystem {
+ public:
+  BandedSystem(std::int64_t n, int kl, int ku)
+      : n_(n), kl_(kl), ku_(ku), width_(2 * kl + ku + 1),
+        band_(static_cast<std::size_t>(n * width_), T(0)), rhs_(static_cast<std::size_t>(n), T(0)) {}
+
+  std::int64_t size() const { return n_; }
+  // Entry (i, j), |j - i| within the band (j - i in [-kl, ku]).
+  T& at(std::int64_t i, std::int64_t j) { return band_[Index(i, j)]; }
+  T& rhs(std::int64_t i) { return rhs_[static_cast<std::size_t>(i)]; }
+  void Clear() {
+    std::fill(band_.begin(), band_.end(), T(0));
+    std::fill(rhs_.begin(), rhs_.end(), T(0));
+  }
+
+  // Solves in place: afterwards rhs(i) holds x_i. False on a zero pivot (singular matrix) or a
+  // non-finite result.
+  bool Solve() {
+    using std::abs;
+    for (std::int64_t k = 0; k < n_; ++k) {
+      const std::int64_t last_row = std::min<std::int64_t>(n_ - 1, k + kl_);
+      std::int64_t p = k;
+      for (std::int64_t i = k + 1; i <= last_row; ++i) {
+        if (abs(at(i, k)) > abs(at(p, k))) p = i;
+      }
+      const std::int64_t last_col = std::min<std::int64_t>(n_ - 1, k + ku_ + kl_);
+      if (p != k) {
+        for (std::int64_t j = k; j <= last_col; ++j) std::swap(at(k, j), at(p, j));
+        std::swap(rhs(k), rhs(p));
+      }
+      const T pivot = at(k, k);
+      if (pivot == T(0)) return false;
+      for (std::int64_t i = k + 1; i <= last_row; ++i) {
+        const T l = at(i, k) / pivot;
+        if (l == T(0)) continue;
+        at(i, k) = T(0);
+        for (std::int64_t j = k + 1; j <= last_col; ++j) at(i, j) -= l * at(k, j);
+        rhs(i) -= l * rhs(k);
+      }
+    }
+    for (std::int64_t k = n_ - 1; k >= 0; --k) {
+      T sum = rhs(k);
+      const std::int64_t last_col = std::min<std::int64_t>(n_ - 1, k + ku_ + kl_);
+      for (std::int64_t j = k + 1; j <= last_col; ++j) sum -= at(k, j) * rhs(j);
+      rhs(k) = sum / at(k, k);
+      if (!std::isfinite(abs(rhs(k)))) return false;
+    }
+    return true;
+  }
+
+ private:
+  std::size_t Index(std::int64_t i, std::int64_t j) const {
+    return static_cast<std::size_t>(i * width_ + (j - i + kl_));
+  }
+  std::int64_t n_;
+  int kl_, ku_, width_;
+  std::vector<T> band_, rhs_;
+};
+
+}  // namespace platoon
