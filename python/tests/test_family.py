@@ -37,4 +37,10 @@ def test_undefined_combinations_are_value_errors(kwargs, field):
 
 def test_paper_only_commands_refuse_other_members():
     with pytest.raises(ValueError, match="covers the paper's member"):
-        platoon.stability(preset="acc", n=5)
+        platoon.transient(preset="acc", n=5)
+
+
+def test_stability_of_a_family_member_comes_from_its_poles():
+    r = platoon.stability(preset="ploeg-cacc", n=8)
+    assert r["stable"] is True
+    assert r["conditions"] is None or "conditions" not in r or r["conditions"] is None

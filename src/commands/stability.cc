@@ -4,6 +4,7 @@
 #include <fmt/ranges.h>
 
 #include "platoon/analysis/circular_spectrum.h"
+#include "platoon/analysis/family_frequency.h"
 #include "platoon/commands/model_json.h"
 #include "platoon/model/vehicle_params.h"
 
@@ -61,15 +62,42 @@ const OptionTable<StabilityRequest>& StabilityOptions() {
   return table;
 }
 
+namespace {
+
+// A member of the model family other than the paper's (model/family.h): its poles
+// (DecideFamilyStability); the paper's theorem, circular modes and flock probe are the paper
+// member's and are absent with the reason.
+StabilityReport FamilyStabilityReport(const StabilityRequest& request, StabilityReport report) {
+  const std::string paper_only =
+      "it covers the paper's member of the model family only (plant paper, headway 0, "
+      "look-ahead 1, no feedforward)";
+  report.theorem_reason = paper_only;
+  report.circular_reason = paper_only;
+  if (request.flock || !request.flock_n.empty()) report.flock_reason = paper_only;
+  const FamilyStability f = DecideFamilyStability(report.params);
+  report.path_verdict.stable = f.stable;
+  report.path_verdict.method = std::string(FamilyStabilityMethodName(f.method));
+  report.path_verdict.unstable_poles = f.unstable_poles;
+  report.path_verdict.max_real = f.max_real;
+  report.path_verdict.reason = f.reason;
+  report.path_skipped =
+      "the family's poles are the verdict's (vehicle blocks: exact; dense: the follower block)";
+  report.stable = f.stable;
+  report.stable_basis = fmt::format("the poles of this path platoon ({})", report.path_verdict.method);
+  return report;
+}
+
+}  // namespace
+
 StabilityReport RunStability(const StabilityRequest& request, bool cap_is_error, const Stop& stop,
                              const PlatoonOfSize& platoon_of_size) {
   StabilityReport report;
   report.params = request.spec.ResolvedModel();
-  RequirePaperMember(report.params, "stability");
   report.variation = request.spec.variation;
   const PlatoonParams& p = report.params;
   p.Validate();
   RequireAtLeast("path_cap", request.path_cap, 1);
+  if (!p.paper_member()) return FamilyStabilityReport(request, std::move(report));
   const std::vector<std::int64_t> ladder =
       request.flock_n.empty() ? DefaultFlockLadder() : request.flock_n;
   const bool flock = request.flock || !request.flock_n.empty();

@@ -25,6 +25,7 @@ if(SANITIZE)
 endif()
 run(${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install/consumer -B ${WORK_DIR}/build -G Ninja
     -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix
+    -DEXAMPLES_DIR=${SOURCE_DIR}/examples
     "-DCMAKE_EXE_LINKER_FLAGS=${link_flags}" "-DCMAKE_CXX_FLAGS=${compile_flags}")
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build -j2)
 run(${WORK_DIR}/build/consumer)
@@ -33,4 +34,8 @@ if(NOT last_output MATCHES "critical_friction 1.51443 status completed")
 endif()
 run(${WORK_DIR}/build/consumer_simulation_only)
 message(STATUS "consumer: ${last_output}")
+run(${WORK_DIR}/build/example_cacc)
+if(NOT last_output MATCHES "string stable: yes")
+  message(FATAL_ERROR "unexpected output of examples/cpp/cacc.cc: ${last_output}")
+endif()
 file(REMOVE_RECURSE ${WORK_DIR})

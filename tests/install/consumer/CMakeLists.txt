@@ -8,3 +8,6 @@ target_link_libraries(consumer PRIVATE platoon::platoon)
 # A single layer is enough for a program that only simulates.
 add_executable(consumer_simulation_only simulation_only.cc)
 target_link_libraries(consumer_simulation_only PRIVATE platoon::simulation)
+# The C++ example of the docs (examples/cpp), built against the installed package as a user would.
+add_executable(example_cacc ${EXAMPLES_DIR}/cpp/cacc.cc)
+target_link_libraries(example_cacc PRIVATE platoon::platoon)
