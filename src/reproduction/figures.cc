@@ -56,6 +56,8 @@ Sizes QuickSizes() {
   s.bode_n = 30;
   s.mc_n = 60;
   s.mc_seeds = 24;
+  s.presets_n = 20;
+  s.presets_t_end = 60;
   return s;
 }
 
@@ -889,6 +891,7 @@ std::vector<FigureDefinition> ExtensionFigures(const Sizes& sizes, bool quick) {
   figures.push_back(HinfScaling(sizes, quick));
   figures.push_back(BodeOpt(sizes));
   figures.push_back(SpreadMonteCarlo(sizes, quick));
+  figures.push_back(PresetComparison(sizes));
   return figures;
 }
 

@@ -33,6 +33,9 @@ struct Sizes {
   std::int64_t bode_n = 250;
   // The Monte Carlo over per-vehicle spread: platoon size and seeds 1..mc_seeds.
   std::int64_t mc_n = 250, mc_seeds = 200;
+  // The model family's presets (presetsBraking): platoon size and simulated interval.
+  std::int64_t presets_n = 100;
+  double presets_t_end = 150;
 };
 Sizes PaperSizes();
 Sizes QuickSizes();
@@ -96,6 +99,11 @@ std::vector<FigureDefinition> PaperFigures(const Sizes& sizes, bool quick);
 //  - spreadMC: the optimized platoon with a 10% uniform spread in gx and gv over mc_seeds seeds
 //    (a sweep over `seed`, study/sweep_plan.h): the distribution of E and of the half period
 //    against the identical-vehicle values.
+//  - presetsBraking: the model family's presets (model/presets.h) on one braking profile and
+//    their ||T_0N||_inf against N (preset_figures.cc).
 std::vector<FigureDefinition> ExtensionFigures(const Sizes& sizes, bool quick);
+
+// The presetsBraking figure of ExtensionFigures.
+FigureDefinition PresetComparison(const Sizes& sizes);
 
 }  // namespace platoon::reproduction
