@@ -11,8 +11,24 @@ Applicability NotIdentical() {
                            "from the scalars");
 }
 
+// The paper's analyses are for its member of the model family (model/family.h).
+Applicability PaperMember(const PlatoonParams& p) {
+  if (p.paper_member()) return Applicability::Yes();
+  const std::string rule =
+      "the paper's analysis is for its member of the model family (plant paper, headway 0, "
+      "look-ahead 1 with weight 1, no feedforward)";
+  if (p.plant != Plant::kPaper) {
+    return Applicability::No("plant", "\"" + std::string(PlantName(p.plant)) + "\"", rule);
+  }
+  if (p.headway != 0) return Applicability::No("headway", FormatNumber(p.headway), rule);
+  if (p.feedforward) return Applicability::No("feedforward", "true", rule);
+  if (p.look_ahead != 1) return Applicability::No("look_ahead", std::to_string(p.look_ahead), rule);
+  return Applicability::No("look_ahead_weights", FormatNumber(p.look_ahead_weights.at(0)), rule);
+}
+
 // The paper's analyses are for identical vehicles coupled to their nearest neighbours only.
 Applicability PaperModel(const PlatoonParams& p) {
+  if (Applicability member = PaperMember(p); !member) return member;
   if (p.leader_coupling != 0) {
     return Applicability::No("leader_coupling", FormatNumber(p.leader_coupling),
                              "the paper's analysis is for nearest-neighbour coupling "
@@ -57,6 +73,7 @@ Applicability SignalVelocitiesApply(const PlatoonParams& p) {
 }
 
 Applicability CircularSpectrumApplies(const PlatoonParams& p) {
+  if (Applicability member = PaperMember(p); !member) return member;
   if (p.leader_coupling != 0) return PaperModel(p);
   if (!p.identical()) {
     return Applicability::No(
@@ -70,6 +87,16 @@ Applicability TransientApplies(const PlatoonParams& p) {
   if (p.topology != Topology::kPath) {
     return Applicability::No("topology", "\"circular\"",
                              "the leader step needs a driven leader (topology \"path\")");
+  }
+  // Its half period is the first zero of z_N - z_0, which a headway's standing gaps never reach.
+  return PaperMember(p);
+}
+
+Applicability FamilyFrequencyApplies(const PlatoonParams& p) {
+  if (p.topology != Topology::kPath) {
+    return Applicability::No("topology", "\"circular\"",
+                             "the family's transfer functions are those of the path (a leader "
+                             "input)");
   }
   return Applicability::Yes();
 }

@@ -165,7 +165,6 @@ SweepSpec MakeSweepSpec(const SweepRequest& request, bool require_out) {
 SweepRun RunSweepRequest(const SweepRequest& request, const Stop& stop) {
   SweepRun run;
   run.spec = MakeSweepSpec(request);
-  RequirePaperMember(request.spec.model, "sweep");
   if (request.resume && request.out.empty()) {
     ThrowInvalid("resume", "true", "needs out, the CSV file to resume");
   }

@@ -34,6 +34,7 @@ constexpr MetricNeeds kPrediction{.prediction = true};
 constexpr MetricNeeds kTransientAndPrediction{.transient = true, .prediction = true};
 constexpr MetricNeeds kStability{.stability_theorem = true};
 constexpr MetricNeeds kCircular{.circular_spectrum = true};
+constexpr MetricNeeds kFamily{.family_frequency = true};
 
 constexpr MetricKind kNumber = MetricKind::kNumber;
 constexpr MetricKind kFlag = MetricKind::kFlag;
@@ -47,6 +48,7 @@ std::string NeedsText(const MetricNeeds& needs) {
   if (needs.prediction) parts.push_back("prediction");
   if (needs.stability_theorem) parts.push_back("stability theorem");
   if (needs.circular_spectrum) parts.push_back("circular spectrum");
+  if (needs.family_frequency) parts.push_back("family frequency");
   return fmt::format("{}", fmt::join(parts, " + "));
 }
 
@@ -117,6 +119,31 @@ const std::vector<Metric>& MetricTable() {
        }},
       {"circular_max_real", "largest real part of the non-trivial circular modes", "1/s", kNumber,
        kCircular, [](const PointAnalyses& a) { return Number(*a.circular_max_real); }},
+      {"poles_stable",
+       "every pole of this path platoon in the open left half plane (any member of the model "
+       "family: vehicle blocks or dense spectrum); empty when undecided",
+       "-", kFlag, kFamily,
+       [](const PointAnalyses& a) -> MetricCell {
+         if (!a.family->stability.stable) return std::nullopt;
+         return *a.family->stability.stable;
+       }},
+      {"hinf_norm", "||T_0N||_inf, leader to the last position (any member of the family)", "1",
+       kNumber, kFamily,
+       [](const PointAnalyses& a) -> MetricCell {
+         if (!a.family->hinf_norm) return std::nullopt;
+         return Number(*a.family->hinf_norm);
+       }},
+      {"string_stable", "sup_w |Gamma_i(j w)| <= 1 for every i >= 2 (Gamma_i = X_i / X_{i-1})",
+       "-", kFlag, kFamily,
+       [](const PointAnalyses& a) -> MetricCell {
+         if (!a.family->string_stable) return std::nullopt;
+         return *a.family->string_stable;
+       }},
+      {"gamma_max", "max over i >= 2 of sup_w |Gamma_i(j w)|", "1", kNumber, kFamily,
+       [](const PointAnalyses& a) -> MetricCell {
+         if (!a.family->string_stable) return std::nullopt;
+         return Number(a.family->worst.value);
+       }},
   };
   return table;
 }
@@ -163,6 +190,9 @@ Applicability MetricApplies(const Metric& metric, const PlatoonParams& params,
   if (n.circular_spectrum) {
     if (Applicability a = CircularSpectrumApplies(params); !a) return a;
   }
+  if (n.family_frequency) {
+    if (Applicability a = FamilyFrequencyApplies(params); !a) return a;
+  }
   return Applicability::Yes();
 }
 
@@ -175,6 +205,7 @@ std::vector<MetricCell> EvaluatePoint(const PlatoonParams& params,
     wanted.prediction |= m->needs.prediction;
     wanted.stability_theorem |= m->needs.stability_theorem;
     wanted.circular_spectrum |= m->needs.circular_spectrum;
+    wanted.family_frequency |= m->needs.family_frequency;
   }
   PointAnalyses analyses;
   // The transient report carries the prediction (and the relative errors built on it) where
@@ -190,6 +221,9 @@ std::vector<MetricCell> EvaluatePoint(const PlatoonParams& params,
   }
   if (wanted.circular_spectrum && CircularSpectrumApplies(params)) {
     analyses.circular_max_real = CircularMaxReal(params);
+  }
+  if (wanted.family_frequency && FamilyFrequencyApplies(params)) {
+    analyses.family = ComputeFamilyFrequency(params);
   }
   std::vector<MetricCell> cells;
   cells.reserve(metrics.size());

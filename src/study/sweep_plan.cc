@@ -22,6 +22,14 @@ const SweepableParam* FindParam(std::string_view name) {
   return nullptr;
 }
 
+// w_k of the look-ahead weights, the list filled with 1 up to max(r, k) (a k beyond r is then
+// refused by the validation, naming look_ahead_weights).
+void SetWeight(PlatoonParams& p, int k, double v) {
+  const auto size = static_cast<std::size_t>(std::max(p.look_ahead, k));
+  if (p.look_ahead_weights.size() < size) p.look_ahead_weights.resize(size, 1.0);
+  p.look_ahead_weights[static_cast<std::size_t>(k - 1)] = v;
+}
+
 std::string ParamNames() {
   std::vector<std::string_view> names;
   for (const SweepableParam& p : SweepableParams()) names.push_back(p.name);
@@ -44,6 +52,19 @@ const std::vector<SweepableParam>& SweepableParams() {
        [](PlatoonParams& p, double v) { p.n = static_cast<std::int64_t>(v); }},
       {"leader_coupling", "leader coupling W >= 0 (path only)", false,
        [](PlatoonParams& p, double v) { p.leader_coupling = v; }},
+      {"headway", "time headway h [s] >= 0 (model/family.h)", false,
+       [](PlatoonParams& p, double v) { p.headway = v; }},
+      {"tau", "actuator time constant tau [s] of the lag plant, > 0", false,
+       [](PlatoonParams& p, double v) {
+         p.tau = v;
+         p.per_vehicle.tau.clear();
+       }},
+      {"look_ahead", "predecessors r each follower measures, 1..3", true,
+       [](PlatoonParams& p, double v) { p.look_ahead = static_cast<int>(v); }},
+      {"look_ahead_weight_2", "weight w_2 of the second predecessor (the others keep theirs, 1 "
+       "by default)", false, [](PlatoonParams& p, double v) { SetWeight(p, 2, v); }},
+      {"look_ahead_weight_3", "weight w_3 of the third predecessor", false,
+       [](PlatoonParams& p, double v) { SetWeight(p, 3, v); }},
       {"spread_friction", "relative spread s of the friction, in [0, 1) (as --spread)", false,
        nullptr, [](VehicleVariation& w, double v) { w.spread[VehicleParam::kFriction] = v; }},
       {"spread_gx", "relative spread s of gx, in [0, 1)", false, nullptr,
@@ -54,6 +75,8 @@ const std::vector<SweepableParam>& SweepableParams() {
        [](VehicleVariation& w, double v) { w.spread[VehicleParam::kRhoX] = v; }},
       {"spread_rho_v", "relative spread s of rho_v, in [0, 1)", false, nullptr,
        [](VehicleVariation& w, double v) { w.spread[VehicleParam::kRhoV] = v; }},
+      {"spread_tau", "relative spread s of tau, in [0, 1)", false, nullptr,
+       [](VehicleVariation& w, double v) { w.spread[VehicleParam::kTau] = v; }},
       {"seed",
        "seed of the spread draw, an integer in [0, 2^53] (with --spread or a swept spread_*: a "
        "Monte Carlo over the draw)",

@@ -13,6 +13,7 @@
 #include "platoon/analysis/stability.h"
 #include "platoon/analysis/transient.h"
 #include "platoon/analysis/wave_speeds.h"
+#include "platoon/model/presets.h"
 #include "test_util.h"
 
 namespace platoon {
@@ -149,6 +150,32 @@ TEST(MetricTableTest, CellsRoundTripThroughText) {
   EXPECT_EQ(FormatCell(0.30000000000000004), "0.30000000000000004");
   EXPECT_THROW(ParseCell(MetricKind::kFlag, "yes"), std::invalid_argument);
   EXPECT_THROW(ParseCell(MetricKind::kNumber, "1x"), std::invalid_argument);
+}
+
+// The family's metrics at the acc preset below and above its minimum headway (about 3.2 s),
+// against the family analysis itself; the paper's metrics are empty there (they are the paper
+// member's alone).
+TEST(MetricTableTest, FamilyMetricsAndPaperOnlyMetricsOnAFamilyMember) {
+  PlatoonParams p;
+  ApplyPreset(Preset::kAcc, p);
+  p.n = 6;
+  const std::vector<const Metric*> m =
+      SelectMetrics({"string_stable", "gamma_max", "poles_stable", "hinf_norm", "total_abs_error",
+                     "stable", "c_plus", "circular_max_real"});
+  for (const double h : {1.5, 3.3}) {
+    p.headway = h;
+    const std::vector<MetricCell> cells = EvaluatePoint(p, m, TransientOptions{});
+    const FamilyFrequency f = ComputeFamilyFrequency(p);
+    ASSERT_TRUE(cells[0].has_value());
+    EXPECT_EQ(std::get<bool>(*cells[0]), h > 3.2);
+    EXPECT_EQ(std::get<double>(*cells[1]), f.worst.value);
+    EXPECT_TRUE(std::get<bool>(*cells[2]));
+    EXPECT_EQ(std::get<double>(*cells[3]), *f.hinf_norm);
+    for (std::size_t k = 4; k < cells.size(); ++k) EXPECT_FALSE(cells[k].has_value()) << k;
+  }
+  const Applicability a = MetricApplies(*FindMetric("total_abs_error"), p);
+  EXPECT_FALSE(a);
+  EXPECT_EQ(a.field, "plant");
 }
 
 }  // namespace

@@ -42,8 +42,13 @@ Applicability SignalVelocitiesApply(const PlatoonParams& params);
 Applicability CircularSpectrumApplies(const PlatoonParams& params);
 
 // The leader-step transient (half period, amplitudes, E): the path topology, whose leader is
-// driven.
+// driven, and the paper's member of the model family.
+// Every analysis above is the paper member's (PlatoonParams::paper_member()): any other member
+// of the model family (model/family.h) gets No with the first family field that differs.
 Applicability TransientApplies(const PlatoonParams& params);
+
+// The family's frequency analysis (analysis/family_frequency.h): the path topology.
+Applicability FamilyFrequencyApplies(const PlatoonParams& params);
 
 // Unless `a` applies, throws std::invalid_argument
 // "<field> = <value> is invalid: <analysis> does not apply: <rule>".

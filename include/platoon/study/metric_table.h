@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "platoon/analysis/applicability.h"
+#include "platoon/analysis/family_frequency.h"
 #include "platoon/analysis/stability.h"
 #include "platoon/analysis/transient.h"
 #include "platoon/analysis/wave_speeds.h"
@@ -24,6 +25,9 @@ struct MetricNeeds {
   bool stability_theorem = false;  // Theorem stability-3rd-order, CheckStability
   bool circular_spectrum = false;  // eq. chareqNoPlug mode by mode, CircularMaxReal
   bool prediction = false;         // the closed forms of eq. velc, PredictTransient
+  // The model family's poles, ||T_0N||_inf and string stability, ComputeFamilyFrequency
+  // (FamilyFrequencyApplies): every member of the family.
+  bool family_frequency = false;
 };
 
 // "transient run", "stability theorem", "circular spectrum", "prediction", joined by " + ".
@@ -47,6 +51,7 @@ struct PointAnalyses {
   std::optional<TransientPrediction> prediction;
   std::optional<StabilityConditions> stability;
   std::optional<double> circular_max_real;
+  std::optional<FamilyFrequency> family;
 };
 
 struct Metric {

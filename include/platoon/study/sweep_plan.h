@@ -22,8 +22,9 @@ struct SweepableParam {
   void (*vary)(VehicleVariation& variation, double value) = nullptr;
 };
 
-// friction, rho_v, rho_x, gx, gv, n, leader_coupling, then spread_friction, spread_gx,
-// spread_gv, spread_rho_x, spread_rho_v and seed, in this order.
+// friction, rho_v, rho_x, gx, gv, n, leader_coupling, the model family's headway, tau,
+// look_ahead, look_ahead_weight_2, look_ahead_weight_3, then spread_friction, spread_gx,
+// spread_gv, spread_rho_x, spread_rho_v, spread_tau and seed, in this order.
 const std::vector<SweepableParam>& SweepableParams();
 
 struct SweepAxis {
