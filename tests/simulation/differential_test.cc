@@ -1,6 +1,8 @@
 // Randomized differential test of the simulator against the matrix exponential: random models
 // (both topologies, both orders, rho_x and rho_v in [0.2, 0.8], identical or per-vehicle
-// parameters, leader coupling) and every scenario, with each integrator.
+// parameters, leader coupling) and every scenario, with each integrator; and random members of
+// the model family (plants, headway, look-ahead and weights, leader coupling, feedforward,
+// per-vehicle tau) against the reference built from the family's equations.
 //
 // CI runs the fixed draws 0..kDraws-1. For more, shift them and raise the count:
 //   bash bench/differential.sh build 2000 1000
@@ -165,6 +167,99 @@ TEST(DifferentialTest, EveryScenarioAgreesWithTheMatrixExponential) {
   std::ostringstream worst_text;
   worst_text << std::scientific << worst;
   RecordProperty("worst_relative_error", worst_text.str());
+}
+
+// Members of the model family (model/family.h), drawn from seeds 100000 + k so that the draws
+// above stay as they were.
+ModelDraw MakeFamilyDraw(unsigned seed) {
+  std::mt19937_64 rng(100000u + seed);
+  const auto uniform = [&](double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng);
+  };
+  const auto pick = [&](int count) {
+    return static_cast<int>(rng() % static_cast<unsigned>(count));
+  };
+  ModelDraw d;
+  PlatoonParams& p = d.params;
+  p.n = 3 + pick(13);
+  p.plant = pick(2) == 0 ? Plant::kPaper : Plant::kLag;
+  p.order = p.plant == Plant::kPaper && pick(4) == 0 ? 2 : 3;
+  p.rho_x = pick(3) == 0 ? 0.0 : uniform(0.0, 0.6);
+  p.rho_v = pick(3) == 0 ? 0.0 : uniform(0.0, 0.6);
+  const bool lag = p.plant == Plant::kLag;
+  p.gx = lag ? uniform(0.1, 1.0) : uniform(0.3, 3.0);
+  p.gv = lag ? uniform(0.3, 2.0) : uniform(0.3, 3.0);
+  p.friction = uniform(0.5, 3.0);
+  p.tau = uniform(0.05, 0.5);
+  if (p.order == 3) p.headway = pick(3) == 0 ? 0.0 : uniform(0.1, 1.5);
+  p.look_ahead = 1 + pick(3);
+  if (pick(2) == 0) {
+    for (int k = 0; k < p.look_ahead; ++k) p.look_ahead_weights.push_back(uniform(0.2, 1.0));
+  }
+  if (pick(4) == 0) p.leader_coupling = uniform(0.0, 0.5);
+  p.feedforward = lag && p.headway > 0 && pick(2) == 0;
+  if (lag && pick(3) == 0) {
+    for (std::int64_t i = 0; i < p.n; ++i) p.per_vehicle.tau.push_back(uniform(0.05, 0.5));
+  }
+  // A member other than the paper's: order 2 by look-ahead, order 3 by a headway.
+  if (p.paper_member() && p.order == 2) p.look_ahead = 2;
+  if (p.paper_member()) p.headway = 0.3;
+  Scenario& s = d.scenario;
+  s.kind = pick(2) == 0 ? ScenarioKind::kLeaderStep : ScenarioKind::kProfile;
+  s.leader_velocity = uniform(-2.0, 2.0);
+  s.spacing = uniform(0.0, 5.0);
+  if (s.kind == ScenarioKind::kProfile) {
+    double t = 0.0;
+    for (int k = 0; k < 2 + pick(3); ++k) {
+      s.profile.push_back({t, uniform(-2.0, 2.0)});
+      t += uniform(1.0, 8.0);
+    }
+  }
+  d.t_end = uniform(3.0, 40.0);
+  std::ostringstream text;
+  text << "family seed " << seed << ": " << PlantName(p.plant) << " order " << p.order << " n "
+       << p.n << " rho_x " << p.rho_x << " rho_v " << p.rho_v << " gx " << p.gx << " gv " << p.gv
+       << " a " << p.friction << " tau " << p.tau << (p.per_vehicle.tau.empty() ? "" : " (per vehicle)")
+       << " h " << p.headway << " r " << p.look_ahead << " weights " << p.look_ahead_weights.size()
+       << " W " << p.leader_coupling << " ff " << p.feedforward << " scenario "
+       << ScenarioName(s.kind) << " t_end " << d.t_end;
+  d.text = text.str();
+  return d;
+}
+
+// auto (dopri5 for these members) agrees with the reference's positions to kTolerance of the
+// state's size; the rational method refuses every member but the paper's, with its reason.
+TEST(DifferentialTest, FamilyMembersAgreeWithTheMatrixExponential) {
+  const unsigned offset = testing::SeedOffset();
+  for (int k = 0; k < Draws(); ++k) {
+    const ModelDraw d = MakeFamilyDraw(offset + static_cast<unsigned>(k));
+    SCOPED_TRACE(d.text);
+    ASSERT_FALSE(d.params.paper_member());
+    SolverOptions opt;
+    opt.rtol = opt.atol = 1e-10;
+    const std::vector<double> times = {0.25 * d.t_end, 0.6 * d.t_end, d.t_end};
+    testing::FullStateRecorder rec(times);
+    const SimulationResult r = Simulate(d.params, d.scenario, d.t_end, opt, rec);
+    const testing::FamilyReference ref(d.params, d.scenario.spacing);
+    if (r.status == SimulationStatus::kDiverged) continue;  // an unstable draw left the bound
+    ASSERT_EQ(r.status, SimulationStatus::kCompleted);
+    EXPECT_EQ(r.stats.integrator, Integrator::kDopri5);
+    ASSERT_EQ(rec.states.size(), times.size());
+    double error = 0.0, scale = 1.0;
+    for (std::size_t t = 0; t < times.size(); ++t) {
+      const std::vector<double> z = ref.Positions(d.scenario, times[t]);
+      for (std::int64_t i = 0; i <= d.params.n; ++i) {
+        scale = std::max(scale, std::abs(z[i]));
+        error = std::max(error, std::abs(rec.states[t][static_cast<std::size_t>(i)] - z[i]));
+      }
+    }
+    EXPECT_LE(error / scale, kTolerance);
+    opt.integrator = Integrator::kRational;
+    testing::FullStateRecorder none({});
+    EXPECT_NE(testing::ErrorOf([&] { Simulate(d.params, d.scenario, d.t_end, opt, none); })
+                  .find("covers the paper's member"),
+              std::string::npos);
+  }
 }
 
 }  // namespace
