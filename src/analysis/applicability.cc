@@ -11,8 +11,21 @@ Applicability NotIdentical() {
                            "from the scalars");
 }
 
-// The paper's analyses are for its member of the model family (model/family.h).
-Applicability PaperMember(const PlatoonParams& p) {
+// The paper's analyses are for identical vehicles coupled to their nearest neighbours only.
+Applicability PaperModel(const PlatoonParams& p) {
+  if (Applicability member = PaperMemberApplies(p); !member) return member;
+  if (p.leader_coupling != 0) {
+    return Applicability::No("leader_coupling", FormatNumber(p.leader_coupling),
+                             "the paper's analysis is for nearest-neighbour coupling "
+                             "(leader_coupling = 0)");
+  }
+  if (!p.identical()) return NotIdentical();
+  return Applicability::Yes();
+}
+
+}  // namespace
+
+Applicability PaperMemberApplies(const PlatoonParams& p) {
   if (p.paper_member()) return Applicability::Yes();
   const std::string rule =
       "the paper's analysis is for its member of the model family (plant paper, headway 0, "
@@ -25,20 +38,6 @@ Applicability PaperMember(const PlatoonParams& p) {
   if (p.look_ahead != 1) return Applicability::No("look_ahead", std::to_string(p.look_ahead), rule);
   return Applicability::No("look_ahead_weights", FormatNumber(p.look_ahead_weights.at(0)), rule);
 }
-
-// The paper's analyses are for identical vehicles coupled to their nearest neighbours only.
-Applicability PaperModel(const PlatoonParams& p) {
-  if (Applicability member = PaperMember(p); !member) return member;
-  if (p.leader_coupling != 0) {
-    return Applicability::No("leader_coupling", FormatNumber(p.leader_coupling),
-                             "the paper's analysis is for nearest-neighbour coupling "
-                             "(leader_coupling = 0)");
-  }
-  if (!p.identical()) return NotIdentical();
-  return Applicability::Yes();
-}
-
-}  // namespace
 
 Applicability StabilityTheoremApplies(const PlatoonParams& p) {
   if (p.order != 3) {
@@ -73,7 +72,7 @@ Applicability SignalVelocitiesApply(const PlatoonParams& p) {
 }
 
 Applicability CircularSpectrumApplies(const PlatoonParams& p) {
-  if (Applicability member = PaperMember(p); !member) return member;
+  if (Applicability member = PaperMemberApplies(p); !member) return member;
   if (p.leader_coupling != 0) return PaperModel(p);
   if (!p.identical()) {
     return Applicability::No(
@@ -89,7 +88,7 @@ Applicability TransientApplies(const PlatoonParams& p) {
                              "the leader step needs a driven leader (topology \"path\")");
   }
   // Its half period is the first zero of z_N - z_0, which a headway's standing gaps never reach.
-  return PaperMember(p);
+  return PaperMemberApplies(p);
 }
 
 Applicability FamilyFrequencyApplies(const PlatoonParams& p) {

@@ -2,154 +2,15 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 
 #include "platoon/common/validation.h"
-#include "platoon/linalg/banded_lu.h"
-#include "platoon/model/system_matrix.h"
 
 namespace platoon {
-namespace {
 
 using Complex = std::complex<double>;
 
-// Roots of c[0] + c[1] s + ... + c[d] s^d (c[d] != 0) as the companion matrix's eigenvalues.
-std::vector<Complex> PolynomialRoots(const std::vector<double>& c) {
-  std::size_t d = c.size() - 1;
-  while (d > 0 && c[d] == 0.0) --d;
-  if (d == 0) return {};
-  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(d));
-  for (std::size_t k = 1; k < d; ++k) m(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k - 1)) = 1.0;
-  for (std::size_t k = 0; k < d; ++k) {
-    m(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(d - 1)) = -c[k] / c[d];
-  }
-  const Eigen::VectorXcd ev = m.eigenvalues();
-  return {ev.data(), ev.data() + ev.size()};
-}
-
-FamilyStability FromPoles(const std::vector<Complex>& poles, FamilyStabilityMethod method) {
-  FamilyStability out;
-  out.method = method;
-  double worst = -HUGE_VAL;
-  std::int64_t unstable = 0;
-  for (const Complex& p : poles) {
-    worst = std::max(worst, p.real());
-    if (p.real() >= 0) ++unstable;
-  }
-  out.max_real = worst;
-  out.unstable_poles = unstable;
-  out.stable = unstable == 0;
-  if (unstable > 0) {
-    out.reason = fmt::format("{} poles in the closed right half plane (max Re = {:.6g})", unstable,
-                             worst);
-  }
-  return out;
-}
-
-constexpr std::int64_t kDenseCap = 1200;  // blocks * N
-
-}  // namespace
-
-std::string_view FamilyStabilityMethodName(FamilyStabilityMethod method) {
-  switch (method) {
-    case FamilyStabilityMethod::kVehicleBlocks:
-      return "vehicle blocks";
-    case FamilyStabilityMethod::kDense:
-      return "dense spectrum";
-    case FamilyStabilityMethod::kUndecided:
-      return "undecided";
-  }
-  return "undecided";
-}
-
-FamilyTransfer::FamilyTransfer(const PlatoonParams& params) : model_(params) {
-  rows_.reserve(static_cast<std::size_t>(params.n));
-  for (std::int64_t i = 1; i <= params.n; ++i) rows_.push_back(model_.Row(i));
-}
-
-bool FamilyTransfer::EvaluateAll(Complex s, std::vector<Complex>& out) const {
-  const std::int64_t n = model_.n();
-  const int kl = model_.params().look_ahead;
-  BandedSystem<Complex> a(n, kl, 1);
-  for (std::int64_t i = 1; i <= n; ++i) {
-    const FamilyRow& r = rows_[static_cast<std::size_t>(i - 1)];
-    const std::int64_t row = i - 1;
-    a.at(row, row) += model_.Own(s, i);
-    for (int t = 0; t < r.count; ++t) {
-      const StencilTerm& k = r.terms[static_cast<std::size_t>(t)];
-      const Complex c = k.z + s * (k.v + s * k.a);
-      if (k.j == 0) {
-        a.rhs(row) += c;  // Z_0 = 1
-      } else {
-        a.at(row, k.j - 1) -= c;
-      }
-    }
-    if (model_.feedforward()) {
-      if (i == 1) {
-        a.rhs(row) += model_.Feed(s, 0);
-      } else {
-        a.at(row, row - 1) -= model_.Feed(s, i - 1);
-      }
-    }
-  }
-  if (!a.Solve()) return false;
-  out.resize(static_cast<std::size_t>(n));
-  for (std::int64_t i = 0; i < n; ++i) out[static_cast<std::size_t>(i)] = a.rhs(i);
-  return true;
-}
-
-FamilyStability DecideFamilyStability(const PlatoonParams& params) {
-  const FamilyModel model(params);
-  const std::int64_t n = params.n;
-  bool following = true;
-  for (std::int64_t i = 1; i <= n && following; ++i) {
-    const VehicleParams v = params.Vehicle(i);
-    following = v.rho_x == 0.0 && v.rho_v == 0.0;
-  }
-  if (following) {
-    // Row i's own polynomial: D_i(s) - (z + s v + s^2 a) of its own term, times q_i.
-    std::vector<Complex> poles;
-    for (std::int64_t i = 1; i <= n; ++i) {
-      const FamilyRow r = model.Row(i);
-      StencilTerm own;
-      for (int t = 0; t < r.count; ++t) {
-        if (r.terms[static_cast<std::size_t>(t)].j == i) own = r.terms[static_cast<std::size_t>(t)];
-      }
-      std::vector<double> c;
-      if (params.order == 2) {
-        c = {-own.z, -own.v, 1.0};
-      } else {
-        // s^2 (s + p) (1 + h s [ff]) - q (z + s v + s^2 a)
-        const double h = params.feedforward ? params.headway : 0.0;
-        c = {-r.q * own.z, -r.q * own.v, r.p - r.q * own.a, 1.0 + h * r.p, h};
-      }
-      for (const Complex& p : PolynomialRoots(c)) poles.push_back(p);
-    }
-    return FromPoles(poles, FamilyStabilityMethod::kVehicleBlocks);
-  }
-  if (params.blocks() * n > kDenseCap) {
-    FamilyStability out;
-    out.reason = fmt::format(
-        "a bidirectional member of the family (rho_x or rho_v > 0) is decided by its dense "
-        "spectrum up to blocks x N = {}; here {} x {} = {}",
-        kDenseCap, params.blocks(), n, params.blocks() * n);
-    return out;
-  }
-  const Eigen::MatrixXd sys = SystemMatrix(params);
-  const std::int64_t m = n + 1;
-  std::vector<Eigen::Index> keep;
-  for (int b = 0; b < params.blocks(); ++b) {
-    for (std::int64_t i = 1; i <= n; ++i) keep.push_back(static_cast<Eigen::Index>(b * m + i));
-  }
-  Eigen::MatrixXd f(keep.size(), keep.size());
-  for (std::size_t r = 0; r < keep.size(); ++r) {
-    for (std::size_t c = 0; c < keep.size(); ++c) f(r, c) = sys(keep[r], keep[c]);
-  }
-  const Eigen::VectorXcd ev = f.eigenvalues();
-  return FromPoles({ev.data(), ev.data() + ev.size()}, FamilyStabilityMethod::kDense);
-}
 
 FamilyFrequency ComputeFamilyFrequency(const PlatoonParams& params,
                                        const FamilyFrequencyOptions& options) {

@@ -71,6 +71,9 @@ std::string_view FrequencyOutputName(FrequencyOutput output) {
 }
 
 Applicability FrequencyResponseApplies(const PlatoonParams& params, const FrequencyInput& input) {
+  // The tridiagonal rows here are the paper member's; the other members' transfer functions
+  // are FamilyTransfer (analysis/family_frequency.h).
+  if (Applicability member = PaperMemberApplies(params); !member) return member;
   if (params.topology == Topology::kCircular) {
     if (input.kind == FrequencyInput::Kind::kLeader) {
       return Applicability::No("input", "\"leader\"",

@@ -57,7 +57,9 @@ TEST(FamilyFrequencyTest, GammaIsTheClosedFormForAccAndCacc) {
                                : (g * k + 1.0) / ((1.0 + p.headway * s) * (1.0 + g * k));
       std::vector<Complex> t;
       ASSERT_TRUE(tf.EvaluateAll(s, t));
-      if (preset == Preset::kAcc) EXPECT_LE(std::abs(t[0] - want), 1e-10 * std::abs(want)) << w;
+      if (preset == Preset::kAcc) {
+        EXPECT_LE(std::abs(t[0] - want), 1e-10 * std::abs(want)) << w;
+      }
       for (std::int64_t i = 2; i <= p.n; ++i) {
         const Complex gamma = t[i - 1] / t[i - 2];
         EXPECT_LE(std::abs(gamma - want), 1e-10 * std::abs(want))

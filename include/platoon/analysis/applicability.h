@@ -47,6 +47,10 @@ Applicability CircularSpectrumApplies(const PlatoonParams& params);
 // of the model family (model/family.h) gets No with the first family field that differs.
 Applicability TransientApplies(const PlatoonParams& params);
 
+// The paper's member of the model family (PlatoonParams::paper_member()); otherwise No naming
+// the first family field that differs from it.
+Applicability PaperMemberApplies(const PlatoonParams& params);
+
 // The family's frequency analysis (analysis/family_frequency.h): the path topology.
 Applicability FamilyFrequencyApplies(const PlatoonParams& params);
 

@@ -5,9 +5,8 @@
 //   Gamma_i(j w) = X_i / X_{i-1} = T_i / T_{i-1}   (Ploeg et al. 2014; T_0 = 1),
 // string stable when sup_w |Gamma_i(j w)| <= 1 for every i >= 2.
 //
-// The Laplace form of row i (FamilyModel::Own, Feed) is a banded system in Z_1..Z_N with r
-// sub-diagonals and one super-diagonal; one pivoted banded solve (linalg/banded_lu.h) gives
-// every T_i at one frequency in O(N r^2). For identical predecessor-following vehicles Gamma is
+// T_i comes from FamilyTransfer (family_transfer.h), one O(N) banded solve per frequency, and the
+// verdict from DecideFamilyStability (family_stability.h). For identical predecessor-following vehicles Gamma is
 // the same for every i >= 2 and has the closed forms
 //   ACC:  K / ((1 + h s) K + s^2 (tau s + 1)),   CACC: (G K + 1) / ((1 + h s)(1 + G K)),
 // G = 1 / (s^2 (tau s + 1)), K = kp + kd s (kp = gx, kd = gv), which the tests check.
@@ -19,47 +18,11 @@
 #include <string_view>
 #include <vector>
 
-#include "platoon/model/family.h"
+#include "platoon/analysis/family_stability.h"
+#include "platoon/analysis/family_transfer.h"
 #include "platoon/model/platoon_params.h"
 
 namespace platoon {
-
-class FamilyTransfer {
- public:
-  // Validates params; path only.
-  explicit FamilyTransfer(const PlatoonParams& params);
-  // T_i(s) = Z_i / Z_0 for i = 1..N into out[i - 1]. False where the banded matrix is singular
-  // (s is a pole) or a value is not finite.
-  bool EvaluateAll(std::complex<double> s, std::vector<std::complex<double>>& out) const;
-  const FamilyModel& model() const { return model_; }
-
- private:
-  FamilyModel model_;
-  std::vector<FamilyRow> rows_;  // rows 1..N, formed once
-};
-
-// How the stability of a family member is decided. Names: "vehicle blocks", "dense spectrum",
-// "undecided".
-enum class FamilyStabilityMethod {
-  // Predecessor following (rho_x = rho_v = 0 for every follower): the system matrix is block
-  // lower triangular in the vehicles, so its poles are the roots of each vehicle's own
-  // polynomial (D_i(s) - own terms; degree 2 to 4), exact and O(N).
-  kVehicleBlocks,
-  // Bidirectional members: the dense eigenvalues of the follower block, for blocks * N <= 1200.
-  kDense,
-  kUndecided,
-};
-std::string_view FamilyStabilityMethodName(FamilyStabilityMethod method);
-
-struct FamilyStability {
-  std::optional<bool> stable;  // absent: undecided (reason)
-  FamilyStabilityMethod method = FamilyStabilityMethod::kUndecided;
-  std::int64_t unstable_poles = -1;  // in the closed right half plane; -1 when undecided
-  std::optional<double> max_real;    // max Re over the poles
-  std::string reason;                // why not stable or undecided; empty when stable
-};
-
-FamilyStability DecideFamilyStability(const PlatoonParams& params);
 
 struct FamilyFrequencyOptions {
   // The search grid: `points` log-spaced frequencies in [omega_min, omega_max] [rad/s];

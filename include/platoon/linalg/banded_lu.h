@@ -29,7 +29,23 @@ class BandedSystem {
   // Solves in place: afterwards rhs(i) holds x_i. False on a zero pivot (singular matrix) or a
   // non-finite result.
   bool Solve() {
+    if (!Factor()) return false;
+    for (std::int64_t k = n_ - 1; k >= 0; --k) {
+      T sum = rhs(k);
+      const std::int64_t last_col = std::min<std::int64_t>(n_ - 1, k + ku_ + kl_);
+      for (std::int64_t j = k + 1; j <= last_col; ++j) sum -= at(k, j) * rhs(j);
+      rhs(k) = sum / at(k, k);
+      using std::abs;
+      if (!std::isfinite(abs(rhs(k)))) return false;
+    }
+    return true;
+  }
+
+  // The elimination alone (rhs carried along): afterwards the diagonal holds the pivots, whose
+  // product times (-1)^swaps() is the determinant. False on a zero pivot.
+  bool Factor() {
     using std::abs;
+    swaps_ = 0;
     for (std::int64_t k = 0; k < n_; ++k) {
       const std::int64_t last_row = std::min<std::int64_t>(n_ - 1, k + kl_);
       std::int64_t p = k;
@@ -40,6 +56,7 @@ class BandedSystem {
       if (p != k) {
         for (std::int64_t j = k; j <= last_col; ++j) std::swap(at(k, j), at(p, j));
         std::swap(rhs(k), rhs(p));
+        ++swaps_;
       }
       const T pivot = at(k, k);
       if (pivot == T(0)) return false;
@@ -51,15 +68,9 @@ class BandedSystem {
         rhs(i) -= l * rhs(k);
       }
     }
-    for (std::int64_t k = n_ - 1; k >= 0; --k) {
-      T sum = rhs(k);
-      const std::int64_t last_col = std::min<std::int64_t>(n_ - 1, k + ku_ + kl_);
-      for (std::int64_t j = k + 1; j <= last_col; ++j) sum -= at(k, j) * rhs(j);
-      rhs(k) = sum / at(k, k);
-      if (!std::isfinite(abs(rhs(k)))) return false;
-    }
     return true;
   }
+  std::int64_t swaps() const { return swaps_; }
 
  private:
   std::size_t Index(std::int64_t i, std::int64_t j) const {
@@ -68,6 +79,7 @@ class BandedSystem {
   std::int64_t n_;
   int kl_, ku_, width_;
   std::vector<T> band_, rhs_;
+  std::int64_t swaps_ = 0;
 };
 
 }  // namespace platoon

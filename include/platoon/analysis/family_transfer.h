@@ -1,0 +1,47 @@
+#pragma once
+// The transfer functions of the model family (model/family.h) on the path: T_i(s) = Z_i / Z_0 from
+// the leader's position to every follower's, and det P(s) of the Laplace form.
+//
+// The Laplace form of row i (FamilyModel::Own, Feed) is a banded system P(s) Z = b(s) Z_0 in
+// Z_1..Z_N with r sub-diagonals and one super-diagonal; one pivoted banded solve
+// (linalg/banded_lu.h) gives every T_i at one frequency in O(N r^2). Eliminating each vehicle's
+// internal states (z' = v, v' = a, a' = -p a + q U[, h U' = -U + fb + F]) multiplies the
+// characteristic polynomial by positive constants only, so det P(s) = c det(sI - A), c > 0,
+// degree blocks x N: the argument principle of family_stability.h counts its zeros.
+
+#include <complex>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "platoon/model/family.h"
+#include "platoon/model/platoon_params.h"
+
+namespace platoon {
+
+class FamilyTransfer {
+ public:
+  // Validates params; path only.
+  explicit FamilyTransfer(const PlatoonParams& params);
+  // T_i(s) = Z_i / Z_0 for i = 1..N into out[i - 1]. False where the banded matrix is singular
+  // (s is a pole) or a value is not finite.
+  bool EvaluateAll(std::complex<double> s, std::vector<std::complex<double>>& out) const;
+  // arg det P(s) in (-pi, pi], from the pivots of one banded elimination; absent where P(s) is
+  // singular (s is a pole).
+  std::optional<double> ArgDeterminant(std::complex<double> s) const;
+  // The degree of det P: blocks x N.
+  std::int64_t degree() const { return model_.blocks() * model_.n(); }
+  // R = ||A||_inf of the followers' system matrix (model/system_matrix.h), which bounds the
+  // modulus of every pole.
+  double PoleBound() const { return pole_bound_; }
+  const FamilyModel& model() const { return model_; }
+
+ private:
+  template <class System>
+  void Assemble(std::complex<double> s, System& a) const;
+  FamilyModel model_;
+  std::vector<FamilyRow> rows_;  // rows 1..N, formed once
+  double pole_bound_ = 0.0;
+};
+
+}  // namespace platoon
