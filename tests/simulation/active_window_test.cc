@@ -148,7 +148,7 @@ TEST(ActiveWindowTest, Dopri5IsBitwiseTheFullRun) {
 }
 
 // The rational method: each solve's cut changes the step's result by less than 1e-3 of the
-// error control's scale (rational_integrator.cc). Measured against the full run, the spacing
+// error control's scale (rational_stepper.cc). Measured against the full run, the spacing
 // errors differ by less than 1e-3 (atol + rtol |e|) over the whole run. The ring keeps the
 // full state.
 TEST(ActiveWindowTest, RationalAgreesWithTheFullRunWithinItsBound) {

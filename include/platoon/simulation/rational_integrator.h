@@ -33,7 +33,7 @@
 // Active window (path, SolverOptions::active_window): only the vehicles the motion has reached,
 // with the rows beyond cut off (their far value in the error frame); the cut is monitored on
 // every solve and kept below 1e-3 of the error control's scale of the step's result (the bound
-// is stated at the stepper, rational_integrator.cc).
+// is stated at the stepper, rational_stepper.cc).
 // Error estimate: the local error's leading term C_7 (hM)^7 y, evaluated as
 // C_7 gamma^-7 (W - I)^7 y (one more solve), which equals it to leading order and stays
 // bounded on stiff modes; its round-off floor is about 1e-14 max|y|, so tolerances below about
