@@ -9,7 +9,7 @@
 #include "platoon/commands/simulate.h"
 #include "platoon/common/output_file.h"
 #include "platoon/common/validation.h"
-#include "platoon/simulation/csv_writer.h"
+#include "platoon/io/trajectory_csv.h"
 #include "platoon/simulation/simulator.h"
 
 namespace platoon::cli {

@@ -8,10 +8,10 @@
 
 #include "cli_support.h"
 #include "commands.h"
-#include "platoon/analysis/json.h"
 #include "platoon/commands/sweep.h"
 #include "platoon/common/csv_table.h"
 #include "platoon/common/validation.h"
+#include "platoon/io/transient_json.h"
 #include "platoon/study/sweep.h"
 #if PLATOON_WITH_MPI
 #include "platoon/mpi/sweep.h"

@@ -15,6 +15,7 @@
 #include <string>
 #include <string_view>
 
+#include "platoon/io/scenario_file.h"
 #include "platoon/simulation/simulation_spec.h"
 #include "platoon/study/sweep_plan.h"
 

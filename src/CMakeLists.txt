@@ -1,16 +1,21 @@
 # The library, one target per layer; each line names the layers below it that it may use.
 platoon_layer(common PUBLIC_LIBS fmt::fmt)
-platoon_layer(model LAYERS common PUBLIC_LIBS Eigen3::Eigen nlohmann_json::nlohmann_json)
+platoon_layer(model LAYERS common PUBLIC_LIBS Eigen3::Eigen)
 platoon_layer(linalg LAYERS common)
-platoon_layer(simulation LAYERS common model linalg PRIVATE_LIBS Boost::headers
-              tomlplusplus::tomlplusplus)
+platoon_layer(simulation LAYERS common model linalg PRIVATE_LIBS Boost::headers)
 platoon_layer(analysis LAYERS common model linalg simulation)
+# The readers and writers of file formats (TOML scenarios, JSON forms, CSV trajectories and the
+# --vehicle-params file): the only layer that links toml++ and nlohmann_json (public: its JSON
+# values are in its headers); the numerical layers below it know no file format.
+platoon_layer(io LAYERS common model linalg simulation analysis
+              PUBLIC_LIBS nlohmann_json::nlohmann_json PRIVATE_LIBS tomlplusplus::tomlplusplus)
 platoon_layer(design LAYERS common model linalg simulation analysis PRIVATE_LIBS NLopt::nlopt)
-platoon_layer(study LAYERS common model linalg simulation analysis design
+platoon_layer(study LAYERS common model linalg simulation analysis io design
               PUBLIC_LIBS Threads::Threads)
-platoon_layer(reproduction LAYERS common model linalg simulation analysis design study)
+platoon_layer(reproduction LAYERS common model linalg simulation analysis io design study)
 # The commands of the CLI and the Python module as library calls: option tables, runs, --json.
-platoon_layer(commands LAYERS common model linalg simulation analysis design study reproduction)
+platoon_layer(commands LAYERS common model linalg simulation analysis io design study
+              reproduction)
 
 # platoon::platoon: every layer, for consumers that want the whole library.
 add_library(platoon INTERFACE)

@@ -10,8 +10,8 @@
 #include <sstream>
 
 #include "platoon/common/output_file.h"
-#include "platoon/model/json.h"
 #include "platoon/common/validation.h"
+#include "platoon/io/params_json.h"
 #include "platoon/study/sweep.h"
 
 namespace platoon::commands {

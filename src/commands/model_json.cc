@@ -6,7 +6,7 @@
 
 #include "platoon/common/output_file.h"
 #include "platoon/common/validation.h"
-#include "platoon/model/json.h"
+#include "platoon/io/params_json.h"
 
 namespace platoon::commands {
 

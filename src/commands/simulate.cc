@@ -4,8 +4,9 @@
 
 #include "platoon/commands/model_json.h"
 #include "platoon/common/output_file.h"
-#include "platoon/simulation/csv_writer.h"
-#include "platoon/simulation/json.h"
+#include "platoon/io/scenario_file.h"
+#include "platoon/io/simulation_json.h"
+#include "platoon/io/trajectory_csv.h"
 
 namespace platoon::commands {
 namespace {

@@ -6,10 +6,10 @@
 #include <limits>
 #include <optional>
 
-#include "platoon/analysis/json.h"
 #include "platoon/commands/model_json.h"
 #include "platoon/common/output_file.h"
-#include "platoon/simulation/json.h"
+#include "platoon/io/simulation_json.h"
+#include "platoon/io/transient_json.h"
 #include "platoon/study/sweep.h"
 
 namespace platoon::commands {

@@ -2,14 +2,9 @@
 
 #include <fmt/format.h>
 
-#include <sys/stat.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
-#include <cstring>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -215,23 +210,6 @@ VehicleTable ParseVehicleTable(std::string_view text, std::string source) {
                  "the file is empty: it needs a header vehicle,<columns>");
   }
   return table;
-}
-
-VehicleTable ReadVehicleTable(const std::string& path) {
-  const auto fail = [&](std::string_view why) {
-    ThrowInvalid("vehicle_params", fmt::format("\"{}\"", path), why);
-  };
-  struct stat info {};
-  if (::stat(path.c_str(), &info) != 0) {
-    fail(fmt::format("cannot be read ({})", std::strerror(errno)));
-  }
-  if (!S_ISREG(info.st_mode)) fail("is not a regular file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(fmt::format("cannot be read ({})", std::strerror(errno)));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) fail("cannot be read (read error)");
-  return ParseVehicleTable(text.str(), path);
 }
 
 VehicleArrays SpreadVehicles(const PlatoonParams& nominal, const VehicleSpread& spread,

@@ -18,7 +18,7 @@
 #include "platoon/common/output_file.h"
 #include "platoon/common/validation.h"
 #include "platoon/design/gain_optimizer.h"
-#include "platoon/simulation/csv_writer.h"
+#include "platoon/io/trajectory_csv.h"
 #include "platoon/simulation/dense_output.h"
 #include "platoon/study/statistics.h"
 #include "platoon/study/sweep.h"

@@ -9,8 +9,8 @@
 #include <cmath>
 
 #include "platoon/common/validation.h"
-#include "platoon/model/json.h"
-#include "platoon/simulation/json.h"
+#include "platoon/io/params_json.h"
+#include "platoon/io/simulation_json.h"
 
 namespace platoon {
 namespace {

@@ -16,6 +16,7 @@
 #include "platoon/commands/sweep.h"
 #include "platoon/commands/transient.h"
 #include "platoon/commands/waves.h"
+#include "platoon/io/scenario_file.h"
 #include "platoon/model/vehicle_params.h"
 #include "test_util.h"
 

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
 #include <stdexcept>
 #include <string>
 
@@ -192,24 +191,6 @@ TEST(VehicleTableTest, BadTablesNameTheFileLineColumnAndRule) {
             "vehicle_params (f.csv, line 3) = 4 is invalid: must be a follower 1..N = 1..3");
   p.n = 4;
   EXPECT_EQ(Rejection([&] { ResolveVehicles(p, v); }), "");
-}
-
-TEST(VehicleTableTest, UnreadableOrNonRegularFilesAreRejected) {
-  testing::TempDir dir;
-  EXPECT_NE(Rejection([&] {
-              ReadVehicleTable(dir.file("missing.csv"));
-            }).find("is invalid: cannot be read"),
-            std::string::npos);
-  EXPECT_NE(Rejection([&] {
-              ReadVehicleTable(dir.path().string());
-            }).find("is invalid: is not a regular file"),
-            std::string::npos);
-  std::ofstream(dir.file("ok.csv")) << "vehicle,friction\n3,1.5\n";
-  const VehicleTable t = ReadVehicleTable(dir.file("ok.csv"));
-  EXPECT_EQ(t.source, dir.file("ok.csv"));
-  ASSERT_EQ(t.rows.size(), 1u);
-  EXPECT_EQ(t.rows[0].vehicle, 3);
-  EXPECT_EQ(t.rows[0].values, (std::vector<double>{1.5}));
 }
 
 }  // namespace

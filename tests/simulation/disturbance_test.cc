@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -335,36 +334,6 @@ TEST(DisturbanceTest, FieldTextFormRoundTripsAndAdds) {
                                [](const FieldInfo& f) { return f.name == "disturbance"; });
   ASSERT_NE(it, fields.end());
   EXPECT_TRUE(it->repeated);
-}
-
-TEST(DisturbanceTest, TomlArrayOfTables) {
-  testing::TempDir dir;
-  const std::string path = dir.file("d.toml");
-  {
-    std::ofstream f(path);
-    f << "n = 30\n[[disturbance]]\nkind = \"step\"\nvehicle = 10\namplitude = 0.5\nt0 = 20\n"
-         "[[disturbance]]\nkind = \"sine\"\nvehicle = 2\namplitude = 1\nt0 = 0\nomega = 0.25\n";
-  }
-  SimulationSpec spec;
-  LoadSpecFile(spec, path);
-  EXPECT_EQ(GetField(spec, "disturbance"), "step:10:0.5:20;sine:2:1:0:0.25");
-  {
-    std::ofstream f(path);
-    f << "[[disturbance]]\nkind = \"pulse\"\nvehicle = 1\namplitude = 1\nt0 = 0\n";
-  }
-  EXPECT_THROW(LoadSpecFile(spec, path), std::invalid_argument);  // no duration
-  {
-    std::ofstream f(path);
-    f << "[[disturbance]]\nkind = \"step\"\nvehicle = 1\namplitude = 1\nt0 = 0\nspeed = 2\n";
-  }
-  try {
-    LoadSpecFile(spec, path);
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("disturbance[0] = \"speed\" is invalid: unknown key"),
-              std::string::npos)
-        << e.what();
-  }
 }
 
 }  // namespace

@@ -3,8 +3,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <fstream>
-
 #include "test_util.h"
 
 namespace platoon {
@@ -117,55 +115,6 @@ TEST(SimulationSpecTest, FieldsRoundTripThroughText) {
     SetField(copy, f.name, text);
     EXPECT_EQ(GetField(copy, f.name), text) << f.name;
   }
-}
-
-TEST(SimulationSpecTest, LoadsTomlScenarioFile) {
-  testing::TempDir dir;
-  const std::string path = dir.file("s.toml");
-  std::ofstream(path) << "n = 40\nrho-v = 0.37\ntopology = \"path\"\nscenario = \"profile\"\n"
-                         "profile = [[0, 1], [10, 0.5]]\nvehicles = [1, 40]\n"
-                         "quantities = [\"e\", \"v\"]\nt_end = 50.5\n";
-  SimulationSpec spec;
-  LoadSpecFile(spec, path);
-  EXPECT_EQ(spec.model.n, 40);
-  EXPECT_EQ(spec.model.rho_v, 0.37);
-  EXPECT_EQ(spec.scenario.kind, ScenarioKind::kProfile);
-  ASSERT_EQ(spec.scenario.profile.size(), 2u);
-  EXPECT_EQ(spec.scenario.profile[1].v, 0.5);
-  EXPECT_EQ(spec.vehicles, (std::vector<std::int64_t>{1, 40}));
-  EXPECT_EQ(spec.t_end, 50.5);
-  EXPECT_NO_THROW(spec.Validate());
-}
-
-TEST(SimulationSpecTest, TomlErrorsAreClear) {
-  testing::TempDir dir;
-  const std::string unknown = dir.file("u.toml");
-  std::ofstream(unknown) << "n = 40\nspeed = 3\n";
-  EXPECT_THAT(ErrorOf([&] {
-                SimulationSpec s;
-                LoadSpecFile(s, unknown);
-              }),
-              HasSubstr("unknown key \"speed\""));
-  const std::string bad_value = dir.file("b.toml");
-  std::ofstream(bad_value) << "rho_x = 2.0\n";
-  EXPECT_EQ(ErrorOf([&] {
-              SimulationSpec s;
-              LoadSpecFile(s, bad_value);
-              s.Validate();
-            }),
-            "rho_x = 2 is invalid: must be in [0, 1]");
-  const std::string syntax = dir.file("x.toml");
-  std::ofstream(syntax) << "n = = 3\n";
-  EXPECT_THAT(ErrorOf([&] {
-                SimulationSpec s;
-                LoadSpecFile(s, syntax);
-              }),
-              HasSubstr("at line 1"));
-  EXPECT_THAT(ErrorOf([&] {
-                SimulationSpec s;
-                LoadSpecFile(s, dir.file("missing.toml"));
-              }),
-              HasSubstr("cannot be read"));
 }
 
 }  // namespace

@@ -76,43 +76,6 @@ TEST(VehicleSpecTest, SpreadSeedAndLeaderCouplingFields) {
   EXPECT_TRUE(spec.ResolvedModel().per_vehicle.empty());
 }
 
-TEST(VehicleSpecTest, TomlTakesAVehiclesTableAndAFileBesideIt) {
-  testing::TempDir dir;
-  std::ofstream(dir.file("cars.csv")) << "vehicle,friction\n1,1.5\n";
-  std::ofstream(dir.file("run.toml")) << "n = 3\nvehicle_params = \"cars.csv\"\nseed = 4\n"
-                                         "spread = \"rho_v=0.1\"\nvehicles = [1, 3]\n";
-  SimulationSpec spec;
-  LoadSpecFile(spec, dir.file("run.toml"));
-  EXPECT_EQ(spec.variation.table.source, dir.file("cars.csv"));  // beside the TOML file
-  EXPECT_EQ(spec.vehicles, (std::vector<std::int64_t>{1, 3}));
-  EXPECT_EQ(spec.ResolvedModel().per_vehicle.friction, (std::vector<double>{1.5, 2.0, 2.0}));
-  EXPECT_EQ(spec.ResolvedModel().per_vehicle.rho_v.size(), 3u);
-
-  std::ofstream(dir.file("table.toml")) << "n = 2\n[vehicles]\ngx = [6.0, 6.5]\nrho-v = [0.3, 1]\n";
-  SimulationSpec t;
-  LoadSpecFile(t, dir.file("table.toml"));
-  EXPECT_EQ(t.model.per_vehicle.gx, (std::vector<double>{6.0, 6.5}));
-  EXPECT_EQ(t.model.per_vehicle.rho_v, (std::vector<double>{0.3, 1.0}));
-  t.Validate();
-  std::ofstream(dir.file("one.toml")) << "n = 1\n[vehicles]\ngv = [9.0]\n";
-  SimulationSpec one;
-  LoadSpecFile(one, dir.file("one.toml"));
-  EXPECT_EQ(one.model.per_vehicle.gv, (std::vector<double>{9.0}));  // an array even for N = 1
-  EXPECT_EQ(one.model.gv, 10.0);
-
-  std::ofstream(dir.file("bad.toml")) << "n = 2\n[vehicles]\nmass = [1, 2]\n";
-  SimulationSpec bad;
-  EXPECT_NE(ErrorOf([&] {
-              LoadSpecFile(bad, dir.file("bad.toml"));
-            }).find("unknown key \"vehicles.mass\""),
-            std::string::npos);
-  std::ofstream(dir.file("short.toml")) << "n = 3\n[vehicles]\ngx = [6.0, 6.5]\n";
-  SimulationSpec short_spec;
-  LoadSpecFile(short_spec, dir.file("short.toml"));
-  EXPECT_EQ(ErrorOf([&] { short_spec.Validate(); }),
-            "gx = [2 values] is invalid: must hold one value per follower, n = 3");
-}
-
 // A file listing every follower with the same values gives bitwise the run of the scalar
 // platoon with those values, on both integrators.
 TEST(VehicleSpecTest, FileOfEqualRowsReproducesTheScalarRunBitwise) {

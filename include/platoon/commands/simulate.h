@@ -15,8 +15,8 @@
 namespace platoon::commands {
 
 struct SimulateRequest {
-  // TOML scenario file (LoadSpecFile); read when the option is set, so that the options set
-  // after it override the file.
+  // TOML scenario file (LoadSpecFile, io/scenario_file.h); read when the option is set, so that
+  // the options set after it override the file.
   std::string scenario_file;
   SimulationSpec spec;
 };

@@ -93,10 +93,8 @@ struct VehicleTable {
 // "vehicle_params (<source>, line L[, column C]) = <value> is invalid: <rule>" for a missing or
 // unknown column, a repeated column, a wrong cell count, a vehicle that is not an integer >= 1,
 // a repeated vehicle, a non-number.
+// The file itself is read by ReadVehicleTable (io/vehicle_table_file.h).
 VehicleTable ParseVehicleTable(std::string_view text, std::string source);
-// Reads and parses the file; one that does not exist, is not a regular file or cannot be read
-// throws "vehicle_params = "<path>" is invalid: <reason>".
-VehicleTable ReadVehicleTable(const std::string& path);
 
 // Everything that turns the scalars and lists of PlatoonParams into the per-vehicle values.
 struct VehicleVariation {

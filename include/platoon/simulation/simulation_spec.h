@@ -1,6 +1,7 @@
 #pragma once
 // A complete simulation request (model, scenario, solver, output) and its named fields.
-// The same field names are used by TOML scenario files and, with '-' for '_', by the CLI.
+// The same field names are used by TOML scenario files (io/scenario_file.h) and, with '-' for
+// '_', by the CLI.
 
 #include <cstdint>
 #include <optional>
@@ -80,15 +81,12 @@ void AddField(SimulationSpec& spec, std::string_view key, std::string_view text)
 // The current value of `key` as SetField would accept it.
 std::string GetField(const SimulationSpec& spec, std::string_view key);
 
-// Reads a TOML scenario file of top-level `key = value` pairs with the field names above
-// (`profile = [[t, v], ...]`, `vehicles = "all"` or `[i, ...]`, `quantities = ["e", ...]`),
-// and an optional `[vehicles]` table of per-vehicle arrays (`gx = [6.0, 6.2, ...]`, one value
-// per follower; keys friction, gx, gv, rho_x, rho_v). A relative `vehicle_params` path is
-// relative to the scenario file's folder.
-// Unknown keys, wrong types and an unreadable file throw std::invalid_argument.
-void LoadSpecFile(SimulationSpec& spec, const std::string& path);
-// The same for the file's text; `path` names it in messages and anchors a relative
-// `vehicle_params`.
-void LoadSpecText(SimulationSpec& spec, std::string_view text, const std::string& path);
+// `key` with '-' for '_': the spelling of the field names.
+std::string NormalizeKey(std::string_view key);
+
+// The field `key` names ('-' and '_' are the same), for readers of other forms of the fields
+// (TOML scenario files: io/scenario_file.h); an unknown key throws std::invalid_argument
+// "<context>unknown key "<key>": the known keys are preset, n, ...".
+const FieldInfo& FindFieldInfo(std::string_view key, std::string_view context = "");
 
 }  // namespace platoon

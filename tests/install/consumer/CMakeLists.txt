@@ -8,3 +8,6 @@ target_link_libraries(consumer PRIVATE platoon::platoon)
 # A single layer is enough for a program that only simulates.
 add_executable(consumer_simulation_only simulation_only.cc)
 target_link_libraries(consumer_simulation_only PRIVATE platoon::simulation)
+# The file formats' layer alone: it brings its own packages (toml++, nlohmann_json).
+add_executable(consumer_io_only io_only.cc)
+target_link_libraries(consumer_io_only PRIVATE platoon::io)

@@ -1,4 +1,4 @@
-#include "platoon/simulation/json.h"
+#include "platoon/io/simulation_json.h"
 
 #include <string>
 #include <utility>

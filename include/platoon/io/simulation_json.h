@@ -3,7 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "platoon/model/json.h"
+#include "platoon/io/params_json.h"
 #include "platoon/simulation/simulation_spec.h"
 #include "platoon/simulation/simulator.h"
 

@@ -1,4 +1,4 @@
-#include "platoon/model/json.h"
+#include "platoon/io/params_json.h"
 
 #include <string>
 #include <utility>

@@ -1,4 +1,4 @@
-#include "platoon/analysis/json.h"
+#include "platoon/io/transient_json.h"
 
 #include <string>
 

@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "platoon/analysis/transient.h"
-#include "platoon/simulation/json.h"
+#include "platoon/io/simulation_json.h"
 
 namespace platoon {
 

@@ -1,4 +1,4 @@
-#include "platoon/simulation/csv_writer.h"
+#include "platoon/io/trajectory_csv.h"
 
 #include <fmt/format.h>
 
