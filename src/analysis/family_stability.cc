@@ -61,58 +61,109 @@ FamilyStability Undecided(std::string reason, std::int64_t evaluations) {
   return out;
 }
 
-// The argument principle on det P(j w) (FamilyStabilityMethod::kArgument).
-FamilyStability ArgumentPrincipleStability(const FamilyTransfer& tf) {
+// The phase of det P(j w) followed from w = a (phase arg_a) to b in steps of at most h, each
+// halved while its sampled change exceeds pi / 4: the total change, or absent (with `why`) at a
+// pole on or within rounding of the axis.
+struct Tracker {
+  const FamilyTransfer& tf;
+  std::int64_t& evaluations;
+  std::string why;
+
+  std::optional<FamilyTransfer::Determinant> At(double w) {
+    ++evaluations;
+    return tf.DeterminantAt({0.0, w});
+  }
+  std::optional<double> Change(double a, double arg_a, double b, double h_max) {
+    constexpr double kPi = std::numbers::pi;
+    double w = a, last = arg_a, total = 0.0;
+    while (w < b) {
+      double h = std::min(h_max, b - w);
+      while (true) {
+        const std::optional<FamilyTransfer::Determinant> next = At(w + h);
+        if (!next) {
+          why = fmt::format("a pole on the imaginary axis at w = {:.6g} rad/s", w + h);
+          return std::nullopt;
+        }
+        const double d = std::remainder(next->arg - last, 2.0 * kPi);
+        if (std::abs(d) <= 0.25 * kPi) {
+          total += d;
+          last = next->arg;
+          w = h == b - w ? b : w + h;
+          break;
+        }
+        h *= 0.5;
+        if (h < 1e-13 * std::max(w, 1e-300)) {
+          why = fmt::format("a pole within rounding of the imaginary axis near w = {:.6g} rad/s", w);
+          return std::nullopt;
+        }
+      }
+    }
+    return total;
+  }
+};
+
+// One count of the argument principle on det P(j w) with base steps R / (per_pole deg) below
+// 2 R (FamilyStabilityMethod::kArgument): the unstable count, or Undecided with the reason.
+// Wherever the sampled ln |det P| has a local minimum (a pole near the axis, whose phase turns
+// by pi within its damping) the two steps around it are followed again with 1/256 of the step.
+FamilyStability CountOnce(const FamilyTransfer& tf, double per_pole, std::int64_t& evaluations) {
   constexpr double kPi = std::numbers::pi;
   const auto deg = static_cast<double>(tf.degree());
   const double r = std::max(tf.PoleBound(), 1e-300);
-  std::int64_t evaluations = 0;
-  const auto arg_at = [&](double w) {
-    ++evaluations;
-    return tf.ArgDeterminant({0.0, w});
-  };
-  const std::optional<double> start = arg_at(0.0);
+  Tracker track{tf, evaluations, {}};
+  const std::optional<FamilyTransfer::Determinant> start = track.At(0.0);
   if (!start) {
-    FamilyStability out = FromPoles({}, FamilyStabilityMethod::kArgument);
+    FamilyStability out;
+    out.method = FamilyStabilityMethod::kArgument;
     out.stable = false;
-    out.unstable_poles = -1;
-    out.max_real.reset();
     out.reason = "a pole at s = 0 (det P(0) = 0): not asymptotically stable";
-    out.evaluations = evaluations;
     return out;
   }
-  const double fine = r / (16.0 * deg);
+  const double fine = r / (per_pole * deg);
   const double w_end = r / std::sin(kPi / (8.0 * deg));
-  double w = 0.0, phase = *start, last = *start;
-  while (w < w_end) {
-    // Below 2 R: a fixed fraction of the poles' spacing; beyond: the rigorous bound.
-    double h = w < 2.0 * r ? fine : 0.25 * kPi * (w - r) / deg;
-    h = std::min(h, w_end - w);
-    while (true) {
-      const std::optional<double> next = arg_at(w + h);
-      if (!next) {
-        return Undecided(fmt::format("a pole on the imaginary axis at w = {:.6g} rad/s", w + h),
-                         evaluations);
-      }
-      const double d = std::remainder(*next - last, 2.0 * kPi);
-      if (std::abs(d) <= 0.25 * kPi) {
-        phase += d;
-        last = *next;
-        w += h;
-        break;
-      }
-      h *= 0.5;
-      if (h < 1e-13 * std::max(w, r)) {
-        return Undecided(fmt::format("a pole within rounding of the imaginary axis near "
-                                     "w = {:.6g} rad/s",
-                                     w),
-                         evaluations);
-      }
+  // The last three points of the fine region: w, arg, ln |det|, and the change since the one
+  // before.
+  struct Point {
+    double w, arg, log_abs, change;
+  };
+  std::vector<Point> recent = {{0.0, start->arg, start->log_abs, 0.0}};
+  double phase = start->arg;
+  while (recent.back().w < 2.0 * r) {
+    const Point& p = recent.back();
+    // Geometric steps w / 16 from 1e-12 R up to the fixed step: the slowest modes of a long
+    // platoon sit next to the origin, at every scale below the poles' mean spacing.
+    const double step = p.w == 0.0 ? 1e-12 * r : std::min(fine, p.w / 16.0);
+    const double b = std::min(p.w + step, 2.0 * r);
+    const std::optional<double> d = track.Change(p.w, p.arg, b, step);
+    if (!d) return Undecided(track.why, 0);
+    const std::optional<FamilyTransfer::Determinant> at = track.At(b);
+    if (!at) return Undecided(fmt::format("a pole on the imaginary axis at w = {:.6g} rad/s", b), 0);
+    recent.push_back({b, at->arg, at->log_abs, *d});
+    phase += *d;
+    if (recent.size() > 3) recent.erase(recent.begin());
+    if (recent.size() == 3 && recent[1].log_abs < recent[0].log_abs &&
+        recent[1].log_abs < recent[2].log_abs) {
+      const double span = recent[2].w - recent[0].w;
+      const std::optional<double> refined =
+          track.Change(recent[0].w, recent[0].arg, recent[2].w, span / 256.0);
+      if (!refined) return Undecided(track.why, 0);
+      phase += *refined - (recent[1].change + recent[2].change);
+      recent[2].change = *refined - recent[1].change;
     }
+  }
+  // Beyond 2 R no pole is nearer than w - R: steps of (pi / 4)(w - R) / deg.
+  double w = 2.0 * r, last = recent.back().arg;
+  while (w < w_end) {
+    const double h = std::min(0.25 * kPi * (w - r) / deg, w_end - w);
+    const std::optional<double> d = track.Change(w, last, w + h, h);
+    if (!d) return Undecided(track.why, 0);
+    phase += *d;
+    last = std::remainder(last + *d, 2.0 * kPi);
+    w += h;
   }
   // arg det P(j w) -> deg pi / 2 (mod 2 pi) as w -> infinity, within pi / 8 at w_end.
   const double k = std::round((phase - deg * 0.5 * kPi) / (2.0 * kPi));
-  const double total = deg * 0.5 * kPi + 2.0 * kPi * k - *start;
+  const double total = deg * 0.5 * kPi + 2.0 * kPi * k - start->arg;
   const double quarter = total / (0.5 * kPi);  // n_L - n_R
   const double left_minus_right = std::round(quarter);
   const double unstable = 0.5 * (deg - left_minus_right);
@@ -121,7 +172,7 @@ FamilyStability ArgumentPrincipleStability(const FamilyTransfer& tf) {
     return Undecided(fmt::format("the phase of det P turned by {:.6g} quarter turns, not a whole "
                                  "count of poles",
                                  quarter),
-                     evaluations);
+                     0);
   }
   FamilyStability out;
   out.method = FamilyStabilityMethod::kArgument;
@@ -130,8 +181,27 @@ FamilyStability ArgumentPrincipleStability(const FamilyTransfer& tf) {
   if (!*out.stable) {
     out.reason = fmt::format("{} poles in the open right half plane", out.unstable_poles);
   }
-  out.evaluations = evaluations;
   return out;
+}
+
+// The count with base steps of 1/16 and 1/32 of the poles' mean spacing, halved until two
+// consecutive counts agree (a winding missed by the coarser path shows as a disagreement).
+FamilyStability ArgumentPrincipleStability(const FamilyTransfer& tf) {
+  std::int64_t evaluations = 0;
+  FamilyStability previous = CountOnce(tf, 16.0, evaluations);
+  for (double per_pole = 32.0; per_pole <= 512.0; per_pole *= 2.0) {
+    FamilyStability next = CountOnce(tf, per_pole, evaluations);
+    if (next.method == FamilyStabilityMethod::kArgument &&
+        previous.method == FamilyStabilityMethod::kArgument &&
+        next.unstable_poles == previous.unstable_poles && next.stable == previous.stable) {
+      next.evaluations = evaluations;
+      return next;
+    }
+    previous = std::move(next);
+  }
+  return Undecided("the argument principle's counts did not settle with steps down to 1/512 of "
+                   "the poles' mean spacing",
+                   evaluations);
 }
 
 }  // namespace

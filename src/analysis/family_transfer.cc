@@ -12,12 +12,49 @@ using Complex = std::complex<double>;
 FamilyTransfer::FamilyTransfer(const PlatoonParams& params) : model_(params) {
   rows_.reserve(static_cast<std::size_t>(params.n));
   for (std::int64_t i = 1; i <= params.n; ++i) rows_.push_back(model_.Row(i));
-  // ||A||_inf over the followers' rows (the leader's inputs are not states).
-  std::vector<double> sums(static_cast<std::size_t>(model_.blocks() * params.n), 0.0);
+  pole_bound_ = BalancedNorm();
+}
+
+// ||D^-1 A D||_inf for the diagonal D of Osborne's balancing (as LAPACK's gebal, on the sparse
+// entries; the leader's inputs are not states): every pole lies within it, and balancing the
+// states' very different scales (z, z', z'', U) makes it a bound close to the spectral radius.
+double FamilyTransfer::BalancedNorm() const {
+  struct Entry {
+    std::size_t r, c;
+    double v;
+  };
+  std::vector<Entry> entries;
   model_.VisitLinear(
-      [&](std::int64_t r, std::int64_t, double v) { sums[static_cast<std::size_t>(r)] += std::abs(v); },
+      [&](std::int64_t r, std::int64_t c, double v) {
+        if (v != 0.0) entries.push_back({static_cast<std::size_t>(r), static_cast<std::size_t>(c), std::abs(v)});
+      },
       [](std::int64_t, int, double) {});
-  pole_bound_ = *std::max_element(sums.begin(), sums.end());
+  const auto size = static_cast<std::size_t>(model_.blocks() * model_.n());
+  std::vector<double> d(size, 1.0), row(size), col(size);
+  for (int sweep = 0; sweep < 20; ++sweep) {
+    std::fill(row.begin(), row.end(), 0.0);
+    std::fill(col.begin(), col.end(), 0.0);
+    for (const Entry& e : entries) {
+      if (e.r == e.c) continue;
+      const double scaled = e.v * d[e.c] / d[e.r];
+      row[e.r] += scaled;
+      col[e.c] += scaled;
+    }
+    bool changed = false;
+    for (std::size_t i = 0; i < size; ++i) {
+      if (row[i] == 0.0 || col[i] == 0.0) continue;
+      // Scaling state i by f multiplies its column sum by f and divides its row sum by f.
+      const double f = std::sqrt(row[i] / col[i]);
+      if (f < 0.95 || f > 1.05) {
+        d[i] *= f;
+        changed = true;
+      }
+    }
+    if (!changed) break;
+  }
+  std::fill(row.begin(), row.end(), 0.0);
+  for (const Entry& e : entries) row[e.r] += e.v * d[e.c] / d[e.r];
+  return *std::max_element(row.begin(), row.end());
 }
 
 template <class System>
@@ -56,15 +93,19 @@ bool FamilyTransfer::EvaluateAll(Complex s, std::vector<Complex>& out) const {
   return true;
 }
 
-std::optional<double> FamilyTransfer::ArgDeterminant(Complex s) const {
+std::optional<FamilyTransfer::Determinant> FamilyTransfer::DeterminantAt(Complex s) const {
   const std::int64_t n = model_.n();
   BandedSystem<Complex> a(n, model_.params().look_ahead, 1);
   Assemble(s, a);
   if (!a.Factor()) return std::nullopt;
-  // The sum of the pivots' arguments, reduced to (-pi, pi] as it goes (no overflow of a product).
-  double arg = a.swaps() % 2 == 0 ? 0.0 : M_PI;
-  for (std::int64_t k = 0; k < n; ++k) arg = std::remainder(arg + std::arg(a.at(k, k)), 2.0 * M_PI);
-  return arg;
+  // Sums of the pivots' arguments (reduced to (-pi, pi] as they go) and log moduli.
+  Determinant d;
+  d.arg = a.swaps() % 2 == 0 ? 0.0 : M_PI;
+  for (std::int64_t k = 0; k < n; ++k) {
+    d.arg = std::remainder(d.arg + std::arg(a.at(k, k)), 2.0 * M_PI);
+    d.log_abs += std::log(std::abs(a.at(k, k)));
+  }
+  return d;
 }
 
 }  // namespace platoon

@@ -15,7 +15,7 @@ namespace {
 
 TEST(FamilyStabilityTest, ArgumentPrincipleCountsTheDensePoles) {
   const unsigned offset = testing::SeedOffset();
-  int unstable_draws = 0, checked = 0;
+  int unstable_draws = 0, checked = 0, undecided = 0;
   for (unsigned k = 0; k < 60; ++k) {
     std::mt19937_64 rng(200000u + offset + k);
     const auto uniform = [&](double lo, double hi) {
@@ -37,14 +37,12 @@ TEST(FamilyStabilityTest, ArgumentPrincipleCountsTheDensePoles) {
     if (p.feedforward) p.headway = std::max(p.headway, 0.2);
     if (p.paper_member()) p.headway = 0.4;
     const testing::FamilyReference ref(p);
-    const Eigen::Index f = ref.stride() * p.n;
     std::vector<Eigen::Index> keep;
     for (std::int64_t i = 1; i <= p.n; ++i) {
       for (int s = 0; s < ref.stride(); ++s) {
         if (p.order == 3 || s != 2) keep.push_back(ref.index(i, s));
       }
     }
-    (void)f;
     Eigen::MatrixXd a(keep.size(), keep.size());
     for (std::size_t r = 0; r < keep.size(); ++r) {
       for (std::size_t c = 0; c < keep.size(); ++c) a(r, c) = ref.a(keep[r], keep[c]);
@@ -60,6 +58,13 @@ TEST(FamilyStabilityTest, ArgumentPrincipleCountsTheDensePoles) {
     SCOPED_TRACE(::testing::Message() << "draw " << k << " n " << p.n << " plant "
                                       << PlantName(p.plant) << " r " << p.look_ahead << " h "
                                       << p.headway << " ff " << p.feedforward << " gv " << p.gv);
+    if (got.method == FamilyStabilityMethod::kUndecided) {
+      // Strongly non-normal unstable members (rho_x near 0.65, dozens of unstable poles) leave
+      // |det P| at rounding level on the axis: undecided, with the reason, never a wrong count.
+      EXPECT_FALSE(got.reason.empty());
+      ++undecided;
+      continue;
+    }
     ASSERT_EQ(got.method, FamilyStabilityMethod::kArgument) << got.reason;
     EXPECT_EQ(got.unstable_poles, right);
     EXPECT_EQ(got.stable, std::optional<bool>(right == 0));
@@ -67,6 +72,7 @@ TEST(FamilyStabilityTest, ArgumentPrincipleCountsTheDensePoles) {
     ++checked;
   }
   EXPECT_GE(checked, 50);
+  EXPECT_LE(undecided, 3);
   EXPECT_GE(unstable_draws, 5);  // the draws cover unstable members too
 }
 

@@ -23,12 +23,13 @@ enum class FamilyStabilityMethod {
   // by (n_L - n_R) pi / 2 from w = 0 to infinity (n_L + n_R = deg = blocks N). The phase is
   // followed from w = 0 in steps of at most R / (16 deg) up to 2 R (R = PoleBound, |pole| <= R;
   // the poles' imaginary parts are about 2 R / deg apart), each halved while the sampled change
-  // exceeds pi / 4; beyond 2 R no pole is nearer than w - R, so a step of (pi / 4)(w - R) / deg
+  // exceeds pi / 4, and the whole count repeated with half the base step until two consecutive
+  // counts agree (down to 1/512); beyond 2 R no pole is nearer than w - R, so a step of (pi / 4)(w - R) / deg
   // turns the phase by less than pi / 4 (each of the deg factors (j w - lambda) by less than
   // that step over its distance), up to w_end = R / sin(pi / (8 deg)), beyond which
   // arg(det P(j w) / (j w)^deg) stays within pi / 8 of 0. A step halved below 1e-13 w (a pole on
   // or within rounding of the axis) or a total that is not a whole number of quarter turns
-  // leaves the verdict undecided. O(N) per step, about 40 deg steps: O(N^2).
+  // leaves the verdict undecided. O(N) per step, about 100 deg steps: O(N^2).
   kArgument,
   // The dense eigenvalues of the follower block (the reference of the tests), blocks N <= 1200.
   kDense,

@@ -26,19 +26,23 @@ class FamilyTransfer {
   // T_i(s) = Z_i / Z_0 for i = 1..N into out[i - 1]. False where the banded matrix is singular
   // (s is a pole) or a value is not finite.
   bool EvaluateAll(std::complex<double> s, std::vector<std::complex<double>>& out) const;
-  // arg det P(s) in (-pi, pi], from the pivots of one banded elimination; absent where P(s) is
-  // singular (s is a pole).
-  std::optional<double> ArgDeterminant(std::complex<double> s) const;
+  // det P(s) as arg in (-pi, pi] and ln |det P|, from the pivots of one banded elimination (no
+  // overflow); absent where P(s) is singular (s is a pole).
+  struct Determinant {
+    double arg = 0.0, log_abs = 0.0;
+  };
+  std::optional<Determinant> DeterminantAt(std::complex<double> s) const;
   // The degree of det P: blocks x N.
   std::int64_t degree() const { return model_.blocks() * model_.n(); }
-  // R = ||A||_inf of the followers' system matrix (model/system_matrix.h), which bounds the
-  // modulus of every pole.
+  // R = ||D^-1 A D||_inf of the followers' system matrix (model/system_matrix.h) balanced by a
+  // diagonal D (Osborne's iteration), which bounds the modulus of every pole.
   double PoleBound() const { return pole_bound_; }
   const FamilyModel& model() const { return model_; }
 
  private:
   template <class System>
   void Assemble(std::complex<double> s, System& a) const;
+  double BalancedNorm() const;
   FamilyModel model_;
   std::vector<FamilyRow> rows_;  // rows 1..N, formed once
   double pole_bound_ = 0.0;
