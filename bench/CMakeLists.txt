@@ -27,3 +27,7 @@ endif()
 add_executable(platoon_bench_large bench_large.cc)
 target_link_libraries(platoon_bench_large PRIVATE platoon::platoon benchmark::benchmark
                                                   benchmark::benchmark_main platoon_warnings)
+# The model family's ploeg-cacc member with the rational method and dopri5, against the paper's.
+add_executable(platoon_bench_family bench_family.cc)
+target_link_libraries(platoon_bench_family PRIVATE platoon::platoon benchmark::benchmark
+                                                   benchmark::benchmark_main platoon_warnings)

@@ -15,9 +15,13 @@
 
 namespace platoon {
 
-bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario&) {
-  // The method's solves are the paper member's scalar tridiagonal ones (model/family.h).
-  if (!params.paper_member()) return false;
+bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scenario) {
+  // The family's other members (path only, without disturbances): the banded solves of
+  // family_rational_stepper.h, pivoted, whatever the signs of the gains.
+  if (!params.paper_member()) {
+    return params.topology == Topology::kPath && scenario.disturbances.empty();
+  }
+  // The paper member's solves are scalar tridiagonal ones without pivoting.
   for (std::int64_t i = params.topology == Topology::kCircular ? 0 : 1; i <= params.n; ++i) {
     const VehicleParams v = params.Vehicle(i);
     if (!(v.friction >= 0 && v.gx >= 0 && v.gv >= 0)) return false;
@@ -28,7 +32,10 @@ bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario&) {
 double RationalSteadyOffset(const PlatoonParams& params, const Scenario& scenario) {
   params.Validate();
   scenario.Validate(params);
-  if (params.topology == Topology::kCircular || !RationalIntegratorApplies(params, scenario)) {
+  // The offsets are the paper member's error frame's; the family's other members run in the
+  // user's frame (family_rational_stepper.h).
+  if (params.topology == Topology::kCircular || !params.paper_member() ||
+      !RationalIntegratorApplies(params, scenario)) {
     return 0.0;
   }
   double max_a0 = 0.0;
@@ -133,8 +140,23 @@ bool RationalNonNormalUnstable(const PlatoonParams& params) {
          RationalSymbolAbscissa(params) > 0.0;
 }
 
+double RationalFamilyNonNormality(const PlatoonParams& params) {
+  params.Validate();
+  bool one_way = true;
+  for (std::int64_t i = 1; i < params.n; ++i) {
+    const VehicleParams v = params.Vehicle(i);
+    one_way &= v.rho_x == 0.0 && v.rho_v == 0.0;
+  }
+  if (one_way) return 0.0;
+  PlatoonParams velocity = params;
+  velocity.rho_x = params.rho_v;
+  velocity.per_vehicle.rho_x = params.per_vehicle.rho_v;
+  return std::max(RationalNonNormality(params), RationalNonNormality(velocity));
+}
+
 bool RationalIntegratorAccurate(const PlatoonParams& params, const Scenario& scenario,
                                 const SolverOptions& options) {
+  if (!params.paper_member()) return RationalFamilyNonNormality(params) <= kNonNormalDecades;
   if (RationalNonNormalUnstable(params)) return false;
   return kRationalOffsetRounding * RationalSteadyOffset(params, scenario) <= options.atol;
 }

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "platoon/common/validation.h"
@@ -17,6 +18,7 @@
 #include "platoon/simulation/active_window.h"
 #include "platoon/simulation/rational_integrator.h"
 #include "platoon/simulation/stepper.h"
+#include "family_rational_stepper.h"
 #include "rational_constants.h"
 #include "rational_dense_output.h"
 #include "rational_error_dynamics.h"
@@ -467,9 +469,29 @@ class RationalStepper final : public Stepper {
 std::unique_ptr<Stepper> MakeRationalStepper(const PlatoonParams& params, const Scenario& scenario,
                                              const SolverOptions& options) {
   if (!params.paper_member()) {
-    ThrowInvalid("integrator", "\"rational\"",
-                 "covers the paper's member of the model family (plant paper, headway 0, "
-                 "look-ahead 1, no feedforward); use \"dopri5\"");
+    // The family's other members: the full linear system in the user's frame.
+    if (!RationalIntegratorApplies(params, scenario)) {
+      ThrowInvalid("integrator", "\"rational\"",
+                   "covers the model family's members other than the paper's on the path "
+                   "without disturbances only; use \"dopri5\"");
+    }
+    if (!RationalIntegratorAccurate(params, scenario, options)) {
+      const double decades = RationalFamilyNonNormality(params);
+      ThrowInvalid(
+          "integrator", "\"rational\"",
+          std::isfinite(decades)
+              ? fmt::format("is not accurate on this path: it is strongly non-normal (the "
+                            "similarity that symmetrizes its coupling has condition 1e{:.1f} > "
+                            "1e{:.0f}), so the method's rounding may grow along the platoon "
+                            "whatever the tolerance; use \"dopri5\"",
+                            decades, kNonNormalDecades)
+              : std::string("is not accurate on this path: some rows read only the vehicles "
+                            "ahead and others both ways (rho_x or rho_v zero for some "
+                            "vehicles only, or 1), so no diagonal similarity symmetrizes its "
+                            "coupling and the method's rounding may grow along the platoon; "
+                            "use \"dopri5\""));
+    }
+    return rational_detail::MakeFamilyRationalStepper(params, scenario, options);
   }
   if (!RationalIntegratorApplies(params, scenario)) {
     ThrowInvalid("integrator", "\"rational\"",

@@ -507,11 +507,6 @@ void AddField(SimulationSpec& spec, std::string_view key, std::string_view text)
 }
 
 void SimulationSpec::Validate() const {
-  if (solver.integrator == Integrator::kRational && !model.paper_member()) {
-    ThrowInvalid("integrator", "\"rational\"",
-                 "covers the paper's member of the model family (plant paper, headway 0, "
-                 "look-ahead 1, no feedforward); use \"dopri5\"");
-  }
   const PlatoonParams used = ResolvedModel();
   used.Validate();
   scenario.Validate(used);

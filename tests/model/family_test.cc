@@ -24,26 +24,31 @@ Scenario Profile() {
   return s;
 }
 
-// Trajectories to 1e-7 (absolute, m) at rtol = atol = 1e-10 against exp(A t) of the reference.
+// Trajectories to 1e-7 (absolute, m) at rtol = atol = 1e-10 against exp(A t) of the reference,
+// with auto (the rational method for every one of these members) and with dopri5.
 TEST(FamilyModelTest, TrajectoriesMatchTheMatrixExponential) {
   for (const testing::FamilyCase& c : testing::FamilyCases()) {
     for (const Scenario& scenario : {Scenario{}, Profile()}) {
-      SolverOptions o;
-      o.rtol = o.atol = 1e-10;
-      o.integrator = Integrator::kAuto;  // dopri5 for every member but the paper's
-      const std::vector<double> times = {0.5, 2.0, 4.0, 6.5, 10.0};
-      testing::FullStateRecorder rec(times);
-      const SimulationResult res = Simulate(c.params, scenario, 10.0, o, rec);
-      ASSERT_EQ(res.status, SimulationStatus::kCompleted) << c.name;
-      EXPECT_EQ(res.stats.integrator, Integrator::kDopri5) << c.name;
-      const testing::FamilyReference ref(c.params, scenario.spacing);
-      ASSERT_EQ(rec.states.size(), times.size());
-      for (std::size_t k = 0; k < times.size(); ++k) {
-        const std::vector<double> z = ref.Positions(scenario, times[k]);
-        for (std::int64_t i = 0; i <= c.params.n; ++i) {
-          EXPECT_NEAR(rec.states[k][static_cast<std::size_t>(i)], z[i], 1e-7)
-              << c.name << " " << ScenarioName(scenario.kind) << " t = " << times[k]
-              << " vehicle " << i;
+      for (const Integrator integrator : {Integrator::kAuto, Integrator::kDopri5}) {
+        SolverOptions o;
+        o.rtol = o.atol = 1e-10;
+        o.integrator = integrator;
+        const std::vector<double> times = {0.5, 2.0, 4.0, 6.5, 10.0};
+        testing::FullStateRecorder rec(times);
+        const SimulationResult res = Simulate(c.params, scenario, 10.0, o, rec);
+        ASSERT_EQ(res.status, SimulationStatus::kCompleted) << c.name;
+        EXPECT_EQ(res.stats.integrator,
+                  integrator == Integrator::kAuto ? Integrator::kRational : Integrator::kDopri5)
+            << c.name;
+        const testing::FamilyReference ref(c.params, scenario.spacing);
+        ASSERT_EQ(rec.states.size(), times.size());
+        for (std::size_t k = 0; k < times.size(); ++k) {
+          const std::vector<double> z = ref.Positions(scenario, times[k]);
+          for (std::int64_t i = 0; i <= c.params.n; ++i) {
+            EXPECT_NEAR(rec.states[k][static_cast<std::size_t>(i)], z[i], 1e-7)
+                << c.name << " " << ScenarioName(scenario.kind) << " "
+                << IntegratorName(integrator) << " t = " << times[k] << " vehicle " << i;
+          }
         }
       }
     }

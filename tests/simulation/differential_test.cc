@@ -227,8 +227,9 @@ ModelDraw MakeFamilyDraw(unsigned seed) {
   return d;
 }
 
-// auto (dopri5 for these members) agrees with the reference's positions to kTolerance of the
-// state's size; the rational method refuses every member but the paper's, with its reason.
+// auto (the rational method where it is accurate, dopri5 elsewhere) agrees with the reference's
+// positions to kTolerance of the state's size, and so does the rational method asked for on the
+// members it covers; it refuses the others with its reason.
 TEST(DifferentialTest, FamilyMembersAgreeWithTheMatrixExponential) {
   const unsigned offset = testing::SeedOffset();
   for (int k = 0; k < Draws(); ++k) {
@@ -243,7 +244,10 @@ TEST(DifferentialTest, FamilyMembersAgreeWithTheMatrixExponential) {
     const testing::FamilyReference ref(d.params, d.scenario.spacing);
     if (r.status == SimulationStatus::kDiverged) continue;  // an unstable draw left the bound
     ASSERT_EQ(r.status, SimulationStatus::kCompleted);
-    EXPECT_EQ(r.stats.integrator, Integrator::kDopri5);
+    // auto takes the rational method where it applies and is accurate, dopri5 elsewhere.
+    EXPECT_EQ(r.stats.integrator, RationalIntegratorAccurate(d.params, d.scenario, opt)
+                                      ? Integrator::kRational
+                                      : Integrator::kDopri5);
     ASSERT_EQ(rec.states.size(), times.size());
     double error = 0.0, scale = 1.0;
     for (std::size_t t = 0; t < times.size(); ++t) {
@@ -254,11 +258,29 @@ TEST(DifferentialTest, FamilyMembersAgreeWithTheMatrixExponential) {
       }
     }
     EXPECT_LE(error / scale, kTolerance);
+    // The rational method, asked for, agrees alike where it is accurate and refuses the rest
+    // (strongly non-normal paths, or one- and two-way rows mixed) with its reason.
     opt.integrator = Integrator::kRational;
-    testing::FullStateRecorder none({});
-    EXPECT_NE(testing::ErrorOf([&] { Simulate(d.params, d.scenario, d.t_end, opt, none); })
-                  .find("covers the paper's member"),
-              std::string::npos);
+    testing::FullStateRecorder rational(times);
+    if (!RationalIntegratorAccurate(d.params, d.scenario, opt)) {
+      EXPECT_NE(testing::ErrorOf([&] { Simulate(d.params, d.scenario, d.t_end, opt, rational); })
+                    .find("is not accurate on this path"),
+                std::string::npos);
+      continue;
+    }
+    const SimulationResult q = Simulate(d.params, d.scenario, d.t_end, opt, rational);
+    ASSERT_EQ(q.status, SimulationStatus::kCompleted);
+    EXPECT_EQ(q.stats.integrator, Integrator::kRational);
+    ASSERT_EQ(rational.states.size(), times.size());
+    double rational_error = 0.0;
+    for (std::size_t t = 0; t < times.size(); ++t) {
+      const std::vector<double> z = ref.Positions(d.scenario, times[t]);
+      for (std::int64_t i = 0; i <= d.params.n; ++i) {
+        rational_error = std::max(
+            rational_error, std::abs(rational.states[t][static_cast<std::size_t>(i)] - z[i]));
+      }
+    }
+    EXPECT_LE(rational_error / scale, kTolerance);
   }
 }
 

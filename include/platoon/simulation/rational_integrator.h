@@ -69,7 +69,15 @@ struct RationalMethod {
 // it the error estimate's round-off makes steps needlessly small.
 inline constexpr double kRationalRtolFloor = 1e-11;
 
-// True when the rational integrator can run this case: friction, gx, gv >= 0 for every vehicle
+// The model family's other members (model/family.h; path only, no disturbances) run the same
+// method on their full linear system y' = A y + B C(t) in the user's frame, the leader's
+// C = (z_0, z_0', z_0'') as augmented states: each solve eliminates every vehicle's chain to one
+// unknown per vehicle, a banded system (look-ahead r below the diagonal, 1 above) factored once
+// per step size with partial pivoting, O(N r) a step; no active window, and the tolerances
+// act on the user's state as for dopri5. Their accuracy rule is RationalFamilyNonNormality.
+//
+// True when the rational integrator can run this case. The paper's member: friction, gx, gv >= 0
+// for every vehicle
 // (the diagonal dominance of the solves). Every scenario of both topologies qualifies with the
 // paper's gains, with any disturbances: steps and pulses of order 3 are jumps of z'' at their
 // switching times, those of order 2 constant forces, and a sine an oscillator, which the
@@ -121,6 +129,13 @@ inline constexpr std::int64_t kSymbolVehicles = 256;
 double RationalNonNormality(const PlatoonParams& params);
 double RationalSymbolAbscissa(const PlatoonParams& params);
 bool RationalNonNormalUnstable(const PlatoonParams& params);
+// The family's other members: the non-normality measure above for both asymmetries
+// (max over rho_x and rho_v), 0 for a one-way path (rho_x = rho_v = 0 for every follower: its
+// rows read only the vehicles ahead and the leader, nothing travels backwards), +inf when one-
+// and two-way rows mix. RationalIntegratorAccurate() requires it <= kNonNormalDecades (the
+// family's symbol is not the paper's, so the abscissa is not consulted: conservative); the
+// steady-offset rule is the paper member's error frame's and does not apply.
+double RationalFamilyNonNormality(const PlatoonParams& params);
 bool RationalIntegratorAccurate(const PlatoonParams& params, const Scenario& scenario,
                                 const SolverOptions& options);
 
