@@ -49,6 +49,7 @@ class BandLu {
     inverse_.assign(static_cast<std::size_t>(n), 0.0);
   }
   void Clear() { std::fill(band_.begin(), band_.end(), 0.0); }
+  std::int64_t size() const { return n_; }
   double& at(std::int64_t i, std::int64_t j) {
     return band_[static_cast<std::size_t>(i * width_ + (j - i + kl_))];
   }
@@ -118,6 +119,17 @@ std::array<double, 6> HermiteBasis(double th) {
 
 constexpr int kTerms = 6;  // FamilyRow::terms
 
+// The window (SolverOptions::active_window): on a one-way path (every row reads only the
+// vehicles ahead and the leader) at rest beyond its initial support (a leader step or an
+// initial displacement), the steps integrate vehicles 1..hi alone; the rest stay exactly at
+// rest. The window's rows never read beyond it, so its values are the full run's; what the cut
+// drops is the motion beyond it, which the last two vehicles drive: each solve's values there
+// are kept below kWindowTruncation of atol / sum |c_j| (or the window grows and the step is
+// repeated), and after each step the window keeps kWindowMargin (doubled on every repeat)
+// beyond the last vehicle above that level.
+constexpr double kWindowTruncation = 1e-3;
+constexpr std::int64_t kWindowMargin = 32;
+
 class FamilyRationalStepper final : public Stepper {
  public:
   FamilyRationalStepper(const PlatoonParams& params, const Scenario& scenario,
@@ -182,13 +194,38 @@ class FamilyRationalStepper final : public Stepper {
         ca_[k] = order_ == 3 ? term.a : 0.0;
       }
     }
-    lu_.Reset(n_, params.look_ahead, 1);
+    // The window (see kWindowMargin): one-way rows, a platoon at rest beyond the initial
+    // support, a leader step or an initial displacement.
+    bool one_way = true;
+    for (std::int64_t i = 1; i < n_; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      for (int t = 0; t < count_[ui]; ++t) {
+        const std::size_t k = ui * kTerms + static_cast<std::size_t>(t);
+        if (j_[k] > i && (cz_[k] != 0.0 || cv_[k] != 0.0 || ca_[k] != 0.0)) one_way = false;
+      }
+    }
+    hi_ = n_;
+    if (options.active_window && one_way && scenario.kind != ScenarioKind::kProfile) {
+      std::int64_t support = 0;
+      for (int b = 0; b < blocks_; ++b) {
+        for (std::int64_t i = 1; i <= n_; ++i) {
+          if (y_[static_cast<std::size_t>(b * m_ + i)] != 0.0) support = std::max(support, i);
+        }
+      }
+      hi_ = std::min(n_, std::max<std::int64_t>(support, 1) + margin_);
+    }
+    double sum_c = 0.0;
+    for (const double c : method_.c) sum_c += std::abs(c);
+    level_ = kWindowTruncation * options.atol / sum_c;
   }
 
   const std::vector<double>& state() const override { return y_; }
 
   void Jump(const std::vector<StateJump>& jumps) override {
-    for (const StateJump& jump : jumps) y_[static_cast<std::size_t>(jump.index)] += jump.delta;
+    for (const StateJump& jump : jumps) {
+      Grow(jump.index % m_ + margin_);  // the jumping vehicle joins the window
+      y_[static_cast<std::size_t>(jump.index)] += jump.delta;
+    }
   }
 
   void BeginSegment(double t) override {
@@ -216,24 +253,32 @@ class FamilyRationalStepper final : public Stepper {
     }
     Drive clock = ClockAt(t);
     const double* prev = y_.data();
+    double edge = 0.0;
     for (int j = 1; j <= kPoles + 1; ++j) {
       double* cur = powers_[static_cast<std::size_t>(j % 2)].data();
       clock = Solve(prev, cur, clock, s);
       const double cj = j <= kPoles ? method_.c[static_cast<std::size_t>(j - 1)] : 0.0;
       const double ej = est_[static_cast<std::size_t>(j)];
       for (int b = 0; b < blocks_; ++b) {
-        for (std::int64_t k = b * m_ + 1; k < (b + 1) * m_; ++k) {
+        for (std::int64_t k = b * m_ + 1; k <= b * m_ + hi_; ++k) {
           next_[k] += cj * cur[k];
           estimate_[k] += ej * cur[k];
         }
       }
+      edge = std::max(edge, Edge(cur));
       prev = cur;
     }
     solves_ += kPoles + 1;
+    if (hi_ < n_ && edge > level_) {
+      // The motion reaches the window's edge within the step: a wider window, the step again.
+      margin_ = std::min<std::int64_t>(2 * margin_, n_);
+      Grow(hi_ + margin_);
+      return TryStep(t, h, t_new);
+    }
     double err = 0.0;
     bool finite = true;
     for (int b = 0; b < blocks_; ++b) {
-      for (std::int64_t k = b * m_ + 1; k < (b + 1) * m_; ++k) {
+      for (std::int64_t k = b * m_ + 1; k <= b * m_ + hi_; ++k) {
         const double scale =
             options_.atol + options_.rtol * std::max(std::abs(y_[k]), std::abs(next_[k]));
         const double e = std::abs(estimate_[k]) / scale;
@@ -266,6 +311,19 @@ class FamilyRationalStepper final : public Stepper {
     y_.swap(y_new_);
     f_.swap(f_new_);
     t_ = t_new_;
+    if (hi_ == n_) return;
+    // Keep the margin beyond the last vehicle whose state exceeds the truncation level, and
+    // grow by a second margin at once, so that the factors are rebuilt only every few steps.
+    std::int64_t reached = 0;
+    for (int b = 0; b < blocks_; ++b) {
+      for (std::int64_t i = hi_; i > reached; --i) {
+        if (std::abs(y_[static_cast<std::size_t>(b * m_ + i)]) > level_) {
+          reached = i;
+          break;
+        }
+      }
+    }
+    if (reached + margin_ > hi_) Grow(reached + 2 * margin_);
   }
 
   void Report(SolverStats& stats) const override {
@@ -339,6 +397,27 @@ class FamilyRationalStepper final : public Stepper {
     mutable bool second_ = false;
   };
 
+  // The largest |value| of the window's last two vehicles in every block of x.
+  double Edge(const double* x) const {
+    if (hi_ == n_) return 0.0;
+    double worst = 0.0;
+    for (int b = 0; b < blocks_; ++b) {
+      for (std::int64_t i = std::max<std::int64_t>(1, hi_ - 1); i <= hi_; ++i) {
+        worst = std::max(worst, std::abs(x[b * m_ + i]));
+      }
+    }
+    return worst;
+  }
+
+  // The window holds vehicles 1..last from now on (the new ones at rest: zero in every
+  // buffer, which beyond the window is never written).
+  void Grow(std::int64_t last) {
+    last = std::min(last, n_);
+    if (last <= hi_) return;
+    hi_ = last;
+    factored_h_ = -1.0;
+  }
+
   // The leader at t with the segment's acceleration.
   Drive ClockAt(double t) const {
     const LeaderState leader = scenario_.Leader(t);
@@ -362,11 +441,11 @@ class FamilyRationalStepper final : public Stepper {
     const double* a = order_ == 3 ? y + 2 * m : zeros_.data();
     const double* u = ff_ ? y + 3 * m : nullptr;
     const double inv_h = ff_ ? 1.0 / params_.headway : 0.0;
-    for (std::int64_t i = 1; i < m; ++i) {
+    for (std::int64_t i = 1; i <= hi_; ++i) {
       f[i] = v[i];
       if (order_ == 3) f[m + i] = a[i];
     }
-    for (std::int64_t i = 1; i < m; ++i) {
+    for (std::int64_t i = 1; i <= hi_; ++i) {
       const auto ui = static_cast<std::size_t>(i);
       double fb = 0.0;
       for (int t = 0; t < count_[ui]; ++t) {
@@ -403,7 +482,7 @@ class FamilyRationalStepper final : public Stepper {
   // The chains' coefficients k and the banded matrix of the top rows for s = gamma h.
   bool Factor(double s) {
     const double h = params_.headway;
-    for (std::int64_t j = 1; j <= n_; ++j) {
+    for (std::int64_t j = 1; j <= hi_; ++j) {
       const auto u = static_cast<std::size_t>(j);
       if (order_ == 2) {
         kz_[u] = s;
@@ -420,8 +499,9 @@ class FamilyRationalStepper final : public Stepper {
         kz_[u] = s * kv_[u];
       }
     }
+    if (lu_.size() != hi_) lu_.Reset(hi_, params_.look_ahead, 1);
     lu_.Clear();
-    for (std::int64_t i = 1; i <= n_; ++i) {
+    for (std::int64_t i = 1; i <= hi_; ++i) {
       const auto u = static_cast<std::size_t>(i);
       double diag = 0.0, g = 0.0;
       if (order_ == 2) {
@@ -443,7 +523,7 @@ class FamilyRationalStepper final : public Stepper {
         gv_[k] = g * cv_[k];
         ga_[k] = g * ca_[k];
         const std::int64_t j = j_[k];
-        if (j == 0) continue;
+        if (j == 0 || j > hi_) continue;  // beyond the window: a one-way row's zero rear term
         const auto uj = static_cast<std::size_t>(j);
         lu_.at(i - 1, j - 1) -= gz_[k] * kz_[uj] + gv_[k] * kv_[uj] + ga_[k] * ka_[uj];
       }
@@ -466,18 +546,18 @@ class FamilyRationalStepper final : public Stepper {
     double* a = order_ == 3 ? cur + 2 * m : zeros_.data();
     // The bases b (the states at w = 0).
     if (order_ == 2) {
-      for (std::int64_t j = 1; j < m; ++j) {
+      for (std::int64_t j = 1; j <= hi_; ++j) {
         z[j] = rz[j];
         v[j] = 0.0;
       }
     } else if (!ff_) {
-      for (std::int64_t j = 1; j < m; ++j) {
+      for (std::int64_t j = 1; j <= hi_; ++j) {
         a[j] = 0.0;
         v[j] = rv[j];
         z[j] = rz[j] + s * rv[j];
       }
     } else {
-      for (std::int64_t j = 1; j < m; ++j) {
+      for (std::int64_t j = 1; j <= hi_; ++j) {
         a[j] = ra[j] * inv_[static_cast<std::size_t>(j)];
         v[j] = rv[j] + s * a[j];
         z[j] = rz[j] + s * v[j];
@@ -485,7 +565,7 @@ class FamilyRationalStepper final : public Stepper {
     }
     const double* top = order_ == 2 ? rv : ff_ ? prev + 3 * m : ra;
     double* w = w_.data();
-    for (std::int64_t i = 1; i < m; ++i) {
+    for (std::int64_t i = 1; i <= hi_; ++i) {
       const auto u = static_cast<std::size_t>(i);
       double acc = top[i];
       for (int t = 0; t < count_[u]; ++t) {
@@ -502,19 +582,19 @@ class FamilyRationalStepper final : public Stepper {
     }
     lu_.Solve(w);
     if (order_ == 2) {
-      for (std::int64_t j = 1; j < m; ++j) {
+      for (std::int64_t j = 1; j <= hi_; ++j) {
         v[j] = w[j - 1];
         z[j] = rz[j] + s * v[j];
       }
     } else if (!ff_) {
-      for (std::int64_t j = 1; j < m; ++j) {
+      for (std::int64_t j = 1; j <= hi_; ++j) {
         a[j] = w[j - 1];
         v[j] = rv[j] + s * a[j];
         z[j] = rz[j] + s * v[j];
       }
     } else {
       double* uu = cur + 3 * m;
-      for (std::int64_t j = 1; j < m; ++j) {
+      for (std::int64_t j = 1; j <= hi_; ++j) {
         const auto u = static_cast<std::size_t>(j);
         uu[j] = w[j - 1];
         a[j] = (ra[j] + s * q_[u] * uu[j]) * inv_[u];
@@ -555,6 +635,8 @@ class FamilyRationalStepper final : public Stepper {
   bool factored_ok_ = false;
   bool rejected_last_ = false;
   Dense dense_;
+  std::int64_t hi_ = 0, margin_ = kWindowMargin;
+  double level_ = 0.0;
   std::int64_t evaluations_ = 0, solves_ = 0;
 };
 

@@ -14,8 +14,8 @@ namespace platoon::rational_detail {
 // The same method (the constants of RationalMethod, the error estimate, the step-size control
 // and the quintic Hermite dense output of the paper's stepper) on the family member's full
 // linear system y' = A y + B C(t) in the user's frame, with the leader's C = (z_0, z_0', z_0'')
-// as the augmented states C' = (z_0', z_0'', 0) on each segment; no active window, no far
-// field. Each solve (I - s A) eliminates every vehicle's chain to one unknown per vehicle (its
+// as the augmented states C' = (z_0', z_0'', 0) on each segment; no far field, and an active
+// window only on one-way paths at rest beyond their initial support (family_rational_stepper.cc). Each solve (I - s A) eliminates every vehicle's chain to one unknown per vehicle (its
 // z'' for order 3, z' for order 2, U with feedforward): a banded system with look-ahead r
 // sub-diagonals and one super-diagonal, factored once per step size with partial pivoting, so
 // a step costs O(N r). The tolerances apply to the user's state, as for dopri5.

@@ -98,6 +98,38 @@ TEST(FamilyRationalTest, FullStateAgreesWithDopri5OnALongPlatoon) {
   }
 }
 
+// The window of a one-way path at rest (ploeg-cacc, leader step and an initial displacement)
+// against the full run: the window's rows never read beyond it, and what the cut drops is kept
+// below 1e-3 of atol.
+TEST(FamilyRationalTest, WindowAgreesWithTheFullRun) {
+  Scenario displaced;
+  displaced.kind = ScenarioKind::kInitial;
+  displaced.vehicle = 40;
+  displaced.delta = 2.0;
+  for (const Scenario& scenario : {Scenario{}, displaced}) {
+    const PlatoonParams p = Ploeg(400);
+    const std::vector<double> times = {10.0, 55.5, 150.0};
+    std::vector<std::vector<double>> states[2];
+    for (int k = 0; k < 2; ++k) {
+      SolverOptions o;
+      o.integrator = Integrator::kRational;
+      o.active_window = k == 0;
+      BlocksRecorder rec(times);
+      const SimulationResult r = Simulate(p, scenario, 150.0, o, rec);
+      ASSERT_EQ(r.status, SimulationStatus::kCompleted);
+      ASSERT_EQ(rec.states.size(), times.size());
+      states[k] = rec.states;
+    }
+    for (std::size_t t = 0; t < times.size(); ++t) {
+      double worst = 0.0;
+      for (std::size_t k = 0; k < states[0][t].size(); ++k) {
+        worst = std::max(worst, std::abs(states[0][t][k] - states[1][t][k]));
+      }
+      EXPECT_LT(worst, 1e-9) << ScenarioName(scenario.kind) << " t = " << times[t];
+    }
+  }
+}
+
 // Rows that read one way only mixed with rows that read both ways: no symmetrizer, so the
 // rational method refuses with its reason and auto takes dopri5.
 TEST(FamilyRationalTest, RefusesMixedOneAndTwoWayRows) {
