@@ -1,5 +1,7 @@
 #include "platoon/commands/simulate.h"
 
+#include <cmath>
+
 #include <optional>
 
 #include "platoon/commands/model_json.h"
@@ -106,6 +108,15 @@ SampledRun SimulateSampled(const SimulationSpec& spec, const Stop& stop) {
           break;
         case Quantity::kVelocity:
           for (std::size_t c = 0; c < columns; ++c) out[c] = state.v(s.vehicles[c]);
+          break;
+        case Quantity::kGap:
+          // The leader has no predecessor: NaN marks the missing value (the CSV's empty cell).
+          for (std::size_t c = 0; c < columns; ++c) {
+            out[c] = s.vehicles[c] == 0 ? std::nan("") : state.g(s.vehicles[c]);
+          }
+          break;
+        case Quantity::kAcceleration:
+          for (std::size_t c = 0; c < columns; ++c) out[c] = state.a(s.vehicles[c]);
           break;
       }
     }

@@ -28,9 +28,15 @@ void CsvTrajectoryWriter::WriteRow(const StateView& state) {
   fmt::format_to(it, "{}", state.t());
   for (std::int64_t i : vehicles_) {
     for (Quantity q : quantities_) {
+      if (q == Quantity::kGap && i == 0) {  // the leader has no predecessor: an empty cell
+        line_ += ',';
+        continue;
+      }
       const double value = q == Quantity::kSpacingError ? state.e(i)
                            : q == Quantity::kPosition   ? state.x(i)
-                                                        : state.v(i);
+                           : q == Quantity::kVelocity   ? state.v(i)
+                           : q == Quantity::kGap        ? state.g(i)
+                                                        : state.a(i);
       // The driver stops a run whose state leaves the divergence bound, so this is the last
       // line of defence: no inf or NaN ever reaches a file.
       if (!std::isfinite(value)) {

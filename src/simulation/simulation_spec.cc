@@ -53,7 +53,9 @@ Quantity ParseQuantity(std::string_view field, std::string_view text) {
   if (text == "e") return Quantity::kSpacingError;
   if (text == "x") return Quantity::kPosition;
   if (text == "v") return Quantity::kVelocity;
-  ThrowInvalid(field, Quoted(text), "must be a comma-separated list of e, x, v");
+  if (text == "g") return Quantity::kGap;
+  if (text == "a") return Quantity::kAcceleration;
+  ThrowInvalid(field, Quoted(text), "must be a comma-separated list of e, x, v, g, a");
 }
 
 // "gx=0.1,friction=0.2": each parameter at most once, each s in [0, 1); empty: no spread.
@@ -402,7 +404,8 @@ const std::vector<Field>& Fields() {
                  }});
     f.push_back({{"quantities", G::kOutput,
                   "columns per vehicle: e (spacing error z_0 - z_i [m]), x (position [m]), "
-                  "v (velocity [m/s]); list like e,v"},
+                  "v (velocity [m/s]), g (gap error x_{i-1} - x_i - d - h v_i [m]; empty for the "
+                  "leader), a (acceleration [m/s^2], order 3); list like e,v"},
                  [](SimulationSpec& s, std::string_view text) {
                    s.quantities.clear();
                    for (const std::string& item : SplitList(text, ',')) {
@@ -452,6 +455,10 @@ std::string_view QuantityName(Quantity q) {
       return "x";
     case Quantity::kVelocity:
       return "v";
+    case Quantity::kGap:
+      return "g";
+    case Quantity::kAcceleration:
+      return "a";
   }
   return "e";
 }
@@ -546,7 +553,18 @@ void SimulationSpec::Validate() const {
                    fmt::format("must be vehicle indices in [0, n] = [0, {}]", model.n));
     }
   }
-  if (quantities.empty()) ThrowInvalid("quantities", "\"\"", "must name at least one of e, x, v");
+  if (quantities.empty()) {
+    ThrowInvalid("quantities", "\"\"", "must name at least one of e, x, v, g, a");
+  }
+  for (Quantity q : quantities) {
+    if (q == Quantity::kAcceleration && used.order != 3) {
+      ThrowInvalid("quantities", "\"a\"",
+                   "needs order 3 (the double integrator has no acceleration state)");
+    }
+    if (q == Quantity::kGap && used.topology != Topology::kPath) {
+      ThrowInvalid("quantities", "\"g\"", "needs topology \"path\" (a predecessor chain)");
+    }
+  }
 }
 
 std::vector<std::int64_t> SimulationSpec::SelectedVehicles() const {

@@ -176,14 +176,16 @@ SimulationResult Simulate(const PlatoonParams& params, const Scenario& scenario,
 
 StateView::StateView(const PlatoonParams& params, const Scenario& scenario, double t,
                      const double* y)
-    : t_(t), y_(y), m_(params.vehicles()), spacing_(scenario.spacing) {
+    : t_(t), y_(y), m_(params.vehicles()), spacing_(scenario.spacing), headway_(params.headway) {
   if (params.topology == Topology::kPath) {
     const LeaderState leader = scenario.Leader(t);
     z0_ = leader.z;
     v0_ = leader.v;
+    a0_ = leader.a;
   } else {
     z0_ = y[0];
     v0_ = y[m_];
+    if (params.order == 3) a0_ = y[2 * m_];
   }
 }
 
@@ -197,6 +199,7 @@ StateView::StateView(const PlatoonParams& params, const Scenario& scenario, doub
   if (params.topology == Topology::kCircular && !window.Contains(0)) {
     z0_ = far_z_;
     v0_ = far_v_;
+    a0_ = 0.0;
   }
 }
 

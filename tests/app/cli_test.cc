@@ -144,3 +144,36 @@ TEST(CliTest, DivergedRunExitsWithCode3) {
 
 }  // namespace
 }  // namespace platoon
+
+namespace platoon {
+namespace {
+
+// --quantities g,a: the gap error is x_{i-1} - x_i - d - h v_i of the same run's x and v (to
+// 1e-9 m), the leader's cell is empty, and the acceleration is the rate of the velocity (a
+// central difference over 2 ms, to 1e-5 m/s^2).
+TEST(CliTest, GapAndAccelerationColumns) {
+  testing::TempDir dir;
+  const std::string out = (dir.path() / "g.csv").string();
+  const testing::CliRun run =
+      testing::RunCli({"simulate", "--preset", "acc", "--n", "4", "--spacing", "5", "--t-end", "3",
+                       "--dt", "0.001", "--rtol", "1e-11", "--atol", "1e-11", "--quantities",
+                       "x,v,g,a", "--out", out});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const testing::Csv csv = testing::ReadCsv(out);
+  ASSERT_EQ(csv.header[3], "g_0");
+  const auto col = [&](std::size_t k, std::int64_t i, int q) { return csv.rows[k][1 + 4 * i + q]; };
+  for (std::size_t k = 1; k + 1 < csv.rows.size(); k += 250) {
+    EXPECT_TRUE(std::isnan(col(k, 0, 2)));
+    for (std::int64_t i = 1; i <= 4; ++i) {
+      EXPECT_NEAR(col(k, i, 2), col(k, i - 1, 0) - col(k, i, 0) - 5.0 - 1.5 * col(k, i, 1), 1e-9);
+      EXPECT_NEAR(col(k, i, 3), (col(k + 1, i, 1) - col(k - 1, i, 1)) / 0.002, 1e-5) << k << " " << i;
+    }
+  }
+  const testing::CliRun second =
+      testing::RunCli({"simulate", "--order", "2", "--quantities", "a", "--n", "3"});
+  EXPECT_EQ(second.exit_code, 2);
+  EXPECT_NE(second.err.find("quantities = \"a\" is invalid"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace platoon

@@ -28,14 +28,19 @@ class StateView {
   double e(std::int64_t i) const { return z0_ - z(i); }  // spacing error z_0 - z_i
   double x(std::int64_t i) const { return z(i) - static_cast<double>(i) * spacing_; }
   double v(std::int64_t i) const { return i == 0 ? v0_ : Far(i) ? far_v_ : y_[m_ + i]; }
+  // Order 3 only: the acceleration z_i'' (acc_i of model/family.h; the far field's is 0).
+  double a(std::int64_t i) const { return i == 0 ? a0_ : Far(i) ? 0.0 : y_[2 * m_ + i]; }
+  // The gap error to the predecessor, g_i1 = x_{i-1} - x_i - d - h v_i, for followers i >= 1 of
+  // the path (model/family.h).
+  double g(std::int64_t i) const { return z(i - 1) - z(i) - headway_ * v(i); }
 
  private:
   bool Far(std::int64_t i) const { return window_ != nullptr && !window_->Contains(i); }
   double t_;
   const double* y_;
   std::int64_t m_;
-  double z0_, v0_;
-  double spacing_;
+  double z0_, v0_, a0_ = 0.0;
+  double spacing_, headway_;
   const ActiveWindow* window_ = nullptr;
   double far_z_ = 0.0, far_v_ = 0.0;
 };

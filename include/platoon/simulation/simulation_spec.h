@@ -16,8 +16,10 @@
 
 namespace platoon {
 
-enum class Quantity { kSpacingError, kPosition, kVelocity };
-std::string_view QuantityName(Quantity q);  // "e", "x", "v"
+// e = z_0 - z_i, x, v; g the gap error g_i1 = x_{i-1} - x_i - d - h v_i (followers; the leader's
+// column is empty); a the acceleration (order 3).
+enum class Quantity { kSpacingError, kPosition, kVelocity, kGap, kAcceleration };
+std::string_view QuantityName(Quantity q);  // "e", "x", "v", "g", "a"
 
 struct SimulationSpec {
   // The scalars and per-vehicle lists as given; the vehicles as used are ResolvedModel().
