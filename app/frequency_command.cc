@@ -48,7 +48,7 @@ void PrintGrowth(const commands::FrequencyRequest& request, const commands::Freq
   if (g.growth) {
     std::cout << fmt::format(
         "growth: {} (ln-ln slope p = {:.4g}, ln growth per vehicle r = {:.4g})\n",
-        g.growth->growth_class, g.growth->exponent, g.growth->rate);
+        GrowthClassName(g.growth->growth_class), g.growth->exponent, g.growth->rate);
   } else {
     std::cout << "growth: not classified: " << g.reason << '\n';
   }
@@ -60,11 +60,11 @@ void PrintNorms(const commands::FrequencyRequest& request, const commands::Frequ
   std::cout << fmt::format("input {}, output {}, N = {}\n", run.input.Name(),
                            FrequencyOutputName(run.output), run.params.n);
   if (r.stability.stable) {
-    std::cout << fmt::format("stability ({}): {}\n", r.stability.method,
+    std::cout << fmt::format("stability ({}): {}\n", StabilityBasisName(r.stability.method),
                              *r.stability.stable ? "stable" : "not stable: " + r.stability.reason);
   } else {
-    std::cout << fmt::format("stability ({}): undecided: {}\n", r.stability.method,
-                             r.stability.reason);
+    std::cout << fmt::format("stability ({}): undecided: {}\n",
+                             StabilityBasisName(r.stability.method), r.stability.reason);
   }
   if (r.reason.empty()) {
     for (const VehicleNorm& v : r.per_vehicle) std::cout << NormText(v) << '\n';

@@ -82,7 +82,7 @@ int RunStability(const StabilityArgs& args) {
     std::cout << "circular spectrum: does not apply (" << report.circular_reason << ")\n";
   }
   std::cout << fmt::format(
-      "path poles ({}): {}{}\n", poles.method,
+      "path poles ({}): {}{}\n", StabilityBasisName(poles.method),
       poles.stable ? (*poles.stable ? "all in the open left half plane" : "NOT all stable")
                    : "undecided",
       poles.reason.empty() ? "" : " (" + poles.reason + ")");
@@ -98,7 +98,8 @@ int RunStability(const StabilityArgs& args) {
     std::cout << "flock probe: not run (" << report.flock_reason << ")\n";
   }
   if (probe) {
-    std::cout << fmt::format("flock probe (leader step, max_t |z_0 - z_N|): {}\n", probe->growth);
+    std::cout << fmt::format("flock probe (leader step, max_t |z_0 - z_N|): {}\n",
+                             FlockGrowthName(probe->growth));
     for (std::size_t i = 0; i < probe->n.size(); ++i) {
       std::cout << fmt::format("  N = {:>6}  max error = {:<12} [m]{}\n", probe->n[i],
                                Num(probe->max_error[i]), probe->diverged[i] ? "  diverged" : "");

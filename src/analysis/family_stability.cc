@@ -32,7 +32,7 @@ std::vector<Complex> PolynomialRoots(const std::vector<double>& c) {
   return {ev.data(), ev.data() + ev.size()};
 }
 
-FamilyStability FromPoles(const std::vector<Complex>& poles, FamilyStabilityMethod method) {
+FamilyStability FromPoles(const std::vector<Complex>& poles, StabilityBasis method) {
   FamilyStability out;
   out.method = method;
   double worst = -HUGE_VAL;
@@ -55,13 +55,13 @@ constexpr std::int64_t kDenseCap = 1200;  // blocks * N
 
 FamilyStability Undecided(std::string reason, std::int64_t evaluations) {
   FamilyStability out;
-  out.method = FamilyStabilityMethod::kUndecided;
+  out.method = StabilityBasis::kUndecided;
   out.reason = std::move(reason);
   out.evaluations = evaluations;
   return out;
 }
 
-// The argument principle on det P(j w) (FamilyStabilityMethod::kArgument).
+// The argument principle on det P(j w) (StabilityBasis::kArgument).
 FamilyStability ArgumentPrincipleStability(const FamilyTransfer& tf) {
   constexpr double kPi = std::numbers::pi;
   const auto deg = static_cast<double>(tf.degree());
@@ -73,7 +73,7 @@ FamilyStability ArgumentPrincipleStability(const FamilyTransfer& tf) {
   };
   const std::optional<double> start = arg_at(0.0);
   if (!start) {
-    FamilyStability out = FromPoles({}, FamilyStabilityMethod::kArgument);
+    FamilyStability out = FromPoles({}, StabilityBasis::kArgument);
     out.stable = false;
     out.unstable_poles = -1;
     out.max_real.reset();
@@ -124,7 +124,7 @@ FamilyStability ArgumentPrincipleStability(const FamilyTransfer& tf) {
                      evaluations);
   }
   FamilyStability out;
-  out.method = FamilyStabilityMethod::kArgument;
+  out.method = StabilityBasis::kArgument;
   out.unstable_poles = static_cast<std::int64_t>(unstable);
   out.stable = out.unstable_poles == 0;
   if (!*out.stable) {
@@ -135,20 +135,6 @@ FamilyStability ArgumentPrincipleStability(const FamilyTransfer& tf) {
 }
 
 }  // namespace
-
-std::string_view FamilyStabilityMethodName(FamilyStabilityMethod method) {
-  switch (method) {
-    case FamilyStabilityMethod::kVehicleBlocks:
-      return "vehicle blocks";
-    case FamilyStabilityMethod::kArgument:
-      return "argument principle";
-    case FamilyStabilityMethod::kDense:
-      return "dense spectrum";
-    case FamilyStabilityMethod::kUndecided:
-      return "undecided";
-  }
-  return "undecided";
-}
 
 FamilyStability DenseFamilyStability(const PlatoonParams& params) {
   const std::int64_t n = params.n;
@@ -169,7 +155,7 @@ FamilyStability DenseFamilyStability(const PlatoonParams& params) {
     for (std::size_t c = 0; c < keep.size(); ++c) f(r, c) = sys(keep[r], keep[c]);
   }
   const Eigen::VectorXcd ev = f.eigenvalues();
-  return FromPoles({ev.data(), ev.data() + ev.size()}, FamilyStabilityMethod::kDense);
+  return FromPoles({ev.data(), ev.data() + ev.size()}, StabilityBasis::kDense);
 }
 
 FamilyStability DecideFamilyStability(const PlatoonParams& params) {
@@ -199,7 +185,7 @@ FamilyStability DecideFamilyStability(const PlatoonParams& params) {
       }
       for (const Complex& p : PolynomialRoots(c)) poles.push_back(p);
     }
-    return FromPoles(poles, FamilyStabilityMethod::kVehicleBlocks);
+    return FromPoles(poles, StabilityBasis::kVehicleBlocks);
   }
   return ArgumentPrincipleStability(FamilyTransfer(params));
 }

@@ -45,7 +45,7 @@ class PhaseTracker {
 
   StabilityVerdict Run() {
     StabilityVerdict v;
-    v.method = "argument principle";
+    v.method = StabilityBasis::kArgument;
     const double r = tf_.PoleBound();
     const double degree = static_cast<double>(order_ * n_);
     const double omega_end = 8.0 * degree * r;
@@ -243,7 +243,7 @@ class PhaseTracker {
 
 StabilityVerdict DensePathStability(const PlatoonParams& params, std::int64_t cap) {
   StabilityVerdict v;
-  v.method = "dense spectrum";
+  v.method = StabilityBasis::kDense;
   if (params.n > cap) {
     v.reason = fmt::format("N = {} exceeds dense_cap = {} for the dense spectrum", params.n, cap);
     return v;
@@ -274,7 +274,7 @@ StabilityVerdict DecideFrequencyStability(const PlatoonParams& params, const Fre
   const TransferFunction tf(params, input, output);
   if (tf.ring()) {
     StabilityVerdict v;
-    v.method = "circular modes";
+    v.method = StabilityBasis::kCircularModes;
     const double max_real = CircularMaxReal(params);
     v.max_real = max_real;
     std::int64_t count = 0;
@@ -316,7 +316,7 @@ StabilityVerdict DecideFrequencyStability(const PlatoonParams& params, const Fre
                       static_cast<double>(params.n);
   if (!tf.uniform() && work > 5e7) {
     StabilityVerdict v;
-    v.method = "argument principle";
+    v.method = StabilityBasis::kArgument;
     v.reason = fmt::format(
         "not decided for per-vehicle parameters with order N^2 = {:.3g} > 5e7 (the count costs "
         "O(N^2)); ask for the method explicitly",

@@ -73,14 +73,26 @@ HinfGrowth ComputeHinfGrowth(const PlatoonParams& params, const FrequencyInput& 
   };
   const double excess = at(n_hi) - at(n_lo) - std::log(100.0 * n_hi / n_lo);
   if (fit.exponent < 0.1) {
-    fit.growth_class = "bounded";
+    fit.growth_class = GrowthClass::kBounded;
   } else if (fit.exponential_residual < fit.power_residual && excess > 0.0) {
-    fit.growth_class = "exponential";
+    fit.growth_class = GrowthClass::kExponential;
   } else {
-    fit.growth_class = "polynomial";
+    fit.growth_class = GrowthClass::kPolynomial;
   }
   growth.growth = fit;
   return growth;
+}
+
+std::string_view GrowthClassName(GrowthClass growth_class) {
+  switch (growth_class) {
+    case GrowthClass::kBounded:
+      return "bounded";
+    case GrowthClass::kPolynomial:
+      return "polynomial";
+    case GrowthClass::kExponential:
+      return "exponential";
+  }
+  return "polynomial";
 }
 
 }  // namespace platoon

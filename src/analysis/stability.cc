@@ -268,10 +268,20 @@ FlockProbe ProbeFlockStability(const PlatoonParams& params, const std::vector<st
   // Comparisons with NaN are false: fewer than two finished runs leave only `any_diverged`.
   const bool exponential = any_diverged || (probe.exponential_residual < probe.power_residual &&
                                             probe.excess_over_quadratic > 10.0);
-  probe.growth = exponential ? "exponential" : "sub-exponential";
+  probe.growth = exponential ? FlockGrowth::kExponential : FlockGrowth::kSubExponential;
   probe.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return probe;
+}
+
+std::string_view FlockGrowthName(FlockGrowth growth) {
+  switch (growth) {
+    case FlockGrowth::kExponential:
+      return "exponential";
+    case FlockGrowth::kSubExponential:
+      return "sub-exponential";
+  }
+  return "sub-exponential";
 }
 
 }  // namespace platoon

@@ -323,7 +323,7 @@ nlohmann::json FamilyJson(const FrequencyRun& run) {
   j["input"] = "leader";
   j["output"] = "position";
   j["stable"] = f.stability.stable ? nlohmann::json(*f.stability.stable) : nlohmann::json(nullptr);
-  j["stability_method"] = std::string(FamilyStabilityMethodName(f.stability.method));
+  j["stability_method"] = std::string(StabilityBasisName(f.stability.method));
   j["unstable_poles"] = f.stability.unstable_poles >= 0 ? nlohmann::json(f.stability.unstable_poles)
                                                         : nlohmann::json(nullptr);
   j["max_real"] = NumberOrNull(f.stability.max_real);
@@ -370,7 +370,7 @@ nlohmann::json ToJson(const FrequencyRequest& request, const FrequencyRun& run) 
       j["points"].push_back(point);
     }
     if (g.growth) {
-      j["growth"] = {{"class", g.growth->growth_class},
+      j["growth"] = {{"class", std::string(GrowthClassName(g.growth->growth_class))},
                      {"exponent", g.growth->exponent},
                      {"rate", g.growth->rate}};
     } else {
@@ -385,7 +385,7 @@ nlohmann::json ToJson(const FrequencyRequest& request, const FrequencyRun& run) 
   j["input"] = run.input.Name();
   j["output"] = std::string(FrequencyOutputName(run.output));
   j["stable"] = r.stability.stable ? nlohmann::json(*r.stability.stable) : nullptr;
-  j["stability_method"] = r.stability.method;
+  j["stability_method"] = std::string(StabilityBasisName(r.stability.method));
   j["unstable_poles"] = r.stability.unstable_poles >= 0 ? nlohmann::json(r.stability.unstable_poles)
                                                         : nlohmann::json(nullptr);
   const nlohmann::json last = NormJson(r.per_vehicle.back(), norms);

@@ -76,14 +76,15 @@ StabilityReport FamilyStabilityReport(const StabilityRequest& request, Stability
   if (request.flock || !request.flock_n.empty()) report.flock_reason = paper_only;
   const FamilyStability f = DecideFamilyStability(report.params);
   report.path_verdict.stable = f.stable;
-  report.path_verdict.method = std::string(FamilyStabilityMethodName(f.method));
+  report.path_verdict.method = f.method;
   report.path_verdict.unstable_poles = f.unstable_poles;
   report.path_verdict.max_real = f.max_real;
   report.path_verdict.reason = f.reason;
   report.path_skipped =
       "the family's poles are the verdict's (vehicle blocks: exact; dense: the follower block)";
   report.stable = f.stable;
-  report.stable_basis = fmt::format("the poles of this path platoon ({})", report.path_verdict.method);
+  report.stable_basis = fmt::format("the poles of this path platoon ({})",
+                                    StabilityBasisName(report.path_verdict.method));
   return report;
 }
 
@@ -153,7 +154,7 @@ StabilityReport RunStability(const StabilityRequest& request, bool cap_is_error,
   } else {
     report.stable = report.path_verdict.stable;
     report.stable_basis = fmt::format("the poles of this path platoon ({})",
-                                      report.path_verdict.method);
+                                      StabilityBasisName(report.path_verdict.method));
   }
   return report;
 }
@@ -181,7 +182,7 @@ nlohmann::json ToJson(const StabilityReport& r) {
   j["path_stable"] = v.stable ? nlohmann::json(*v.stable) : nlohmann::json(nullptr);
   j["path_unstable_poles"] =
       v.unstable_poles >= 0 ? nlohmann::json(v.unstable_poles) : nlohmann::json(nullptr);
-  j["path_stability_method"] = v.method;
+  j["path_stability_method"] = std::string(StabilityBasisName(v.method));
   if (!v.reason.empty()) j["path_stability_reason"] = v.reason;
   j["path_max_real"] = r.path ? nlohmann::json(r.path->max_real) : nlohmann::json(nullptr);
   if (r.path_skipped) j["path_skipped"] = *r.path_skipped;
@@ -189,7 +190,7 @@ nlohmann::json ToJson(const StabilityReport& r) {
     const FlockProbe& f = *r.flock;
     j["flock"] = {{"n", f.n},
                   {"max_error", f.max_error},
-                  {"growth", f.growth},
+                  {"growth", std::string(FlockGrowthName(f.growth))},
                   {"exponential_rate", f.exponential_rate},
                   {"power_exponent", f.power_exponent}};
   } else if (!r.flock_reason.empty()) {

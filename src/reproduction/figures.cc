@@ -710,7 +710,8 @@ FigureDefinition HinfScaling(const Sizes& sizes, bool quick) {
       file.Commit();
       growth_file.stream() << fmt::format("{},{},{},{},{}\n", FormatNumber(a.rx),
                                           FormatNumber(a.rv), FormatNumber(g.growth->exponent),
-                                          FormatNumber(g.growth->rate), g.growth->growth_class);
+                                          FormatNumber(g.growth->rate),
+                                          GrowthClassName(g.growth->growth_class));
     }
     growth_file.Commit();
     for (const char* t : {"hinfScaling_growth.csv", "hinfScaling_different.csv"}) {
@@ -729,11 +730,13 @@ FigureDefinition HinfScaling(const Sizes& sizes, bool quick) {
     judge.Add(
         "growth of ||T_0N||_inf for rho = (0.4, 0.4): exponential (Tangerman 2012, Herman 2013); "
         "computed: ln growth per vehicle",
-        "exponential", rate.at(1), "class exponential", 0, klass(1) == "exponential");
+        "exponential", rate.at(1), "class exponential", 0,
+        klass(1) == GrowthClassName(GrowthClass::kExponential));
     judge.Add(
         "growth of ||T_0N||_inf for rho = (0.5, 0.4): bounded (measured); computed: ln-ln "
         "slope",
-        "bounded", exponent.at(2), "class bounded (slope < 0.1)", 0, klass(2) == "bounded");
+        "bounded", exponent.at(2), "class bounded (slope < 0.1)", 0,
+        klass(2) == GrowthClassName(GrowthClass::kBounded));
     const double level = TableOf(tables, "hinfScaling_different.csv").Column("hinf_norm").back();
     judge.AddAtPaperSizes(
         "||T_0N||_inf for rho = (0.5, 0.4) at the largest N: levels off (measured 2.683 at N = "

@@ -75,7 +75,7 @@ TEST(FamilyFrequencyTest, GammaIsTheClosedFormForAccAndCacc) {
 TEST(FamilyFrequencyTest, PresetVerdicts) {
   const FamilyFrequency acc = ComputeFamilyFrequency(Following(Preset::kAcc, 20));
   ASSERT_EQ(acc.stability.stable, std::optional<bool>(true));
-  EXPECT_EQ(acc.stability.method, FamilyStabilityMethod::kVehicleBlocks);
+  EXPECT_EQ(acc.stability.method, StabilityBasis::kVehicleBlocks);
   EXPECT_EQ(acc.string_stable, std::optional<bool>(false));
   const PlatoonParams p = Following(Preset::kAcc, 20);
   double sup = 0.0;
@@ -102,7 +102,7 @@ TEST(FamilyFrequencyTest, VehicleBlockStabilityAgreesWithTheDenseSpectrum) {
   PlatoonParams p = Following(Preset::kPloegCacc, 6);
   p.per_vehicle.tau = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
   const FamilyStability blocks = DecideFamilyStability(p);
-  ASSERT_EQ(blocks.method, FamilyStabilityMethod::kVehicleBlocks);
+  ASSERT_EQ(blocks.method, StabilityBasis::kVehicleBlocks);
   const testing::FamilyReference ref(p);
   const Eigen::MatrixXd f = ref.a.block(ref.stride(), ref.stride(), ref.stride() * p.n, ref.stride() * p.n);
   double worst = -HUGE_VAL;

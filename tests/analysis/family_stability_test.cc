@@ -60,7 +60,7 @@ TEST(FamilyStabilityTest, ArgumentPrincipleCountsTheDensePoles) {
     SCOPED_TRACE(::testing::Message() << "draw " << k << " n " << p.n << " plant "
                                       << PlantName(p.plant) << " r " << p.look_ahead << " h "
                                       << p.headway << " ff " << p.feedforward << " gv " << p.gv);
-    ASSERT_EQ(got.method, FamilyStabilityMethod::kArgument) << got.reason;
+    ASSERT_EQ(got.method, StabilityBasis::kArgument) << got.reason;
     EXPECT_EQ(got.unstable_poles, right);
     EXPECT_EQ(got.stable, std::optional<bool>(right == 0));
     unstable_draws += right > 0;

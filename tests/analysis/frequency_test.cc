@@ -597,7 +597,7 @@ TEST(HinfGrowthTest, SymmetricGrowsLinearly) {
   const HinfGrowth g =
       ComputeHinfGrowth(Paper(1, 0.5, 0.5), {}, FrequencyOutput::kPosition, {50, 100, 200, 400});
   ASSERT_TRUE(g.growth.has_value()) << g.reason;
-  EXPECT_EQ(g.growth->growth_class, "polynomial");
+  EXPECT_EQ(g.growth->growth_class, GrowthClass::kPolynomial);
   EXPECT_NEAR(g.growth->exponent, 1.0, 0.1);
 }
 
@@ -605,7 +605,7 @@ TEST(HinfGrowthTest, AsymmetricGrowsExponentially) {
   const HinfGrowth g =
       ComputeHinfGrowth(Paper(1, 0.4, 0.4), {}, FrequencyOutput::kPosition, {25, 50, 100, 200});
   ASSERT_TRUE(g.growth.has_value()) << g.reason;
-  EXPECT_EQ(g.growth->growth_class, "exponential");
+  EXPECT_EQ(g.growth->growth_class, GrowthClass::kExponential);
   EXPECT_NEAR(g.growth->rate, 0.137, 0.01);
 }
 
@@ -615,7 +615,7 @@ TEST(HinfGrowthTest, DifferentAsymmetriesStayBounded) {
   const HinfGrowth g =
       ComputeHinfGrowth(Paper(1), {}, FrequencyOutput::kPosition, {25, 100, 400, 1600});
   ASSERT_TRUE(g.growth.has_value()) << g.reason;
-  EXPECT_EQ(g.growth->growth_class, "bounded");
+  EXPECT_EQ(g.growth->growth_class, GrowthClass::kBounded);
   for (const GrowthPoint& point : g.points) {
     EXPECT_GT(*point.hinf_norm, 2.3);
     EXPECT_LT(*point.hinf_norm, 3.0);

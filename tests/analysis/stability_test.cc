@@ -221,7 +221,7 @@ TEST(FlockProbeTest, PaperAsymmetricPlatoonIsExponential) {
   PlatoonParams p;
   p.rho_x = 0.4;
   const FlockProbe probe = ProbeFlockStability(p);
-  EXPECT_EQ(probe.growth, "exponential");
+  EXPECT_EQ(probe.growth, FlockGrowth::kExponential);
   ASSERT_EQ(probe.n, DefaultFlockLadder());
   // The error at least multiplies by 10 from each rung to the next where both finished.
   for (std::size_t i = 0; i + 1 < probe.n.size() && !probe.diverged[i + 1]; ++i) {
@@ -235,7 +235,7 @@ TEST(FlockProbeTest, PaperAsymmetricPlatoonIsExponential) {
 TEST(FlockProbeTest, SymmetricPositionCouplingIsSubExponential) {
   const PlatoonParams p;
   const FlockProbe probe = ProbeFlockStability(p);
-  EXPECT_EQ(probe.growth, "sub-exponential");
+  EXPECT_EQ(probe.growth, FlockGrowth::kSubExponential);
   EXPECT_NEAR(probe.power_exponent, 1.0, 0.1);
   EXPECT_LT(probe.excess_over_quadratic, 1.0);
   const double c_plus = SignalVelocities(p).c_plus;

@@ -7,38 +7,14 @@
 #include <string>
 #include <string_view>
 
+#include "platoon/analysis/stability_basis.h"
 #include "platoon/model/platoon_params.h"
 
 namespace platoon {
 
-// How the stability of a family member is decided. Names: "vehicle blocks", "argument
-// principle", "dense spectrum", "undecided".
-enum class FamilyStabilityMethod {
-  // Predecessor following (rho_x = rho_v = 0 for every follower): the system matrix is block
-  // lower triangular in the vehicles, so its poles are the roots of each vehicle's own
-  // polynomial (D_i(s) - own terms; degree 2 to 4), exact and O(N).
-  kVehicleBlocks,
-  // Bidirectional members: the zeros of det P(s) (family_transfer.h) in the right half plane
-  // counted by the argument principle. With no zero on the imaginary axis, arg det P(j w) grows
-  // by (n_L - n_R) pi / 2 from w = 0 to infinity (n_L + n_R = deg = blocks N). The phase is
-  // followed from w = 0 in steps of at most R / (16 deg) up to 2 R (R = PoleBound, |pole| <= R;
-  // the poles' imaginary parts are about 2 R / deg apart), each halved while the sampled change
-  // exceeds pi / 4; beyond 2 R no pole is nearer than w - R, so a step of (pi / 4)(w - R) / deg
-  // turns the phase by less than pi / 4 (each of the deg factors (j w - lambda) by less than
-  // that step over its distance), up to w_end = R / sin(pi / (8 deg)), beyond which
-  // arg(det P(j w) / (j w)^deg) stays within pi / 8 of 0. A step halved below 1e-13 w (a pole on
-  // or within rounding of the axis) or a total that is not a whole number of quarter turns
-  // leaves the verdict undecided. O(N) per step, about 40 deg steps: O(N^2).
-  kArgument,
-  // The dense eigenvalues of the follower block (the reference of the tests), blocks N <= 1200.
-  kDense,
-  kUndecided,
-};
-std::string_view FamilyStabilityMethodName(FamilyStabilityMethod method);
-
 struct FamilyStability {
   std::optional<bool> stable;  // absent: undecided (reason)
-  FamilyStabilityMethod method = FamilyStabilityMethod::kUndecided;
+  StabilityBasis method = StabilityBasis::kUndecided;  // never kCircularModes
   std::int64_t unstable_poles = -1;  // in the closed right half plane; -1 when undecided
   std::optional<double> max_real;    // max Re over the poles (vehicle blocks and dense only)
   std::string reason;                // why not stable or undecided; empty when stable

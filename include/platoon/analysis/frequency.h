@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "platoon/analysis/applicability.h"
+#include "platoon/analysis/stability_basis.h"
 #include "platoon/model/coupling.h"
 #include "platoon/model/platoon_params.h"
 
@@ -189,7 +190,9 @@ enum class StabilityMethod {
 
 struct StabilityVerdict {
   std::optional<bool> stable;  // absent: undecided (see reason)
-  std::string method;          // "argument principle", "dense spectrum", "circular modes"
+  // kArgument, kDense or kCircularModes (here); a family member's verdict (commands) may be
+  // kVehicleBlocks or kUndecided.
+  StabilityBasis method = StabilityBasis::kUndecided;
   // Number of poles in the closed right half plane (path), or of unstable circular modes'
   // roots (ring); -1 when undecided.
   std::int64_t unstable_poles = -1;
@@ -335,9 +338,13 @@ struct GrowthPoint {
   std::string reason;  // when hinf_norm is absent
 };
 
+// The growth class of ||G_N||_inf over N (ComputeHinfGrowth); GrowthClassName gives its word in
+// every output: "bounded", "polynomial", "exponential".
+enum class GrowthClass { kBounded, kPolynomial, kExponential };
+std::string_view GrowthClassName(GrowthClass growth_class);
+
 struct GrowthFit {
-  // "bounded", "polynomial" or "exponential".
-  std::string growth_class;
+  GrowthClass growth_class = GrowthClass::kPolynomial;
   double exponent = 0.0;              // p: least-squares slope of ln ||G|| against ln N
   double rate = 0.0;                  // r: least-squares slope of ln ||G|| against N (per vehicle)
   double power_residual = 0.0;        // sum of squared residuals of the ln-ln fit

@@ -8,6 +8,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -79,13 +80,18 @@ struct PathSpectrum {
 // parameters.
 PathSpectrum ComputePathSpectrum(const PlatoonParams& params, std::int64_t size_cap = 2000);
 
+// The flock probe's growth of max_t |z_0 - z_N| in N; FlockGrowthName gives its word in every
+// output: "exponential", "sub-exponential".
+enum class FlockGrowth { kExponential, kSubExponential };
+std::string_view FlockGrowthName(FlockGrowth growth);
+
 struct FlockProbe {
   std::vector<std::int64_t> n;  // the ladder of platoon sizes N
   // max_t |z_0(t) - z_N(t)| over the horizon, per N; for a diverged run, up to the stop.
   std::vector<double> max_error;
   std::vector<bool> diverged;   // the run stopped at the simulator's divergence bound
   std::vector<double> horizon;  // simulated time per N [s]
-  std::string growth;           // "exponential" or "sub-exponential"
+  FlockGrowth growth = FlockGrowth::kSubExponential;
   // Least-squares fits over the runs that did not diverge: log max_error = c0 +
   // exponential_rate N and log max_error = c1 + power_exponent log N; `*_residual` is the sum
   // of squared residuals. NaN (like excess_over_quadratic) when fewer than two runs finished.
