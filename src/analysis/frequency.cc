@@ -30,7 +30,7 @@ namespace platoon {
 // ---------------------------------------------------------------------------------------------
 // Inputs and outputs
 
-FrequencyInput FrequencyInput::Parse(std::string_view text, std::string_view field) {
+FrequencyInput FrequencyInput::Parse(std::string_view field, std::string_view text) {
   if (text == "leader") return {};
   constexpr std::string_view prefix = "disturbance:";
   if (text.substr(0, prefix.size()) == prefix) {
@@ -50,7 +50,7 @@ std::string FrequencyInput::Name() const {
   return kind == Kind::kLeader ? std::string("leader") : fmt::format("disturbance:{}", vehicle);
 }
 
-FrequencyOutput ParseFrequencyOutput(std::string_view text, std::string_view field) {
+FrequencyOutput ParseFrequencyOutput(std::string_view field, std::string_view text) {
   if (text == "position") return FrequencyOutput::kPosition;
   if (text == "error") return FrequencyOutput::kError;
   if (text == "gap") return FrequencyOutput::kGap;

@@ -202,8 +202,8 @@ FrequencyRun RunFrequency(const FrequencyRequest& request, bool bode, const Draw
   run.params = request.spec.ResolvedModel();
   const PlatoonParams& model = run.params;
   model.Validate();
-  run.input = FrequencyInput::Parse(request.input, "input");
-  run.output = ParseFrequencyOutput(request.output, "output");
+  run.input = FrequencyInput::Parse("input", request.input);
+  run.output = ParseFrequencyOutput("output", request.output);
   FrequencyOptions options = ParseOmega(request.omega);
   options.stability = ParseStability(request.stability);
   options.threads = request.threads;

@@ -5,7 +5,7 @@
 namespace platoon {
 
 VehicleTable ReadVehicleTable(const std::string& path) {
-  return ParseVehicleTable(ReadRegularFile("vehicle_params", path), path);
+  return ParseVehicleTable(path, ReadRegularFile("vehicle_params", path));
 }
 
 }  // namespace platoon

@@ -82,7 +82,7 @@ std::string Disturbance::Text() const {
   return text;
 }
 
-Disturbance ParseDisturbance(std::string_view text, std::string_view field) {
+Disturbance ParseDisturbance(std::string_view field, std::string_view text) {
   const std::string quoted = fmt::format("\"{}\"", text);
   std::vector<std::string_view> parts;
   std::size_t start = 0;

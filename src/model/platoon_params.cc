@@ -13,7 +13,7 @@ std::string_view TopologyName(Topology topology) {
   return topology == Topology::kPath ? "path" : "circular";
 }
 
-Topology ParseTopology(std::string_view text, std::string_view field) {
+Topology ParseTopology(std::string_view field, std::string_view text) {
   if (text == "path") return Topology::kPath;
   if (text == "circular") return Topology::kCircular;
   ThrowInvalid(field, fmt::format("\"{}\"", text), "must be \"path\" or \"circular\"");
@@ -21,7 +21,7 @@ Topology ParseTopology(std::string_view text, std::string_view field) {
 
 std::string_view PlantName(Plant plant) { return plant == Plant::kLag ? "lag" : "paper"; }
 
-Plant ParsePlant(std::string_view text, std::string_view field) {
+Plant ParsePlant(std::string_view field, std::string_view text) {
   if (text == "paper") return Plant::kPaper;
   if (text == "lag") return Plant::kLag;
   ThrowInvalid(field, fmt::format("\"{}\"", text), "must be \"paper\" or \"lag\"");

@@ -22,7 +22,7 @@ std::string_view PresetName(Preset preset) {
   return "paper";
 }
 
-Preset ParsePreset(std::string_view text, std::string_view field) {
+Preset ParsePreset(std::string_view field, std::string_view text) {
   for (const auto& [p, name] : kNames) {
     if (name == text) return p;
   }

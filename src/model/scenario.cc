@@ -20,7 +20,7 @@ std::string_view ScenarioName(ScenarioKind kind) {
   return "leader-step";
 }
 
-ScenarioKind ParseScenario(std::string_view text, std::string_view field) {
+ScenarioKind ParseScenario(std::string_view field, std::string_view text) {
   if (text == "leader-step") return ScenarioKind::kLeaderStep;
   if (text == "initial") return ScenarioKind::kInitial;
   if (text == "profile") return ScenarioKind::kProfile;

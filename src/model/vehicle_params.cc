@@ -122,7 +122,7 @@ void VehicleSpread::Validate() const {
   }
 }
 
-VehicleTable ParseVehicleTable(std::string_view text, std::string source) {
+VehicleTable ParseVehicleTable(std::string source, std::string_view text) {
   VehicleTable table;
   table.source = std::move(source);
   const auto where = [&](std::int64_t line, std::string_view column = {}) {

@@ -103,7 +103,7 @@ std::vector<Disturbance> ParseDisturbanceList(std::string_view text) {
   const std::string trimmed = Trim(text);
   if (trimmed.empty() || trimmed == "none") return out;
   for (const std::string& item : SplitList(trimmed, ';')) {
-    out.push_back(ParseDisturbance(item));
+    out.push_back(ParseDisturbance("disturbance", item));
   }
   return out;
 }
@@ -176,7 +176,7 @@ const std::vector<Field>& Fields() {
                   "options given with it override it"},
                  [](SimulationSpec& s, std::string_view text) {
                    const std::string name = Trim(text);
-                   ApplyPreset(ParsePreset(name), s.model);
+                   ApplyPreset(ParsePreset("preset", name), s.model);
                    s.preset = name;
                  },
                  [](const SimulationSpec& s) { return s.preset; }});
@@ -208,7 +208,7 @@ const std::vector<Field>& Fields() {
                    s.variation.table =
                        path.empty()
                            ? VehicleTable{}
-                           : ParseVehicleTable(ReadRegularFile("vehicle_params", path), path);
+                           : ParseVehicleTable(path, ReadRegularFile("vehicle_params", path));
                  },
                  [](const SimulationSpec& s) { return s.variation.table.source; }});
     f.push_back(
@@ -232,7 +232,9 @@ const std::vector<Field>& Fields() {
         [](SimulationSpec & s) -> auto& { return s.model.leader_coupling; }));
     f.push_back(
         {{"topology", G::kModel, "path (regular boundary) or circular (ring)"},
-         [](SimulationSpec& s, std::string_view t) { s.model.topology = ParseTopology(Trim(t)); },
+         [](SimulationSpec& s, std::string_view t) {
+           s.model.topology = ParseTopology("topology", Trim(t));
+         },
          [](const SimulationSpec& s) { return std::string(TopologyName(s.model.topology)); }});
     f.push_back(IntegerField(
         "order", G::kModel, "3: friction + integral controller; 2: double integrator",
@@ -240,7 +242,9 @@ const std::vector<Field>& Fields() {
     f.push_back({{"plant", G::kModel,
                   "the vehicle (model/family.h): paper (x'' = -a v + c, c' = U) or lag "
                   "(x'' = al, tau al' = -al + U)"},
-                 [](SimulationSpec& s, std::string_view t) { s.model.plant = ParsePlant(Trim(t)); },
+                 [](SimulationSpec& s, std::string_view t) {
+                   s.model.plant = ParsePlant("plant", Trim(t));
+                 },
                  [](const SimulationSpec& s) { return std::string(PlantName(s.model.plant)); }});
     f.push_back(VehicleField(
         "tau", "actuator time constant tau [s] of the lag plant, > 0; a comma list: one value per "
@@ -286,7 +290,9 @@ const std::vector<Field>& Fields() {
                  }});
     f.push_back(
         {{"scenario", G::kScenario, "leader-step, initial or profile"},
-         [](SimulationSpec& s, std::string_view t) { s.scenario.kind = ParseScenario(Trim(t)); },
+         [](SimulationSpec& s, std::string_view t) {
+           s.scenario.kind = ParseScenario("scenario", Trim(t));
+         },
          [](const SimulationSpec& s) { return std::string(ScenarioName(s.scenario.kind)); }});
     f.push_back(RealField(
         "leader_velocity", G::kScenario, "leader-step: leader velocity after t = 0 [m/s]",
@@ -368,7 +374,7 @@ const std::vector<Field>& Fields() {
           "auto (rational where it applies: friction, gx, gv >= 0 and rtol >= 1e-11; else "
           "dopri5), dopri5 (the reference) or rational"},
          [](SimulationSpec& s, std::string_view t) {
-           s.solver.integrator = ParseIntegrator(Trim(t));
+           s.solver.integrator = ParseIntegrator("integrator", Trim(t));
          },
          [](const SimulationSpec& s) { return std::string(IntegratorName(s.solver.integrator)); }});
     f.push_back({{"active_window", G::kSolver,

@@ -74,7 +74,7 @@ std::string_view IntegratorName(Integrator integrator) {
   return "auto";
 }
 
-Integrator ParseIntegrator(std::string_view text, std::string_view field) {
+Integrator ParseIntegrator(std::string_view field, std::string_view text) {
   if (text == "auto") return Integrator::kAuto;
   if (text == "dopri5") return Integrator::kDopri5;
   if (text == "rational") return Integrator::kRational;

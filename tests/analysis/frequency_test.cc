@@ -236,10 +236,10 @@ TEST(TransferFunctionTest, RejectsInputsThatDoNotApply) {
         TransferFunction(p, {FrequencyInput::Kind::kDisturbance, 0}, FrequencyOutput::kGap);
       },
       ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("per_vehicle")));
-  EXPECT_THROW(FrequencyInput::Parse("disturbance:x"), std::invalid_argument);
-  EXPECT_THROW(FrequencyInput::Parse("follower"), std::invalid_argument);
-  EXPECT_EQ(FrequencyInput::Parse("disturbance:7").vehicle, 7);
-  EXPECT_THROW(ParseFrequencyOutput("velocity"), std::invalid_argument);
+  EXPECT_THROW(FrequencyInput::Parse("input", "disturbance:x"), std::invalid_argument);
+  EXPECT_THROW(FrequencyInput::Parse("input", "follower"), std::invalid_argument);
+  EXPECT_EQ(FrequencyInput::Parse("input", "disturbance:7").vehicle, 7);
+  EXPECT_THROW(ParseFrequencyOutput("output", "velocity"), std::invalid_argument);
   FrequencyOptions o;
   o.omega_min = 2.0;
   o.omega_max = 1.0;

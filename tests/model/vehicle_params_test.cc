@@ -135,7 +135,7 @@ TEST(VehicleSpreadTest, ZeroSpreadChangesNothingAndOutOfRangeIsRejected) {
 
 TEST(VehicleTableTest, ListedCellsReplaceNominalValuesOthersKeepThem) {
   const VehicleTable t =
-      ParseVehicleTable("vehicle, gx ,rho_v\r\n\n2,7.5,0.45\n4,,0.3\n", "cars.csv");
+      ParseVehicleTable("cars.csv", "vehicle, gx ,rho_v\r\n\n2,7.5,0.45\n4,,0.3\n");
   ASSERT_EQ(t.columns.size(), 2u);
   ASSERT_EQ(t.rows.size(), 2u);
   PlatoonParams p;
@@ -157,7 +157,7 @@ TEST(VehicleTableTest, ListedCellsReplaceNominalValuesOthersKeepThem) {
 
 TEST(VehicleTableTest, BadTablesNameTheFileLineColumnAndRule) {
   const auto parse = [](const std::string& text) {
-    return Rejection([&] { ParseVehicleTable(text, "f.csv"); });
+    return Rejection([&] { ParseVehicleTable("f.csv", text); });
   };
   const struct {
     std::string text, expected;
@@ -186,7 +186,7 @@ TEST(VehicleTableTest, BadTablesNameTheFileLineColumnAndRule) {
   PlatoonParams p;
   p.n = 3;
   VehicleVariation v;
-  v.table = ParseVehicleTable("vehicle,gv\n2,9\n4,9\n", "f.csv");
+  v.table = ParseVehicleTable("f.csv", "vehicle,gv\n2,9\n4,9\n");
   EXPECT_EQ(Rejection([&] { ResolveVehicles(p, v); }),
             "vehicle_params (f.csv, line 3) = 4 is invalid: must be a follower 1..N = 1..3");
   p.n = 4;

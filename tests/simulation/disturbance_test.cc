@@ -292,7 +292,7 @@ TEST(DisturbanceTest, BadInputNamesFieldValueAndRule) {
   const auto message = [&](const std::string& text) -> std::string {
     try {
       Scenario s;
-      s.disturbances = {ParseDisturbance(text)};
+      s.disturbances = {ParseDisturbance("disturbance", text)};
       s.Validate(p);
     } catch (const std::invalid_argument& e) {
       return e.what();

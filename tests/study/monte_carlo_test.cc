@@ -88,7 +88,7 @@ TEST(MonteCarloPlanTest, BadSeedAndSpreadAxesAreRejected) {
             "(no error)");
   // A table row beyond a swept N is reported at that grid point.
   VehicleVariation v;
-  v.table = ParseVehicleTable("vehicle,gx\n7,6\n", "t.csv");
+  v.table = ParseVehicleTable("t.csv", "vehicle,gx\n7,6\n");
   PlatoonParams base;
   base.n = 10;
   EXPECT_THAT(ErrorOf([&] { SweepPlan(base, {ParseSweepAxis("n", "10,5")}, v).ValidatePoints(); }),

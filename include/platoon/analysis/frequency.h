@@ -52,7 +52,7 @@ struct FrequencyInput {
   std::int64_t vehicle = 0;
 
   // "leader" (the leader's position Z_0; path only) or "disturbance:J".
-  static FrequencyInput Parse(std::string_view text, std::string_view field = "input");
+  static FrequencyInput Parse(std::string_view field, std::string_view text);
   std::string Name() const;
 };
 
@@ -62,7 +62,7 @@ enum class FrequencyOutput {
   kError,     // Z_0 - Z_i, the paper's spacing error e_i
   kGap,       // Z_{i-1} - Z_i (on the ring, vehicle 0's predecessor is vehicle N)
 };
-FrequencyOutput ParseFrequencyOutput(std::string_view text, std::string_view field = "output");
+FrequencyOutput ParseFrequencyOutput(std::string_view field, std::string_view text);
 std::string_view FrequencyOutputName(FrequencyOutput output);
 
 // Whether the transfer functions of (params, input, output) are defined here: the leader input

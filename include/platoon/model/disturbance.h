@@ -61,7 +61,7 @@ struct Disturbance {
 
 // Parses "step:J:A:T0", "pulse:J:A:T0:P" or "sine:J:A:T0:W" (the part counts are checked here,
 // the values by Validate). Errors name `field` and the whole text.
-Disturbance ParseDisturbance(std::string_view text, std::string_view field = "disturbance");
+Disturbance ParseDisturbance(std::string_view field, std::string_view text);
 
 // A jump of one state component: y[index] += delta.
 struct StateJump {

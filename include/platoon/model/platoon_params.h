@@ -30,9 +30,9 @@ enum class Plant {
   kLag,
 };
 std::string_view PlantName(Plant plant);
-Plant ParsePlant(std::string_view text, std::string_view field = "plant");
+Plant ParsePlant(std::string_view field, std::string_view text);
 // Accepts "path" and "circular"; anything else throws std::invalid_argument naming `field`.
-Topology ParseTopology(std::string_view text, std::string_view field = "topology");
+Topology ParseTopology(std::string_view field, std::string_view text);
 
 // Per-vehicle values of the followers 1..N (entry k belongs to vehicle k + 1). An empty array
 // means every follower takes the scalar of PlatoonParams; otherwise it holds exactly N values.

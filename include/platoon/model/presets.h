@@ -20,7 +20,7 @@ namespace platoon {
 enum class Preset { kPaper, kAcc, kPloegCacc };
 
 std::string_view PresetName(Preset preset);  // "paper", "acc", "ploeg-cacc"
-Preset ParsePreset(std::string_view text, std::string_view field = "preset");
+Preset ParsePreset(std::string_view field, std::string_view text);
 
 // Sets the model fields of the preset (and clears their per-vehicle lists); n, the topology and
 // the leader coupling are left as they are.

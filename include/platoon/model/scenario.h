@@ -25,7 +25,7 @@ enum class ScenarioKind {
 };
 
 std::string_view ScenarioName(ScenarioKind kind);
-ScenarioKind ParseScenario(std::string_view text, std::string_view field = "scenario");
+ScenarioKind ParseScenario(std::string_view field, std::string_view text);
 
 struct ProfilePoint {
   double t = 0.0;  // [s]

@@ -94,7 +94,7 @@ struct VehicleTable {
 // unknown column, a repeated column, a wrong cell count, a vehicle that is not an integer >= 1,
 // a repeated vehicle, a non-number.
 // The file itself is read by ReadVehicleTable (io/vehicle_table_file.h).
-VehicleTable ParseVehicleTable(std::string_view text, std::string source);
+VehicleTable ParseVehicleTable(std::string source, std::string_view text);
 
 // Everything that turns the scalars and lists of PlatoonParams into the per-vehicle values.
 struct VehicleVariation {

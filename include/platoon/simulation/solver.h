@@ -24,7 +24,7 @@ enum class Integrator {
 };
 
 std::string_view IntegratorName(Integrator integrator);  // "auto", "dopri5", "rational"
-Integrator ParseIntegrator(std::string_view text, std::string_view field = "integrator");
+Integrator ParseIntegrator(std::string_view field, std::string_view text);
 
 struct SolverOptions {
   double rtol = 1e-8;
