@@ -84,29 +84,27 @@ void InstallInterruptHandler() {
   InstallSignalHandlers();
 }
 
-ProgressObserver::ProgressObserver(StepObserver& inner, double t_end, std::string label)
-    : inner_(inner),
-      t_end_(t_end),
+ProgressLine::ProgressLine(double t_end, std::string label)
+    : t_end_(t_end),
       label_(std::move(label)),
       tty_(::isatty(STDERR_FILENO) != 0),
       start_(std::chrono::steady_clock::now()) {}
 
-ProgressObserver::~ProgressObserver() {
+ProgressLine::~ProgressLine() {
   if (printed_) std::fputs("\n", stderr);
 }
 
-void ProgressObserver::OnStep(const DenseStep& step) {
-  inner_.OnStep(step);
+void ProgressLine::operator()(double t) {
   if (!tty_) return;
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   if (elapsed < next_report_) return;
   next_report_ = elapsed + 0.25;
   if (elapsed < 1.0) return;  // short runs stay quiet
-  const double fraction = std::clamp(step.t1() / t_end_, 0.0, 1.0);
+  const double fraction = std::clamp(t / t_end_, 0.0, 1.0);
   const double eta = fraction > 0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
-  fmt::print(stderr, "\r{}: t = {:.6g} / {:.6g} s ({:5.1f}%), {:.0f} s left   ", label_, step.t1(),
-             t_end_, 100.0 * fraction, eta);
+  fmt::print(stderr, "\r{}: t = {:.6g} / {:.6g} s ({:5.1f}%), {:.0f} s left   ", label_, t, t_end_,
+             100.0 * fraction, eta);
   printed_ = true;
 }
 

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <functional>
 #include <map>
 #include <string>
@@ -134,18 +135,18 @@ void InstallSignalHandlers();
 bool Interrupted();
 void InstallInterruptHandler();
 
-// Observer that forwards to another, prints progress to stderr when it is a terminal and
-// stops the run on interruption.
-class ProgressObserver : public StepObserver {
+// The progress line of a run on stderr, when it is a terminal: called with the time each step
+// reached (commands::SimulateSinks::progress); quiet for the first second, then at most every
+// 0.25 s; ends the line when destroyed.
+class ProgressLine {
  public:
-  ProgressObserver(StepObserver& inner, double t_end, std::string label);
-  ~ProgressObserver() override;
-  void OnStart(const std::vector<double>& y0) override { inner_.OnStart(y0); }
-  void OnStep(const DenseStep& step) override;
-  bool Done() const override { return Interrupted() || inner_.Done(); }
+  ProgressLine(double t_end, std::string label);
+  ~ProgressLine();
+  ProgressLine(const ProgressLine&) = delete;
+  ProgressLine& operator=(const ProgressLine&) = delete;
+  void operator()(double t);
 
  private:
-  StepObserver& inner_;
   double t_end_;
   std::string label_;
   bool tty_;

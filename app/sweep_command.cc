@@ -29,25 +29,14 @@ struct SweepArgs {
 // What the sweep did, on stderr (and the --json summary on stdout), as the exit code.
 int ReportSweep(const SweepArgs& args, const commands::SweepRequest& request,
                 const SweepOutcome& o) {
-  for (const auto& [metric, reason] : o.not_applicable)
-    fmt::print(stderr, "sweep: {} left empty where it does not apply: {}\n", metric, reason);
-  for (const PointFailure& f : o.failed)
-    fmt::print(stderr, "sweep: point {} failed: {}\n", f.point, f.message);
-  if (args.json) {
-    std::cout << commands::SweepJson(request, o).dump(2) << '\n';
-  } else {
-    fmt::print(stderr, "sweep: {} of {} points in {} ({} computed, {} reused), {:.2f} s\n",
-               o.computed + o.reused, o.total, request.out, o.computed, o.reused, o.wall_seconds);
-  }
-  if (o.interrupted) {
-    fmt::print(stderr, "sweep: interrupted; run again with --resume to finish\n");
-    return kExitInterrupted;
-  }
-  if (!o.failed.empty()) {
-    fmt::print(stderr, "sweep: {} points failed; run again with --resume to retry them\n",
-               o.failed.size());
-    return kExitFailure;
-  }
+  const std::vector<std::string> lines = commands::SweepMessages(request, o, args.json);
+  // The summary line (or the JSON) comes after the per-metric and per-point lines.
+  const std::size_t before = o.not_applicable.size() + o.failed.size();
+  for (std::size_t i = 0; i < before; ++i) fmt::print(stderr, "{}\n", lines[i]);
+  if (args.json) std::cout << commands::SweepJson(request, o).dump(2) << '\n';
+  for (std::size_t i = before; i < lines.size(); ++i) fmt::print(stderr, "{}\n", lines[i]);
+  if (o.interrupted) return kExitInterrupted;
+  if (!o.failed.empty()) return kExitFailure;
   return kExitOk;
 }
 
@@ -114,11 +103,11 @@ int RunSweepCommand(const SweepArgs& args) {
   }
   commands::SweepRequest request;
   args.options.Apply(request);
-  const SweepSpec spec = commands::MakeSweepSpec(request, /*require_out=*/true);
-
-  InstallInterruptHandler();
+  commands::SweepRunOptions options;
+  options.require_out = true;
+  options.keep_columns = false;
   const bool tty = ::isatty(STDERR_FILENO) != 0;
-  const auto progress = [&](const SweepProgress& p) {
+  options.progress = [&](const SweepProgress& p) {
     const double pct = 100.0 * static_cast<double>(p.done) / static_cast<double>(p.total);
     if (tty) {
       const int width = 30;
@@ -131,10 +120,11 @@ int RunSweepCommand(const SweepArgs& args) {
                  p.total, pct, p.elapsed_seconds, p.eta_seconds);
     }
   };
-  const SweepOutcome o =
-      RunSweep(spec, request.out, request.resume, progress, [] { return Interrupted(); });
+  InstallInterruptHandler();
+  const commands::SweepRun run =
+      commands::RunSweepRequest(request, options, [] { return Interrupted(); });
   if (tty) fmt::print(stderr, "\n");
-  return ReportSweep(args, request, o);
+  return ReportSweep(args, request, run.outcome);
 }
 
 }  // namespace

@@ -331,8 +331,10 @@ auto ReleasedWatched(F&& f) {
 py::dict Simulate(const py::kwargs& kwargs) {
   const commands::SimulateRequest request =
       BuildRequest("simulate", commands::SimulateOptions(), kwargs);
-  commands::SampledRun run =
-      Released([&](const Stop& stop) { return commands::SimulateSampled(request.spec, stop); });
+  // The pipeline of `platoon simulate`, the samples kept in memory.
+  commands::SampledRun run = Released([&](const Stop& stop) {
+    return commands::RunSimulation(request.spec, commands::SimulateSinks{}, stop);
+  });
   commands::SampledTrajectories& s = run.samples;
   const auto rows = static_cast<py::ssize_t>(s.t.size());
   py::dict out = ToDict(commands::SimulateJson(request.spec, run.result, rows));
@@ -420,8 +422,10 @@ py::dict Optimize(const py::kwargs& kwargs) {
 
 py::dict Sweep(const py::kwargs& kwargs) {
   const commands::SweepRequest request = BuildRequest("sweep", commands::SweepOptions(), kwargs);
-  commands::SweepRun run =
-      ReleasedWatched([&](const Stop& stop) { return commands::RunSweepRequest(request, stop); });
+  commands::SweepRun run = ReleasedWatched([&](const Stop& stop) {
+    // The pipeline of `platoon sweep`, the table kept in memory as well.
+    return commands::RunSweepRequest(request, commands::SweepRunOptions{}, stop);
+  });
   py::dict out = ToDict(commands::SweepJson(request, run.outcome, &run.columns));
   for (commands::SweepColumnData& column : run.columns) {
     const auto rows = static_cast<py::ssize_t>(column.numbers.size() + column.texts.size());

@@ -1,9 +1,12 @@
 #include "platoon/commands/simulate.h"
 
+#include <fmt/format.h>
+
 #include <optional>
 
 #include "platoon/commands/model_json.h"
 #include "platoon/common/output_file.h"
+#include "platoon/common/validation.h"
 #include "platoon/io/scenario_file.h"
 #include "platoon/io/simulation_json.h"
 #include "platoon/io/trajectory_csv.h"
@@ -27,6 +30,23 @@ class StoppableObserver : public StepObserver {
   StepObserver& inner_;
   const Stop& stop_;
   mutable bool stopped_ = false;
+};
+
+// Forwards to `inner` and reports each step's end time to `progress`.
+class ProgressForward : public StepObserver {
+ public:
+  ProgressForward(StepObserver& inner, const std::function<void(double)>& progress)
+      : inner_(inner), progress_(progress) {}
+  void OnStart(const std::vector<double>& y0) override { inner_.OnStart(y0); }
+  void OnStep(const DenseStep& step) override {
+    inner_.OnStep(step);
+    progress_(step.t1());
+  }
+  bool Done() const override { return inner_.Done(); }
+
+ private:
+  StepObserver& inner_;
+  const std::function<void(double)>& progress_;
 };
 
 }  // namespace
@@ -72,51 +92,76 @@ nlohmann::json SimulateJson(const SimulationSpec& spec, const SimulationResult& 
   return j;
 }
 
-SampledRun SimulateSampled(const SimulationSpec& spec, const Stop& stop) {
+SampledRun RunSimulation(const SimulationSpec& spec, const SimulateSinks& sinks, const Stop& stop) {
   spec.Validate();
   const PlatoonParams model = spec.ResolvedModel();
   SampledRun run;
   SampledTrajectories& s = run.samples;
   const SampleGrid times = SampleTimes(spec.t_end, spec.dt);
-  s.vehicles = spec.SelectedVehicles();
-  s.quantities = spec.quantities;
-  const std::size_t columns = s.vehicles.size();
-  s.t.reserve(times.size());
-  s.values.resize(s.quantities.size());
-  for (std::vector<double>& v : s.values) v.resize(times.size() * columns);
+  const std::vector<std::int64_t> vehicles = spec.SelectedVehicles();
+  const std::size_t columns = vehicles.size();
+  if (sinks.keep_samples) {
+    s.vehicles = vehicles;
+    s.quantities = spec.quantities;
+    s.t.reserve(times.size());
+    s.values.resize(s.quantities.size());
+    for (std::vector<double>& v : s.values) v.resize(times.size() * columns);
+  }
 
   std::optional<OutputFile> file;
+  if (!spec.out.empty()) file.emplace(spec.out);
+  std::ostream* csv = file ? &file->stream() : sinks.csv;
   std::optional<CsvTrajectoryWriter> writer;
-  if (!spec.out.empty()) {
-    file.emplace(spec.out);
-    writer.emplace(file->stream(), s.vehicles, s.quantities);
+  if (csv) {
+    writer.emplace(*csv, vehicles, spec.quantities);
     writer->WriteHeader();
   }
   Sampler sampler(model, spec.scenario, times, [&](const StateView& state) {
-    const std::size_t row = s.t.size();
-    s.t.push_back(state.t());
-    for (std::size_t q = 0; q < s.quantities.size(); ++q) {
-      double* out = s.values[q].data() + row * columns;
-      switch (s.quantities[q]) {
-        case Quantity::kSpacingError:
-          for (std::size_t c = 0; c < columns; ++c) out[c] = state.e(s.vehicles[c]);
-          break;
-        case Quantity::kPosition:
-          for (std::size_t c = 0; c < columns; ++c) out[c] = state.x(s.vehicles[c]);
-          break;
-        case Quantity::kVelocity:
-          for (std::size_t c = 0; c < columns; ++c) out[c] = state.v(s.vehicles[c]);
-          break;
+    if (sinks.keep_samples) {
+      const std::size_t row = s.t.size();
+      s.t.push_back(state.t());
+      for (std::size_t q = 0; q < s.quantities.size(); ++q) {
+        double* out = s.values[q].data() + row * columns;
+        switch (s.quantities[q]) {
+          case Quantity::kSpacingError:
+            for (std::size_t c = 0; c < columns; ++c) out[c] = state.e(s.vehicles[c]);
+            break;
+          case Quantity::kPosition:
+            for (std::size_t c = 0; c < columns; ++c) out[c] = state.x(s.vehicles[c]);
+            break;
+          case Quantity::kVelocity:
+            for (std::size_t c = 0; c < columns; ++c) out[c] = state.v(s.vehicles[c]);
+            break;
+        }
       }
     }
     if (writer) writer->WriteRow(state);
   });
-  StoppableObserver observer(sampler, stop);
+  std::optional<ProgressForward> progress;
+  if (sinks.progress) progress.emplace(sampler, sinks.progress);
+  StoppableObserver observer(progress ? static_cast<StepObserver&>(*progress) : sampler, stop);
   run.result = Simulate(model, spec.scenario, spec.t_end, spec.solver, observer);
-  run.stopped = observer.stopped();
-  for (std::vector<double>& v : s.values) v.resize(s.t.size() * columns);
+  // A stop that came after the last poll still keeps the file from being committed.
+  run.stopped = observer.stopped() || (stop && stop());
+  if (sinks.keep_samples) {
+    for (std::vector<double>& v : s.values) v.resize(s.t.size() * columns);
+  }
+  run.rows = writer ? writer->rows() : 0;
   if (file && !run.stopped) file->Commit();
   return run;
+}
+
+SampledRun SimulateSampled(const SimulationSpec& spec, const Stop& stop) {
+  return RunSimulation(spec, {}, stop);
+}
+
+std::string SimulateSummary(const SimulationSpec& spec, const SampledRun& run) {
+  const SimulationResult& result = run.result;
+  return fmt::format(
+      "simulate: {} at t = {} s; {}, {} steps ({} rejected), {:.3f} s{}", StatusName(result.status),
+      FormatNumber(result.t_final), IntegratorName(result.stats.integrator), result.stats.steps,
+      result.stats.rejected_steps, result.stats.wall_seconds,
+      spec.out.empty() ? "" : fmt::format("; wrote {} rows to {}", run.rows, spec.out));
 }
 
 }  // namespace platoon::commands

@@ -162,27 +162,36 @@ SweepSpec MakeSweepSpec(const SweepRequest& request, bool require_out) {
   return spec;
 }
 
-SweepRun RunSweepRequest(const SweepRequest& request, const Stop& stop) {
+SweepRun RunSweepRequest(const SweepRequest& request, const SweepRunOptions& options,
+                         const Stop& stop) {
   SweepRun run;
-  run.spec = MakeSweepSpec(request);
+  run.spec = MakeSweepSpec(request, options.require_out);
   if (request.resume && request.out.empty()) {
     ThrowInvalid("resume", "true", "needs out, the CSV file to resume");
   }
   ThreadPoolEvaluator evaluator(run.spec.threads);
   MemorySink memory;
   if (request.out.empty()) {
-    run.outcome = RunSweep(run.spec, evaluator, memory, {}, stop);
+    run.outcome = RunSweep(run.spec, evaluator, memory, options.progress, stop);
     run.columns = MemoryColumns(memory);
     return run;
   }
   CsvJournalSink file(request.out, request.resume);
+  if (!options.keep_columns) {
+    run.outcome = RunSweep(run.spec, evaluator, file, options.progress, stop);
+    return run;
+  }
   TeeSink both(file, memory);
-  run.outcome = RunSweep(run.spec, evaluator, both, {}, stop);
+  run.outcome = RunSweep(run.spec, evaluator, both, options.progress, stop);
   // A complete file holds the rows a resume reused too, in grid order; otherwise the rows of
   // this run are what there is.
   run.columns = run.outcome.complete() ? ReadColumns(request.out, run.spec.axes.size())
                                        : MemoryColumns(memory);
   return run;
+}
+
+SweepRun RunSweepRequest(const SweepRequest& request, const Stop& stop) {
+  return RunSweepRequest(request, SweepRunOptions{}, stop);
 }
 
 nlohmann::json SweepStatistics(const SweepRequest& request, const SweepOutcome& o,
@@ -232,6 +241,28 @@ nlohmann::json SweepJson(const SweepRequest& request, const SweepOutcome& o,
           {"failed", failed},
           {"statistics", SweepStatistics(request, o, columns)},
           {"parameters", ModelJson(request.spec.model, request.spec.variation)}};
+}
+
+std::vector<std::string> SweepMessages(const SweepRequest& request, const SweepOutcome& o,
+                                       bool json) {
+  std::vector<std::string> lines;
+  for (const auto& [metric, reason] : o.not_applicable)
+    lines.push_back(
+        fmt::format("sweep: {} left empty where it does not apply: {}", metric, reason));
+  for (const PointFailure& f : o.failed)
+    lines.push_back(fmt::format("sweep: point {} failed: {}", f.point, f.message));
+  if (!json) {
+    lines.push_back(fmt::format("sweep: {} of {} points in {} ({} computed, {} reused), {:.2f} s",
+                                o.computed + o.reused, o.total, request.out, o.computed, o.reused,
+                                o.wall_seconds));
+  }
+  if (o.interrupted) {
+    lines.push_back("sweep: interrupted; run again with --resume to finish");
+  } else if (!o.failed.empty()) {
+    lines.push_back(fmt::format("sweep: {} points failed; run again with --resume to retry them",
+                                o.failed.size()));
+  }
+  return lines;
 }
 
 }  // namespace platoon::commands

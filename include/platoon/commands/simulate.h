@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <functional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -43,13 +45,35 @@ struct SampledTrajectories {
 
 struct SampledRun {
   SimulationResult result;
-  SampledTrajectories samples;
-  bool stopped = false;  // `stop` ended the run early
+  SampledTrajectories samples;  // empty unless SimulateSinks::keep_samples
+  std::int64_t rows = 0;        // CSV rows written (to spec.out or SimulateSinks::csv)
+  bool stopped = false;         // `stop` ended the run early
 };
 
-// Validates `spec` and simulates it, sampling into memory; when spec.out is set the CSV of
-// `platoon simulate` is written there as well (committed unless stopped). A diverged run or
-// one at the step limit is a result: its samples end where it stopped.
+// What a run writes and keeps besides spec.out, and who watches it.
+struct SimulateSinks {
+  // The CSV when spec.out is empty (`platoon simulate` without --out: stdout); with spec.out
+  // set the CSV goes to that file only.
+  std::ostream* csv = nullptr;
+  // The samples in memory (SampledRun::samples); false: only the CSV is written.
+  bool keep_samples = true;
+  // Called after every accepted step with the time it reached (the command line's progress
+  // line); may be empty.
+  std::function<void(double t)> progress;
+};
+
+// The one pipeline of `simulate` (the command line and the Python module): validates `spec`,
+// simulates it and samples it on SampleTimes(t_end, dt) into memory and/or the CSV of
+// `platoon simulate` (spec.out, committed unless stopped; else sinks.csv). `stop` is polled
+// after every step. A diverged run or one at the step limit is a result: its samples end where
+// it stopped.
+SampledRun RunSimulation(const SimulationSpec& spec, const SimulateSinks& sinks,
+                         const Stop& stop = {});
+// RunSimulation(spec, {}, stop): the samples in memory, the CSV where spec.out is set.
 SampledRun SimulateSampled(const SimulationSpec& spec, const Stop& stop = {});
+
+// The text summary of `platoon simulate` (on stderr, without the newline): status, final time,
+// integrator, steps, wall time and, with spec.out, the rows written there.
+std::string SimulateSummary(const SimulationSpec& spec, const SampledRun& run);
 
 }  // namespace platoon::commands

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -48,10 +49,21 @@ struct SweepRun {
   std::vector<SweepColumnData> columns;  // the axes, then the metrics
 };
 
-// Runs the sweep on spec.threads threads into request.out (resumable, as `platoon sweep`) and
-// into memory; the table comes back by column (a point not computed, because it failed or the
-// run was stopped, or reused by an incomplete resume, has empty cells). `stop` is polled
-// before every point.
+// How RunSweepRequest runs: what the command line and the Python module ask differently.
+struct SweepRunOptions {
+  bool require_out = false;  // an empty request.out is an error (the command line's sweep)
+  bool keep_columns = true;  // the table in memory (SweepRun::columns); false: the file only
+  std::function<void(const SweepProgress&)> progress;  // after each finished point; may be empty
+};
+
+// The one pipeline of `sweep` (the command line and the Python module): the request as a
+// sweep (MakeSweepSpec), run on spec.threads threads into request.out (resumable, as
+// `platoon sweep`) and, with options.keep_columns, into memory; the table comes back by column
+// (a point not computed, because it failed or the run was stopped, or reused by an incomplete
+// resume, has empty cells). `stop` is polled before every point.
+SweepRun RunSweepRequest(const SweepRequest& request, const SweepRunOptions& options,
+                         const Stop& stop = {});
+// RunSweepRequest(request, {}, stop).
 SweepRun RunSweepRequest(const SweepRequest& request, const Stop& stop = {});
 
 // The distribution of every numeric metric over the points that have it (Summarize:
@@ -68,5 +80,11 @@ nlohmann::json SweepStatistics(const SweepRequest& request, const SweepOutcome& 
 // spread and seed: ModelJson; each point then resolves its vehicles, SweepPlan).
 nlohmann::json SweepJson(const SweepRequest& request, const SweepOutcome& outcome,
                          const std::vector<SweepColumnData>* columns = nullptr);
+
+// What the command line says about a finished sweep on stderr, one line each (no newline): the
+// metrics left empty, the failed points, the summary (unless `json`: the JSON is printed
+// instead) and, after an interruption or failures, how to finish the sweep.
+std::vector<std::string> SweepMessages(const SweepRequest& request, const SweepOutcome& outcome,
+                                       bool json);
 
 }  // namespace platoon::commands
