@@ -13,8 +13,9 @@ namespace platoon::commands {
 nlohmann::json ModelJson(const PlatoonParams& used, const VehicleVariation& variation,
                          const std::string& vehicles_csv) {
   nlohmann::json j = ToJson(used);
-  j["vehicle_params"] =
-      variation.table.empty() ? nlohmann::json(nullptr) : nlohmann::json(variation.table.source);
+  j["vehicle_params"] = variation.table.source.empty()
+                            ? nlohmann::json(nullptr)  // no file (set_vehicle rows only)
+                            : nlohmann::json(variation.table.source);
   if (variation.spread.empty()) {
     j["spread"] = nullptr;
   } else {

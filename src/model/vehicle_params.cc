@@ -1,6 +1,7 @@
 #include "platoon/model/vehicle_params.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <charconv>
@@ -246,6 +247,17 @@ PlatoonParams ResolveVehicles(PlatoonParams params, const VehicleVariation& vari
   const VehicleTable& table = variation.table;
   const auto n = static_cast<std::size_t>(std::max<std::int64_t>(params.n, 0));
   for (const VehicleTable::Row& row : table.rows) {
+    if (row.vehicle > params.n && row.line == 0) {
+      // A set_vehicle item (simulation_spec.cc), written back from its row.
+      std::vector<std::string> cells;
+      for (std::size_t c = 0; c < table.columns.size(); ++c) {
+        if (std::isnan(row.values[c])) continue;
+        cells.push_back(
+            fmt::format("{}={}", VehicleParamName(table.columns[c]), FormatNumber(row.values[c])));
+      }
+      ThrowInvalid("set_vehicle", fmt::format("\"{}:{}\"", row.vehicle, fmt::join(cells, ",")),
+                   fmt::format("the vehicle must be a follower 1..N = 1..{}", params.n));
+    }
     if (row.vehicle > params.n) {
       ThrowInvalid(fmt::format("vehicle_params ({}, line {})", table.source, row.line),
                    fmt::format("{}", row.vehicle),

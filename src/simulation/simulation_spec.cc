@@ -79,6 +79,139 @@ VehicleSpread ParseSpread(std::string_view text) {
   return spread;
 }
 
+// set_vehicle items, "I:name=value[,name=value...]": each is one row of the variation's table,
+// after the rows of the --vehicle-params file (the vehicle_params field keeps them there), so
+// that its cells win over the file's and a later item's over an earlier one's
+// (ResolveVehicles lays the rows over the nominal values in order). Their rows have line 0
+// (kSetVehicleLine); a file's rows have line >= 2.
+constexpr std::int64_t kSetVehicleLine = 0;
+constexpr std::string_view kSetVehicleSyntax = "must be I:name=value[,name=value...]";
+
+// The items of a set_vehicle text: ';' separates items, and so does ',' before "I:" (a TOML
+// array arrives as a comma list), so "3:gx=8,tau=0.2;7:rho_v=0.3" and "3:gx=8,tau=0.2,7:rho_v=0.3"
+// are the same two items. "" and "none" are no item.
+std::vector<std::string> SplitSetVehicle(std::string_view text) {
+  std::vector<std::string> items;
+  const std::string trimmed = Trim(text);
+  if (trimmed.empty() || trimmed == "none") return items;
+  for (const std::string& group : SplitList(trimmed, ';')) {
+    bool first = true;
+    for (const std::string& piece : SplitList(group, ',')) {
+      const auto colon = piece.find(':');
+      const auto eq = piece.find('=');
+      const bool starts = colon != std::string::npos && (eq == std::string::npos || colon < eq);
+      if (first || starts) {
+        items.push_back(piece);
+      } else {
+        items.back() += "," + piece;
+      }
+      first = false;
+    }
+  }
+  return items;
+}
+
+// One set_vehicle item as a table row (its cells in the table's columns, which it extends).
+void AddSetVehicle(VehicleTable& table, const std::string& item) {
+  const auto bad = [&](std::string_view rule) { ThrowInvalid("set_vehicle", Quoted(item), rule); };
+  const auto colon = item.find(':');
+  if (colon == std::string::npos) bad(kSetVehicleSyntax);
+  const std::string vehicle_text = Trim(std::string_view(item).substr(0, colon));
+  std::int64_t vehicle = 0;
+  const auto [end, ec] =
+      std::from_chars(vehicle_text.data(), vehicle_text.data() + vehicle_text.size(), vehicle);
+  if (vehicle_text.empty() || ec != std::errc() ||
+      end != vehicle_text.data() + vehicle_text.size() || vehicle < 1) {
+    bad("the vehicle I must be an integer >= 1");
+  }
+  const std::string cells = Trim(std::string_view(item).substr(colon + 1));
+  if (cells.empty()) bad(kSetVehicleSyntax);
+  VehicleTable::Row row;
+  row.vehicle = vehicle;
+  row.line = kSetVehicleLine;
+  row.values.assign(table.columns.size(), std::numeric_limits<double>::quiet_NaN());
+  std::vector<VehicleParam> seen;
+  for (const std::string& cell : SplitList(cells, ',')) {
+    const auto eq = cell.find('=');
+    if (eq == std::string::npos) bad(kSetVehicleSyntax);
+    const std::string name = Trim(std::string_view(cell).substr(0, eq));
+    VehicleParam p{};
+    if (!FindVehicleParam(name, p)) {
+      bad(
+          fmt::format("unknown parameter \"{}\": the names are friction, gx, gv, rho_x, rho_v, "
+                      "tau",
+                      name));
+    }
+    if (std::find(seen.begin(), seen.end(), p) != seen.end()) {
+      bad(fmt::format("names {} twice", VehicleParamName(p)));
+    }
+    seen.push_back(p);
+    const std::string value_text = Trim(std::string_view(cell).substr(eq + 1));
+    double value = 0.0;
+    const auto [vend, vec] =
+        std::from_chars(value_text.data(), value_text.data() + value_text.size(), value);
+    if (value_text.empty() || vec != std::errc() || vend != value_text.data() + value_text.size() ||
+        !std::isfinite(value)) {
+      bad(fmt::format("the value of {} must be a finite number", VehicleParamName(p)));
+    }
+    if ((p == VehicleParam::kRhoX || p == VehicleParam::kRhoV) && (value < 0.0 || value > 1.0)) {
+      bad(fmt::format("{} must be in [0, 1]", VehicleParamName(p)));
+    }
+    if (p == VehicleParam::kTau && !(value > 0.0)) bad("tau must be > 0");
+    const auto column = std::find(table.columns.begin(), table.columns.end(), p);
+    std::size_t c = static_cast<std::size_t>(column - table.columns.begin());
+    if (column == table.columns.end()) {
+      table.columns.push_back(p);
+      for (VehicleTable::Row& other : table.rows) {
+        other.values.push_back(std::numeric_limits<double>::quiet_NaN());
+      }
+      row.values.push_back(std::numeric_limits<double>::quiet_NaN());
+      c = table.columns.size() - 1;
+    }
+    row.values[c] = value;
+  }
+  table.rows.push_back(std::move(row));
+}
+
+// The set_vehicle rows of `table` as items (the cells given, in the table's column order).
+std::vector<std::string> SetVehicleItems(const VehicleTable& table) {
+  std::vector<std::string> items;
+  for (const VehicleTable::Row& row : table.rows) {
+    if (row.line != kSetVehicleLine) continue;
+    std::vector<std::string> cells;
+    for (std::size_t c = 0; c < table.columns.size(); ++c) {
+      if (std::isnan(row.values[c])) continue;
+      cells.push_back(
+          fmt::format("{}={}", VehicleParamName(table.columns[c]), FormatNumber(row.values[c])));
+    }
+    items.push_back(fmt::format("{}:{}", row.vehicle, fmt::join(cells, ",")));
+  }
+  return items;
+}
+
+// `table` without its set_vehicle rows; without a file, also without the columns only they used.
+VehicleTable WithoutSetVehicle(const VehicleTable& table) {
+  VehicleTable out;
+  out.source = table.source;
+  std::vector<bool> used(table.columns.size(), !table.source.empty());
+  for (const VehicleTable::Row& row : table.rows) {
+    if (row.line == kSetVehicleLine) continue;
+    for (std::size_t c = 0; c < used.size(); ++c) used[c] = used[c] || !std::isnan(row.values[c]);
+  }
+  for (std::size_t c = 0; c < used.size(); ++c) {
+    if (used[c]) out.columns.push_back(table.columns[c]);
+  }
+  for (const VehicleTable::Row& row : table.rows) {
+    if (row.line == kSetVehicleLine) continue;
+    VehicleTable::Row kept{row.vehicle, {}, row.line};
+    for (std::size_t c = 0; c < used.size(); ++c) {
+      if (used[c]) kept.values.push_back(row.values[c]);
+    }
+    out.rows.push_back(std::move(kept));
+  }
+  return out;
+}
+
 std::string FormatSpread(const VehicleSpread& spread) {
   std::vector<std::string> items;
   for (VehicleParam p : kVehicleParams) {
@@ -205,12 +338,34 @@ const std::vector<Field>& Fields() {
                    // ReadVehicleTable (io/vehicle_table_file.h) from its parts below io: the
                    // file's plain read (common) and the CSV parse (model).
                    const std::string path = Trim(text);
+                   const std::vector<std::string> items = SetVehicleItems(s.variation.table);
                    s.variation.table =
                        path.empty()
                            ? VehicleTable{}
                            : ParseVehicleTable(path, ReadRegularFile("vehicle_params", path));
+                   // The set_vehicle items stay after the file's rows, whatever the order.
+                   for (const std::string& item : items) AddSetVehicle(s.variation.table, item);
                  },
                  [](const SimulationSpec& s) { return s.variation.table.source; }});
+    f.push_back({{"set_vehicle", G::kModel,
+                  "per-vehicle values of one follower, I:name=value[,name=value...] with name "
+                  "one of friction, gx, gv, rho_x, rho_v, tau (e.g. 3:gx=8,tau=0.2); repeat the "
+                  "option (or separate with ';') for several; laid over --vehicle-params, later "
+                  "items win; the spread is drawn around the result",
+                  true},
+                 [](SimulationSpec& s, std::string_view text) {
+                   VehicleTable table = WithoutSetVehicle(s.variation.table);
+                   for (const std::string& item : SplitSetVehicle(text)) AddSetVehicle(table, item);
+                   s.variation.table = std::move(table);
+                 },
+                 [](const SimulationSpec& s) {
+                   return fmt::format("{}", fmt::join(SetVehicleItems(s.variation.table), ";"));
+                 },
+                 [](SimulationSpec& s, std::string_view text) {
+                   for (const std::string& item : SplitSetVehicle(text)) {
+                     AddSetVehicle(s.variation.table, item);
+                   }
+                 }});
     f.push_back(
         {{"spread", G::kModel,
           "relative uniform spread per follower, e.g. gx=0.1,gv=0.1: each listed "

@@ -189,5 +189,25 @@ TEST(VehiclesCliTest, MonteCarloSweepReportsTheDistributionOfEveryMetric) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("none.csv")));
 }
 
+TEST(VehiclesCliTest, SetVehicleOverridesFollowersOverTheFile) {
+  TempDir dir;
+  std::ofstream(dir.file("cars.csv")) << "vehicle,gx\n2,7\n";
+  const auto run = RunCli({"simulate", "--n", "4", "--set-vehicle", "2:gx=8,rho_v=0.3",
+                           "--set-vehicle", "4:tau=0.2", "--vehicle-params", dir.file("cars.csv"),
+                           "--t-end", "10", "--json", "--out", dir.file("s.csv")});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto p = nlohmann::json::parse(run.out)["parameters"];
+  EXPECT_EQ(p["vehicle_params"], dir.file("cars.csv"));
+  EXPECT_EQ(p["per_vehicle"]["gx"], nlohmann::json({6.2, 8.0, 6.2, 6.2}));
+  EXPECT_EQ(p["per_vehicle"]["rho_v"], nlohmann::json({0.4, 0.3, 0.4, 0.4}));
+  EXPECT_EQ(p["per_vehicle"]["tau"][3], 0.2);
+  const auto bad =
+      RunCli({"simulate", "--n", "4", "--set-vehicle", "5:gx=8", "--out", dir.file("bad.csv")});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("set_vehicle = \"5:gx=8\" is invalid: the vehicle must be a "
+                                 "follower 1..N = 1..4"));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("bad.csv")));
+}
+
 }  // namespace
 }  // namespace platoon

@@ -3,6 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <vector>
+
 #include "test_util.h"
 
 namespace platoon {
@@ -115,6 +118,90 @@ TEST(SimulationSpecTest, FieldsRoundTripThroughText) {
     SetField(copy, f.name, text);
     EXPECT_EQ(GetField(copy, f.name), text) << f.name;
   }
+}
+
+TEST(SimulationSpecTest, SetVehicleOverridesOneFollowerAndLaterItemsWin) {
+  SimulationSpec spec;
+  SetField(spec, "n", "5");
+  AddField(spec, "set_vehicle", "3:gx=8,tau=0.2");
+  AddField(spec, "set_vehicle", "3:gx=9;5:rho_v=0.3");
+  spec.Validate();
+  const PlatoonParams p = spec.ResolvedModel();
+  EXPECT_EQ(p.per_vehicle.gx, (std::vector<double>{6.2, 6.2, 9.0, 6.2, 6.2}));
+  ASSERT_EQ(p.per_vehicle.tau.size(), 5u);
+  EXPECT_EQ(p.per_vehicle.tau[2], 0.2);
+  EXPECT_EQ(p.per_vehicle.tau[0], spec.model.tau);
+  EXPECT_EQ(p.per_vehicle.rho_v, (std::vector<double>{0.4, 0.4, 0.4, 0.4, 0.3}));
+  EXPECT_TRUE(p.per_vehicle.friction.empty());
+  EXPECT_EQ(GetField(spec, "set_vehicle"), "3:gx=8,tau=0.2;3:gx=9;5:rho_v=0.3");
+  // A TOML array arrives as a comma list: the same items.
+  SimulationSpec toml;
+  SetField(toml, "n", "5");
+  SetField(toml, "set_vehicle", "3:gx=8,tau=0.2,3:gx=9,5:rho_v=0.3");
+  EXPECT_EQ(GetField(toml, "set_vehicle"), GetField(spec, "set_vehicle"));
+  // Set replaces the items; "" clears them.
+  SetField(toml, "set_vehicle", "");
+  EXPECT_TRUE(toml.variation.table.empty());
+}
+
+TEST(SimulationSpecTest, SetVehicleComesAfterTheVehicleParamsFileInAnyOrder) {
+  testing::TempDir dir;
+  std::ofstream(dir.file("cars.csv")) << "vehicle,gx,gv\n2,7,11\n3,7.5,\n";
+  for (const bool file_first : {true, false}) {
+    SimulationSpec spec;
+    SetField(spec, "n", "4");
+    if (file_first) SetField(spec, "vehicle_params", dir.file("cars.csv"));
+    AddField(spec, "set_vehicle", "2:gx=8");
+    if (!file_first) SetField(spec, "vehicle_params", dir.file("cars.csv"));
+    const PlatoonParams p = spec.ResolvedModel();
+    EXPECT_EQ(p.per_vehicle.gx, (std::vector<double>{6.2, 8.0, 7.5, 6.2})) << file_first;
+    EXPECT_EQ(p.per_vehicle.gv, (std::vector<double>{10.0, 11.0, 10.0, 10.0})) << file_first;
+    EXPECT_EQ(GetField(spec, "vehicle_params"), dir.file("cars.csv"));
+    EXPECT_EQ(GetField(spec, "set_vehicle"), "2:gx=8");
+  }
+}
+
+TEST(SimulationSpecTest, SetVehicleIsDrawnAroundBySpread) {
+  SimulationSpec spec;
+  SetField(spec, "n", "3");
+  AddField(spec, "set_vehicle", "2:gx=100");
+  SetField(spec, "spread", "gx=0.1");
+  const PlatoonParams p = spec.ResolvedModel();
+  ASSERT_EQ(p.per_vehicle.gx.size(), 3u);
+  EXPECT_GE(p.per_vehicle.gx[1], 90.0);
+  EXPECT_LE(p.per_vehicle.gx[1], 110.0);
+  EXPECT_LE(p.per_vehicle.gx[0], 6.2 * 1.1);
+}
+
+TEST(SimulationSpecTest, SetVehicleRejectsBadItemsNamingTheItem) {
+  const auto error = [](const std::string& item) {
+    return ErrorOf([&] {
+      SimulationSpec spec;
+      SetField(spec, "n", "5");
+      AddField(spec, "set_vehicle", item);
+      spec.Validate();
+    });
+  };
+  EXPECT_EQ(error("gx=8"),
+            "set_vehicle = \"gx=8\" is invalid: must be I:name=value[,name=value...]");
+  EXPECT_EQ(error("3:"), "set_vehicle = \"3:\" is invalid: must be I:name=value[,name=value...]");
+  EXPECT_EQ(error("0:gx=8"),
+            "set_vehicle = \"0:gx=8\" is invalid: the vehicle I must be an integer >= 1");
+  EXPECT_EQ(error("x:gx=8"),
+            "set_vehicle = \"x:gx=8\" is invalid: the vehicle I must be an integer >= 1");
+  EXPECT_EQ(error("3:mass=8"),
+            "set_vehicle = \"3:mass=8\" is invalid: unknown parameter \"mass\": the names are "
+            "friction, gx, gv, rho_x, rho_v, tau");
+  EXPECT_EQ(error("3:gx=fast"),
+            "set_vehicle = \"3:gx=fast\" is invalid: the value of gx must be a finite number");
+  EXPECT_EQ(error("3:gx=inf"),
+            "set_vehicle = \"3:gx=inf\" is invalid: the value of gx must be a finite number");
+  EXPECT_EQ(error("3:rho_v=1.5"),
+            "set_vehicle = \"3:rho_v=1.5\" is invalid: rho_v must be in [0, 1]");
+  EXPECT_EQ(error("3:tau=0"), "set_vehicle = \"3:tau=0\" is invalid: tau must be > 0");
+  EXPECT_EQ(error("3:gx=1,gx=2"), "set_vehicle = \"3:gx=1,gx=2\" is invalid: names gx twice");
+  EXPECT_EQ(error("6:gx=8"),
+            "set_vehicle = \"6:gx=8\" is invalid: the vehicle must be a follower 1..N = 1..5");
 }
 
 }  // namespace
