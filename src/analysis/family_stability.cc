@@ -32,7 +32,7 @@ std::vector<Complex> PolynomialRoots(const std::vector<double>& c) {
   return {ev.data(), ev.data() + ev.size()};
 }
 
-FamilyStability FromPoles(const std::vector<Complex>& poles, FamilyStabilityMethod method) {
+FamilyStability FromPoles(const std::vector<Complex>& poles, StabilityBasis method) {
   FamilyStability out;
   out.method = method;
   double worst = -HUGE_VAL;
@@ -55,7 +55,7 @@ constexpr std::int64_t kDenseCap = 1200;  // blocks * N
 
 FamilyStability Undecided(std::string reason, std::int64_t evaluations) {
   FamilyStability out;
-  out.method = FamilyStabilityMethod::kUndecided;
+  out.method = StabilityBasis::kUndecided;
   out.reason = std::move(reason);
   out.evaluations = evaluations;
   return out;
@@ -103,7 +103,7 @@ struct Tracker {
 };
 
 // One count of the argument principle on det P(j w) with base steps R / (per_pole deg) below
-// 2 R (FamilyStabilityMethod::kArgument): the unstable count, or Undecided with the reason.
+// 2 R (StabilityBasis::kArgument): the unstable count, or Undecided with the reason.
 // Wherever the sampled ln |det P| has a local minimum (a pole near the axis, whose phase turns
 // by pi within its damping) the two steps around it are followed again with 1/256 of the step.
 FamilyStability CountOnce(const FamilyTransfer& tf, double per_pole, std::int64_t& evaluations) {
@@ -114,7 +114,7 @@ FamilyStability CountOnce(const FamilyTransfer& tf, double per_pole, std::int64_
   const std::optional<FamilyTransfer::Determinant> start = track.At(0.0);
   if (!start) {
     FamilyStability out;
-    out.method = FamilyStabilityMethod::kArgument;
+    out.method = StabilityBasis::kArgument;
     out.stable = false;
     out.reason = "a pole at s = 0 (det P(0) = 0): not asymptotically stable";
     return out;
@@ -175,7 +175,7 @@ FamilyStability CountOnce(const FamilyTransfer& tf, double per_pole, std::int64_
                      0);
   }
   FamilyStability out;
-  out.method = FamilyStabilityMethod::kArgument;
+  out.method = StabilityBasis::kArgument;
   out.unstable_poles = static_cast<std::int64_t>(unstable);
   out.stable = out.unstable_poles == 0;
   if (!*out.stable) {
@@ -191,8 +191,8 @@ FamilyStability ArgumentPrincipleStability(const FamilyTransfer& tf) {
   FamilyStability previous = CountOnce(tf, 16.0, evaluations);
   for (double per_pole = 32.0; per_pole <= 512.0; per_pole *= 2.0) {
     FamilyStability next = CountOnce(tf, per_pole, evaluations);
-    if (next.method == FamilyStabilityMethod::kArgument &&
-        previous.method == FamilyStabilityMethod::kArgument &&
+    if (next.method == StabilityBasis::kArgument &&
+        previous.method == StabilityBasis::kArgument &&
         next.unstable_poles == previous.unstable_poles && next.stable == previous.stable) {
       next.evaluations = evaluations;
       return next;
@@ -205,20 +205,6 @@ FamilyStability ArgumentPrincipleStability(const FamilyTransfer& tf) {
 }
 
 }  // namespace
-
-std::string_view FamilyStabilityMethodName(FamilyStabilityMethod method) {
-  switch (method) {
-    case FamilyStabilityMethod::kVehicleBlocks:
-      return "vehicle blocks";
-    case FamilyStabilityMethod::kArgument:
-      return "argument principle";
-    case FamilyStabilityMethod::kDense:
-      return "dense spectrum";
-    case FamilyStabilityMethod::kUndecided:
-      return "undecided";
-  }
-  return "undecided";
-}
 
 FamilyStability DenseFamilyStability(const PlatoonParams& params) {
   const std::int64_t n = params.n;
@@ -239,7 +225,7 @@ FamilyStability DenseFamilyStability(const PlatoonParams& params) {
     for (std::size_t c = 0; c < keep.size(); ++c) f(r, c) = sys(keep[r], keep[c]);
   }
   const Eigen::VectorXcd ev = f.eigenvalues();
-  return FromPoles({ev.data(), ev.data() + ev.size()}, FamilyStabilityMethod::kDense);
+  return FromPoles({ev.data(), ev.data() + ev.size()}, StabilityBasis::kDense);
 }
 
 FamilyStability DecideFamilyStability(const PlatoonParams& params) {
@@ -269,7 +255,7 @@ FamilyStability DecideFamilyStability(const PlatoonParams& params) {
       }
       for (const Complex& p : PolynomialRoots(c)) poles.push_back(p);
     }
-    return FromPoles(poles, FamilyStabilityMethod::kVehicleBlocks);
+    return FromPoles(poles, StabilityBasis::kVehicleBlocks);
   }
   return ArgumentPrincipleStability(FamilyTransfer(params));
 }

@@ -58,14 +58,14 @@ TEST(FamilyStabilityTest, ArgumentPrincipleCountsTheDensePoles) {
     SCOPED_TRACE(::testing::Message() << "draw " << k << " n " << p.n << " plant "
                                       << PlantName(p.plant) << " r " << p.look_ahead << " h "
                                       << p.headway << " ff " << p.feedforward << " gv " << p.gv);
-    if (got.method == FamilyStabilityMethod::kUndecided) {
+    if (got.method == StabilityBasis::kUndecided) {
       // Strongly non-normal unstable members (rho_x near 0.65, dozens of unstable poles) leave
       // |det P| at rounding level on the axis: undecided, with the reason, never a wrong count.
       EXPECT_FALSE(got.reason.empty());
       ++undecided;
       continue;
     }
-    ASSERT_EQ(got.method, FamilyStabilityMethod::kArgument) << got.reason;
+    ASSERT_EQ(got.method, StabilityBasis::kArgument) << got.reason;
     EXPECT_EQ(got.unstable_poles, right);
     EXPECT_EQ(got.stable, std::optional<bool>(right == 0));
     unstable_draws += right > 0;

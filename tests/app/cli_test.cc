@@ -150,7 +150,8 @@ namespace {
 
 // --quantities g,a: the gap error is x_{i-1} - x_i - d - h v_i of the same run's x and v (to
 // 1e-9 m), the leader's cell is empty, and the acceleration is the rate of the velocity (a
-// central difference over 2 ms, to 1e-5 m/s^2).
+// central difference over 2 ms, whose truncation error (1 ms)^2 / 6 times the jerk's rate is
+// about 2e-5 here, where the lag's jerk changes fast: to 1e-4 m/s^2).
 TEST(CliTest, GapAndAccelerationColumns) {
   testing::TempDir dir;
   const std::string out = (dir.path() / "g.csv").string();
@@ -166,7 +167,7 @@ TEST(CliTest, GapAndAccelerationColumns) {
     EXPECT_TRUE(std::isnan(col(k, 0, 2)));
     for (std::int64_t i = 1; i <= 4; ++i) {
       EXPECT_NEAR(col(k, i, 2), col(k, i - 1, 0) - col(k, i, 0) - 5.0 - 1.5 * col(k, i, 1), 1e-9);
-      EXPECT_NEAR(col(k, i, 3), (col(k + 1, i, 1) - col(k - 1, i, 1)) / 0.002, 1e-5) << k << " " << i;
+      EXPECT_NEAR(col(k, i, 3), (col(k + 1, i, 1) - col(k - 1, i, 1)) / 0.002, 1e-4) << k << " " << i;
     }
   }
   const testing::CliRun second =
