@@ -58,7 +58,7 @@ TEST(SimulationSpecTest, BadInputNamesFieldValueAndRule) {
   EXPECT_EQ(SetAndValidate("vehicles", "1,251"),
             "vehicles = 251 is invalid: must be vehicle indices in [0, n] = [0, 250]");
   EXPECT_EQ(SetAndValidate("quantities", "e,q"),
-            "quantities = \"q\" is invalid: must be a comma-separated list of e, x, v");
+            "quantities = \"q\" is invalid: must be a comma-separated list of e, x, v, g, a");
   EXPECT_EQ(SetAndValidate("gv", "ten"), "gv = \"ten\" is invalid: must be a number");
   EXPECT_THAT(SetAndValidate("colour", "red"), HasSubstr("unknown key \"colour\""));
 }
