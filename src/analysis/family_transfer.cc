@@ -10,8 +10,7 @@ namespace platoon {
 using Complex = std::complex<double>;
 
 FamilyTransfer::FamilyTransfer(const PlatoonParams& params) : model_(params) {
-  rows_.reserve(static_cast<std::size_t>(params.n));
-  for (std::int64_t i = 1; i <= params.n; ++i) rows_.push_back(model_.Row(i));
+  model_.CacheRows();
   pole_bound_ = BalancedNorm();
 }
 
@@ -61,7 +60,7 @@ template <class System>
 void FamilyTransfer::Assemble(Complex s, System& a) const {
   const std::int64_t n = model_.n();
   for (std::int64_t i = 1; i <= n; ++i) {
-    const FamilyRow& r = rows_[static_cast<std::size_t>(i - 1)];
+    const FamilyRow& r = model_.rows()[static_cast<std::size_t>(i - 1)];
     const std::int64_t row = i - 1;
     a.at(row, row) += model_.Own(s, i);
     for (int t = 0; t < r.count; ++t) {

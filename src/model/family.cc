@@ -68,6 +68,12 @@ FamilyRow FamilyModel::Row(std::int64_t i) const {
   return r;
 }
 
+void FamilyModel::CacheRows() {
+  rows_.clear();
+  rows_.reserve(static_cast<std::size_t>(params_.n));
+  for (std::int64_t i = 1; i <= params_.n; ++i) rows_.push_back(Row(i));
+}
+
 void FamilyModel::Evaluate(const double* y, double* dydt, const Leader& leader) const {
   const std::int64_t n = params_.n;
   const std::int64_t m = n + 1;
@@ -82,8 +88,10 @@ void FamilyModel::Evaluate(const double* y, double* dydt, const Leader& leader) 
     if (order == 3) dydt[m + i] = a[i];
   }
   const double h = params_.headway;
+  FamilyRow formed;
   for (std::int64_t i = 1; i <= n; ++i) {
-    const FamilyRow r = Row(i);
+    const FamilyRow& r =
+        rows_.empty() ? (formed = Row(i)) : rows_[static_cast<std::size_t>(i - 1)];
     double fb = 0.0;
     for (int t = 0; t < r.count; ++t) {
       const StencilTerm& k = r.terms[static_cast<std::size_t>(t)];

@@ -157,11 +157,6 @@ class FamilyRationalStepper final : public Stepper {
         zeros_(static_cast<std::size_t>(m_), 0.0),
         w_(static_cast<std::size_t>(n_)),
         dense_(*this) {
-    const double kappa = method_.error_constant / std::pow(method_.gamma, kPoles + 1);
-    for (int j = 0; j <= kPoles + 1; ++j) {
-      est_[j] = kappa * static_cast<double>(Binomial(kPoles + 1, j)) *
-                ((kPoles + 1 - j) % 2 == 0 ? 1.0 : -1.0);
-    }
     const auto size = static_cast<std::size_t>(m_);
     p_.assign(size, 0.0);
     q_.assign(size, 1.0);
@@ -629,7 +624,8 @@ class FamilyRationalStepper final : public Stepper {
   std::vector<std::int64_t> j_;
   std::vector<double> cz_, cv_, ca_, gz_, gv_, ga_;
   BandLu lu_;
-  std::array<double, kPoles + 2> est_{};
+  // The error estimate's weights (RationalMethod::error_weights).
+  const std::array<double, kPoles + 2>& est_ = method_.error_weights;
   double a0_ = 0.0, t_ = 0.0, t_new_ = 0.0;
   double factored_h_ = -1.0;
   bool factored_ok_ = false;

@@ -97,7 +97,10 @@ template <class Rows>
 
 PlatoonRhs::PlatoonRhs(const PlatoonParams& params, const Scenario& scenario)
     : params_(params), coupling_(params), scenario_(&scenario) {
-  if (!params_.paper_member()) family_.emplace(params_);
+  if (!params_.paper_member()) {
+    family_.emplace(params_);
+    family_->CacheRows();  // read at every evaluation
+  }
 }
 
 // AVX2 and baseline clones chosen at load time. Neither enables FMA, so both clones round

@@ -69,7 +69,16 @@ RationalMethod Derive() {
 }  // namespace
 
 const RationalMethod& RationalMethod::Get() {
-  static const RationalMethod method = Derive();
+  static const RationalMethod method = [] {
+    RationalMethod m = Derive();
+    const double kappa = m.error_constant / std::pow(m.gamma, kPoles + 1);
+    for (int j = 0; j <= kPoles + 1; ++j) {
+      m.error_weights[static_cast<std::size_t>(j)] =
+          kappa * static_cast<double>(rational_detail::Binomial(kPoles + 1, j)) *
+          ((kPoles + 1 - j) % 2 == 0 ? 1.0 : -1.0);
+    }
+    return m;
+  }();
   return method;
 }
 

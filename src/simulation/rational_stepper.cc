@@ -113,12 +113,6 @@ class RationalStepper final : public Stepper {
         y_(scenario.InitialState(params)),
         yu_(Size()),
         yu_new_(Size()) {
-    // The estimate is C_7 gamma^-7 sum_j binom(7, j) (-1)^(7-j) W^j u.
-    const double kappa = method_.error_constant / std::pow(method_.gamma, kPoles + 1);
-    for (int j = 0; j <= kPoles + 1; ++j) {
-      est_[j] = kappa * static_cast<double>(Binomial(kPoles + 1, j)) *
-                ((kPoles + 1 - j) % 2 == 0 ? 1.0 : -1.0);
-    }
     double sum_c = 0.0;
     for (const double c : method_.c) sum_c += std::abs(c);
     truncation_ = kWindowTruncation * options.atol / sum_c;
@@ -453,7 +447,8 @@ class RationalStepper final : public Stepper {
   // The user's state at the current time and at the end of the step tried, on the window.
   ZeroBuffer yu_, yu_new_;
   std::vector<double> end_;  // the full end state, on demand
-  std::array<double, kPoles + 2> est_{};
+  // The error estimate's weights (RationalMethod::error_weights).
+  const std::array<double, kPoles + 2>& est_ = method_.error_weights;
   Frame frame_;
   double t_ = 0.0, t_new_ = 0.0;
   double factored_h_ = -1.0;

@@ -43,8 +43,7 @@ class FamilyTransfer {
   template <class System>
   void Assemble(std::complex<double> s, System& a) const;
   double BalancedNorm() const;
-  FamilyModel model_;
-  std::vector<FamilyRow> rows_;  // rows 1..N, formed once
+  FamilyModel model_;  // its rows cached (FamilyModel::CacheRows)
   double pole_bound_ = 0.0;
 };
 

@@ -76,8 +76,12 @@ class FamilyModel {
   bool feedforward() const { return params_.feedforward; }
   double headway() const { return params_.headway; }
 
-  // Row i in 1..N, formed from vehicle i's parameters (O(r); nothing is stored per vehicle).
+  // Row i in 1..N, formed from vehicle i's parameters (O(r)).
   FamilyRow Row(std::int64_t i) const;
+  // Forms rows 1..N once (about 220 bytes a vehicle) for the callers that read every row many
+  // times (a right-hand side, a frequency sweep); rows() is empty until then.
+  void CacheRows();
+  const std::vector<FamilyRow>& rows() const { return rows_; }
 
   // The leader's position, velocity and acceleration, the inputs of row 1 (and of every row
   // under look-ahead or leader coupling).
@@ -107,6 +111,7 @@ class FamilyModel {
 
  private:
   PlatoonParams params_;
+  std::vector<FamilyRow> rows_;  // CacheRows(): row i at i - 1
 };
 
 template <class T>

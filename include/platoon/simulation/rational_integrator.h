@@ -59,6 +59,9 @@ struct RationalMethod {
   double gamma = 0.0;               // 1/x_3, x_3 the third root of L_6
   std::array<double, kPoles> c{};   // R(z) = sum_j c[j-1] (1 - gamma z)^-j
   double error_constant = 0.0;      // C_7: R(z) - e^z = C_7 z^7 + O(z^8)
+  // The error estimate C_7 gamma^-7 sum_j binom(7, j) (-1)^(7-j) W^j u of both steppers (the
+  // paper member's and the family's): its weights, j = 0..7.
+  std::array<double, kPoles + 2> error_weights{};
 
   static const RationalMethod& Get();
   // R(z) for complex z (for tests of the order and stability).
