@@ -505,12 +505,11 @@ FamilyReference::FamilyReference(const PlatoonParams& p, double spacing)
   }
 }
 
-std::vector<double> FamilyReference::Positions(const Scenario& scenario, double t) const {
+Eigen::VectorXd FamilyReference::InitialState(const Scenario& scenario) const {
   const std::int64_t n = params.n;
   Eigen::VectorXd y = Eigen::VectorXd::Zero(size());
   y(size() - 1) = 1.0;
   const double v0 = scenario.Leader(0.0).v;
-  std::vector<double> breaks;
   if (scenario.kind == ScenarioKind::kProfile) {
     // Uniform motion at v(0) with gaps d + h v(0); the paper plant's c_i = a_i v(0).
     for (std::int64_t i = 0; i <= n; ++i) {
@@ -520,14 +519,24 @@ std::vector<double> FamilyReference::Positions(const Scenario& scenario, double 
         y(index(i, 2)) = params.Vehicle(i).friction * v0;
       }
     }
-    for (const ProfilePoint& q : scenario.profile) {
-      if (q.t > 0 && q.t < t) breaks.push_back(q.t);
-    }
   } else {
     // Leader step: at rest with gaps d, then v_0 = v; F_0 = v delta(t) makes U_1 = v / h.
     for (std::int64_t i = 0; i <= n; ++i) y(index(i, 0)) = -static_cast<double>(i) * d;
     y(index(0, 1)) = scenario.leader_velocity;
     if (params.feedforward) y(index(1, 3)) = scenario.leader_velocity / params.headway;
+  }
+  y(index(0, 2)) = scenario.Leader(0.0).a;
+  return y;
+}
+
+std::vector<double> FamilyReference::Positions(const Scenario& scenario, double t) const {
+  const std::int64_t n = params.n;
+  Eigen::VectorXd y = InitialState(scenario);
+  std::vector<double> breaks;
+  if (scenario.kind == ScenarioKind::kProfile) {
+    for (const ProfilePoint& q : scenario.profile) {
+      if (q.t > 0 && q.t < t) breaks.push_back(q.t);
+    }
   }
   breaks.push_back(t);
   double now = 0.0;

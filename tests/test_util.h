@@ -176,6 +176,9 @@ struct FamilyReference {
   int stride() const { return stride_; }
   Eigen::Index size() const { return a.rows(); }
   Eigen::Index index(std::int64_t i, int k) const { return stride_ * i + k; }
+  // The state at t = 0 for the scenario: the leader step at rest with gaps d (U_1 = v / h with
+  // feedforward), or the profile's uniform motion at v(0) with gaps d + h v(0).
+  Eigen::VectorXd InitialState(const Scenario& scenario) const;
   // z_i = x_i + i d of every vehicle at t for the scenario (leader step or profile): exp(A dt)
   // segment by segment, with a_0 set to the profile's slope at each profile point.
   std::vector<double> Positions(const Scenario& scenario, double t) const;

@@ -31,7 +31,9 @@ Applicability PaperMemberApplies(const PlatoonParams& p) {
       "the paper's analysis is for its member of the model family (plant paper, headway 0, "
       "look-ahead 1 with weight 1, no feedforward)";
   if (p.plant != Plant::kPaper) {
-    return Applicability::No("plant", "\"" + std::string(PlantName(p.plant)) + "\"", rule);
+    std::string quoted(1, '"');
+    quoted.append(PlantName(p.plant)).push_back('"');
+    return Applicability::No("plant", quoted, rule);
   }
   if (p.headway != 0) return Applicability::No("headway", FormatNumber(p.headway), rule);
   if (p.feedforward) return Applicability::No("feedforward", "true", rule);
@@ -87,8 +89,17 @@ Applicability TransientApplies(const PlatoonParams& p) {
     return Applicability::No("topology", "\"circular\"",
                              "the leader step needs a driven leader (topology \"path\")");
   }
-  // Its half period is the first zero of z_N - z_0, which a headway's standing gaps never reach.
-  return PaperMemberApplies(p);
+  // e_i = z_0 - z_i measures the distance to the leader against the standstill spacing; with a
+  // time headway the equilibrium behind a moving leader has e_i = i h v, so E grows without
+  // bound and T (the first zero of e_N) and A_k lose their meaning. Without a headway every
+  // member of the family settles to e_i = 0 and is measured as the paper's platoon.
+  if (p.headway != 0) {
+    return Applicability::No(
+        "headway", FormatNumber(p.headway),
+        "the transient's error e_i = z_0 - z_i settles to i h v behind the moving leader, so "
+        "its T, A_k and E = sum_i integral |e_i| dt are defined for headway = 0 only");
+  }
+  return Applicability::Yes();
 }
 
 Applicability FamilyFrequencyApplies(const PlatoonParams& p) {

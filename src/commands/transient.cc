@@ -6,6 +6,7 @@
 #include <limits>
 #include <optional>
 
+#include "platoon/analysis/applicability.h"
 #include "platoon/commands/model_json.h"
 #include "platoon/common/output_file.h"
 #include "platoon/io/simulation_json.h"
@@ -66,7 +67,7 @@ const OptionTable<TransientRequest>& TransientOptionsTable() {
 TransientRun RunTransient(const TransientRequest& request, const Stop& stop,
                           const TransientCallbacks& callbacks) {
   request.spec.ResolvedModel().Validate();
-  RequirePaperMember(request.spec.ResolvedModel(), "transient");
+  RequireApplies(TransientApplies(request.spec.ResolvedModel()), "the leader-step transient");
   TransientOptions options = request.options;
   options.solver.integrator = request.spec.solver.integrator;
   options.solver.active_window = request.spec.solver.active_window;

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "../src/analysis/step_polynomial.h"
+#include "platoon/analysis/applicability.h"
 #include "test_util.h"
 
 namespace platoon {
@@ -54,46 +55,84 @@ struct FineReference {
   std::vector<double> amplitudes;
 };
 
-// Independent measurement: a simulation at rtol = atol = 1e-12 sampled every `dt`, the
-// trapezoid rule on |e_i| with sign changes split at the linearly interpolated zero, the half
-// period from the first sign change of e_N, and amplitudes as sampled maxima.
+// Independent measurement from samples of e_1..e_N every dt: the trapezoid rule on |e_i| with
+// sign changes split at the linearly interpolated zero, the half period from the first sign
+// change of e_N, and amplitudes as sampled maxima.
+class FineQuadrature {
+ public:
+  explicit FineQuadrature(std::int64_t n) : n_(n), prev_(static_cast<std::size_t>(n + 1), 0.0) {}
+  // e[i] = z_0 - z_i at t, i = 1..N (e[0] unused); the first call is t = 0.
+  void Add(double t, const std::vector<double>& e) {
+    for (std::int64_t i = 1; i <= n_; ++i) {
+      const double a = prev_[i], b = e[i], h = t - prev_t_;
+      if ((a < 0) != (b < 0) && a != 0 && b != 0) {
+        const double frac = a / (a - b);
+        ref_.total_abs_error += 0.5 * h * (std::abs(a) * frac + std::abs(b) * (1 - frac));
+      } else {
+        ref_.total_abs_error += 0.5 * h * (std::abs(a) + std::abs(b));
+      }
+      if (i == n_ && t > 0) {
+        if (ref_.half_period == 0 && a > 0 && b <= 0) {
+          ref_.half_period = prev_t_ + h * a / (a - b);
+        }
+        const double end = ref_.half_period * static_cast<double>(ref_.amplitudes.size() + 1);
+        if (ref_.half_period > 0 && t > end) {
+          // A window ends between the samples: its value there, interpolated, closes it and
+          // opens the next (a maximum at the window's edge is then not missed).
+          const double at_end = std::abs(a + (b - a) * (end - prev_t_) / h);
+          ref_.amplitudes.push_back(std::max(running_max_, at_end));
+          running_max_ = at_end;
+        }
+        running_max_ = std::max(running_max_, std::abs(b));
+        if (ref_.half_period == 0 && b <= 0) running_max_ = 0;
+      }
+      prev_[i] = b;
+    }
+    prev_t_ = t;
+  }
+  const FineReference& result() const { return ref_; }
+
+ private:
+  std::int64_t n_;
+  std::vector<double> prev_;
+  double prev_t_ = 0;
+  double running_max_ = 0;
+  FineReference ref_;
+};
+
+// The quadrature on a simulation at rtol = atol = 1e-12 (dopri5: independent of the default,
+// rational, measurement).
 FineReference Fine(const PlatoonParams& p, double t_end, double dt) {
   SolverOptions opt;
   opt.rtol = opt.atol = 1e-12;
-  opt.integrator = Integrator::kDopri5;  // independent of the default (rational) measurement
-  FineReference ref;
-  std::vector<double> prev(p.n + 1, 0.0);
-  double prev_t = 0;
-  double running_max = 0;
+  opt.integrator = Integrator::kDopri5;
+  FineQuadrature quadrature(p.n);
+  std::vector<double> e(static_cast<std::size_t>(p.n + 1));
   Scenario s;
   Sampler sampler(p, s, SampleTimes(t_end, dt), [&](const StateView& st) {
-    const double t = st.t();
-    for (std::int64_t i = 1; i <= p.n; ++i) {
-      const double a = prev[i], b = st.e(i), h = t - prev_t;
-      if ((a < 0) != (b < 0) && a != 0 && b != 0) {
-        const double frac = a / (a - b);
-        ref.total_abs_error += 0.5 * h * (std::abs(a) * frac + std::abs(b) * (1 - frac));
-      } else {
-        ref.total_abs_error += 0.5 * h * (std::abs(a) + std::abs(b));
-      }
-      if (i == p.n && t > 0) {
-        if (ref.half_period == 0 && a > 0 && b <= 0) {
-          ref.half_period = prev_t + h * a / (a - b);
-        }
-        const double window = ref.half_period > 0 ? ref.half_period : 1e300;
-        if (ref.half_period > 0 && t > window * (ref.amplitudes.size() + 1)) {
-          ref.amplitudes.push_back(running_max);
-          running_max = 0;
-        }
-        running_max = std::max(running_max, std::abs(b));
-        if (ref.half_period == 0 && b <= 0) running_max = 0;
-      }
-      prev[i] = b;
-    }
-    prev_t = t;
+    for (std::int64_t i = 1; i <= p.n; ++i) e[i] = st.e(i);
+    quadrature.Add(st.t(), e);
   });
   Simulate(p, s, t_end, opt, sampler);
-  return ref;
+  return quadrature.result();
+}
+
+// The quadrature on exact samples of the model family's leader step: y(t + dt) = exp(A dt) y(t)
+// with A built by the test from the family's equations (testing::FamilyReference).
+FineReference FineFamily(const PlatoonParams& p, double t_end, double dt) {
+  const testing::FamilyReference ref(p);
+  const Scenario s;
+  const Eigen::MatrixXd step = testing::ExpOf(ref.a, dt);
+  Eigen::VectorXd y = ref.InitialState(s);
+  FineQuadrature quadrature(p.n);
+  std::vector<double> e(static_cast<std::size_t>(p.n + 1));
+  const auto count = static_cast<std::int64_t>(std::ceil(t_end / dt));
+  for (std::int64_t k = 0; k <= count; ++k) {
+    if (k > 0) y = step * y;
+    for (std::int64_t i = 1; i <= p.n; ++i) e[i] = y(ref.index(0, 0)) - y(ref.index(i, 0));
+    quadrature.Add(static_cast<double>(k) * dt, e);
+  }
+  return quadrature.result();
 }
 
 // E, T and A_k against the independent fine-sampled quadrature for small N. Tolerances:
@@ -117,6 +156,48 @@ TEST(TransientTest, MeasurementsMatchFineQuadrature) {
     EXPECT_NEAR(r.measured.amplitude_ratios[0], r.measured.amplitudes[1] / r.measured.amplitudes[0],
                 1e-15);
   }
+}
+
+// Every member of the model family without a headway (TransientApplies) is measured as the
+// paper's platoon: E, T and A_k against the quadrature on exact exp(A dt) samples (dt = 1e-3)
+// of the matrix the test builds from the family's equations, over the measurement's interval.
+// The paper's predictions are absent, with the reason. Tolerances as
+// MeasurementsMatchFineQuadrature: E, A_k to 1e-6 relative, T to 1e-7 relative.
+TEST(TransientTest, FamilyMembersWithoutHeadwayMatchTheMatrixExponential) {
+  std::vector<testing::FamilyCase> cases = testing::FamilyCases();
+  PlatoonParams taus = cases.front().params;
+  taus.plant = Plant::kLag;
+  taus.headway = 0.0;
+  taus.gx = 0.8;
+  taus.gv = 1.4;
+  taus.per_vehicle.tau = {0.1, 0.2, 0.3, 0.15, 0.25, 0.35, 0.12};
+  cases.push_back({"lag_per_vehicle_tau", taus});
+  int measured = 0;
+  for (const testing::FamilyCase& c : cases) {
+    if (c.params.headway != 0) {
+      EXPECT_FALSE(TransientApplies(c.params)) << c.name;
+      EXPECT_THROW(AnalyzeTransient(c.params, TransientOptions{}), std::invalid_argument)
+          << c.name;
+      continue;
+    }
+    ++measured;
+    TransientOptions options;
+    options.solver.rtol = options.solver.atol = 1e-10;
+    const TransientReport r = AnalyzeTransient(c.params, options);
+    EXPECT_FALSE(r.predicted.has_value()) << c.name;
+    EXPECT_FALSE(r.prediction_reason.empty()) << c.name;
+    ASSERT_TRUE(r.measured.converged) << c.name;
+    const FineReference ref = FineFamily(c.params, r.measured.t_final, 1e-3);
+    EXPECT_NEAR(r.measured.total_abs_error / ref.total_abs_error, 1.0, 1e-6) << c.name;
+    ASSERT_EQ(r.measured.half_period_found, ref.half_period > 0) << c.name;
+    if (ref.half_period > 0) {
+      EXPECT_NEAR(r.measured.half_period / ref.half_period, 1.0, 1e-7) << c.name;
+    }
+    for (std::size_t k = 0; k < r.measured.amplitudes.size() && k < ref.amplitudes.size(); ++k) {
+      EXPECT_NEAR(r.measured.amplitudes[k] / ref.amplitudes[k], 1.0, 1e-6) << c.name << " A" << k;
+    }
+  }
+  EXPECT_GE(measured, 4);
 }
 
 // The default (rational, rtol = atol = 1e-8) and a tight reference (dopri5, 1e-11) measure the

@@ -176,5 +176,22 @@ TEST(CliTest, GapAndAccelerationColumns) {
   EXPECT_NE(second.err.find("quantities = \"a\" is invalid"), std::string::npos);
 }
 
+// `transient` measures every member of the family without a headway (the paper's predictions
+// null with the reason) and refuses a headway with exit 2, the field and the rule.
+TEST(CliTest, TransientOfFamilyMembers) {
+  const testing::CliRun lag =
+      testing::RunCli({"transient", "--plant", "lag", "--n", "10", "--look-ahead", "2", "--json"});
+  ASSERT_EQ(lag.exit_code, 0) << lag.err;
+  const nlohmann::json j = nlohmann::json::parse(lag.out);
+  EXPECT_TRUE(j["predicted"].is_null());
+  EXPECT_NE(j["prediction_reason"].get<std::string>().find("plant = \"lag\""), std::string::npos);
+  EXPECT_TRUE(j["measured"]["converged"].get<bool>());
+  EXPECT_GT(j["measured"]["total_abs_error"].get<double>(), 0.0);
+  const testing::CliRun acc = testing::RunCli({"transient", "--preset", "acc", "--n", "10"});
+  EXPECT_EQ(acc.exit_code, 2);
+  EXPECT_NE(acc.err.find("headway = 1.5 is invalid"), std::string::npos) << acc.err;
+  EXPECT_EQ(acc.out, "");
+}
+
 }  // namespace
 }  // namespace platoon

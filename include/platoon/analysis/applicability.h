@@ -41,10 +41,13 @@ Applicability SignalVelocitiesApply(const PlatoonParams& params);
 // i.e. identical vehicles (the topology is ignored: it is always the ring's spectrum).
 Applicability CircularSpectrumApplies(const PlatoonParams& params);
 
-// The leader-step transient (half period, amplitudes, E): the path topology, whose leader is
-// driven, and the paper's member of the model family.
 // Every analysis above is the paper member's (PlatoonParams::paper_member()): any other member
 // of the model family (model/family.h) gets No with the first family field that differs.
+
+// The leader-step transient (half period, amplitudes, E): the path topology, whose leader is
+// driven, and no time headway (with one, e_i = z_0 - z_i does not settle to 0). Its
+// measurement applies to every other member of the model family; its predictions
+// (SignalVelocitiesApply) to the paper's member alone.
 Applicability TransientApplies(const PlatoonParams& params);
 
 // The paper's member of the model family (PlatoonParams::paper_member()); otherwise No naming
