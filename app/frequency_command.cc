@@ -89,6 +89,40 @@ void PrintNorms(const commands::FrequencyRequest& request, const commands::Frequ
   if (!request.plot.empty()) std::cout << "wrote " << request.plot << '\n';
 }
 
+// One N of the model family's route (commands::RunFamilyFrequency).
+void PrintFamily(const commands::FrequencyRequest& request, const commands::FrequencyRun& run) {
+  const FamilyFrequency& f = *run.family;
+  std::cout << fmt::format("input leader, output {}, N = {} (the model family's analysis)\n",
+                           run.gamma ? "gamma" : "position", run.params.n);
+  if (f.stability.stable) {
+    std::cout << fmt::format("stability ({}): {}\n", StabilityBasisName(f.stability.method),
+                             *f.stability.stable ? "stable" : "not stable: " + f.stability.reason);
+  } else {
+    std::cout << fmt::format("stability ({}): undecided: {}\n",
+                             StabilityBasisName(f.stability.method), f.stability.reason);
+  }
+  if (f.hinf_norm) {
+    std::cout << fmt::format("||T_0N||_inf = {} at omega = {} rad/s\n", FormatNumber(*f.hinf_norm),
+                             FormatNumber(f.peak_frequency));
+  } else {
+    std::cout << "H-infinity norm: none: " << f.reason << '\n';
+  }
+  if (f.string_stable) {
+    std::cout << fmt::format(
+        "string stable: {} (sup |Gamma_i| <= 1 for every i >= 2; worst {} at vehicle {}, omega "
+        "= {} rad/s{})\n",
+        *f.string_stable ? "yes" : "no", FormatNumber(f.worst.value), f.worst.vehicle,
+        FormatNumber(f.worst.frequency),
+        f.identical_following ? "; identical predecessor following: every Gamma_i, i >= 2, is Gamma" : "");
+  } else if (f.reason.empty()) {
+    std::cout << "string stability: not evaluated: N = 1: no ratio Gamma_i with i >= 2\n";
+  }
+  std::cout << fmt::format("search grid: {} points in [{}, {}] rad/s\n", f.points,
+                           FormatNumber(f.omega_min), FormatNumber(f.omega_max));
+  if (!request.out.empty()) std::cout << "wrote " << request.out << '\n';
+  if (!request.plot.empty()) std::cout << "wrote " << request.plot << '\n';
+}
+
 int RunFrequency(const FrequencyArgs& args) {
   commands::FrequencyRequest request;
   args.options.Apply(request);
@@ -103,6 +137,8 @@ int RunFrequency(const FrequencyArgs& args) {
     std::cout << commands::ToJson(request, run).dump(2) << '\n';
   } else if (run.growth_mode) {
     PrintGrowth(request, run);
+  } else if (run.family) {
+    PrintFamily(request, run);
   } else {
     PrintNorms(request, run);
   }

@@ -37,7 +37,27 @@ def test_undefined_combinations_are_value_errors(kwargs, field):
 
 def test_paper_only_commands_refuse_other_members():
     with pytest.raises(ValueError, match="covers the paper's member"):
+        platoon.waves(preset="acc", n=5)
+
+
+def test_transient_measures_members_without_headway():
+    with pytest.raises(ValueError, match="^headway = 1.5 is invalid"):
         platoon.transient(preset="acc", n=5)
+    r = platoon.transient(plant="lag", tau=0.2, n=10)
+    assert r["predicted"] is None
+    assert "plant" in r["prediction_reason"]
+    assert r["measured"]["converged"]
+    assert r["measured"]["total_abs_error"] > 0
+
+
+def test_frequency_of_a_family_member_gives_its_bode_table():
+    r = platoon.frequency(preset="acc", n=6, vehicles="all", output="gamma",
+                          omega="0.01:10:30")
+    assert r["output"] == "gamma"
+    assert r["mag"].shape == (30, 6)
+    assert r["string_stable"] is False
+    g = platoon.frequency(preset="ploeg-cacc", n_list="10,20,40")
+    assert g["growth"]["class"] == "bounded"
 
 
 def test_stability_of_a_family_member_comes_from_its_poles():

@@ -11,22 +11,42 @@ namespace platoon {
 
 using Complex = std::complex<double>;
 
+void FamilyFrequencyOptions::Validate() const {
+  if (points == 0) return;
+  if (!(omega_min > 0 && omega_min < omega_max && std::isfinite(omega_max))) {
+    ThrowInvalid("omega", fmt::format("{}:{}", omega_min, omega_max), "must be 0 < LO < HI, finite");
+  }
+  RequireAtLeast("points", points, 2);
+}
+
+std::vector<double> FamilyFrequencyGrid(const FamilyFrequencyOptions& options) {
+  options.Validate();
+  const bool automatic = options.points == 0;
+  const double lo = std::log(automatic ? 1e-4 : options.omega_min);
+  const double hi = std::log(automatic ? 1e3 : options.omega_max);
+  const std::int64_t points = automatic ? 1751 : options.points;
+  std::vector<double> grid(static_cast<std::size_t>(points));
+  for (std::int64_t k = 0; k < points; ++k) {
+    grid[k] = std::exp(lo + (hi - lo) * static_cast<double>(k) / static_cast<double>(points - 1));
+  }
+  return grid;
+}
+
+bool IdenticalPredecessorFollowing(const PlatoonParams& params) {
+  return params.topology == Topology::kPath && params.identical() && params.rho_x == 0.0 &&
+         params.rho_v == 0.0 && params.look_ahead == 1 && params.leader_coupling == 0.0;
+}
 
 FamilyFrequency ComputeFamilyFrequency(const PlatoonParams& params,
                                        const FamilyFrequencyOptions& options) {
   FamilyFrequency out;
-  out.omega_min = options.points > 0 ? options.omega_min : 1e-4;
-  out.omega_max = options.points > 0 ? options.omega_max : 1e3;
-  out.points = options.points > 0 ? options.points : 1751;
-  if (options.points > 0) {
-    if (!(options.omega_min > 0 && options.omega_min < options.omega_max &&
-          std::isfinite(options.omega_max))) {
-      ThrowInvalid("omega", fmt::format("{}:{}", options.omega_min, options.omega_max),
-                   "must be 0 < LO < HI, finite");
-    }
-    RequireAtLeast("points", options.points, 2);
-  }
+  const std::vector<double> grid = FamilyFrequencyGrid(options);
+  const bool automatic = options.points == 0;
+  out.omega_min = automatic ? 1e-4 : options.omega_min;
+  out.omega_max = automatic ? 1e3 : options.omega_max;
+  out.points = static_cast<std::int64_t>(grid.size());
   const FamilyTransfer tf(params);
+  out.identical_following = IdenticalPredecessorFollowing(params);
   out.stability = DecideFamilyStability(params);
   if (out.stability.stable != true) {
     out.reason = out.stability.stable ? "not stable: " + out.stability.reason
@@ -35,7 +55,8 @@ FamilyFrequency ComputeFamilyFrequency(const PlatoonParams& params,
   }
   const std::int64_t n = params.n;
   std::vector<Complex> t;
-  // |T_N| and every |Gamma_i| at one frequency.
+  // |T_N| and every |Gamma_i| at one frequency; -1 where the solve fails (no pole lies on the
+  // axis of a stable platoon, so only a value beyond the double range does).
   const auto eval = [&](double w, std::vector<double>& gamma) {
     ++out.evaluations;
     if (!tf.EvaluateAll({0.0, w}, t)) return -1.0;
@@ -45,13 +66,7 @@ FamilyFrequency ComputeFamilyFrequency(const PlatoonParams& params,
     }
     return std::abs(t[n - 1]);
   };
-  const double lo = std::log(out.omega_min), hi = std::log(out.omega_max);
-  std::vector<double> grid(static_cast<std::size_t>(out.points));
-  for (std::int64_t k = 0; k < out.points; ++k) {
-    grid[k] = std::exp(lo + (hi - lo) * static_cast<double>(k) / static_cast<double>(out.points - 1));
-  }
   std::vector<double> gamma;
-  std::vector<std::size_t> hinf_at(1, 0);
   double best = -1.0;
   std::size_t best_k = 0;
   if (n >= 2) {
@@ -61,7 +76,11 @@ FamilyFrequency ComputeFamilyFrequency(const PlatoonParams& params,
   std::vector<std::size_t> gamma_k(out.gamma.size(), 0);
   for (std::size_t k = 0; k < grid.size(); ++k) {
     const double mag = eval(grid[k], gamma);
-    if (mag < 0) continue;  // a pole on the axis cannot occur for a stable platoon
+    if (!(mag >= 0) || !std::isfinite(mag)) {
+      out.reason = fmt::format(
+          "|T_i(j w)| leaves the range of double at w = {:.6g} rad/s (N = {}): no norm", grid[k], n);
+      return out;
+    }
     if (mag > best) {
       best = mag;
       best_k = k;
@@ -96,21 +115,60 @@ FamilyFrequency ComputeFamilyFrequency(const PlatoonParams& params,
   std::vector<double> scratch;
   out.peak_frequency = grid[best_k];
   refine(best_k, [&](double w) { return eval(w, scratch); }, best, out.peak_frequency);
+  // w = 0 is a candidate of every sup: the steady state, where T_i(0) = 1 for a platoon that
+  // follows its leader, and where a low-frequency peak that the grid's lowest point does not
+  // reach is attained.
+  std::vector<double> at_zero;
+  const double zero = eval(0.0, at_zero);
+  if (zero > best) {
+    best = zero;
+    out.peak_frequency = 0.0;
+  }
   out.hinf_norm = best;
-  if (!out.gamma.empty()) {
+  const auto worst_of = [&] {
     std::size_t worst = 0;
     for (std::size_t g = 1; g < out.gamma.size(); ++g) {
       if (out.gamma[g].value > out.gamma[worst].value) worst = g;
     }
+    return worst;
+  };
+  if (!out.gamma.empty()) {
+    const std::size_t worst = worst_of();
     GammaPeak& w = out.gamma[worst];
     refine(gamma_k[worst], [&](double x) {
       eval(x, scratch);
       return scratch[worst + 1];
     }, w.value, w.frequency);
-    out.worst = w;
-    out.string_stable = w.value <= 1.0 + 1e-9;
+    if (zero >= 0) {
+      for (std::size_t g = 0; g < out.gamma.size(); ++g) {
+        if (at_zero[g + 1] > out.gamma[g].value) out.gamma[g] = {out.gamma[g].vehicle, at_zero[g + 1], 0.0};
+      }
+    }
+    out.worst = out.gamma[worst_of()];
+    out.string_stable = out.worst.value <= 1.0 + 1e-9;
   }
   return out;
+}
+
+HinfGrowth ComputeFamilyHinfGrowth(const PlatoonParams& params, const std::vector<std::int64_t>& ns,
+                                   const FamilyFrequencyOptions& options,
+                                   const std::function<bool()>& stop) {
+  options.Validate();
+  return ComputeGrowth(ns, [&](std::int64_t n) {
+    PlatoonParams p = params;
+    p.n = n;
+    const FamilyFrequency f = ComputeFamilyFrequency(p, options);
+    GrowthPoint point;
+    point.n = n;
+    if (f.hinf_norm) {
+      point.hinf_norm = f.hinf_norm;
+      point.log_hinf_norm = std::log(*f.hinf_norm);
+      point.peak_frequency = f.peak_frequency;
+    } else {
+      point.reason = f.reason;
+    }
+    return point;
+  }, stop);
 }
 
 }  // namespace platoon

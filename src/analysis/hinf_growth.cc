@@ -22,16 +22,7 @@ HinfGrowth ComputeHinfGrowth(const PlatoonParams& params, const FrequencyInput& 
                              FrequencyOutput output, const std::vector<std::int64_t>& ns,
                              const FrequencyOptions& options, const std::function<bool()>& stop) {
   options.Validate();
-  if (ns.empty()) ThrowInvalid("n_list", "\"\"", "must list at least one N");
-  for (std::int64_t n : ns) RequireAtLeast("n_list", n, 1);
-  HinfGrowth growth;
-  std::vector<double> log_n, n_values, log_norm;
-  for (std::int64_t n : ns) {
-    if (stop && stop()) {
-      growth.stopped = true;
-      growth.reason = "stopped";
-      return growth;
-    }
+  return ComputeGrowth(ns, [&](std::int64_t n) {
     PlatoonParams p = params;
     p.n = n;
     const HinfResult r = ComputeHinf(p, input, output, {n}, options);
@@ -42,14 +33,35 @@ HinfGrowth ComputeHinfGrowth(const PlatoonParams& params, const FrequencyInput& 
       point.hinf_norm = v.hinf_norm;
       point.log_hinf_norm = v.log_hinf_norm;
       point.peak_frequency = v.peak_frequency;
-      if (std::isfinite(v.log_hinf_norm)) {
-        log_n.push_back(std::log(static_cast<double>(n)));
-        n_values.push_back(static_cast<double>(n));
-        log_norm.push_back(v.log_hinf_norm);
-      }
     } else {
       point.reason = r.reason;
-      if (growth.reason.empty()) growth.reason = fmt::format("N = {}: {}", n, r.reason);
+    }
+    return point;
+  }, stop);
+}
+
+HinfGrowth ComputeGrowth(const std::vector<std::int64_t>& ns,
+                         const std::function<GrowthPoint(std::int64_t n)>& norm_at,
+                         const std::function<bool()>& stop) {
+  if (ns.empty()) ThrowInvalid("n_list", "\"\"", "must list at least one N");
+  for (std::int64_t n : ns) RequireAtLeast("n_list", n, 1);
+  HinfGrowth growth;
+  std::vector<double> log_n, n_values, log_norm;
+  for (std::int64_t n : ns) {
+    if (stop && stop()) {
+      growth.stopped = true;
+      growth.reason = "stopped";
+      return growth;
+    }
+    const GrowthPoint point = norm_at(n);
+    if (point.reason.empty()) {
+      if (std::isfinite(point.log_hinf_norm)) {
+        log_n.push_back(std::log(static_cast<double>(n)));
+        n_values.push_back(static_cast<double>(n));
+        log_norm.push_back(point.log_hinf_norm);
+      }
+    } else if (growth.reason.empty()) {
+      growth.reason = fmt::format("N = {}: {}", n, point.reason);
     }
     growth.points.push_back(point);
   }

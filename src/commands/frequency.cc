@@ -9,6 +9,7 @@
 #include <optional>
 #include <sstream>
 
+#include "frequency_internal.h"
 #include "platoon/common/output_file.h"
 #include "platoon/common/validation.h"
 #include "platoon/io/params_json.h"
@@ -49,71 +50,62 @@ StabilityMethod ParseStability(const std::string& text) {
   ThrowInvalid("stability", fmt::format("\"{}\"", text), "must be auto, argument or dense");
 }
 
-std::vector<std::int64_t> ParseVehicles(const std::string& text, const TransferFunction& tf) {
-  if (text.empty()) return {tf.last_vehicle()};
-  std::vector<std::int64_t> list;
-  if (text == "all") {
-    for (std::int64_t i = tf.first_vehicle(); i <= tf.last_vehicle(); ++i) list.push_back(i);
-    return list;
-  }
-  std::stringstream ss(text);
-  for (std::string item; std::getline(ss, item, ',');) {
-    const double v = ParseNumber("vehicles", item);
-    if (!(v == std::floor(v)) || v < static_cast<double>(tf.first_vehicle()) ||
-        v > static_cast<double>(tf.last_vehicle())) {
-      ThrowInvalid("vehicles", fmt::format("\"{}\"", text),
-                   fmt::format("every vehicle must be a whole number in {}..{}", tf.first_vehicle(),
-                               tf.last_vehicle()));
-    }
-    list.push_back(static_cast<std::int64_t>(v));
-  }
-  if (list.empty()) ThrowInvalid("vehicles", "\"\"", "must list at least one vehicle");
-  return list;
-}
-
-nlohmann::json NumberOrNull(const std::optional<double>& v) {
-  return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
-}
-
 // ln G_i(j omega) of the chosen vehicles on the grid: one banded solve per frequency when many
 // vehicles are asked, the single-vehicle recurrences otherwise (and where |G| leaves the range
 // of double). Returns false when stopped.
 bool FillBode(const TransferFunction& tf, const std::vector<std::int64_t>& vehicles,
               std::vector<double> grid, const Stop& stop, BodeTable& table) {
-  const std::size_t columns = vehicles.size();
-  table.vehicles = vehicles;
-  table.mag.resize(grid.size() * columns);
-  table.phase.resize(grid.size() * columns);
-  table.log_mag.resize(grid.size() * columns);
   std::vector<std::complex<double>> all;
   const bool banded = vehicles.size() > 4;
-  for (std::size_t j = 0; j < grid.size(); ++j) {
-    if (stop && j % 64 == 0 && stop()) return false;
-    const bool ok = banded && tf.EvaluateAll({0.0, grid[j]}, all);
-    for (std::size_t c = 0; c < columns; ++c) {
-      const std::int64_t v = vehicles[c];
-      const std::complex<double> l =
-          ok ? std::log(all[static_cast<std::size_t>(v - tf.first_vehicle())]) : tf.Log(grid[j], v);
-      const std::size_t k = j * columns + c;
-      table.log_mag[k] = l.real();
-      table.mag[k] = std::exp(l.real());
-      table.phase[k] = l.imag() * 180.0 / std::numbers::pi;
-    }
-  }
-  table.omega = std::move(grid);
-  return true;
+  return detail::FillBodeRows(vehicles, grid, stop,
+                              [&](std::size_t j, std::vector<std::complex<double>>& logs) {
+                                const bool ok = banded && tf.EvaluateAll({0.0, grid[j]}, all);
+                                for (std::size_t c = 0; c < vehicles.size(); ++c) {
+                                  const std::int64_t v = vehicles[c];
+                                  logs[c] = ok ? std::log(all[static_cast<std::size_t>(
+                                                     v - tf.first_vehicle())])
+                                               : tf.Log(grid[j], v);
+                                }
+                                return true;
+                              },
+                              table);
 }
 
 nlohmann::json NormJson(const VehicleNorm& v, bool present) {
   nlohmann::json j;
   j["vehicle"] = v.vehicle;
-  j["hinf_norm"] = present ? NumberOrNull(v.hinf_norm) : nlohmann::json(nullptr);
+  j["hinf_norm"] = present ? detail::NumberOrNull(v.hinf_norm) : nlohmann::json(nullptr);
   j["log_hinf_norm"] =
       present && std::isfinite(v.log_hinf_norm) ? nlohmann::json(v.log_hinf_norm) : nullptr;
   j["peak_frequency"] =
       present && std::isfinite(v.peak_frequency) ? nlohmann::json(v.peak_frequency) : nullptr;
   if (present && std::isinf(v.peak_frequency)) j["peak_at_infinity"] = true;
   return j;
+}
+
+}  // namespace
+
+namespace detail {
+
+std::vector<std::int64_t> ParseVehicleList(const std::string& text, std::int64_t first,
+                                           std::int64_t last) {
+  if (text.empty()) return {last};
+  std::vector<std::int64_t> list;
+  if (text == "all") {
+    for (std::int64_t i = first; i <= last; ++i) list.push_back(i);
+    return list;
+  }
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ',');) {
+    const double v = ParseNumber("vehicles", item);
+    if (!(v == std::floor(v)) || v < static_cast<double>(first) || v > static_cast<double>(last)) {
+      ThrowInvalid("vehicles", fmt::format("\"{}\"", text),
+                   fmt::format("every vehicle must be a whole number in {}..{}", first, last));
+    }
+    list.push_back(static_cast<std::int64_t>(v));
+  }
+  if (list.empty()) ThrowInvalid("vehicles", "\"\"", "must list at least one vehicle");
+  return list;
 }
 
 std::vector<std::int64_t> Sizes(const FrequencyRequest& request) {
@@ -124,7 +116,72 @@ std::vector<std::int64_t> Sizes(const FrequencyRequest& request) {
   return ns;
 }
 
-}  // namespace
+nlohmann::json NumberOrNull(const std::optional<double>& v) {
+  return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+void WriteGrowthCsv(std::ostream& os, const HinfGrowth& growth) {
+  os << "n,hinf_norm,log_hinf_norm,peak_frequency\n";
+  for (const GrowthPoint& p : growth.points) {
+    const bool has = p.reason.empty();
+    os << fmt::format("{},{},{},{}\n", p.n, has && p.hinf_norm ? FormatNumber(*p.hinf_norm) : "",
+                      has ? FormatNumber(p.log_hinf_norm) : "",
+                      has ? FormatNumber(p.peak_frequency) : "");
+  }
+}
+
+nlohmann::json GrowthJson(const HinfGrowth& g) {
+  nlohmann::json j;
+  j["points"] = nlohmann::json::array();
+  for (const GrowthPoint& p : g.points) {
+    nlohmann::json point;
+    point["n"] = p.n;
+    const bool has = p.reason.empty();
+    point["hinf_norm"] = has ? NumberOrNull(p.hinf_norm) : nlohmann::json(nullptr);
+    point["log_hinf_norm"] = has ? nlohmann::json(p.log_hinf_norm) : nlohmann::json(nullptr);
+    point["peak_frequency"] = has && std::isfinite(p.peak_frequency)
+                                  ? nlohmann::json(p.peak_frequency)
+                                  : nlohmann::json(nullptr);
+    if (!has) point["reason"] = p.reason;
+    j["points"].push_back(point);
+  }
+  if (g.growth) {
+    j["growth"] = {{"class", std::string(GrowthClassName(g.growth->growth_class))},
+                   {"exponent", g.growth->exponent},
+                   {"rate", g.growth->rate}};
+  } else {
+    j["growth"] = nullptr;
+    j["reason"] = g.reason;
+  }
+  return j;
+}
+
+bool FillBodeRows(const std::vector<std::int64_t>& vehicles, std::vector<double> grid,
+                  const Stop& stop,
+                  const std::function<bool(std::size_t j, std::vector<std::complex<double>>& logs)>&
+                      logs_at,
+                  BodeTable& table) {
+  const std::size_t columns = vehicles.size();
+  table.vehicles = vehicles;
+  table.mag.resize(grid.size() * columns);
+  table.phase.resize(grid.size() * columns);
+  table.log_mag.resize(grid.size() * columns);
+  std::vector<std::complex<double>> logs(columns);
+  for (std::size_t j = 0; j < grid.size(); ++j) {
+    if (stop && j % 64 == 0 && stop()) return false;
+    if (!logs_at(j, logs)) return false;
+    for (std::size_t c = 0; c < columns; ++c) {
+      const std::size_t k = j * columns + c;
+      table.log_mag[k] = logs[c].real();
+      table.mag[k] = std::exp(logs[c].real());
+      table.phase[k] = logs[c].imag() * 180.0 / std::numbers::pi;
+    }
+  }
+  table.omega = std::move(grid);
+  return true;
+}
+
+}  // namespace detail
 
 const CommandHelp& FrequencyHelp() {
   static const CommandHelp help{
@@ -153,7 +210,9 @@ const OptionTable<FrequencyRequest>& FrequencyOptionsTable() {
             "vehicle J: path 1..N, ring 0..N)",
             [](R& r) -> std::string& { return r.input; });
     AddText(t, "output",
-            "position (Z_i), error (Z_0 - Z_i, the spacing error e_i) or gap (Z_{i-1} - Z_i)",
+            "position (Z_i), error (Z_0 - Z_i, the spacing error e_i), gap (Z_{i-1} - Z_i) or "
+            "gamma (Z_i / Z_{i-1}, the string-stability ratio Gamma_i of the model family's "
+            "analysis; leader input)",
             [](R& r) -> std::string& { return r.output; });
     AddText(t, "vehicles",
             "vehicles i whose G_i is reported: a list such as 1,125,250 or all (default: N)",
@@ -193,7 +252,7 @@ std::string PlotExtension(const std::string& path) {
 
 std::string BodeTitle(const FrequencyRun& run) {
   return fmt::format("input {}, output {}, N = {}", run.input.Name(),
-                     FrequencyOutputName(run.output), run.params.n);
+                     run.gamma ? "gamma" : FrequencyOutputName(run.output), run.params.n);
 }
 
 FrequencyRun RunFrequency(const FrequencyRequest& request, bool bode, const DrawBode& draw,
@@ -202,39 +261,19 @@ FrequencyRun RunFrequency(const FrequencyRequest& request, bool bode, const Draw
   run.params = request.spec.ResolvedModel();
   const PlatoonParams& model = run.params;
   model.Validate();
-  run.input = FrequencyInput::Parse("input", request.input);
-  run.output = ParseFrequencyOutput("output", request.output);
   FrequencyOptions options = ParseOmega(request.omega);
   options.stability = ParseStability(request.stability);
   options.threads = request.threads;
   options.Validate();
   if (!request.plot.empty()) PlotExtension(request.plot);
-
-  if (!model.paper_member()) {
-    // The family's analysis (analysis/family_frequency.h): leader to position, one size.
-    const auto refuse = [](std::string_view field, const std::string& value) {
-      ThrowInvalid(field, fmt::format("\"{}\"", value),
-                   "is not available for this member of the model family yet (leader input, "
-                   "position output, one N; no CSV or plot)");
-    };
-    if (request.input != "leader") refuse("input", request.input);
-    if (request.output != "position") refuse("output", request.output);
-    if (!request.n_list.empty()) refuse("n_list", request.n_list);
-    if (!request.vehicles.empty()) refuse("vehicles", request.vehicles);
-    if (!request.out.empty()) refuse("out", request.out);
-    if (!request.plot.empty()) refuse("plot", request.plot);
-    if (request.stability != "auto") refuse("stability", request.stability);
-    FamilyFrequencyOptions fo;
-    fo.omega_min = options.omega_min;
-    fo.omega_max = options.omega_max;
-    fo.points = options.points;
-    run.family = ComputeFamilyFrequency(model, fo);
-    return run;
+  if (!model.paper_member() || request.output == "gamma") {
+    return detail::RunFamilyFrequency(request, options, bode, draw, stop);
   }
-
+  run.input = FrequencyInput::Parse("input", request.input);
+  run.output = ParseFrequencyOutput("output", request.output);
   if (!request.n_list.empty()) {
     run.growth_mode = true;
-    const std::vector<std::int64_t> ns = Sizes(request);
+    const std::vector<std::int64_t> ns = detail::Sizes(request);
     if (!request.vehicles.empty()) {
       ThrowInvalid("vehicles", fmt::format("\"{}\"", request.vehicles),
                    "does not combine with n_list (each size reports its last vehicle N)");
@@ -259,20 +298,15 @@ FrequencyRun RunFrequency(const FrequencyRequest& request, bool bode, const Draw
       return run;
     }
     if (file) {
-      file->stream() << "n,hinf_norm,log_hinf_norm,peak_frequency\n";
-      for (const GrowthPoint& p : run.growth.points) {
-        const bool has = p.reason.empty();
-        file->stream() << fmt::format(
-            "{},{},{},{}\n", p.n, has && p.hinf_norm ? FormatNumber(*p.hinf_norm) : "",
-            has ? FormatNumber(p.log_hinf_norm) : "", has ? FormatNumber(p.peak_frequency) : "");
-      }
+      detail::WriteGrowthCsv(file->stream(), run.growth);
       file->Commit();
     }
     return run;
   }
 
   const TransferFunction tf(model, run.input, run.output);
-  const std::vector<std::int64_t> vehicles = ParseVehicles(request.vehicles, tf);
+  const std::vector<std::int64_t> vehicles =
+      detail::ParseVehicleList(request.vehicles, tf.first_vehicle(), tf.last_vehicle());
   std::optional<OutputFile> file;
   if (!request.out.empty()) file.emplace(request.out);
   if (!request.plot.empty()) {
@@ -313,72 +347,10 @@ void WriteBodeCsv(std::ostream& os, const BodeTable& table) {
   }
 }
 
-namespace {
-
-nlohmann::json FamilyJson(const FrequencyRun& run) {
-  const FamilyFrequency& f = *run.family;
-  nlohmann::json j;
-  j["n"] = run.params.n;
-  j["model"] = ToJson(run.params);
-  j["input"] = "leader";
-  j["output"] = "position";
-  j["stable"] = f.stability.stable ? nlohmann::json(*f.stability.stable) : nlohmann::json(nullptr);
-  j["stability_method"] = std::string(StabilityBasisName(f.stability.method));
-  j["unstable_poles"] = f.stability.unstable_poles >= 0 ? nlohmann::json(f.stability.unstable_poles)
-                                                        : nlohmann::json(nullptr);
-  j["max_real"] = NumberOrNull(f.stability.max_real);
-  j["hinf_norm"] = NumberOrNull(f.hinf_norm);
-  j["peak_frequency"] = f.hinf_norm ? nlohmann::json(f.peak_frequency) : nlohmann::json(nullptr);
-  j["string_stable"] = f.string_stable ? nlohmann::json(*f.string_stable) : nlohmann::json(nullptr);
-  if (f.string_stable) {
-    nlohmann::json per = nlohmann::json::array();
-    for (const GammaPeak& g : f.gamma) {
-      per.push_back({{"vehicle", g.vehicle}, {"sup_gamma", g.value}, {"frequency", g.frequency}});
-    }
-    j["string_stability"] = {{"worst_vehicle", f.worst.vehicle},
-                             {"worst_value", f.worst.value},
-                             {"worst_frequency", f.worst.frequency},
-                             {"per_vehicle", per}};
-  }
-  if (!f.reason.empty()) j["reason"] = f.reason;
-  if (!f.string_stable && f.reason.empty()) j["reason"] = "N = 1: no ratio Gamma_i with i >= 2";
-  j["omega_min"] = f.omega_min;
-  j["omega_max"] = f.omega_max;
-  j["points"] = f.points;
-  j["evaluations"] = f.evaluations;
-  return j;
-}
-
-}  // namespace
-
 nlohmann::json ToJson(const FrequencyRequest& request, const FrequencyRun& run) {
-  if (run.family) return FamilyJson(run);
+  if (run.family || run.family_growth) return detail::FamilyJson(request, run);
   nlohmann::json j;
-  if (run.growth_mode) {
-    const HinfGrowth& g = run.growth;
-    j["points"] = nlohmann::json::array();
-    for (const GrowthPoint& p : g.points) {
-      nlohmann::json point;
-      point["n"] = p.n;
-      const bool has = p.reason.empty();
-      point["hinf_norm"] = has ? NumberOrNull(p.hinf_norm) : nlohmann::json(nullptr);
-      point["log_hinf_norm"] = has ? nlohmann::json(p.log_hinf_norm) : nlohmann::json(nullptr);
-      point["peak_frequency"] = has && std::isfinite(p.peak_frequency)
-                                    ? nlohmann::json(p.peak_frequency)
-                                    : nlohmann::json(nullptr);
-      if (!has) point["reason"] = p.reason;
-      j["points"].push_back(point);
-    }
-    if (g.growth) {
-      j["growth"] = {{"class", std::string(GrowthClassName(g.growth->growth_class))},
-                     {"exponent", g.growth->exponent},
-                     {"rate", g.growth->rate}};
-    } else {
-      j["growth"] = nullptr;
-      j["reason"] = g.reason;
-    }
-    return j;
-  }
+  if (run.growth_mode) return detail::GrowthJson(run.growth);
   const HinfResult& r = run.norms;
   const bool norms = r.reason.empty();
   j["n"] = run.params.n;

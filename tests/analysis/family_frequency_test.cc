@@ -117,5 +117,51 @@ TEST(FamilyFrequencyTest, VehicleBlockStabilityAgreesWithTheDenseSpectrum) {
   EXPECT_NE(bad.reason.find("not stable"), std::string::npos);
 }
 
+// ||T_{0,N}||_inf against a fine scan of the reference's dense solve (10001 log-spaced points in
+// [1e-4, 1e3] rad/s and w = 0): never below the scan, above it by at most 1e-5 relative (the
+// scan's own resolution at a peak, steps of 0.16%). ploeg-cacc's sup is its steady state |T_N(0)| = 1.
+TEST(FamilyFrequencyTest, NormIsTheSupOverTheAxis) {
+  int checked = 0;
+  for (const testing::FamilyCase& c : testing::FamilyCases()) {
+    const FamilyFrequency f = ComputeFamilyFrequency(c.params);
+    if (!f.hinf_norm) continue;
+    ++checked;
+    const testing::FamilyReference ref(c.params);
+    double scan = std::abs(ref.Transfer(0.0).back());
+    for (int k = 0; k <= 10000; ++k) {
+      const double w = std::pow(10.0, -4.0 + 7.0 * k / 10000.0);
+      scan = std::max(scan, std::abs(ref.Transfer({0.0, w}).back()));
+    }
+    EXPECT_GE(*f.hinf_norm, scan * (1 - 1e-12)) << c.name;
+    EXPECT_LE(*f.hinf_norm, scan * (1 + 1e-5)) << c.name;
+  }
+  EXPECT_GE(checked, 8);
+  const FamilyFrequency cacc = ComputeFamilyFrequency(Following(Preset::kPloegCacc, 30));
+  EXPECT_NEAR(*cacc.hinf_norm, 1.0, 1e-12);
+  EXPECT_EQ(cacc.peak_frequency, 0.0);
+}
+
+// The growth of ||T_{0,N}||_inf: bounded for ploeg-cacc (|T_N| <= 1), exponential for acc at
+// h = 1.5 s (sup |Gamma| = 1.057 > 1, so |T_N| grows like 1.057^N at the peak).
+TEST(FamilyFrequencyTest, GrowthOfTheNorm) {
+  const std::vector<std::int64_t> ns = {20, 40, 80, 160, 320};
+  const HinfGrowth cacc = ComputeFamilyHinfGrowth(Following(Preset::kPloegCacc, 1), ns);
+  ASSERT_TRUE(cacc.growth.has_value()) << cacc.reason;
+  EXPECT_EQ(cacc.growth->growth_class, GrowthClass::kBounded);
+  const HinfGrowth acc = ComputeFamilyHinfGrowth(Following(Preset::kAcc, 1), ns);
+  ASSERT_TRUE(acc.growth.has_value()) << acc.reason;
+  EXPECT_EQ(acc.growth->growth_class, GrowthClass::kExponential);
+  ASSERT_EQ(acc.points.size(), ns.size());
+  for (std::size_t k = 0; k < ns.size(); ++k) {
+    EXPECT_EQ(*acc.points[k].hinf_norm,
+              *ComputeFamilyFrequency(Following(Preset::kAcc, ns[k])).hinf_norm);
+  }
+  PlatoonParams unstable = Following(Preset::kAcc, 1);
+  unstable.gv = -0.5;
+  const HinfGrowth none = ComputeFamilyHinfGrowth(unstable, {5, 10, 20});
+  EXPECT_FALSE(none.growth.has_value());
+  EXPECT_NE(none.reason.find("N = 5: not stable"), std::string::npos) << none.reason;
+}
+
 }  // namespace
 }  // namespace platoon

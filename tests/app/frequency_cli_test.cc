@@ -10,6 +10,7 @@
 #include <set>
 
 #include "platoon/analysis/frequency.h"
+#include "platoon/model/presets.h"
 #include "test_util.h"
 
 namespace platoon {
@@ -167,6 +168,82 @@ TEST(FrequencyCliTest, BadInputExitsTwoNamingFieldValueAndRuleWithoutOutput) {
     EXPECT_FALSE(std::filesystem::exists(out)) << c.args[0] << " " << c.args[1];
   }
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+// The model family's route: the Bode CSV of T_i (output position) against the dense state space
+// of the reference built from the family's equations, and of Gamma_i (output gamma) against the
+// ACC closed form K / ((1 + h s) K + s^2 (tau s + 1)), both to 1e-10 relative in magnitude and
+// 1e-8 degrees in phase; the text and JSON verdicts; the growth with N.
+TEST(FrequencyCliTest, ModelFamilyBodeGrowthAndVerdicts) {
+  const TempDir dir;
+  const std::string out = dir.file("family.csv");
+  const auto position = RunCli({"frequency", "--preset", "acc", "--n", "8", "--vehicles", "1,4,8",
+                                "--omega", "0.01:10:40", "--out", out});
+  ASSERT_EQ(position.exit_code, 0) << position.err;
+  EXPECT_THAT(position.out, HasSubstr("string stable: no"));
+  PlatoonParams p;
+  ApplyPreset(Preset::kAcc, p);
+  p.n = 8;
+  const testing::FamilyReference ref(p);
+  testing::Csv csv = testing::ReadCsv(out);
+  ASSERT_EQ(csv.header, (std::vector<std::string>{"omega", "mag_1", "phase_1", "mag_4", "phase_4",
+                                                  "mag_8", "phase_8"}));
+  ASSERT_EQ(csv.rows.size(), 40u);
+  for (const auto& row : csv.rows) {
+    const std::vector<std::complex<double>> t = ref.Transfer({0.0, row[0]});
+    for (const auto& [column, vehicle] : {std::pair{1, 1}, std::pair{3, 4}, std::pair{5, 8}}) {
+      const std::complex<double> g = t[static_cast<std::size_t>(vehicle - 1)];
+      EXPECT_NEAR(row[column], std::abs(g), 1e-10 * std::abs(g)) << row[0] << " " << vehicle;
+      EXPECT_NEAR(row[column + 1], std::arg(g) * 180.0 / std::numbers::pi, 1e-8);
+    }
+  }
+  const auto gamma = RunCli({"frequency", "--preset", "acc", "--n", "8", "--output", "gamma",
+                             "--vehicles", "all", "--omega", "0.01:10:40", "--out", out, "--json"});
+  ASSERT_EQ(gamma.exit_code, 0) << gamma.err;
+  const nlohmann::json j = nlohmann::json::parse(gamma.out);
+  EXPECT_EQ(j["output"], "gamma");
+  EXPECT_EQ(j["string_stable"], false);
+  EXPECT_EQ(j["string_stability"]["identical_predecessor_following"], true);
+  csv = testing::ReadCsv(out);
+  ASSERT_EQ(csv.header.size(), 1u + 2u * 8u);
+  for (const auto& row : csv.rows) {
+    const std::complex<double> s(0.0, row[0]), k = p.gx + p.gv * s;
+    const std::complex<double> want = k / ((1.0 + p.headway * s) * k + s * s * (p.tau * s + 1.0));
+    for (std::size_t c = 1; c < csv.header.size(); c += 2) {
+      EXPECT_NEAR(row[c], std::abs(want), 1e-10 * std::abs(want)) << csv.header[c];
+      EXPECT_NEAR(row[c + 1], std::arg(want) * 180.0 / std::numbers::pi, 1e-8) << csv.header[c];
+    }
+  }
+  const auto growth = RunCli({"frequency", "--preset", "ploeg-cacc", "--n-list", "10,20,40,80",
+                              "--out", out, "--json"});
+  ASSERT_EQ(growth.exit_code, 0) << growth.err;
+  const nlohmann::json g = nlohmann::json::parse(growth.out);
+  EXPECT_EQ(g["growth"]["class"], "bounded");
+  ASSERT_EQ(g["points"].size(), 4u);
+  EXPECT_NEAR(g["points"][3]["hinf_norm"].get<double>(), 1.0, 1e-12);
+  EXPECT_EQ(testing::ReadCsv(out).rows.size(), 4u);
+}
+
+// What the family's route does not define is refused with exit 2, the field and the rule.
+TEST(FrequencyCliTest, ModelFamilyRefusesWhatItDoesNotDefine) {
+  const TempDir dir;
+  const std::string out = dir.file("family.csv");
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--input", "disturbance:2"}, "input = \"disturbance:2\" is invalid"},
+      {{"--output", "error"}, "output = \"error\" is invalid"},
+      {{"--stability", "dense"}, "stability = \"dense\" is invalid"},
+      {{"--n-list", "5,10", "--output", "gamma"}, "output = \"gamma\" is invalid"},
+      {{"--n-list", "5,10", "--vehicles", "2"}, "vehicles = \"2\" is invalid"},
+      {{"--vehicles", "9"}, "vehicles = \"9\" is invalid"},
+  };
+  for (const auto& [extra, message] : cases) {
+    std::vector<std::string> args = {"frequency", "--preset", "ploeg-cacc", "--n", "8", "--out", out};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto run = RunCli(args);
+    EXPECT_EQ(run.exit_code, 2) << extra[0];
+    EXPECT_THAT(run.err, HasSubstr(message)) << extra[0];
+    EXPECT_FALSE(std::filesystem::exists(out)) << extra[0];
+  }
 }
 
 }  // namespace

@@ -154,7 +154,7 @@ TEST(MetricTableTest, CellsRoundTripThroughText) {
 
 // The family's metrics at the acc preset below and above its minimum headway (about 3.2 s),
 // against the family analysis itself; the paper's metrics are empty there (they are the paper
-// member's alone).
+// member's alone, and the transient's need headway 0).
 TEST(MetricTableTest, FamilyMetricsAndPaperOnlyMetricsOnAFamilyMember) {
   PlatoonParams p;
   ApplyPreset(Preset::kAcc, p);
@@ -173,9 +173,13 @@ TEST(MetricTableTest, FamilyMetricsAndPaperOnlyMetricsOnAFamilyMember) {
     EXPECT_EQ(std::get<double>(*cells[3]), *f.hinf_norm);
     for (std::size_t k = 4; k < cells.size(); ++k) EXPECT_FALSE(cells[k].has_value()) << k;
   }
+  // The transient is measured for every member without a headway (TransientApplies).
   const Applicability a = MetricApplies(*FindMetric("total_abs_error"), p);
   EXPECT_FALSE(a);
-  EXPECT_EQ(a.field, "plant");
+  EXPECT_EQ(a.field, "headway");
+  p.headway = 0.0;
+  EXPECT_TRUE(MetricApplies(*FindMetric("total_abs_error"), p));
+  EXPECT_EQ(MetricApplies(*FindMetric("c_plus"), p).field, "plant");
 }
 
 }  // namespace

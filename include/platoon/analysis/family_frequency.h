@@ -13,6 +13,7 @@
 
 #include <complex>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -20,6 +21,7 @@
 
 #include "platoon/analysis/family_stability.h"
 #include "platoon/analysis/family_transfer.h"
+#include "platoon/analysis/frequency.h"
 #include "platoon/model/platoon_params.h"
 
 namespace platoon {
@@ -29,7 +31,18 @@ struct FamilyFrequencyOptions {
   // 0: the automatic grid 1e-4 .. 1e3 rad/s with 250 points per decade.
   double omega_min = 0.0, omega_max = 0.0;
   std::int64_t points = 0;
+
+  void Validate() const;
 };
+
+// The grid of `options`: omega_min .. omega_max, log-spaced (the search grid of the norms and
+// the frequencies of the Bode table).
+std::vector<double> FamilyFrequencyGrid(const FamilyFrequencyOptions& options);
+
+// Identical vehicles, predecessor following (rho_x = rho_v = 0, look-ahead 1, no leader
+// coupling) on the path: every Gamma_i, i >= 2, is the one Gamma of the closed forms above (and
+// Gamma_1 = T_1 too without feedforward; with it, vehicle 1 receives the leader's acceleration).
+bool IdenticalPredecessorFollowing(const PlatoonParams& params);
 
 struct GammaPeak {
   std::int64_t vehicle = 0;
@@ -41,6 +54,7 @@ struct FamilyFrequency {
   FamilyStability stability;
   std::string reason;  // why the norms are absent
   // ||T_{0,N}||_inf and where it is reached (grid, then refined).
+  // The sup is taken over the grid, each grid maximum refined, and w = 0.
   std::optional<double> hinf_norm;
   double peak_frequency = 0.0;
   // String stability: sup |Gamma_i| <= 1 + 1e-9 for every i >= 2 (the tolerance covers the
@@ -48,12 +62,22 @@ struct FamilyFrequency {
   std::optional<bool> string_stable;
   std::vector<GammaPeak> gamma;  // per vehicle 2..N
   GammaPeak worst;
+  // IdenticalPredecessorFollowing: every Gamma_i (i >= 2) is Gamma, so worst is sup |Gamma|.
+  bool identical_following = false;
   double omega_min = 0.0, omega_max = 0.0;
   std::int64_t points = 0;
   std::int64_t evaluations = 0;  // banded solves
 };
 
+// Throws std::invalid_argument for invalid parameters or options. Where |T_i| leaves the range
+// of double on the grid the norms are absent with the reason.
 FamilyFrequency ComputeFamilyFrequency(const PlatoonParams& params,
                                        const FamilyFrequencyOptions& options = {});
+
+// ||T_{0,N}||_inf for each N of `ns` (the other parameters from `params`) and its growth class
+// by the rule of ComputeHinfGrowth (frequency.h); `stop` is polled before each size.
+HinfGrowth ComputeFamilyHinfGrowth(const PlatoonParams& params, const std::vector<std::int64_t>& ns,
+                                   const FamilyFrequencyOptions& options = {},
+                                   const std::function<bool()>& stop = {});
 
 }  // namespace platoon

@@ -20,7 +20,7 @@ namespace platoon::commands {
 struct FrequencyRequest {
   SimulationSpec spec;              // the model fields
   std::string input = "leader";     // FrequencyInput::Parse
-  std::string output = "position";  // ParseFrequencyOutput
+  std::string output = "position";  // ParseFrequencyOutput, or gamma (the model family's route)
   std::string vehicles;             // a list, or "all"; empty: N
   std::string omega;                // LO:HI:COUNT [rad/s], log-spaced; empty: automatic
   std::string out;                  // CSV of the Bode data (with n_list: of the norms)
@@ -51,9 +51,13 @@ struct FrequencyRun {
   BodeTable bode;            // single N, when asked (Python, out or plot)
   HinfGrowth growth;         // n_list
   bool stopped = false;      // `stop` ended the run; nothing was written
-  // A member of the model family other than the paper's (PlatoonParams::paper_member() false):
-  // its stability, ||T_{0,N}||_inf and string stability (analysis/family_frequency.h).
+  // The model family's route: a member other than the paper's (PlatoonParams::paper_member()
+  // false), or output gamma for any member. One N: its stability, ||T_{0,N}||_inf and string
+  // stability (analysis/family_frequency.h), and the Bode table of T_i (output position) or
+  // Gamma_i (output gamma); with n_list, `growth` of ||T_{0,N}||_inf (family_growth set).
   std::optional<FamilyFrequency> family;
+  bool family_growth = false;
+  bool gamma = false;  // output gamma: the Bode table holds Gamma_i = Z_i / Z_{i-1}
 };
 
 // Draws the Bode plot of a run to request.plot (the CLI and the Python module run gnuplot).
@@ -77,9 +81,10 @@ std::string BodeTitle(const FrequencyRun& run);
 // The CSV of the Bode data: omega, then mag_<i>, phase_<i> [deg] per vehicle.
 void WriteBodeCsv(std::ostream& os, const BodeTable& table);
 
-// The --json of a family member: n, model, stable, stability_method, unstable_poles, max_real,
-// hinf_norm (of T_{0,N}, leader to the last position), peak_frequency, string_stable,
-// string_stability {worst_vehicle, worst_value, worst_frequency, per_vehicle}, reason, grid.
+// The --json of the model family's route: n, model, input, output, stable, stability_method,
+// unstable_poles, max_real, hinf_norm (of T_{0,N}, leader to the last position), peak_frequency,
+// string_stable, string_stability {identical_predecessor_following, worst_vehicle, worst_value,
+// worst_frequency, per_vehicle}, reason, grid, out, plot; with n_list {points, growth}.
 // The --json: n, input, output, stable, stability_method, unstable_poles, hinf_norm,
 // peak_frequency (last listed vehicle), per_vehicle, local_string_stable (output gap), reason
 // (when no norm), omega_min, omega_max, points, out, plot; with n_list {points, growth}.

@@ -1,0 +1,42 @@
+#pragma once
+// What `frequency`'s two routes share (frequency.cc: the paper's member through its tuned
+// transfer functions; frequency_family.cc: every other member of the model family).
+
+#include <nlohmann/json.hpp>
+
+#include <complex>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "platoon/commands/frequency.h"
+
+namespace platoon::commands::detail {
+
+// `vehicles`: empty (the last, `last`), "all" (first..last) or a list of whole numbers there.
+std::vector<std::int64_t> ParseVehicleList(const std::string& text, std::int64_t first,
+                                           std::int64_t last);
+// The sizes of request.n_list.
+std::vector<std::int64_t> Sizes(const FrequencyRequest& request);
+nlohmann::json NumberOrNull(const std::optional<double>& v);
+// "n,hinf_norm,log_hinf_norm,peak_frequency", one row per size (empty cells without a norm).
+void WriteGrowthCsv(std::ostream& os, const HinfGrowth& growth);
+// {points, growth} (and reason without a class).
+nlohmann::json GrowthJson(const HinfGrowth& growth);
+// Fills `table` with `log_at(j, c)` = ln G (complex) of vehicle column c at grid[j]; false when
+// `stop` said stop (polled every 64 rows).
+bool FillBodeRows(const std::vector<std::int64_t>& vehicles, std::vector<double> grid,
+                  const Stop& stop,
+                  const std::function<bool(std::size_t j, std::vector<std::complex<double>>& logs)>&
+                      logs_at,
+                  BodeTable& table);
+
+// The model family's route of RunFrequency (any member but the paper's, or output gamma).
+FrequencyRun RunFamilyFrequency(const FrequencyRequest& request, const FrequencyOptions& grid,
+                                bool bode, const DrawBode& draw, const Stop& stop);
+nlohmann::json FamilyJson(const FrequencyRequest& request, const FrequencyRun& run);
+
+}  // namespace platoon::commands::detail
