@@ -19,6 +19,7 @@
 #include <exception>
 #include <filesystem>
 #include <future>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -34,6 +35,7 @@
 #include "platoon/commands/sweep.h"
 #include "platoon/commands/transient.h"
 #include "platoon/commands/waves.h"
+#include "platoon/common/input_file.h"
 #include "platoon/common/validation.h"
 
 namespace py = pybind11;
@@ -91,12 +93,22 @@ py::array_t<T> OwnedArray(std::vector<T>&& data, std::vector<py::ssize_t> shape)
 // ---------------------------------------------------------------------------------------------
 // Keyword arguments: Python values to the text the option tables parse.
 
+// numpy.generic, looked up once at module init (ImportNumpy). No function-local static may
+// import it: a static's initialization guard is held while the import runs Python code, which
+// lets another thread take the GIL and then block on the guard while the first waits for the
+// GIL (two threads' first calls deadlocked that way).
+PyObject* numpy_generic = nullptr;
+
+// Imports numpy, and fills pybind11's own numpy table (npy_api::get(), a function-local static
+// that imports numpy too), while the module is imported: Python's import lock keeps other
+// threads out until both are done.
+void ImportNumpy() {
+  numpy_generic = py::object(py::module_::import("numpy").attr("generic")).release().ptr();
+  (void)py::detail::npy_api::get();
+}
+
 bool IsNumpyScalar(const py::handle& value) {
-  static PyObject* generic = [] {
-    py::object type = py::module_::import("numpy").attr("generic");
-    return type.release().ptr();
-  }();
-  return PyObject_IsInstance(value.ptr(), generic) == 1;
+  return PyObject_IsInstance(value.ptr(), numpy_generic) == 1;
 }
 
 std::string ScalarText(const py::handle& value);
@@ -189,6 +201,26 @@ std::vector<std::string> RepeatedTexts(const py::handle& value) {
   }
   return {ScalarText(value)};
 }
+
+// The files a call reads are its inputs (common/input_file.h), which no output may overwrite;
+// they are forgotten when a call starts while no other call runs. One per call, first.
+class CallScope {
+ public:
+  CallScope() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (calls_++ == 0) ForgetInputs();
+  }
+  ~CallScope() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    --calls_;
+  }
+  CallScope(const CallScope&) = delete;
+  CallScope& operator=(const CallScope&) = delete;
+
+ private:
+  static inline std::mutex mutex_;
+  static inline int calls_ = 0;
+};
 
 // Builds a request from keyword arguments: None means "not given"; the positional option (a
 // scenario file) is applied first, so that the others override it. An unknown keyword raises
@@ -329,6 +361,7 @@ auto ReleasedWatched(F&& f) {
 // The commands.
 
 py::dict Simulate(const py::kwargs& kwargs) {
+  const CallScope scope;
   const commands::SimulateRequest request =
       BuildRequest("simulate", commands::SimulateOptions(), kwargs);
   // The pipeline of `platoon simulate`, the samples kept in memory.
@@ -349,6 +382,7 @@ py::dict Simulate(const py::kwargs& kwargs) {
 }
 
 py::dict Stability(const py::kwargs& kwargs) {
+  const CallScope scope;
   const commands::StabilityRequest request =
       BuildRequest("stability", commands::StabilityOptions(), kwargs);
   const commands::StabilityReport report = Released([&](const Stop& stop) {
@@ -358,6 +392,7 @@ py::dict Stability(const py::kwargs& kwargs) {
 }
 
 py::dict Waves(const py::kwargs& kwargs) {
+  const CallScope scope;
   const commands::WavesRequest request = BuildRequest("waves", commands::WavesOptions(), kwargs);
   commands::WavesReport report =
       Released([&](const Stop&) { return commands::RunWaves(request, /*spectrum=*/true); });
@@ -386,6 +421,7 @@ py::dict Waves(const py::kwargs& kwargs) {
 }
 
 py::dict Frequency(const py::kwargs& kwargs) {
+  const CallScope scope;
   const commands::FrequencyRequest request =
       BuildRequest("frequency", commands::FrequencyOptionsTable(), kwargs);
   // The Bode plot is drawn by gnuplot, as on the command line (app/gnuplot.cc).
@@ -405,6 +441,7 @@ py::dict Frequency(const py::kwargs& kwargs) {
 }
 
 py::object Transient(const py::kwargs& kwargs) {
+  const CallScope scope;
   const commands::TransientRequest request =
       BuildRequest("transient", commands::TransientOptionsTable(), kwargs);
   const commands::TransientRun run =
@@ -413,6 +450,7 @@ py::object Transient(const py::kwargs& kwargs) {
 }
 
 py::dict Optimize(const py::kwargs& kwargs) {
+  const CallScope scope;
   const commands::OptimizeRequest request =
       BuildRequest("optimize", commands::OptimizeOptions(), kwargs);
   const commands::OptimizeReport report =
@@ -421,6 +459,7 @@ py::dict Optimize(const py::kwargs& kwargs) {
 }
 
 py::dict Sweep(const py::kwargs& kwargs) {
+  const CallScope scope;
   const commands::SweepRequest request = BuildRequest("sweep", commands::SweepOptions(), kwargs);
   commands::SweepRun run = ReleasedWatched([&](const Stop& stop) {
     // The pipeline of `platoon sweep`, the table kept in memory as well.
@@ -457,6 +496,7 @@ py::dict Sweep(const py::kwargs& kwargs) {
 }
 
 py::dict Reproduce(const py::kwargs& kwargs) {
+  const CallScope scope;
   const reproduction::ReproductionOptions options =
       BuildRequest("reproduce", commands::ReproduceOptions(), kwargs);
   // The figures are drawn by gnuplot, as on the command line (the same code, app/gnuplot.cc).
@@ -545,6 +585,8 @@ PYBIND11_MODULE(_core, m) {
       "platoon: simulate, analyse and design vehicular platoons with different position and "
       "velocity asymmetries (Herman, Martinec, Veerman, Systems & Control Letters 2016). Every "
       "command of the `platoon` command line is a function here.";
+
+  ImportNumpy();
 
   py::register_exception_translator([](std::exception_ptr p) {
     try {
