@@ -9,6 +9,17 @@
 #include "platoon/io/params_json.h"
 
 namespace platoon::commands {
+namespace {
+
+bool WritesVehiclesCsv(const PlatoonParams& used, const std::string& vehicles_csv) {
+  return !used.per_vehicle.empty() && used.n > kMaxInlineVehicles && !vehicles_csv.empty();
+}
+
+}  // namespace
+
+void CheckVehiclesCsv(const PlatoonParams& used, const std::string& vehicles_csv) {
+  if (WritesVehiclesCsv(used, vehicles_csv)) OutputFile probe(vehicles_csv, "out");
+}
 
 nlohmann::json ModelJson(const PlatoonParams& used, const VehicleVariation& variation,
                          const std::string& vehicles_csv) {
@@ -27,7 +38,7 @@ nlohmann::json ModelJson(const PlatoonParams& used, const VehicleVariation& vari
     j["spread"] = spread;
   }
   j["seed"] = variation.seed;
-  if (used.per_vehicle.empty() || used.n <= kMaxInlineVehicles || vehicles_csv.empty()) return j;
+  if (!WritesVehiclesCsv(used, vehicles_csv)) return j;
 
   std::vector<VehicleParam> columns;
   for (VehicleParam p : kVehicleParams) {

@@ -112,6 +112,7 @@ SampledRun RunSimulation(const SimulationSpec& spec, const SimulateSinks& sinks,
 
   std::optional<OutputFile> file;
   if (!spec.out.empty()) file.emplace(spec.out);
+  CheckVehiclesCsv(model, VehiclesCsvPath(spec.out));  // written after the run, checked now
   std::ostream* csv = file ? &file->stream() : sinks.csv;
   std::optional<CsvTrajectoryWriter> writer;
   if (csv) {

@@ -6,11 +6,45 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <sstream>
+#include <utility>
 
 #include "platoon/common/validation.h"
 
 namespace platoon {
+namespace {
+
+std::mutex inputs_mutex;
+// (device, inode) -> `<field> = "<path>"`
+std::map<std::pair<dev_t, ino_t>, std::string>& Inputs() {
+  static std::map<std::pair<dev_t, ino_t>, std::string> inputs;
+  return inputs;
+}
+
+}  // namespace
+
+void RecordInput(std::string_view field, const std::string& path) {
+  struct stat info {};
+  if (::stat(path.c_str(), &info) != 0) return;
+  const std::lock_guard<std::mutex> lock(inputs_mutex);
+  Inputs().emplace(std::pair{info.st_dev, info.st_ino}, fmt::format("{} = \"{}\"", field, path));
+}
+
+std::optional<std::string> RecordedInputAt(const std::string& path) {
+  struct stat info {};
+  if (::stat(path.c_str(), &info) != 0) return std::nullopt;
+  const std::lock_guard<std::mutex> lock(inputs_mutex);
+  const auto it = Inputs().find({info.st_dev, info.st_ino});
+  if (it == Inputs().end()) return std::nullopt;
+  return it->second;
+}
+
+void ForgetInputs() {
+  const std::lock_guard<std::mutex> lock(inputs_mutex);
+  Inputs().clear();
+}
 
 std::string ReadRegularFile(std::string_view field, const std::string& path) {
   const auto fail = [&](std::string_view why) {
@@ -26,6 +60,7 @@ std::string ReadRegularFile(std::string_view field, const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) fail("cannot be read (read error)");
+  RecordInput(field, path);
   return text.str();
 }
 

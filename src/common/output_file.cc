@@ -12,9 +12,12 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <streambuf>
+
+#include "platoon/common/input_file.h"
 
 namespace platoon {
 namespace {
@@ -172,6 +175,11 @@ OutputFile::OutputFile(std::string path, std::string field)
         fmt::format("{} = \"{}\" is invalid: must be a regular file or a new one (it is {})", field,
                     path_, kind));
   }
+  if (const std::optional<std::string> input = RecordedInputAt(path_)) {
+    throw std::invalid_argument(fmt::format(
+        "{} = \"{}\" is invalid: it is the input {} of this run; write to another file", field,
+        path_, *input));
+  }
   int fd = -1;
   for (int attempt = 0; attempt < kAttempts && fd < 0; ++attempt) {
     temp_path_ = TempName(path_, RandomSuffix());
@@ -195,6 +203,8 @@ OutputFile::~OutputFile() {
   }
 }
 
+std::function<void(const std::string&)> OutputFile::commit_hook;
+
 void OutputFile::Commit() {
   if (committed_) throw std::logic_error(fmt::format("\"{}\" was committed already", path_));
   stream_.flush();
@@ -209,6 +219,7 @@ void OutputFile::Commit() {
     throw std::runtime_error(fmt::format("writing \"{}\" failed: {}", temp_path_,
                                          std::strerror(error != 0 ? error : EIO)));
   }
+  if (commit_hook) commit_hook(path_);
   if (std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
     throw std::runtime_error(fmt::format("renaming \"{}\" to \"{}\" failed: {}", temp_path_, path_,
                                          std::strerror(errno)));

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "platoon/common/input_file.h"
 #include "platoon/common/validation.h"
 #include "platoon/model/vehicle_params.h"
 
@@ -126,6 +127,7 @@ void LoadSpecFile(SimulationSpec& spec, const std::string& path) {
     throw std::invalid_argument(
         fmt::format("scenario file = \"{}\" is invalid: cannot be read", path));
   }
+  RecordInput("scenario file", path);
   LoadSpecText(spec, text, path);
 }
 

@@ -29,6 +29,12 @@ inline constexpr std::int64_t kMaxInlineVehicles = 1000;
 nlohmann::json ModelJson(const PlatoonParams& used, const VehicleVariation& variation,
                          const std::string& vehicles_csv = {});
 
+// Before a run: when ModelJson(used, ..., vehicles_csv) will write the arrays to
+// `vehicles_csv`, throws now the std::invalid_argument it would throw then (a directory, a FIFO,
+// an unwritable directory, an input of the run), so that no output is written by a run whose
+// last output is refused.
+void CheckVehiclesCsv(const PlatoonParams& used, const std::string& vehicles_csv);
+
 // "<out>.vehicles.csv"; empty for an empty `out`.
 std::string VehiclesCsvPath(const std::string& out);
 

@@ -2,6 +2,7 @@
 // The plain read of an input file named by a field (`--vehicle-params`), for the readers of
 // file formats: the whole file as bytes, or the project's error message.
 
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -10,6 +11,16 @@ namespace platoon {
 // The file's contents. One that does not exist, is not a regular file (a directory, a FIFO,
 // a device) or cannot be read throws std::invalid_argument
 // "<field> = "<path>" is invalid: <reason>".
+// The file is recorded as an input of this run (RecordInput).
 std::string ReadRegularFile(std::string_view field, const std::string& path);
+
+// The inputs of a run, by device and inode, so that no output is written over one, under any
+// name (a symbolic or hard link included): OutputFile refuses a target that is a recorded input.
+// Thread-safe. A process runs one command (the CLI); the Python module forgets the inputs when
+// a call starts while no other call runs.
+void RecordInput(std::string_view field, const std::string& path);
+// `<field> = "<path>"` of the recorded input that is the same file as `path`, if any.
+std::optional<std::string> RecordedInputAt(const std::string& path);
+void ForgetInputs();
 
 }  // namespace platoon

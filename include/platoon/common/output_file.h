@@ -3,6 +3,7 @@
 // directory, which is renamed over the target only by Commit().
 
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <ostream>
 #include <string>
@@ -29,6 +30,11 @@ class OutputFile {
   // and against a killed process; there is no fsync (it costs milliseconds per file), so after
   // a power loss the file system's own ordering decides.
   void Commit();
+
+  // For tests of crash safety: when set, called with the target before every rename of
+  // Commit(); a hook that throws acts as a kill at that point (the rename and whatever the
+  // caller would have done next do not happen). Not for concurrent use.
+  static std::function<void(const std::string& target)> commit_hook;
 
  private:
   class Buffer;  // the stream's buffer, writing to the temporary file's descriptor
