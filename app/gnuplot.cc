@@ -1,18 +1,82 @@
 #include "gnuplot.h"
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
-#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <numbers>
 #include <stdexcept>
 
 #include "platoon/common/validation.h"
 
+extern char** environ;
+
 namespace platoon::cli {
+namespace {
+
+// Runs gnuplot without a shell, so that no file name is ever interpreted: in `dir` (when not
+// empty), the script read from `script` on stdin, stdout to `image` (or to `log` when empty)
+// and stderr to `log`; the paths are relative to `dir`. Returns gnuplot's wait status, or -1
+// with `error` set when it could not be started.
+int RunGnuplot(const std::filesystem::path& dir, const std::string& script,
+               const std::string& image, const std::string& log, std::string& error) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  if (!dir.empty()) posix_spawn_file_actions_addchdir_np(&actions, dir.c_str());
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, script.c_str(), O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, log.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0666);
+  if (image.empty()) {
+    posix_spawn_file_actions_adddup2(&actions, STDERR_FILENO, STDOUT_FILENO);
+  } else {
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, image.c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0666);
+  }
+  char name[] = "gnuplot";
+  char* argv[] = {name, nullptr};
+  pid_t pid = -1;
+  const int spawned = posix_spawnp(&pid, name, &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) {
+    error = std::strerror(spawned);
+    return -1;
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) {
+      error = std::strerror(errno);
+      return -1;
+    }
+  }
+  return status;
+}
+
+bool Succeeded(int status) { return status >= 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0; }
+
+// A gnuplot single-quoted string holding `text` as data: a quote is doubled (gnuplot's escape
+// in single quotes), and a control character, which would end the command, becomes a space.
+std::string GnuplotQuoted(const std::string& text) {
+  std::string quoted = "'";
+  for (const char c : text) {
+    if (c == '\'') {
+      quoted += "''";
+    } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      quoted += ' ';
+    } else {
+      quoted += c;
+    }
+  }
+  return quoted + "'";
+}
+
+}  // namespace
 
 void RenderFigure(const std::filesystem::path& dir, const std::string& name,
                   const std::string& caption, const std::string& body, int width, int height) {
@@ -21,19 +85,23 @@ void RenderFigure(const std::filesystem::path& dir, const std::string& name,
     std::ofstream gp(dir / script);
     gp << "set datafile separator ','\nset key inside left top opaque\nset grid\n"
        << "set bmargin 6\n";
-    gp << fmt::format("set label 99 \"{}\" at screen 0.5, 0.03 center font ',10'\n", caption);
+    gp << fmt::format("set label 99 {} at screen 0.5, 0.03 center font ',10'\n",
+                      GnuplotQuoted(caption));
     for (const auto& [term, ext] : {std::pair{"pngcairo", "png"}, std::pair{"svg", "svg"}}) {
       gp << fmt::format("set terminal {} size {},{} {}\nset output '{}.{}.tmp'\n", term, width,
                         height, std::string(term) == "svg" ? "dynamic" : "noenhanced", name, ext);
       gp << body << "\nunset output\n";
     }
   }
-  const std::string cmd =
-      fmt::format("cd '{}' && gnuplot '{}' > '{}.log' 2>&1", dir.string(), script, name);
-  if (std::system(cmd.c_str()) != 0) {
+  // gnuplot runs in `dir`, so the directory's name appears in no command and no script.
+  std::string error;
+  const int status = RunGnuplot(dir, script, "", name + ".log", error);
+  if (!Succeeded(status)) {
     throw std::runtime_error(
-        fmt::format("gnuplot failed on {} (see {}.log; is gnuplot-nox installed?)",
-                    (dir / script).string(), (dir / name).string()));
+        fmt::format("gnuplot failed on {} ({}; is gnuplot-nox installed?)",
+                    (dir / script).string(),
+                    status < 0 ? "cannot run gnuplot: " + error
+                               : "see " + (dir / name).string() + ".log"));
   }
   std::filesystem::remove(dir / (name + ".log"));
   // Images appear only when complete, like every other output.
@@ -64,9 +132,10 @@ void RenderBode(const std::string& path, const std::string& title,
       gp << '\n';
     }
     gp << "EOD\n";
-    gp << fmt::format("set terminal {}\nset output '{}'\n", terminal, temp_image);
+    // The image goes to gnuplot's stdout (RunGnuplot), so its name is not in the script.
+    gp << fmt::format("set terminal {}\n", terminal);
     gp << "set datafile missing 'NaN'\nset logscale x\nset grid\nset key outside right\n";
-    gp << "set multiplot layout 2,1 title '" << title << "'\n";
+    gp << "set multiplot layout 2,1 title " << GnuplotQuoted(title) << "\n";
     // The upper 160 dB: the magnitude falls by thousands of dB beyond the pole bound.
     double top = -1e300;
     for (const double l : table.log_mag) {
@@ -88,19 +157,20 @@ void RenderBode(const std::string& path, const std::string& title,
     gp << mag << '\n';
     gp << "set format x '%g'\nset xlabel 'omega [rad/s]'\nset ylabel 'phase [deg]'\n"
        << "set yrange [-180:180]\nset ytics 90\n";
-    gp << phase << "\nunset multiplot\nunset output\n";
+    gp << phase << "\nunset multiplot\n";
   }
   const std::string log_path = temp_image + ".log";
-  const std::string command = fmt::format("gnuplot '{}' > '{}' 2>&1", script_path, log_path);
-  const int status = std::system(command.c_str());
-  std::string log;
+  std::string error;
+  const int status = RunGnuplot({}, script_path, temp_image, log_path, error);
+  std::string log = status < 0 ? "cannot run gnuplot: " + error : std::string();
   {
     std::ifstream in(log_path);
-    std::getline(in, log, '\0');
+    std::string text;
+    if (std::getline(in, text, '\0')) log += text;
   }
   std::filesystem::remove(script_path);
   std::filesystem::remove(log_path);
-  if (status != 0) {
+  if (!Succeeded(status)) {
     std::filesystem::remove(temp_image);
     throw std::runtime_error(
         fmt::format("gnuplot failed on the Bode plot (is gnuplot-nox installed?): {}", log));

@@ -108,3 +108,13 @@ def test_python_runs_while_frequency_computes():
         time.sleep(0.001)
     worker.join()
     assert ticks > 20
+
+
+@pytest.mark.parametrize("name", ["f';touch $PLATOON_PWNED;'.png",
+                                  "b\nsystem(\"touch $PLATOON_PWNED\")\n.svg"])
+def test_plot_names_inject_no_command(tmp_path, monkeypatch, name):
+    monkeypatch.setenv("PLATOON_PWNED", str(tmp_path / "pwned"))
+    plot = tmp_path / name
+    platoon.frequency(n=10, plot=plot)
+    assert plot.stat().st_size > 1000
+    assert not (tmp_path / "pwned").exists()

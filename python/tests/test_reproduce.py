@@ -15,23 +15,31 @@ def keys(tree):
     return None
 
 
-def test_quick_reproduction_matches_the_cli(cli, tmp_path):
-    r = platoon.reproduce(out=tmp_path / "py", quick=True)
-    assert r["out"] == str(tmp_path / "py")
+# Output directories with an apostrophe, each an attempt to inject a shell command into the
+# gnuplot call: the figures are drawn and the command never runs.
+INJECTION = "';touch $PLATOON_PWNED;'"
+
+
+def test_quick_reproduction_matches_the_cli(cli, tmp_path, monkeypatch):
+    monkeypatch.setenv("PLATOON_PWNED", str(tmp_path / "pwned"))
+    py = tmp_path / ("py" + INJECTION)
+    r = platoon.reproduce(out=py, quick=True)
+    assert r["out"] == str(py)
     assert r["summary"]["failed"] == 0 and r["summary"]["passed"] > 0
-    written = json.loads((tmp_path / "py" / "report.json").read_text())
+    written = json.loads((py / "report.json").read_text())
     assert keys(written) == keys({k: v for k, v in r.items() if k != "out"})
     for name in ("report.md", "report.html", "responseOpt.png", "sigVel.svg"):
-        assert (tmp_path / "py" / name).exists(), name
+        assert (py / name).exists(), name
 
-    done = cli("reproduce", "--quick", "--out", tmp_path / "cli")
+    done = cli("reproduce", "--quick", "--out", tmp_path / ("cli" + INJECTION))
     assert done.returncode == 0, done.stderr
-    theirs = json.loads((tmp_path / "cli" / "report.json").read_text())
+    theirs = json.loads((tmp_path / ("cli" + INJECTION) / "report.json").read_text())
     assert keys(theirs) == keys(written)
     assert [c["computed"] for c in theirs["checks"]] == [c["computed"] for c in written["checks"]]
 
-    again = platoon.reproduce(out=tmp_path / "py", quick=True)
+    again = platoon.reproduce(out=py, quick=True)
     assert all(f["reused"] for f in again["figures"].values())
+    assert not (tmp_path / "pwned").exists()
 
 
 def test_bad_input_raises_value_error(tmp_path):
