@@ -141,29 +141,47 @@ CsvJournalSink::~CsvJournalSink() {
 
 std::string StampPath(const std::string& csv_path) { return csv_path + ".sweep.json"; }
 std::string SumsPath(const std::string& csv_path) { return csv_path + ".sweep.sums"; }
+std::string JournalPath(const std::string& csv_path) { return csv_path + ".sweep.partial"; }
 
-std::string RowChecksum(std::string_view row) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (const char c : row) {
+namespace {
+constexpr std::uint64_t kFnvOffset = 0xcbf29ce484222325ull;
+
+std::uint64_t Fnv1a(std::uint64_t h, std::string_view text) {
+  for (const char c : text) {
     h ^= static_cast<unsigned char>(c);
     h *= 0x100000001b3ull;
   }
-  return fmt::format("{:016x}", h);
+  return h;
+}
+}  // namespace
+
+std::string RowChecksum(std::string_view row) { return RowChecksum(row, kFnvOffset); }
+
+std::string RowChecksum(std::string_view row, std::uint64_t seed) {
+  return fmt::format("{:016x}", Fnv1a(seed, row));
+}
+
+std::uint64_t StampSeed(std::string_view stamp) {
+  return Fnv1a(Fnv1a(kFnvOffset, stamp), "\n");
 }
 
 std::vector<bool> CsvJournalSink::Open(const SweepLayout& layout) {
   if (journal_ >= 0) throw std::logic_error("CsvJournalSink::Open called twice");
   plan_ = &layout.plan;
+  seed_ = StampSeed(layout.stamp);
   const std::vector<std::string> header = layout.Header();
   header_ = fmt::format("{}", fmt::join(header, ","));
   const std::int64_t total = plan_->size();
   rows_.assign(static_cast<std::size_t>(total), std::string());
   std::vector<bool> done(static_cast<std::size_t>(total), false);
+  const std::string journal_path = JournalPath(path_);
 
-  // The file there now: locked while it is read and replaced, so that a sweep still writing
-  // it is not overwritten.
-  Descriptor existing(::open(path_.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC));
-  const int open_error = errno;
+  // The CSV itself only ever receives a complete sweep (Close), so it must be writable now,
+  // before any point is computed.
+  { OutputFile probe(path_, field_); }
+  // The journal there now: locked while it is read and replaced, so that a sweep still
+  // writing it is not overwritten.
+  Descriptor existing(::open(journal_path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC));
   struct stat st {};
   const bool regular =
       existing.get() >= 0 && ::fstat(existing.get(), &st) == 0 && S_ISREG(st.st_mode);
@@ -171,45 +189,58 @@ std::vector<bool> CsvJournalSink::Open(const SweepLayout& layout) {
     ThrowInvalid(field_, Quoted(path_),
                  "is being written by another sweep (its journal is locked)");
   }
-  if (resume_ && existing.get() >= 0) {
-    if (S_ISDIR(st.st_mode)) ThrowInvalid(field_, Quoted(path_), "is a directory");
-    std::unordered_map<std::string, std::int64_t> index_of;
-    index_of.reserve(static_cast<std::size_t>(total));
-    for (std::int64_t i = 0; i < total; ++i) index_of.emplace(plan_->CoordinateKey(i), i);
-    const std::string content = ReadAll(existing.get(), field_, path_);
-    const std::size_t axes = plan_->axes().size();
-    std::size_t pos = 0;
-    bool first = true;
-    while (pos < content.size()) {
-      const auto nl = content.find('\n', pos);
-      if (nl == std::string::npos) break;  // a torn last line: its point is computed again
-      const std::string line = content.substr(pos, nl - pos);
-      pos = nl + 1;
-      if (first) {
-        if (line != header_) {
-          throw std::invalid_argument(fmt::format(
-              "resume = \"{}\" is invalid: its header \"{}\" is not this sweep's \"{}\"", path_,
-              line, header_));
-        }
-        first = false;
-        continue;
+  if (resume_) {
+    // The rows come from the journal of an unfinished run, else from the finished CSV (a
+    // grid that grew).
+    Descriptor finished(regular ? -1 : ::open(path_.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC));
+    const int open_error = errno;
+    int source = existing.get();
+    std::string source_path = journal_path;
+    if (!regular) {
+      if (finished.get() < 0 && open_error != ENOENT) {
+        ThrowInvalid(field_, Quoted(path_),
+                     fmt::format("cannot be read ({})", std::strerror(open_error)));
       }
-      const std::vector<std::string> cells = SplitCsvLine(line);
-      if (cells.size() != header.size()) continue;
-      const std::vector<std::string> key_cells(cells.begin(),
-                                               cells.begin() + static_cast<std::ptrdiff_t>(axes));
-      const auto it = index_of.find(fmt::format("{}", fmt::join(key_cells, ",")));
-      if (it == index_of.end()) {
-        throw std::invalid_argument(fmt::format(
-            "resume = \"{}\" is invalid: row \"{}\" is not a point of this sweep", path_, line));
-      }
-      const auto i = static_cast<std::size_t>(it->second);
-      done[i] = true;
-      rows_[i] = line;
+      source = finished.get();
+      source_path = path_;
     }
-  } else if (resume_ && open_error != ENOENT) {
-    ThrowInvalid(field_, Quoted(path_),
-                 fmt::format("cannot be read ({})", std::strerror(open_error)));
+    if (source >= 0) {
+      std::unordered_map<std::string, std::int64_t> index_of;
+      index_of.reserve(static_cast<std::size_t>(total));
+      for (std::int64_t i = 0; i < total; ++i) index_of.emplace(plan_->CoordinateKey(i), i);
+      const std::string content = ReadAll(source, field_, source_path);
+      const std::size_t axes = plan_->axes().size();
+      std::size_t pos = 0;
+      bool first = true;
+      while (pos < content.size()) {
+        const auto nl = content.find('\n', pos);
+        if (nl == std::string::npos) break;  // a torn last line: its point is computed again
+        const std::string line = content.substr(pos, nl - pos);
+        pos = nl + 1;
+        if (first) {
+          if (line != header_) {
+            throw std::invalid_argument(fmt::format(
+                "resume = \"{}\" is invalid: its header \"{}\" is not this sweep's \"{}\"",
+                source_path, line, header_));
+          }
+          first = false;
+          continue;
+        }
+        const std::vector<std::string> cells = SplitCsvLine(line);
+        if (cells.size() != header.size()) continue;
+        const std::vector<std::string> key_cells(
+            cells.begin(), cells.begin() + static_cast<std::ptrdiff_t>(axes));
+        const auto it = index_of.find(fmt::format("{}", fmt::join(key_cells, ",")));
+        if (it == index_of.end()) {
+          throw std::invalid_argument(
+              fmt::format("resume = \"{}\" is invalid: row \"{}\" is not a point of this sweep",
+                          source_path, line));
+        }
+        const auto i = static_cast<std::size_t>(it->second);
+        done[i] = true;
+        rows_[i] = line;
+      }
+    }
   }
 
   // The stamp recorded beside the journal decides whether its rows may be reused; it is
@@ -226,7 +257,9 @@ std::vector<bool> CsvJournalSink::Open(const SweepLayout& layout) {
           path_, StampDifference(*recorded, layout.stamp)));
     }
   }
-  // A row is kept only when its checksum was recorded with it.
+  // A row is kept only when its checksum, which covers this sweep's stamp, was recorded with
+  // it: the rows and checksums of another sweep (copied, or left by a kill between the
+  // renames below) do not match this stamp.
   if (resume_ && std::find(done.begin(), done.end(), true) != done.end()) {
     const std::optional<std::string> sums = ReadRegularFile(SumsPath(path_));
     std::unordered_set<std::string> recorded;
@@ -238,30 +271,31 @@ std::vector<bool> CsvJournalSink::Open(const SweepLayout& layout) {
       }
     }
     for (std::size_t i = 0; i < rows_.size(); ++i) {
-      if (done[i] && !recorded.contains(RowChecksum(rows_[i]))) {
+      if (done[i] && !recorded.contains(RowChecksum(rows_[i], seed_))) {
         done[i] = false;
         rows_[i].clear();
       }
     }
   }
+  // The stamp, the checksums of the kept rows, then the fresh journal: the header and the
+  // kept rows, in grid order. Each replaces its file at once; a kill between two renames
+  // leaves rows whose checksums do not cover the stamp then recorded, which the next resume
+  // computes again. The CSV is not touched: an earlier complete result stays until this one
+  // is complete.
   if (!layout.stamp.empty()) {
     OutputFile record(StampPath(path_), field_);
     record.stream() << layout.stamp << '\n';
     record.Commit();
   }
-
-  // The checksums of the kept rows, then the fresh journal: the header and the kept rows, in
-  // grid order, replacing the file at once. A kill between the two leaves rows without a
-  // checksum, which the next resume computes again.
   {
     OutputFile sums(SumsPath(path_), field_);
     for (std::size_t i = 0; i < rows_.size(); ++i) {
-      if (done[i]) sums.stream() << RowChecksum(rows_[i]) << '\n';
+      if (done[i]) sums.stream() << RowChecksum(rows_[i], seed_) << '\n';
     }
     sums.Commit();
   }
   {
-    OutputFile fresh(path_, field_);
+    OutputFile fresh(journal_path, field_);
     fresh.stream() << header_ << '\n';
     for (std::int64_t i = 0; i < total; ++i) {
       if (done[static_cast<std::size_t>(i)])
@@ -269,17 +303,18 @@ std::vector<bool> CsvJournalSink::Open(const SweepLayout& layout) {
     }
     fresh.Commit();
   }
-  Descriptor journal(::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC));
+  Descriptor journal(::open(journal_path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC));
   if (journal.get() < 0) {
     throw std::runtime_error(
-        fmt::format("cannot append to \"{}\": {}", path_, std::strerror(errno)));
+        fmt::format("cannot append to \"{}\": {}", journal_path, std::strerror(errno)));
   }
   // Between the rename and the lock another sweep may have replaced or locked the new file;
   // then it is that sweep's, and this one stops.
   struct stat mine {
   }, now{};
   if (!TryLock(journal.get()) || ::fstat(journal.get(), &mine) != 0 ||
-      ::stat(path_.c_str(), &now) != 0 || mine.st_dev != now.st_dev || mine.st_ino != now.st_ino) {
+      ::stat(journal_path.c_str(), &now) != 0 || mine.st_dev != now.st_dev ||
+      mine.st_ino != now.st_ino) {
     throw std::runtime_error(
         fmt::format("\"{}\" was taken over by another sweep while this one opened it", path_));
   }
@@ -300,8 +335,8 @@ void CsvJournalSink::Add(const PointRow& row) {
     line += ',';
     line += FormatCell(cell);
   }
-  WriteAll(journal_, line + '\n', path_);
-  WriteAll(sums_, RowChecksum(line) + '\n', SumsPath(path_));
+  WriteAll(journal_, line + '\n', JournalPath(path_));
+  WriteAll(sums_, RowChecksum(line, seed_) + '\n', SumsPath(path_));
   rows_[static_cast<std::size_t>(row.index)] = std::move(line);
 }
 
@@ -316,6 +351,8 @@ void CsvJournalSink::Close(bool complete) {
   sorted.stream() << header_ << '\n';
   for (const std::string& row : rows_) sorted.stream() << row << '\n';
   sorted.Commit();
+  // A kill before this unlink leaves a complete journal, which a resume reuses whole.
+  ::unlink(JournalPath(path_).c_str());
 }
 
 std::vector<bool> MemorySink::Open(const SweepLayout& layout) {

@@ -94,7 +94,7 @@ def start_and_wait_for_rows(r, cmd, out, rows):
     job = subprocess.Popen(cmd, env=env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                            start_new_session=True)
     deadline = time.monotonic() + 120
-    while data_rows(out) < rows:
+    while data_rows(out + ".sweep.partial") < rows:  # the journal, until the sweep is complete
         check(job.poll() is None, "the job ended before it was killed")
         check(time.monotonic() < deadline, "no rows in the journal")
         time.sleep(0.01)
@@ -121,7 +121,7 @@ def kill_resume(r):
     for pid in session_pids(job.pid):
         os.kill(pid, signal.SIGKILL)
     job.wait()
-    kept = data_rows(out)
+    kept = data_rows(out + ".sweep.partial")
     check(kept >= 3, f"the journal lost rows: {kept} after the kill")
     p = r.run(r.mpi(2, [*LONG, "--threads", "2", "--out", out, "--resume", "--json"]))
     check(json.loads(p.stdout)["reused"] >= kept - 1, "resume did not reuse the journal")

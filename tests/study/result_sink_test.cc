@@ -92,13 +92,13 @@ TEST(CsvJournalSinkTest, ResumeAfterAKillMidRowGivesIdenticalBytes) {
   const SweepOutcome part =
       RunSweep(s, dir.file("part.csv"), false, {}, [&] { return started++ >= 3; });
   EXPECT_TRUE(part.interrupted);
-  std::string journal = testing::Slurp(dir.file("part.csv"));
+  std::string journal = testing::Slurp(JournalPath(dir.file("part.csv")));
   const auto rows = std::count(journal.begin(), journal.end(), '\n') - 1;
   ASSERT_GE(rows, 2);
   // Cut the last row in the middle.
   const auto last = journal.rfind('\n', journal.size() - 2);
   journal.resize(last + 1 + (journal.size() - last) / 2);
-  std::ofstream(dir.file("part.csv"), std::ios::binary | std::ios::trunc) << journal;
+  std::ofstream(JournalPath(dir.file("part.csv")), std::ios::binary | std::ios::trunc) << journal;
 
   s.threads = 3;
   const SweepOutcome resumed = RunSweep(s, dir.file("part.csv"), true);
@@ -110,6 +110,97 @@ TEST(CsvJournalSinkTest, ResumeAfterAKillMidRowGivesIdenticalBytes) {
   EXPECT_EQ(Names(dir.path()),
             (std::vector<std::string>{"full.csv", "full.csv.sweep.json", "full.csv.sweep.sums",
                                       "part.csv", "part.csv.sweep.json", "part.csv.sweep.sums"}));
+}
+
+// The sweep that replaces MixedSweep's file in the tests below: the same grid, another gain,
+// so that every row differs.
+SweepSpec OtherGainSweep() {
+  SweepSpec s = MixedSweep();
+  s.base.gx = 7.0;
+  return s;
+}
+
+struct Killed {};
+
+// A kill at every rename of a sweep started over another sweep's complete CSV (fresh, or
+// resuming its own interrupted journal), then a resume: no row of the other sweep is reused,
+// and the result is the bytes of the uninterrupted sweep.
+TEST(CsvJournalSinkTest, KillAtEveryRenameNeverReusesAnotherSweepsRows) {
+  testing::TempDir dir;
+  RunSweep(OtherGainSweep(), dir.file("reference.csv"), false);
+  const std::string reference = testing::Slurp(dir.file("reference.csv"));
+  for (const bool after_interruption : {false, true}) {
+    int kill_at = 1;
+    for (;; ++kill_at) {
+      SCOPED_TRACE(fmt::format("killed at rename {}, after an interruption: {}", kill_at,
+                               after_interruption));
+      const std::string csv = dir.file(fmt::format("s{}{}.csv", kill_at, after_interruption));
+      RunSweep(MixedSweep(), csv, false);
+      if (after_interruption) {
+        int started = 0;
+        ASSERT_TRUE(
+            RunSweep(OtherGainSweep(), csv, false, {}, [&] { return started++ >= 2; }).interrupted);
+      }
+      int renames = 0;
+      OutputFile::commit_hook = [&](const std::string&) {
+        if (++renames == kill_at) throw Killed{};
+      };
+      bool killed = false;
+      try {
+        RunSweep(OtherGainSweep(), csv, after_interruption);
+      } catch (const Killed&) {
+        killed = true;
+      }
+      OutputFile::commit_hook = nullptr;
+      if (!killed) break;  // past the last rename
+      // Killed before its record was written, a fresh sweep leaves the other sweep's record,
+      // and the resume is refused; the sweep is then run again.
+      try {
+        EXPECT_TRUE(RunSweep(OtherGainSweep(), csv, true).complete());
+      } catch (const std::invalid_argument& e) {
+        EXPECT_THAT(e.what(), HasSubstr("model.gx = 6.2 (this sweep: 7.0)"));
+        EXPECT_FALSE(after_interruption);
+        EXPECT_EQ(kill_at, 1);
+        RunSweep(OtherGainSweep(), csv, false);
+      }
+      EXPECT_EQ(testing::Slurp(csv), reference);
+    }
+    EXPECT_EQ(kill_at, 5);  // the stamp, the sums, the journal, the CSV
+  }
+}
+
+// Another sweep's CSV and checksums, copied beside this sweep's record, are not reused.
+TEST(CsvJournalSinkTest, AnotherSweepsRowsAndSumsCopiedBesideTheRecordAreComputedAgain) {
+  testing::TempDir dir;
+  RunSweep(MixedSweep(), dir.file("a.csv"), false);
+  RunSweep(OtherGainSweep(), dir.file("b.csv"), false);
+  const std::string reference = testing::Slurp(dir.file("b.csv"));
+  fs::copy_file(dir.file("a.csv"), dir.file("b.csv"), fs::copy_options::overwrite_existing);
+  fs::copy_file(SumsPath(dir.file("a.csv")), SumsPath(dir.file("b.csv")),
+                fs::copy_options::overwrite_existing);
+  const SweepOutcome resumed = RunSweep(OtherGainSweep(), dir.file("b.csv"), true);
+  EXPECT_EQ(resumed.reused, 0);
+  EXPECT_EQ(resumed.computed, 4);
+  EXPECT_EQ(testing::Slurp(dir.file("b.csv")), reference);
+}
+
+// A sweep into a complete CSV keeps it until the new result is complete: interrupted, the old
+// CSV is still there, whole; the resume completes the new one.
+TEST(CsvJournalSinkTest, AnInterruptedSweepLeavesTheCompleteCsvThere) {
+  testing::TempDir dir;
+  RunSweep(OtherGainSweep(), dir.file("reference.csv"), false);
+  const std::string csv = dir.file("s.csv");
+  RunSweep(MixedSweep(), csv, false);
+  const std::string old = testing::Slurp(csv);
+  int started = 0;
+  const SweepOutcome part =
+      RunSweep(OtherGainSweep(), csv, false, {}, [&] { return started++ >= 2; });
+  ASSERT_TRUE(part.interrupted);
+  EXPECT_EQ(testing::Slurp(csv), old);
+  const SweepOutcome resumed = RunSweep(OtherGainSweep(), csv, true);
+  EXPECT_EQ(resumed.reused, part.computed);
+  EXPECT_EQ(testing::Slurp(csv), testing::Slurp(dir.file("reference.csv")));
+  EXPECT_FALSE(fs::exists(JournalPath(csv)));
 }
 
 TEST(CsvJournalSinkTest, RefusesRowsOfAnotherGrid) {
@@ -152,7 +243,7 @@ TEST(CsvJournalSinkTest, SecondSweepIntoTheSameFileIsRefused) {
   row.cells = EvaluatePoint(plan.Params(1), metrics, s.transient);
   first.Add(row);
   first.Close(false);
-  const std::string journal = testing::Slurp(dir.file("s.csv"));
+  const std::string journal = testing::Slurp(JournalPath(dir.file("s.csv")));
   EXPECT_THAT(journal, HasSubstr("\n0.5,0.5,"));
   // Closed: the file is free for a resume, which keeps the row.
   CsvJournalSink third(dir.file("s.csv"), true);

@@ -65,7 +65,9 @@ TEST(SweepTest, ResumeAfterInterruptionGivesTheSameCsv) {
       RunSweep(s, dir.file("part.csv"), false, {}, [&] { return started++ >= 2; });
   EXPECT_TRUE(partial.interrupted);
   EXPECT_EQ(partial.computed, 2);
-  std::ofstream(dir.file("part.csv"), std::ios::app) << "2.4,0.38,12";  // torn row
+  // The CSV appears only when the sweep is complete; the rows so far are in the journal.
+  EXPECT_FALSE(std::filesystem::exists(dir.file("part.csv")));
+  std::ofstream(JournalPath(dir.file("part.csv")), std::ios::app) << "2.4,0.38,12";  // torn row
   s.threads = 2;
   const SweepOutcome resumed = RunSweep(s, dir.file("part.csv"), true);
   EXPECT_FALSE(resumed.interrupted);
@@ -168,6 +170,8 @@ TEST(SweepTest, ResumeRecomputesRowsWhoseChecksumDoesNotMatch) {
 TEST(SweepTest, RowChecksumIsFnv1a64) {
   EXPECT_EQ(RowChecksum(""), "cbf29ce484222325");
   EXPECT_EQ(RowChecksum("a"), "af63dc4c8601ec8c");
+  // Continued after a stamp: the hash of the stamp, a newline and the row.
+  EXPECT_EQ(RowChecksum("1,2", StampSeed("{\"gx\":6}")), RowChecksum("{\"gx\":6}\n1,2"));
 }
 
 TEST(SweepTest, RejectsBadSpecs) {

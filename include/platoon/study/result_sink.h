@@ -44,21 +44,30 @@ class ResultSink {
 std::string StampPath(const std::string& csv_path);
 // "<csv>.sweep.sums", the checksums of the journal's rows.
 std::string SumsPath(const std::string& csv_path);
+// "<csv>.sweep.partial", the journal of a sweep that has not finished.
+std::string JournalPath(const std::string& csv_path);
 // The 64-bit FNV-1a hash of a row's text (without its newline), as 16 hex digits: it catches
 // any accidental change; it is no defence against someone who rewrites both files.
 std::string RowChecksum(std::string_view row);
+// The same hash continued from `seed` (the FNV-1a state after some prefix), so that
+// RowChecksum(row, StampSeed(stamp)) == RowChecksum(stamp + "\n" + row): the checksum of a
+// row computed under `stamp`.
+std::string RowChecksum(std::string_view row, std::uint64_t seed);
+std::uint64_t StampSeed(std::string_view stamp);
 
-// The CSV file of a sweep, kept crash-safe as a journal:
-//  - Open writes the header (and, with `resume`, the finished rows found in the file) to a
-//    fresh file that atomically replaces `path`;
-//  - Add appends the row and hands it to the system at once, so killing the process loses no
-//    finished point (at worst a torn last line, which a resume drops);
-//  - Close(true) rewrites the file atomically in grid order, so its bytes do not depend on the
-//    order in which the points finished (thread count, evaluator). Close(false) leaves the
-//    journal for a resume.
-// With `resume` the rows already in `path` are kept when they belong to this sweep; a file
-// with another header, or a row that is not a point of this grid, throws
-// std::invalid_argument naming `field` and leaves the file alone.
+// The CSV file of a sweep, kept crash-safe by a journal beside it, "<path>.sweep.partial"
+// (JournalPath):
+//  - Open writes the header (and, with `resume`, the finished rows found) to a fresh journal
+//    that atomically replaces the old one; `path` itself is not touched, so a complete CSV
+//    there stays until this sweep is complete;
+//  - Add appends the row to the journal and hands it to the system at once, so killing the
+//    process loses no finished point (at worst a torn last line, which a resume drops);
+//  - Close(true) writes `path` atomically in grid order, so its bytes do not depend on the
+//    order in which the points finished (thread count, evaluator), and removes the journal.
+//    Close(false) leaves the journal for a resume.
+// With `resume` the rows of the journal (or, without one, of a finished `path`) are kept when
+// they belong to this sweep; a file with another header, or a row that is not a point of this
+// grid, throws std::invalid_argument naming `field` and leaves the files alone.
 // The layout's stamp is kept beside the journal in "<path>.sweep.json" (StampPath), written
 // before the journal. A resume whose recorded stamp differs (another --gx, --order,
 // --error-rtol, spread, ...) throws std::invalid_argument naming the first differing field
@@ -70,10 +79,12 @@ std::string RowChecksum(std::string_view row);
 // its rows. Temporary files are unique (OutputFile), so sweeps writing beside each other in
 // one directory do not collide.
 // Each row is verifiable on its own: "<path>.sweep.sums" (SumsPath) holds one checksum line per
-// row written (RowChecksum of the row's exact text), appended after the row. A resume keeps only
-// rows whose checksum is recorded, so a row whose values were altered, or that was cut at a
-// field boundary with its newline kept, is computed again; so is every row of a journal without
-// the record.
+// row written, appended after the row: RowChecksum of the stamp and the row's exact text, so
+// a checksum is valid only for the sweep whose stamp is recorded. A resume keeps only rows
+// whose checksum is recorded, so a row whose values were altered, that was cut at a field
+// boundary with its newline kept, or that was computed by another sweep (the rows and
+// checksums of another sweep copied beside this stamp, or left by a kill between Open's
+// renames) is computed again; so is every row of a journal without the record.
 
 class CsvJournalSink final : public ResultSink {
  public:
@@ -98,6 +109,7 @@ class CsvJournalSink final : public ResultSink {
   std::vector<std::string> rows_;  // the finished lines by point index, without '\n'
   int journal_ = -1;               // the open, locked file the rows are appended to
   int sums_ = -1;                  // the open file their checksums are appended to
+  std::uint64_t seed_ = 0;         // StampSeed of the layout's stamp
 };
 
 // One column of a MemorySink.
