@@ -18,6 +18,8 @@ LONG_RUNS = {
     "stability": "platoon.stability(n=20, no_path=True, flock_n=[20000, 40000, 80000])",
     # The growth polls between sizes (about 0.1 s each at N ~ 10^5).
     "frequency": "platoon.frequency(n_list='50000:100000:401')",
+    # The H-infinity search of every vehicle (minutes) polls before each O(N) evaluation.
+    "frequency_vehicles": "platoon.frequency(n=20000, vehicles='all', omega='0.01:1:100000')",
 }
 
 

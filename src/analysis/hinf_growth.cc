@@ -34,7 +34,12 @@ HinfGrowth ComputeHinfGrowth(const PlatoonParams& params, const FrequencyInput& 
     }
     PlatoonParams p = params;
     p.n = n;
-    const HinfResult r = ComputeHinf(p, input, output, {n}, options);
+    const HinfResult r = ComputeHinf(p, input, output, {n}, options, stop);
+    if (r.stopped) {
+      growth.stopped = true;
+      growth.reason = "stopped";
+      return growth;
+    }
     GrowthPoint point;
     point.n = n;
     const VehicleNorm& v = r.per_vehicle.front();

@@ -225,16 +225,27 @@ void ParallelLogMagnitudes(const TransferFunction& tf, std::int64_t vehicle, con
 VehicleNorm NormOf(const TransferFunction& tf, std::int64_t vehicle,
                    const std::vector<double>& grid, std::vector<double> screened,
                    const std::vector<StabilityVerdict::NearAxisPole>& poles, int threads,
-                   std::int64_t* evaluations) {
+                   std::int64_t* evaluations, const std::function<bool()>& stop) {
   std::vector<double> g = std::move(screened);
   const bool closed = tf.uniform() && !tf.ring() && vehicle == tf.last_vehicle() &&
                       tf.input().kind == FrequencyInput::Kind::kLeader && tf.last_vehicle() >= 2 &&
                       !tf.rows().leader_coupled;
+  // In chunks of about 4e6 vehicle-frequencies (milliseconds), `stop` polled before each; a
+  // chunk is a multiple of 4 frequencies (whole lane groups), so the values do not change.
+  const std::int64_t chunk =
+      std::max<std::int64_t>(4, static_cast<std::int64_t>(4e6 / static_cast<double>(
+                                                                    tf.last_vehicle())) /
+                                    4 * 4);
   const auto exact = [&](const std::vector<double>& w, std::vector<double>& out) {
-    ParallelLogMagnitudes(tf, vehicle, w.data(), static_cast<std::int64_t>(w.size()), out.data(),
-                          threads);
+    const auto count = static_cast<std::int64_t>(w.size());
+    for (std::int64_t first = 0; first < count; first += chunk) {
+      PollStop(stop);
+      ParallelLogMagnitudes(tf, vehicle, w.data() + first, std::min(chunk, count - first),
+                            out.data() + first, threads);
+    }
   };
   const auto screen = [&](const std::vector<double>& w, std::vector<double>& out) {
+    PollStop(stop);
     tf.ScreenLogMagnitudes(w.data(), static_cast<std::int64_t>(w.size()), vehicle, out.data());
   };
   if (g.empty()) {
@@ -269,11 +280,50 @@ std::string ReasonOf(const StabilityVerdict& v) {
   return "not stable: " + v.reason;
 }
 
+// The norms of `list` and, where it applies, the local string stability, into `result`
+// (whose stability verdict says stable). Throws StopRequested when `stop` says stop.
+void SearchNorms(const TransferFunction& tf, const std::vector<std::int64_t>& list,
+                 const std::vector<double>& grid, int threads, const std::function<bool()>& stop,
+                 HinfResult& result) {
+  // Many vehicles: the grid is screened by one banded solve per frequency for all of them (in
+  // blocks that bound the table's memory), then each vehicle is refined on its own.
+  const std::size_t many = 8;
+  const std::size_t block = std::max<std::size_t>(
+      1, static_cast<std::size_t>(1e7) / std::max<std::size_t>(1, grid.size()));
+  std::vector<cd> all;
+  for (std::size_t first = 0; first < list.size(); first += block) {
+    const std::size_t last = std::min(list.size(), first + block);
+    std::vector<std::vector<double>> screened(last - first);
+    if (list.size() > many) {
+      for (auto& g : screened) g.resize(grid.size());
+      for (std::size_t j = 0; j < grid.size(); ++j) {
+        PollStop(stop);
+        const bool ok = tf.EvaluateAll(cd(0.0, grid[j]), all);
+        ++result.evaluations;
+        for (std::size_t v = first; v < last; ++v) {
+          screened[v - first][j] =
+              ok ? std::log(std::abs(all[static_cast<std::size_t>(list[v] - tf.first_vehicle())]))
+                 : tf.LogMagnitude(grid[j], list[v]);
+        }
+      }
+    }
+    for (std::size_t v = first; v < last; ++v) {
+      result.per_vehicle.push_back(NormOf(tf, list[v], grid, std::move(screened[v - first]),
+                                          result.stability.near_axis_poles, threads,
+                                          &result.evaluations, stop));
+    }
+  }
+
+  if (result.string_stability_reason.empty()) {
+    result.local_string_stability = LocalStringStability(tf, grid, &result.evaluations, stop);
+  }
+}
+
 }  // namespace
 
 HinfResult ComputeHinf(const PlatoonParams& params, const FrequencyInput& input,
                        FrequencyOutput output, const std::vector<std::int64_t>& vehicles,
-                       const FrequencyOptions& options) {
+                       const FrequencyOptions& options, const std::function<bool()>& stop) {
   options.Validate();
   const TransferFunction tf(params, input, output);
   std::vector<std::int64_t> list =
@@ -309,36 +359,12 @@ HinfResult ComputeHinf(const PlatoonParams& params, const FrequencyInput& input,
     if (string_applies) result.string_stability_reason = result.reason;
     return result;
   }
-  // Many vehicles: the grid is screened by one banded solve per frequency for all of them (in
-  // blocks that bound the table's memory), then each vehicle is refined on its own.
-  const std::size_t many = 8;
-  const std::size_t block = std::max<std::size_t>(
-      1, static_cast<std::size_t>(1e7) / std::max<std::size_t>(1, grid.size()));
-  std::vector<cd> all;
-  for (std::size_t first = 0; first < list.size(); first += block) {
-    const std::size_t last = std::min(list.size(), first + block);
-    std::vector<std::vector<double>> screened(last - first);
-    if (list.size() > many) {
-      for (auto& g : screened) g.resize(grid.size());
-      for (std::size_t j = 0; j < grid.size(); ++j) {
-        const bool ok = tf.EvaluateAll(cd(0.0, grid[j]), all);
-        ++result.evaluations;
-        for (std::size_t v = first; v < last; ++v) {
-          screened[v - first][j] =
-              ok ? std::log(std::abs(all[static_cast<std::size_t>(list[v] - tf.first_vehicle())]))
-                 : tf.LogMagnitude(grid[j], list[v]);
-        }
-      }
-    }
-    for (std::size_t v = first; v < last; ++v) {
-      result.per_vehicle.push_back(NormOf(tf, list[v], grid, std::move(screened[v - first]),
-                                          result.stability.near_axis_poles, threads,
-                                          &result.evaluations));
-    }
-  }
-
-  if (string_applies) {
-    result.local_string_stability = LocalStringStability(tf, grid, &result.evaluations);
+  try {
+    SearchNorms(tf, list, grid, threads, stop, result);
+  } catch (const StopRequested&) {
+    result.per_vehicle.clear();
+    result.local_string_stability.reset();
+    result.stopped = true;
   }
   return result;
 }

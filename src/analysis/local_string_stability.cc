@@ -18,7 +18,8 @@ namespace platoon::frequency_detail {
 // interior vehicles are nearly the same function, so their maxima share brackets), and
 // finally Brent's method on the eight largest peaks.
 StringStability LocalStringStability(const TransferFunction& tf, const std::vector<double>& grid,
-                                     std::int64_t* evaluations) {
+                                     std::int64_t* evaluations,
+                                     const std::function<bool()>& stop) {
   const std::size_t count = static_cast<std::size_t>(tf.last_vehicle() - 1);
   const std::size_t points = grid.size();
   std::vector<Peak> peaks(count);
@@ -31,6 +32,7 @@ StringStability LocalStringStability(const TransferFunction& tf, const std::vect
   };
   for (std::size_t j = 0; j <= points; ++j) {
     if (j < points) {
+      PollStop(stop);
       tf.GapRatioLogs(grid[j], next);
       ++*evaluations;
       note(next, grid[j]);
@@ -55,6 +57,7 @@ StringStability LocalStringStability(const TransferFunction& tf, const std::vect
     const double b = std::log(grid[std::min(j + 1, points - 1)]);
     for (int i = 1; i <= kSub; ++i) {
       const double omega = std::exp(a + (b - a) * i / (kSub + 1.0));
+      PollStop(stop);
       tf.GapRatioLogs(omega, values);
       ++*evaluations;
       note(values, omega);
@@ -80,6 +83,7 @@ StringStability LocalStringStability(const TransferFunction& tf, const std::vect
     const double hi = std::min(grid.back(), center * std::exp(spacing));
     BrentSearch search(lo, hi, center, 1.0, 1e-11, 1e-300);
     while (!search.done()) {
+      PollStop(stop);
       ++*evaluations;
       search.Feed(std::exp(-2.0 * (tf.GapRatioLog(search.proposal(), vehicle) - ref)));
     }

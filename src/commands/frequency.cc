@@ -279,7 +279,7 @@ FrequencyRun RunFrequency(const FrequencyRequest& request, bool bode, const Draw
     // The directory must be writable before any work is done.
     OutputFile probe(request.plot, "plot");
   }
-  run.norms = ComputeHinf(model, run.input, run.output, vehicles, options);
+  run.norms = ComputeHinf(model, run.input, run.output, vehicles, options, stop);
   if (stop && stop()) {
     run.stopped = true;
     return run;

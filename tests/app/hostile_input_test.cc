@@ -8,9 +8,11 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 
+#include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -160,6 +162,79 @@ TEST(HostileInputTest, InterruptAtAnyMomentLeavesNoFile) {
       EXPECT_TRUE(code == 130 || code == 128 + SIGINT)
           << args[0] << " after " << delay << " ms: " << code;
       EXPECT_TRUE(std::filesystem::is_empty(dir.path())) << args[0] << " after " << delay << " ms";
+    }
+  }
+}
+
+// An output that is an input of the run, under its own name or another (a hard link, a
+// symbolic link), is refused with exit 2 before anything is written, for every command.
+TEST(HostileInputTest, OutputsThatAreInputsAreRefused) {
+  TempDir dir;
+  const std::string scenario = dir.file("in.toml");
+  const std::string table = dir.file("v.csv");
+  const std::string scenario_text = "n = 5\nt_end = 2\n";
+  const std::string table_text = "vehicle,gx\n1,6.1\n2,6.3\n";
+  std::ofstream(scenario) << scenario_text;
+  std::ofstream(table) << table_text;
+  std::filesystem::create_hard_link(table, dir.file("hard.csv"));
+  std::filesystem::create_symlink(table, dir.file("soft.svg"));
+  const std::vector<std::string> model = {"--n", "2", "--vehicle-params", table};
+  const auto with = [&](std::vector<std::string> args) {
+    args.insert(args.end(), model.begin(), model.end());
+    return args;
+  };
+  for (const auto& [args, message] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"simulate", scenario, "--out", scenario}, "is the input scenario file"},
+           {with({"simulate", "--out", table}), "is the input vehicle_params"},
+           {with({"simulate", "--out", dir.file("hard.csv")}), "is the input vehicle_params"},
+           {with({"transient", "--out", dir.file("hard.csv")}), "is the input vehicle_params"},
+           {with({"frequency", "--out", table}), "is the input vehicle_params"},
+           {with({"frequency", "--plot", dir.file("soft.svg")}), "is the input vehicle_params"},
+           {with({"sweep", "--param", "gv", "--values", "5,6", "--metrics", "stable", "--out",
+                  table}),
+            "is the input vehicle_params"},
+       }) {
+    const auto run = RunCli(args);
+    EXPECT_EQ(run.exit_code, 2) << args[0] << ": " << run.err;
+    EXPECT_THAT(run.err, HasSubstr(message)) << args[0];
+    EXPECT_EQ(testing::Slurp(scenario), scenario_text);
+    EXPECT_EQ(testing::Slurp(table), table_text);
+  }
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()),
+                          std::filesystem::directory_iterator()),
+            4);
+}
+
+// The per-vehicle CSV that simulate --json writes after the run beside --out is checked before
+// it: a directory there refuses the run (exit 2) with no --out written.
+TEST(HostileInputTest, EveryOutputIsCheckedBeforeTheRun) {
+  TempDir dir;
+  std::filesystem::create_directory(dir.file("o.csv.vehicles.csv"));
+  const auto run = RunCli({"simulate", "--n", "1001", "--t-end", "1", "--spread", "gx=0.1",
+                           "--json", "--out", dir.file("o.csv")});
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("o.csv.vehicles.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("o.csv")));
+}
+
+// SIGINT or SIGTERM during the H-infinity search of every vehicle of a large platoon (minutes
+// of work) ends it within a fraction of a second, with 130 and no file left, not even a
+// temporary one.
+TEST(HostileInputTest, SignalsStopTheNormsOfEveryVehiclePromptly) {
+  TempDir dir;
+  const std::vector<std::string> args = {"frequency", "--n",   "20000", "--vehicles",
+                                         "all",       "--omega", "0.01:1:100000",
+                                         "--out",     dir.file("f.csv")};
+  for (const int signal : {SIGINT, SIGTERM}) {
+    for (const int delay : {300, 1500}) {
+      const auto start = std::chrono::steady_clock::now();
+      const int code = testing::RunCliSignalled(args, delay, signal);
+      const double after_signal =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() -
+          delay / 1000.0;
+      EXPECT_EQ(code, 130) << "signal " << signal << " after " << delay << " ms";
+      EXPECT_LT(after_signal, 0.5) << "signal " << signal << " after " << delay << " ms";
+      EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
     }
   }
 }

@@ -294,6 +294,7 @@ struct HinfResult {
   double omega_min = 0.0, omega_max = 0.0;
   std::int64_t points = 0;
   std::int64_t evaluations = 0;
+  bool stopped = false;  // `stop` ended the search: the norms are incomplete, not a result
 };
 
 // H-infinity norms sup_{omega >= 0} |G_i(j omega)| of the vehicles `vehicles` (empty: the last
@@ -324,11 +325,15 @@ struct HinfResult {
 // by a peak narrower than the sub-grid (0.1% in omega with the automatic grid). Cost: about
 // points + 16 x (brackets) sweeps of O(N); 0.8 s at N = 2000.
 //
+// `stop` (may be empty) is polled before every evaluation of O(N) work (a few milliseconds at
+// most); when it says stop, the result comes back with `stopped` and without its norms.
+//
 // Throws std::invalid_argument for invalid parameters, options, input or vehicles (field
 // "vehicles": outside first_vehicle()..last_vehicle()).
 HinfResult ComputeHinf(const PlatoonParams& params, const FrequencyInput& input,
                        FrequencyOutput output, const std::vector<std::int64_t>& vehicles = {},
-                       const FrequencyOptions& options = {});
+                       const FrequencyOptions& options = {},
+                       const std::function<bool()>& stop = {});
 
 struct GrowthPoint {
   std::int64_t n = 0;
