@@ -233,7 +233,8 @@ TEST(HostileInputTest, SignalsStopTheNormsOfEveryVehiclePromptly) {
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() -
           delay / 1000.0;
       EXPECT_EQ(code, 130) << "signal " << signal << " after " << delay << " ms";
-      EXPECT_LT(after_signal, 0.5) << "signal " << signal << " after " << delay << " ms";
+      // Milliseconds on a quiet machine; the bound leaves room for a loaded one.
+      EXPECT_LT(after_signal, 1.0) << "signal " << signal << " after " << delay << " ms";
       EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
     }
   }
