@@ -25,7 +25,12 @@ HinfGrowth ComputeHinfGrowth(const PlatoonParams& params, const FrequencyInput& 
   return ComputeGrowth(ns, [&](std::int64_t n) {
     PlatoonParams p = params;
     p.n = n;
-    const HinfResult r = ComputeHinf(p, input, output, {n}, options);
+    const HinfResult r = ComputeHinf(p, input, output, {n}, options, stop);
+    if (r.stopped) {
+      growth.stopped = true;
+      growth.reason = "stopped";
+      return growth;
+    }
     GrowthPoint point;
     point.n = n;
     const VehicleNorm& v = r.per_vehicle.front();
