@@ -154,7 +154,7 @@ HinfGrowth ComputeFamilyHinfGrowth(const PlatoonParams& params, const std::vecto
                                    const FamilyFrequencyOptions& options,
                                    const std::function<bool()>& stop) {
   options.Validate();
-  return ComputeGrowth(ns, [&](std::int64_t n) {
+  return ComputeGrowth(ns, [&](std::int64_t n) -> std::optional<GrowthPoint> {
     PlatoonParams p = params;
     p.n = n;
     const FamilyFrequency f = ComputeFamilyFrequency(p, options);

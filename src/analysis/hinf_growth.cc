@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <tuple>
 #include <vector>
 
@@ -22,15 +23,11 @@ HinfGrowth ComputeHinfGrowth(const PlatoonParams& params, const FrequencyInput& 
                              FrequencyOutput output, const std::vector<std::int64_t>& ns,
                              const FrequencyOptions& options, const std::function<bool()>& stop) {
   options.Validate();
-  return ComputeGrowth(ns, [&](std::int64_t n) {
+  return ComputeGrowth(ns, [&](std::int64_t n) -> std::optional<GrowthPoint> {
     PlatoonParams p = params;
     p.n = n;
     const HinfResult r = ComputeHinf(p, input, output, {n}, options, stop);
-    if (r.stopped) {
-      growth.stopped = true;
-      growth.reason = "stopped";
-      return growth;
-    }
+    if (r.stopped) return std::nullopt;
     GrowthPoint point;
     point.n = n;
     const VehicleNorm& v = r.per_vehicle.front();
@@ -46,7 +43,7 @@ HinfGrowth ComputeHinfGrowth(const PlatoonParams& params, const FrequencyInput& 
 }
 
 HinfGrowth ComputeGrowth(const std::vector<std::int64_t>& ns,
-                         const std::function<GrowthPoint(std::int64_t n)>& norm_at,
+                         const std::function<std::optional<GrowthPoint>(std::int64_t n)>& norm_at,
                          const std::function<bool()>& stop) {
   if (ns.empty()) ThrowInvalid("n_list", "\"\"", "must list at least one N");
   for (std::int64_t n : ns) RequireAtLeast("n_list", n, 1);
@@ -58,7 +55,13 @@ HinfGrowth ComputeGrowth(const std::vector<std::int64_t>& ns,
       growth.reason = "stopped";
       return growth;
     }
-    const GrowthPoint point = norm_at(n);
+    const std::optional<GrowthPoint> computed = norm_at(n);
+    if (!computed) {
+      growth.stopped = true;
+      growth.reason = "stopped";
+      return growth;
+    }
+    const GrowthPoint& point = *computed;
     if (point.reason.empty()) {
       if (std::isfinite(point.log_hinf_norm)) {
         log_n.push_back(std::log(static_cast<double>(n)));

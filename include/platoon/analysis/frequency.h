@@ -381,10 +381,10 @@ HinfGrowth ComputeHinfGrowth(const PlatoonParams& params, const FrequencyInput& 
                              const std::function<bool()>& stop = {});
 
 // The growth class of norms given by `norm_at(n)` for each N of `ns` (a point whose reason is
-// set has no norm), by the decision rule of ComputeHinfGrowth; `stop` as there. The model
-// family's growth (family_frequency.h) is this rule on its own norms.
+// set has no norm; none: stopped within that size), by the decision rule of ComputeHinfGrowth;
+// `stop` as there. The model family's growth (family_frequency.h) is this rule on its own norms.
 HinfGrowth ComputeGrowth(const std::vector<std::int64_t>& ns,
-                         const std::function<GrowthPoint(std::int64_t n)>& norm_at,
+                         const std::function<std::optional<GrowthPoint>(std::int64_t n)>& norm_at,
                          const std::function<bool()>& stop = {});
 
 // The log-spaced grid of `options` for `tf` (automatic when options.points == 0).
