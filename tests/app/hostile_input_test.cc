@@ -233,8 +233,10 @@ TEST(HostileInputTest, SignalsStopTheNormsOfEveryVehiclePromptly) {
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() -
           delay / 1000.0;
       EXPECT_EQ(code, 130) << "signal " << signal << " after " << delay << " ms";
-      // Milliseconds on a quiet machine; the bound leaves room for a loaded one.
-      EXPECT_LT(after_signal, 1.0) << "signal " << signal << " after " << delay << " ms";
+      // Milliseconds on a quiet machine (the stop flag is polled before every O(N) evaluation);
+      // the bound only separates "stops" from "runs on for minutes" and leaves room for a
+      // loaded 2-core machine running other tests beside it.
+      EXPECT_LT(after_signal, 5.0) << "signal " << signal << " after " << delay << " ms";
       EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
     }
   }
