@@ -34,12 +34,16 @@ const OptionTable<OptimizeRequest>& OptimizeOptions() {
                [](R& r) -> std::int64_t& { return r.n; });
     AddInteger(t, "max_evaluations", "simulations allowed for --objective simulated",
                [](R& r) -> int& { return r.max_evaluations; });
+    AddSimulationFields(t, &R::family, {},
+                        {"preset", "plant", "tau", "headway", "look_ahead", "look_ahead_weights",
+                         "feedforward"});
     return t;
   }();
   return table;
 }
 
 OptimizeReport RunOptimize(const OptimizeRequest& request, const Stop& stop) {
+  RequirePaperMember(request.family.ResolvedModel(), "optimize");
   request.problem.Validate();
   if (request.objective != "proxy" && request.objective != "simulated") {
     ThrowInvalid("objective", fmt::format("\"{}\"", request.objective),

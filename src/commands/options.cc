@@ -25,8 +25,8 @@ void RequirePaperMember(const PlatoonParams& params, std::string_view command) {
   if (params.paper_member()) return;
   const std::string rule = fmt::format(
       "`platoon {}` covers the paper's member of the model family (plant paper, headway 0, "
-      "look-ahead 1 with weight 1, no feedforward); `platoon simulate` and `platoon frequency` "
-      "take every member",
+      "look-ahead 1 with weight 1, no feedforward); simulate, frequency, stability and sweep take "
+      "every member, and transient every member without a headway",
       command);
   if (params.plant != Plant::kPaper) {
     ThrowInvalid("plant", fmt::format("\"{}\"", PlantName(params.plant)), rule);

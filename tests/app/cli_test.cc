@@ -193,5 +193,18 @@ TEST(CliTest, TransientOfFamilyMembers) {
   EXPECT_EQ(acc.out, "");
 }
 
+// `optimize` designs the paper's member: the family's options are accepted and any other member
+// is refused with exit 2 and the rule.
+TEST(CliTest, OptimizeRefusesOtherMembersWithTheRule) {
+  const testing::CliRun acc = testing::RunCli({"optimize", "--preset", "acc"});
+  EXPECT_EQ(acc.exit_code, 2);
+  EXPECT_NE(acc.err.find("plant = \"lag\" is invalid: `platoon optimize` covers the paper's member"),
+            std::string::npos)
+      << acc.err;
+  const testing::CliRun paper = testing::RunCli({"optimize", "--preset", "paper", "--json"});
+  ASSERT_EQ(paper.exit_code, 0) << paper.err;
+  EXPECT_TRUE(nlohmann::json::parse(paper.out)["feasible"].get<bool>());
+}
+
 }  // namespace
 }  // namespace platoon

@@ -10,11 +10,16 @@
 
 #include "platoon/commands/options.h"
 #include "platoon/design/gain_optimizer.h"
+#include "platoon/simulation/simulation_spec.h"
 
 namespace platoon::commands {
 
 struct OptimizeRequest {
   GainDesignProblem problem;
+  // The model family's options (preset, plant, tau, headway, look-ahead, feedforward): the
+  // design is the paper member's (eq. finalCrit and Theorem stability-3rd-order), so any other
+  // member is refused with the rule.
+  SimulationSpec family;
   std::string objective = "proxy";  // "proxy" (eq. finalCrit) or "simulated" (E(N))
   std::int64_t n = 100;             // platoon size of the simulated objective
   int max_evaluations = 60;         // simulations allowed for the simulated objective
