@@ -181,6 +181,28 @@ bool FillBodeRows(const std::vector<std::int64_t>& vehicles, std::vector<double>
   return true;
 }
 
+void AddGridAndFiles(const FrequencyRequest& request, double omega_min, double omega_max,
+                     std::int64_t points, nlohmann::json& j) {
+  j["omega_min"] = omega_min;
+  j["omega_max"] = omega_max;
+  j["points"] = points;
+  j["out"] = request.out.empty() ? nlohmann::json(nullptr) : nlohmann::json(request.out);
+  j["plot"] = request.plot.empty() ? nlohmann::json(nullptr) : nlohmann::json(request.plot);
+}
+
+bool FinishBode(const FrequencyRequest& request, bool bode, std::optional<OutputFile>& file,
+                const DrawBode& draw, FrequencyRun& run,
+                const std::function<bool(BodeTable& table)>& fill) {
+  if (!bode && !file && request.plot.empty()) return true;
+  if (!fill(run.bode)) return false;
+  if (file) {
+    WriteBodeCsv(file->stream(), run.bode);
+    file->Commit();
+  }
+  if (!request.plot.empty() && draw) draw(request.plot, BodeTitle(run), run.bode);
+  return true;
+}
+
 }  // namespace detail
 
 const CommandHelp& FrequencyHelp() {
@@ -318,17 +340,9 @@ FrequencyRun RunFrequency(const FrequencyRequest& request, bool bode, const Draw
     run.stopped = true;
     return run;
   }
-  if (bode || file || !request.plot.empty()) {
-    if (!FillBode(tf, vehicles, FrequencyGrid(tf, options), stop, run.bode)) {
-      run.stopped = true;
-      return run;
-    }
-    if (file) {
-      WriteBodeCsv(file->stream(), run.bode);
-      file->Commit();
-    }
-    if (!request.plot.empty() && draw) draw(request.plot, BodeTitle(run), run.bode);
-  }
+  run.stopped = !detail::FinishBode(request, bode, file, draw, run, [&](BodeTable& table) {
+    return FillBode(tf, vehicles, FrequencyGrid(tf, options), stop, table);
+  });
   return run;
 }
 
@@ -379,11 +393,7 @@ nlohmann::json ToJson(const FrequencyRequest& request, const FrequencyRun& run) 
       j["local_string_stable_reason"] = r.string_stability_reason;
     }
   }
-  j["omega_min"] = r.omega_min;
-  j["omega_max"] = r.omega_max;
-  j["points"] = r.points;
-  j["out"] = request.out.empty() ? nlohmann::json(nullptr) : nlohmann::json(request.out);
-  j["plot"] = request.plot.empty() ? nlohmann::json(nullptr) : nlohmann::json(request.plot);
+  detail::AddGridAndFiles(request, r.omega_min, r.omega_max, r.points, j);
   return j;
 }
 

@@ -117,17 +117,9 @@ FrequencyRun RunFamilyFrequency(const FrequencyRequest& request, const Frequency
     run.stopped = true;
     return run;
   }
-  if (bode || file || !request.plot.empty()) {
-    if (!FamilyBode(model, run.gamma, vehicles, options, stop, run.bode)) {
-      run.stopped = true;
-      return run;
-    }
-    if (file) {
-      WriteBodeCsv(file->stream(), run.bode);
-      file->Commit();
-    }
-    if (!request.plot.empty() && draw) draw(request.plot, BodeTitle(run), run.bode);
-  }
+  run.stopped = !FinishBode(request, bode, file, draw, run, [&](BodeTable& table) {
+    return FamilyBode(model, run.gamma, vehicles, options, stop, table);
+  });
   return run;
 }
 
@@ -164,12 +156,8 @@ nlohmann::json FamilyJson(const FrequencyRequest& request, const FrequencyRun& r
   }
   if (!f.reason.empty()) j["reason"] = f.reason;
   if (!f.string_stable && f.reason.empty()) j["reason"] = "N = 1: no ratio Gamma_i with i >= 2";
-  j["omega_min"] = f.omega_min;
-  j["omega_max"] = f.omega_max;
-  j["points"] = f.points;
   j["evaluations"] = f.evaluations;
-  j["out"] = request.out.empty() ? nlohmann::json(nullptr) : nlohmann::json(request.out);
-  j["plot"] = request.plot.empty() ? nlohmann::json(nullptr) : nlohmann::json(request.plot);
+  AddGridAndFiles(request, f.omega_min, f.omega_max, f.points, j);
   return j;
 }
 

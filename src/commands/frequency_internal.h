@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "platoon/commands/frequency.h"
+#include "platoon/common/output_file.h"
 
 namespace platoon::commands::detail {
 
@@ -33,6 +34,15 @@ bool FillBodeRows(const std::vector<std::int64_t>& vehicles, std::vector<double>
                   const std::function<bool(std::size_t j, std::vector<std::complex<double>>& logs)>&
                       logs_at,
                   BodeTable& table);
+
+// The --json's grid (omega_min, omega_max, points) and files (out, plot; null when not given).
+void AddGridAndFiles(const FrequencyRequest& request, double omega_min, double omega_max,
+                     std::int64_t points, nlohmann::json& j);
+// The Bode table when `bode`, `file` or request.plot asks for it, filled by `fill` (false:
+// stopped), then the CSV committed to `file` and the plot drawn. False when stopped.
+bool FinishBode(const FrequencyRequest& request, bool bode, std::optional<OutputFile>& file,
+                const DrawBode& draw, FrequencyRun& run,
+                const std::function<bool(BodeTable& table)>& fill);
 
 // The model family's route of RunFrequency (any member but the paper's, or output gamma).
 FrequencyRun RunFamilyFrequency(const FrequencyRequest& request, const FrequencyOptions& grid,
