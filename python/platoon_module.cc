@@ -165,7 +165,10 @@ std::string SequenceText(const py::handle& value) {
 
 std::string ScalarText(const py::handle& raw) {
   py::object value = py::reinterpret_borrow<py::object>(raw);
-  if (IsNumpyScalar(value)) value = value.attr("item")();
+  // A numpy scalar, or a 0-d array (np.array(5.5)), is the Python number it holds.
+  const bool zero_d = py::isinstance<py::array>(value) &&
+                      py::reinterpret_borrow<py::array>(value).ndim() == 0;
+  if (IsNumpyScalar(value) || zero_d) value = value.attr("item")();
   if (py::isinstance<py::bool_>(value)) return value.cast<bool>() ? "true" : "false";
   if (py::isinstance<py::int_>(value)) return py::str(value).cast<std::string>();
   if (py::isinstance<py::float_>(value)) return FormatNumber(value.cast<double>());
@@ -246,6 +249,14 @@ Request BuildRequest(const char* command, const OptionTable<Request>& table,
   for (bool positional : {true, false}) {
     for (const auto& [entry, value] : given) {
       if ((entry->info.kind == OptionKind::kPositional) != positional) continue;
+      // An empty list would read as "not given", silently the default.
+      const bool sequence = py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value) ||
+                            (py::isinstance<py::array>(value) &&
+                             py::reinterpret_borrow<py::array>(value).ndim() > 0);
+      if (sequence && py::len(value) == 0) {
+        throw py::value_error(fmt::format("{} = [] is invalid: must list at least one value",
+                                          entry->info.name));
+      }
       if (entry->info.kind == OptionKind::kRepeated) {
         for (const std::string& item : RepeatedTexts(value)) entry->set(request, item);
       } else {

@@ -35,6 +35,10 @@ double ParseNumber(std::string_view field, std::string_view text) {
   if (s.empty() || end != s.c_str() + s.size()) {
     ThrowInvalid(field, fmt::format("\"{}\"", text), "must be a number");
   }
+  // strtod also reads C's hexadecimal floats (0x10 = 16): a typo more often than a wish.
+  if (s.find_first_of("xX") != std::string::npos) {
+    ThrowInvalid(field, fmt::format("\"{}\"", text), "must be a decimal number");
+  }
   return value;
 }
 

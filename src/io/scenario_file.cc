@@ -5,10 +5,12 @@
 #include <toml++/toml.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -22,15 +24,38 @@ namespace {
 
 std::string Quoted(std::string_view text) { return fmt::format("\"{}\"", text); }
 
+// Whether the whole of `text` (spaces aside) reads as a number.
+bool IsNumberText(const std::string& text) {
+  const auto first = text.find_first_not_of(" \t");
+  if (first == std::string::npos) return false;
+  const auto last = text.find_last_not_of(" \t");
+  const std::string s = text.substr(first, last - first + 1);
+  char* end = nullptr;
+  std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size();
+}
+
 // Text form of a TOML value for SetField; arrays become the comma lists SetField reads.
 std::string TomlToText(const toml::node& node, std::string_view key) {
   const auto wrong = [&](std::string_view expected) -> std::string {
     throw std::invalid_argument(
         fmt::format("{} has the wrong type in the scenario file: expected {}", key, expected));
   };
-  if (const auto* s = node.as_string()) return s->get();
+  if (const auto* s = node.as_string()) {
+    // TOML types its values: a number in quotes is most likely a slip, and read as text it
+    // would pass where a number is expected.
+    if (IsNumberText(s->get())) {
+      ThrowInvalid(key, Quoted(s->get()), "a number is written without quotes in TOML");
+    }
+    return s->get();
+  }
   if (const auto* i = node.as_integer()) return fmt::format("{}", i->get());
-  if (const auto* d = node.as_floating_point()) return FormatNumber(d->get());
+  if (const auto* d = node.as_floating_point()) {
+    // A float keeps its point ("3.0", not "3"), so an integer field refuses it.
+    std::string text = FormatNumber(d->get());
+    if (text.find_first_of(".eEni") == std::string::npos) text += ".0";
+    return text;
+  }
   if (const auto* b = node.as_boolean()) return b->get() ? "true" : "false";
   if (const auto* arr = node.as_array()) {
     std::vector<std::string> items;
@@ -144,6 +169,7 @@ void LoadSpecText(SimulationSpec& spec, std::string_view text, const std::string
   if (const toml::node* preset = table.get("preset")) {
     SetField(spec, "preset", TomlToText(*preset, "preset"));
   }
+  std::map<std::string, std::string, std::less<>> spelled;  // field -> the key that gave it
   for (const auto& [key, node] : table) {
     if (key.str() == "preset") continue;
     if (key.str() == "disturbance" && node.is_array_of_tables()) {
@@ -155,6 +181,12 @@ void LoadSpecText(SimulationSpec& spec, std::string_view text, const std::string
       continue;
     }
     const FieldInfo& field = FindFieldInfo(key.str(), fmt::format("scenario file \"{}\": ", path));
+    if (const auto [it, fresh] = spelled.emplace(std::string(field.name), std::string(key.str()));
+        !fresh) {
+      throw std::invalid_argument(fmt::format(
+          "scenario file \"{}\": {} is given twice, as \"{}\" and \"{}\"", path, field.name,
+          it->second, key.str()));
+    }
     std::string text = TomlToText(node, field.name);
     if (field.name == "vehicle_params" && !text.empty()) {
       text = (std::filesystem::path(path).parent_path() / text).string();

@@ -53,6 +53,33 @@ TEST(HostileInputTest, IntegersAreRangeCheckedBeforeAnyArithmetic) {
   }
 }
 
+// Lenient readings refused: C's hexadecimal floats (strtod reads 0x10 as 16), and in a TOML
+// scenario a number in quotes, a float for an integer and one field under both spellings.
+TEST(HostileInputTest, LenientNumbersAreRefused) {
+  TempDir dir;
+  const TempDir files;
+  const auto toml = [&](const std::string& name, const std::string& text) {
+    const std::string path = files.file(name);
+    std::ofstream(path) << text;
+    return path;
+  };
+  const std::string out = dir.file("out.csv");
+  for (const RefusedCase& c : std::vector<RefusedCase>{
+           {{"simulate", "--gx", "0x10", "--out", out}, "gx = \"0x10\" is invalid: must be a decimal number"},
+           {{"simulate", "--spread", "gx=0x1p-3", "--out", out}, "must be a decimal number"},
+           {{"simulate", toml("a.toml", "n = \"3\"\n"), "--out", out},
+            "n = \"3\" is invalid: a number is written without quotes in TOML"},
+           {{"simulate", toml("b.toml", "n = 3.0\n"), "--out", out},
+            "n = \"3.0\" is invalid: must be an integer"},
+           {{"simulate", toml("c.toml", "gx = [\"6.2\", 7]\nn = 2\n"), "--out", out},
+            "gx = \"6.2\" is invalid: a number is written without quotes in TOML"},
+           {{"simulate", toml("d.toml", "rho-x = 0.3\nrho_x = 0.4\n"), "--out", out},
+            "rho_x is given twice, as \"rho-x\" and \"rho_x\""},
+       }) {
+    ExpectRefused(c, dir);
+  }
+}
+
 TEST(HostileInputTest, PlatoonsThatCannotFitInMemoryAreRefusedUpFront) {
   TempDir dir;
   const std::string out = dir.file("out.csv");
