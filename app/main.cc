@@ -12,6 +12,26 @@
 #include "cli_support.h"
 #include "commands.h"
 
+namespace {
+
+// What went to stdout (a CSV, a JSON summary, the help) must have arrived: a full disk or a
+// closed pipe is a failure, not a success with the data lost.
+bool StdoutDelivered() {
+  std::cout.flush();
+  if (!std::cout || std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    std::cerr << "platoon: failure: writing standard output failed\n";
+    return false;
+  }
+  return true;
+}
+
+int HelpExit(const CLI::App& app, const CLI::Error& e) {
+  const int code = app.exit(e);
+  return StdoutDelivered() ? code : platoon::cli::kExitFailure;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace platoon::cli;
   InstallSignalHandlers();
@@ -32,9 +52,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
+    return HelpExit(app, e);
   } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
+    return HelpExit(app, e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "platoon: error: " << e.what() << "\n";
     return kExitBadInput;
@@ -42,14 +62,7 @@ int main(int argc, char** argv) {
   try {
     for (const CLI::App* sub : app.get_subcommands()) {
       const int code = runners.at(sub->get_name())();
-      // What went to stdout (a CSV, a JSON summary) must have arrived: a full disk or a closed
-      // pipe is a failure, not a success with the data lost.
-      std::cout.flush();
-      if (!std::cout || std::fflush(stdout) != 0 || std::ferror(stdout)) {
-        std::cerr << "platoon: failure: writing standard output failed\n";
-        return kExitFailure;
-      }
-      return code;
+      return StdoutDelivered() ? code : kExitFailure;
     }
   } catch (const std::invalid_argument& e) {
     std::cerr << "platoon: error: " << e.what() << "\n";

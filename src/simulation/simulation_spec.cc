@@ -704,9 +704,10 @@ void SimulationSpec::Validate() const {
   }
   if (const double rows = std::floor(t_end / dt) + 1; rows > static_cast<double>(max_output_rows)) {
     ThrowInvalid("dt", dt,
-                 fmt::format("gives {:.0f} output rows for t_end = {}, more than max_output_rows "
+                 fmt::format("gives {} output rows for t_end = {}, more than max_output_rows "
                              "= {} (raise --max-output-rows to allow them)",
-                             rows, FormatNumber(t_end), max_output_rows));
+                             rows < 1e15 ? fmt::format("{:.0f}", rows) : fmt::format("{:.3g}", rows),
+                             FormatNumber(t_end), max_output_rows));
   }
   for (std::int64_t i : vehicles) {
     if (i < 0 || i > model.n) {

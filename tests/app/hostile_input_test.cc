@@ -154,7 +154,8 @@ TEST(HostileInputTest, OutputNamingADeviceOrADirectoryIsRefusedAndLeftAlone) {
 TEST(HostileInputTest, LostStandardOutputExitsNonZero) {
   for (const std::string& args :
        {std::string("simulate --n 5 --t-end 10"), std::string("stability --n 5 --json"),
-        std::string("waves --n 5 --json")}) {
+        std::string("waves --n 5 --json"), std::string("--help"),
+        std::string("simulate --help")}) {
     const std::string command =
         fmt::format("'{}' {} > /dev/full 2>/dev/null", PLATOON_CLI_PATH, args);
     const int status = std::system(command.c_str());
