@@ -9,7 +9,13 @@
 //   D_i w_i - g_i sum_terms (c_z z_j + c_v v_j + c_a a_j) - [ff, i >= 2] g_i w_{i-1}
 //     = r_top,i + [ff, i = 1] g_i C_a
 // with (D, g) = (1, s) (order 2), (1 + s p_i, s q_i) (order 3), (1 + s / h, s / h)
-// (feedforward): a banded system in w with r sub-diagonals and one super-diagonal.
+// (feedforward): a banded system in w with r sub-diagonals and one super-diagonal. On a
+// one-way path it is lower triangular, and OneWaySweep (family_one_way_sweep.h) solves it in
+// one forward pass; the pivoted banded solve here serves every other row and is the sweep's
+// reference.
+//
+// A step forms the seven powers W^j y (W = (I - s A~)^{-1}), then the new state
+// sum_j c_j W^j y and the error estimate in one pass over them.
 
 #include "family_rational_stepper.h"
 
@@ -20,6 +26,7 @@
 #include <memory>
 #include <vector>
 
+#include "family_one_way_sweep.h"
 #include "platoon/model/family.h"
 #include "platoon/simulation/active_window.h"
 #include "platoon/simulation/dense_output.h"
@@ -28,11 +35,6 @@
 
 namespace platoon::rational_detail {
 namespace {
-
-// The leader's position, velocity and acceleration (the augmented states).
-struct Drive {
-  double z = 0.0, v = 0.0, a = 0.0;
-};
 
 // Gaussian elimination with partial pivoting on a band matrix (kl sub-, ku super-diagonals,
 // the pivoting's fill in kl more), factored once and solved many times.
@@ -119,6 +121,31 @@ std::array<double, 6> HermiteBasis(double th) {
 
 constexpr int kTerms = 6;  // FamilyRow::terms
 
+// next = sum_{j=1..6} c_j P_j and, in P_7's place, est_0 y + sum_{j=1..7} est_j P_j, over
+// `count` entries (P_j = p[j-1]; a loop the compiler vectorizes).
+void CombinePowers(const std::array<double, kPoles>& weights,
+                   const std::array<double, kPoles + 2>& estimate_weights,
+                   const double* __restrict y, const std::array<double*, kPoles + 1>& p,
+                   double* __restrict next, std::int64_t count) {
+  const double c1 = weights[0], c2 = weights[1], c3 = weights[2], c4 = weights[3], c5 = weights[4],
+               c6 = weights[5];
+  const double e0 = estimate_weights[0], e1 = estimate_weights[1], e2 = estimate_weights[2],
+               e3 = estimate_weights[3], e4 = estimate_weights[4], e5 = estimate_weights[5],
+               e6 = estimate_weights[6], e7 = estimate_weights[7];
+  const double* __restrict p1 = p[0];
+  const double* __restrict p2 = p[1];
+  const double* __restrict p3 = p[2];
+  const double* __restrict p4 = p[3];
+  const double* __restrict p5 = p[4];
+  const double* __restrict p6 = p[5];
+  double* __restrict p7 = p[6];
+  for (std::int64_t k = 0; k < count; ++k) {
+    next[k] = 0.0 + c1 * p1[k] + c2 * p2[k] + c3 * p3[k] + c4 * p4[k] + c5 * p5[k] + c6 * p6[k];
+    p7[k] = e0 * y[k] + e1 * p1[k] + e2 * p2[k] + e3 * p3[k] + e4 * p4[k] + e5 * p5[k] +
+            e6 * p6[k] + e7 * p7[k];
+  }
+}
+
 // The window (SolverOptions::active_window): on a one-way path (every row reads only the
 // vehicles ahead and the leader) at rest beyond its initial support (a leader step or an
 // initial displacement), the steps integrate vehicles 1..hi alone; the rest stay exactly at
@@ -133,7 +160,7 @@ constexpr std::int64_t kWindowMargin = 32;
 class FamilyRationalStepper final : public Stepper {
  public:
   FamilyRationalStepper(const PlatoonParams& params, const Scenario& scenario,
-                        const SolverOptions& options)
+                        const SolverOptions& options, FamilySolve solve)
       : params_(params),
         scenario_(scenario),
         options_(options),
@@ -152,11 +179,10 @@ class FamilyRationalStepper final : public Stepper {
         g0_(y_.size()),
         g1_(y_.size()),
         next_(y_.size()),
-        estimate_(y_.size()),
-        powers_{std::vector<double>(y_.size()), std::vector<double>(y_.size())},
         zeros_(static_cast<std::size_t>(m_), 0.0),
         w_(static_cast<std::size_t>(n_)),
         dense_(*this) {
+    for (std::vector<double>& power : powers_) power.assign(y_.size(), 0.0);
     const auto size = static_cast<std::size_t>(m_);
     p_.assign(size, 0.0);
     q_.assign(size, 1.0);
@@ -191,14 +217,8 @@ class FamilyRationalStepper final : public Stepper {
     }
     // The window (see kWindowMargin): one-way rows, a platoon at rest beyond the initial
     // support, a leader step or an initial displacement.
-    bool one_way = true;
-    for (std::int64_t i = 1; i < n_; ++i) {
-      const auto ui = static_cast<std::size_t>(i);
-      for (int t = 0; t < count_[ui]; ++t) {
-        const std::size_t k = ui * kTerms + static_cast<std::size_t>(t);
-        if (j_[k] > i && (cz_[k] != 0.0 || cv_[k] != 0.0 || ca_[k] != 0.0)) one_way = false;
-      }
-    }
+    const bool one_way = OneWayRows(model_);
+    if (one_way && solve == FamilySolve::kFastest) sweep_ = std::make_unique<OneWaySweep>(model_);
     hi_ = n_;
     if (options.active_window && one_way && scenario.kind != ScenarioKind::kProfile) {
       std::int64_t support = 0;
@@ -209,6 +229,7 @@ class FamilyRationalStepper final : public Stepper {
       }
       hi_ = std::min(n_, std::max<std::int64_t>(support, 1) + margin_);
     }
+    window_ = WindowOf(hi_);
     double sum_c = 0.0;
     for (const double c : method_.c) sum_c += std::abs(c);
     level_ = kWindowTruncation * options.atol / sum_c;
@@ -241,27 +262,13 @@ class FamilyRationalStepper final : public Stepper {
       rejected_last_ = true;
       return {false, 0.5 * h};
     }
-    const std::size_t total = y_.size();
-    for (std::size_t k = 0; k < total; ++k) {
-      next_[k] = 0.0;
-      estimate_[k] = est_[0] * y_[k];
-    }
     Drive clock = ClockAt(t);
     const double* prev = y_.data();
     double edge = 0.0;
-    for (int j = 1; j <= kPoles + 1; ++j) {
-      double* cur = powers_[static_cast<std::size_t>(j % 2)].data();
-      clock = Solve(prev, cur, clock, s);
-      const double cj = j <= kPoles ? method_.c[static_cast<std::size_t>(j - 1)] : 0.0;
-      const double ej = est_[static_cast<std::size_t>(j)];
-      for (int b = 0; b < blocks_; ++b) {
-        for (std::int64_t k = b * m_ + 1; k <= b * m_ + hi_; ++k) {
-          next_[k] += cj * cur[k];
-          estimate_[k] += ej * cur[k];
-        }
-      }
-      edge = std::max(edge, Edge(cur));
-      prev = cur;
+    for (std::vector<double>& power : powers_) {
+      clock = Solve(prev, power.data(), clock, s);
+      edge = std::max(edge, Edge(power.data()));
+      prev = power.data();
     }
     solves_ += kPoles + 1;
     if (hi_ < n_ && edge > level_) {
@@ -270,18 +277,7 @@ class FamilyRationalStepper final : public Stepper {
       Grow(hi_ + margin_);
       return TryStep(t, h, t_new);
     }
-    double err = 0.0;
-    bool finite = true;
-    for (int b = 0; b < blocks_; ++b) {
-      for (std::int64_t k = b * m_ + 1; k <= b * m_ + hi_; ++k) {
-        const double scale =
-            options_.atol + options_.rtol * std::max(std::abs(y_[k]), std::abs(next_[k]));
-        const double e = std::abs(estimate_[k]) / scale;
-        err = e > err ? e : err;
-        finite &= e <= HUGE_VAL;
-      }
-    }
-    if (!finite) err = HUGE_VAL;
+    const double err = Combine();
     if (!(err <= 1.0)) {
       rejected_last_ = true;
       return {false,
@@ -301,6 +297,31 @@ class FamilyRationalStepper final : public Stepper {
   }
 
   const DenseStep& step() const override { return dense_; }
+
+  // next = sum_j c_j W^j y on the window and the error norm of the estimate
+  // sum_j est_j W^j y (j = 0..7) against atol + rtol max(|y|, |next|) (+inf when the estimate
+  // is not finite); the estimate overwrites W^7 y.
+  double Combine() {
+    double err = 0.0;
+    bool finite = true;
+    for (int b = 0; b < blocks_; ++b) {
+      const std::int64_t first = b * m_ + 1, count = hi_;
+      std::array<double*, kPoles + 1> p{};
+      for (std::size_t j = 0; j < p.size(); ++j) p[j] = powers_[j].data() + first;
+      CombinePowers(method_.c, est_, y_.data() + first, p, next_.data() + first, count);
+      const double* __restrict y = y_.data() + first;
+      const double* __restrict next = next_.data() + first;
+      const double* __restrict estimate = p[kPoles];
+      for (std::int64_t k = 0; k < count; ++k) {
+        const double scale =
+            options_.atol + options_.rtol * std::max(std::abs(y[k]), std::abs(next[k]));
+        const double ek = std::abs(estimate[k]) / scale;
+        err = ek > err ? ek : err;
+        finite &= ek <= HUGE_VAL;
+      }
+    }
+    return finite ? err : HUGE_VAL;
+  }
 
   void Advance() override {
     y_.swap(y_new_);
@@ -381,7 +402,7 @@ class FamilyRationalStepper final : public Stepper {
       const std::array<double, 6> w = HermiteBasis(th);
       const double w0 = w[0], w1 = w[1] * h, w2 = w[2] * h * h;
       const double w3 = w[3], w4 = w[4] * h, w5 = w[5] * h * h;
-      for (std::int64_t i = 1; i < s_.m_; ++i) {
+      for (std::int64_t i = 1; i <= s_.hi_; ++i) {
         out[i] = w0 * p0[i] + w1 * d0[i] + w2 * dd0[i] + w3 * p1[i] + w4 * d1[i] + w5 * dd1[i];
       }
     }
@@ -410,7 +431,17 @@ class FamilyRationalStepper final : public Stepper {
     last = std::min(last, n_);
     if (last <= hi_) return;
     hi_ = last;
+    window_ = WindowOf(hi_);
     factored_h_ = -1.0;
+  }
+
+  // The window 0..hi for the dense output (the leader and the followers 1..hi; the others at
+  // rest, the far field of a scenario that is not a profile).
+  ActiveWindow WindowOf(std::int64_t hi) const {
+    if (hi == n_) return ActiveWindow::Full(m_, false);
+    ActiveWindow w(m_, false);
+    w.Cover(0, hi);
+    return w;
   }
 
   // The leader at t with the segment's acceleration.
@@ -430,6 +461,7 @@ class FamilyRationalStepper final : public Stepper {
   // f = A y + B C on the followers (FamilyModel::Evaluate from the stored rows, which it would
   // rebuild for every vehicle), with C the leader's z_0, z_0', z_0''.
   void Apply(const double* __restrict y, double* __restrict f, Drive c) const {
+    if (sweep_) return sweep_->Apply(y, f, c, hi_);
     const std::int64_t m = m_;
     const double* z = y;
     const double* v = y + m;
@@ -474,8 +506,10 @@ class FamilyRationalStepper final : public Stepper {
     ++evaluations_;
   }
 
-  // The chains' coefficients k and the banded matrix of the top rows for s = gamma h.
+  // The chains' coefficients k and the banded matrix of the top rows for s = gamma h (or the
+  // sweep's factors).
   bool Factor(double s) {
+    if (sweep_) return sweep_->Factor(s, hi_);
     const double h = params_.headway;
     for (std::int64_t j = 1; j <= hi_; ++j) {
       const auto u = static_cast<std::size_t>(j);
@@ -539,6 +573,11 @@ class FamilyRationalStepper final : public Stepper {
     double* z = cur;
     double* v = cur + m;
     double* a = order_ == 3 ? cur + 2 * m : zeros_.data();
+    if (sweep_) {
+      sweep_->Solve(prev, cur, d);
+      for (int b = 0; b < blocks_; ++b) cur[b * m] = 0.0;
+      return d;
+    }
     // The bases b (the states at w = 0).
     if (order_ == 2) {
       for (std::int64_t j = 1; j <= hi_; ++j) {
@@ -614,8 +653,8 @@ class FamilyRationalStepper final : public Stepper {
   ActiveWindow window_;
   std::vector<double> y_, f_, y_new_, f_new_;
   mutable std::vector<double> g0_, g1_;
-  std::vector<double> next_, estimate_;
-  std::array<std::vector<double>, 2> powers_;
+  std::vector<double> next_;
+  std::array<std::vector<double>, kPoles + 1> powers_;  // W^j y, j = 1..7
   std::vector<double> zeros_, w_;
   // Per vehicle: the plant (p, q), the top row's g and the chains' k (for the current s).
   std::vector<double> p_, q_, g_, kz_, kv_, ka_, inv_;
@@ -624,6 +663,7 @@ class FamilyRationalStepper final : public Stepper {
   std::vector<std::int64_t> j_;
   std::vector<double> cz_, cv_, ca_, gz_, gv_, ga_;
   BandLu lu_;
+  std::unique_ptr<OneWaySweep> sweep_;  // one-way rows (FamilySolve::kFastest)
   // The error estimate's weights (RationalMethod::error_weights).
   const std::array<double, kPoles + 2>& est_ = method_.error_weights;
   double a0_ = 0.0, t_ = 0.0, t_new_ = 0.0;
@@ -640,8 +680,9 @@ class FamilyRationalStepper final : public Stepper {
 
 std::unique_ptr<Stepper> MakeFamilyRationalStepper(const PlatoonParams& params,
                                                    const Scenario& scenario,
-                                                   const SolverOptions& options) {
-  return std::make_unique<FamilyRationalStepper>(params, scenario, options);
+                                                   const SolverOptions& options,
+                                                   FamilySolve solve) {
+  return std::make_unique<FamilyRationalStepper>(params, scenario, options, solve);
 }
 
 }  // namespace platoon::rational_detail
