@@ -176,49 +176,18 @@ class FamilyRationalStepper final : public Stepper {
         f_(y_.size()),
         y_new_(y_.size()),
         f_new_(y_.size()),
-        g0_(y_.size()),
-        g1_(y_.size()),
         next_(y_.size()),
         zeros_(static_cast<std::size_t>(m_), 0.0),
-        w_(static_cast<std::size_t>(n_)),
         dense_(*this) {
     for (std::vector<double>& power : powers_) power.assign(y_.size(), 0.0);
-    const auto size = static_cast<std::size_t>(m_);
-    p_.assign(size, 0.0);
-    q_.assign(size, 1.0);
-    g_.assign(size, 0.0);
-    kz_.assign(size, 0.0);
-    kv_.assign(size, 0.0);
-    ka_.assign(size, 0.0);
-    inv_.assign(size, 0.0);
-    count_.assign(size, 0);
-    const auto terms = static_cast<std::size_t>(m_ * kTerms);
-    j_.assign(terms, 0);
-    cz_.assign(terms, 0.0);
-    cv_.assign(terms, 0.0);
-    ca_.assign(terms, 0.0);
-    gz_.assign(terms, 0.0);
-    gv_.assign(terms, 0.0);
-    ga_.assign(terms, 0.0);
-    for (std::int64_t i = 1; i <= n_; ++i) {
-      const FamilyRow r = model_.Row(i);
-      const auto ui = static_cast<std::size_t>(i);
-      p_[ui] = r.p;
-      q_[ui] = r.q;
-      count_[ui] = r.count;
-      for (int t = 0; t < r.count; ++t) {
-        const StencilTerm& term = r.terms[static_cast<std::size_t>(t)];
-        const std::size_t k = ui * kTerms + static_cast<std::size_t>(t);
-        j_[k] = term.j;
-        cz_[k] = term.z;
-        cv_[k] = term.v;
-        ca_[k] = order_ == 3 ? term.a : 0.0;
-      }
-    }
     // The window (see kWindowMargin): one-way rows, a platoon at rest beyond the initial
     // support, a leader step or an initial displacement.
     const bool one_way = OneWayRows(model_);
-    if (one_way && solve == FamilySolve::kFastest) sweep_ = std::make_unique<OneWaySweep>(model_);
+    if (one_way && solve == FamilySolve::kFastest) {
+      sweep_ = std::make_unique<OneWaySweep>(model_);
+    } else {
+      StoreRows();
+    }
     hi_ = n_;
     if (options.active_window && one_way && scenario.kind != ScenarioKind::kProfile) {
       std::int64_t support = 0;
@@ -376,7 +345,10 @@ class FamilyRationalStepper final : public Stepper {
 
     void WindowStateAt(double t, double* y) const override {
       if (!second_) {
-        // y'' = A y' + B C', C' = (z_0', z_0'', 0) on a segment.
+        // y'' = A y' + B C', C' = (z_0', z_0'', 0) on a segment (the buffers formed at first
+        // use, zero beyond the window as every buffer).
+        s_.g0_.resize(s_.y_.size());
+        s_.g1_.resize(s_.y_.size());
         s_.Apply(s_.f_.data(), s_.g0_.data(), {c0_.v, c0_.a, 0.0});
         s_.Apply(s_.f_new_.data(), s_.g1_.data(), {c1_.v, c1_.a, 0.0});
         second_ = true;
@@ -412,6 +384,43 @@ class FamilyRationalStepper final : public Stepper {
     Drive c0_, c1_;
     mutable bool second_ = false;
   };
+
+  // The rows' terms for the banded solve and its right-hand side.
+  void StoreRows() {
+    const auto size = static_cast<std::size_t>(m_);
+    w_.assign(static_cast<std::size_t>(n_), 0.0);
+    p_.assign(size, 0.0);
+    q_.assign(size, 1.0);
+    g_.assign(size, 0.0);
+    kz_.assign(size, 0.0);
+    kv_.assign(size, 0.0);
+    ka_.assign(size, 0.0);
+    inv_.assign(size, 0.0);
+    count_.assign(size, 0);
+    const auto terms = static_cast<std::size_t>(m_ * kTerms);
+    j_.assign(terms, 0);
+    cz_.assign(terms, 0.0);
+    cv_.assign(terms, 0.0);
+    ca_.assign(terms, 0.0);
+    gz_.assign(terms, 0.0);
+    gv_.assign(terms, 0.0);
+    ga_.assign(terms, 0.0);
+    for (std::int64_t i = 1; i <= n_; ++i) {
+      const FamilyRow r = model_.Row(i);
+      const auto ui = static_cast<std::size_t>(i);
+      p_[ui] = r.p;
+      q_[ui] = r.q;
+      count_[ui] = r.count;
+      for (int t = 0; t < r.count; ++t) {
+        const StencilTerm& term = r.terms[static_cast<std::size_t>(t)];
+        const std::size_t k = ui * kTerms + static_cast<std::size_t>(t);
+        j_[k] = term.j;
+        cz_[k] = term.z;
+        cv_[k] = term.v;
+        ca_[k] = order_ == 3 ? term.a : 0.0;
+      }
+    }
+  }
 
   // The largest |value| of the window's last two vehicles in every block of x.
   double Edge(const double* x) const {
