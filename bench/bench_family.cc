@@ -2,12 +2,15 @@
 // (lag plant, headway, feedforward) under a leader step, N = 1200, t_end = 500 s,
 // rtol = atol = 1e-8, with the rational method and with dopri5, and the paper's platoon on the
 // same job with the rational method. The counter s_per_simulated_s is the wall time per
-// simulated second.
+// simulated second. BM_FamilyStep: one rational step of ploeg-cacc on the full platoon (no
+// window), the one-way sweep against the banded solve it replaces, at N = 1200, 4800, 19200.
 
 #include <benchmark/benchmark.h>
 
+#include <memory>
 #include <string>
 
+#include "../src/simulation/family_rational_stepper.h"
 #include "platoon/model/presets.h"
 #include "platoon/simulation/simulator.h"
 
@@ -44,5 +47,44 @@ BENCHMARK(BM_FamilyLeaderStep)
     ->Args({1, 0})
     ->Args({0, 1})
     ->Unit(benchmark::kMillisecond);
+
+// Args: N, solve (0: the banded solve, 1: the sweep). Steps of 0.5 s and 0.501 s in turn, so
+// that every step forms its factors as in a run whose step size changes; tolerances loose
+// enough that every step is accepted. The counter ns_per_vehicle_step is the CPU time of a
+// step per vehicle.
+void BM_FamilyStep(benchmark::State& state) {
+  platoon::PlatoonParams params;
+  platoon::ApplyPreset(platoon::Preset::kPloegCacc, params);
+  params.n = state.range(0);
+  platoon::SolverOptions options;
+  options.integrator = platoon::Integrator::kRational;
+  options.rtol = options.atol = 1.0;
+  options.active_window = false;
+  const auto solve = state.range(1) == 0 ? platoon::rational_detail::FamilySolve::kBanded
+                                         : platoon::rational_detail::FamilySolve::kFastest;
+  const std::unique_ptr<platoon::Stepper> stepper =
+      platoon::rational_detail::MakeFamilyRationalStepper(params, platoon::Scenario{}, options,
+                                                          solve);
+  stepper->BeginSegment(0.0);
+  double t = 0.0;
+  std::int64_t steps = 0;
+  for (auto _ : state) {
+    const double h = steps % 2 == 0 ? 0.5 : 0.501;
+    const platoon::Stepper::Trial trial = stepper->TryStep(t, h, t + h);
+    if (!trial.accepted) {
+      state.SkipWithError("step rejected");
+      break;
+    }
+    stepper->Advance();
+    t += h;
+    ++steps;
+  }
+  state.SetLabel(state.range(1) == 0 ? "banded" : "sweep");
+  state.counters["ns_per_vehicle_step"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(params.n),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+BENCHMARK(BM_FamilyStep)->ArgsProduct({{1200, 4800, 19200}, {0, 1}})->Unit(benchmark::kMicrosecond);
 
 }  // namespace
