@@ -9,7 +9,9 @@
 #   frequency  `platoon frequency --n 20000 --threads 1` (||G_N||_inf; one thread, since the
 #              machine is shared)
 # and it checks that both commits give the same simulate CSV (byte for byte) and the same
-# transient and frequency output.
+# transient and frequency output (transient's report of its own wall time aside). Times: bash's
+# `time` (wall, and CPU as user + sys, to the millisecond); on a shared machine the CPU time is
+# the steadier of the two.
 #
 #   bash bench/compare_commits.sh [OLD [NEW]]     # defaults: 37cdcc1 (before the model family), HEAD
 #   REPS=7 BUILD_ROOT=/tmp/platoon-compare bash bench/compare_commits.sh
@@ -51,7 +53,7 @@ jobs=(simulate transient frequency)
 # Runs job $1 with binary $2 (outputs at the prefix $3) and appends its wall and CPU seconds
 # to $4.
 time_job() {
-  local args out start end
+  local args out
   case $1 in
     simulate)
       args=(simulate --n 1200 --t-end 20000 --dt 100 --vehicles 1200 --rtol 1e-8 --atol 1e-8
@@ -60,11 +62,10 @@ time_job() {
     transient) args=(transient --n 1200); out=$3.txt ;;
     frequency) args=(frequency --n 20000 --threads 1); out=$3.txt ;;
   esac
-  start=$(date +%s%N)
-  /usr/bin/time -f "%U %S" -o "$tmp/cpu" "$2" "${args[@]}" >"$out" 2>/dev/null
-  end=$(date +%s%N)
-  awk -v w="$(((end - start) / 1000))" '{ printf "%.4f %.2f\n", w / 1e6, $1 + $2 }' \
-    "$tmp/cpu" >>"$4"
+  # bash's time: wall, user and sys to the millisecond (getrusage of the child).
+  local TIMEFORMAT='%3R %3U %3S'
+  { time "$2" "${args[@]}" >"$out" 2>/dev/null; } 2>"$tmp/time"
+  awk '{ printf "%.3f %.3f\n", $1, $2 + $3 }' "$tmp/time" >>"$4"
 }
 
 for ((r = 0; r < reps; ++r)); do
@@ -90,7 +91,9 @@ for job in "${jobs[@]}"; do
   ext=txt
   [[ $job == simulate ]] && ext=csv
   same=differs
-  cmp -s "$tmp/$job.old.$ext" "$tmp/$job.new.$ext" && same=identical
+  # transient prints its own wall time: the rest must agree.
+  cmp -s <(sed -E 's/, [0-9.]+ s$//' "$tmp/$job.old.$ext") \
+    <(sed -E 's/, [0-9.]+ s$//' "$tmp/$job.new.$ext") && same=identical
   awk -v j="$job" -v ow="$ow" -v nw="$nw" -v oc="$oc" -v nc="$nc" -v s="$same" 'BEGIN {
     printf "| %-9s | %7.3f s | %7.3f s | %9.3f | %7.3f s | %7.3f s | %9.3f | %s |\n",
            j, ow, nw, nw / ow, oc, nc, (oc > 0 ? nc / oc : 0), s }'

@@ -127,22 +127,17 @@ void CombinePowers(const std::array<double, kPoles>& weights,
                    const std::array<double, kPoles + 2>& estimate_weights,
                    const double* __restrict y, const std::array<double*, kPoles + 1>& p,
                    double* __restrict next, std::int64_t count) {
-  const double c1 = weights[0], c2 = weights[1], c3 = weights[2], c4 = weights[3], c5 = weights[4],
-               c6 = weights[5];
-  const double e0 = estimate_weights[0], e1 = estimate_weights[1], e2 = estimate_weights[2],
-               e3 = estimate_weights[3], e4 = estimate_weights[4], e5 = estimate_weights[5],
-               e6 = estimate_weights[6], e7 = estimate_weights[7];
-  const double* __restrict p1 = p[0];
-  const double* __restrict p2 = p[1];
-  const double* __restrict p3 = p[2];
-  const double* __restrict p4 = p[3];
-  const double* __restrict p5 = p[4];
-  const double* __restrict p6 = p[5];
-  double* __restrict p7 = p[6];
+  const std::array<double, kPoles> c = weights;
+  const std::array<double, kPoles + 2> e = estimate_weights;
+  const std::array<double*, kPoles + 1> q = p;
   for (std::int64_t k = 0; k < count; ++k) {
-    next[k] = 0.0 + c1 * p1[k] + c2 * p2[k] + c3 * p3[k] + c4 * p4[k] + c5 * p5[k] + c6 * p6[k];
-    p7[k] = e0 * y[k] + e1 * p1[k] + e2 * p2[k] + e3 * p3[k] + e4 * p4[k] + e5 * p5[k] +
-            e6 * p6[k] + e7 * p7[k];
+    double x = 0.0, err = e[0] * y[k];
+    for (std::size_t j = 0; j < kPoles; ++j) {
+      x += c[j] * q[j][k];
+      err += e[j + 1] * q[j][k];
+    }
+    next[k] = x;
+    q[kPoles][k] = err + e[kPoles + 1] * q[kPoles][k];
   }
 }
 
@@ -389,22 +384,12 @@ class FamilyRationalStepper final : public Stepper {
   void StoreRows() {
     const auto size = static_cast<std::size_t>(m_);
     w_.assign(static_cast<std::size_t>(n_), 0.0);
-    p_.assign(size, 0.0);
+    for (std::vector<double>* v : {&p_, &g_, &kz_, &kv_, &ka_, &inv_}) v->assign(size, 0.0);
     q_.assign(size, 1.0);
-    g_.assign(size, 0.0);
-    kz_.assign(size, 0.0);
-    kv_.assign(size, 0.0);
-    ka_.assign(size, 0.0);
-    inv_.assign(size, 0.0);
     count_.assign(size, 0);
     const auto terms = static_cast<std::size_t>(m_ * kTerms);
     j_.assign(terms, 0);
-    cz_.assign(terms, 0.0);
-    cv_.assign(terms, 0.0);
-    ca_.assign(terms, 0.0);
-    gz_.assign(terms, 0.0);
-    gv_.assign(terms, 0.0);
-    ga_.assign(terms, 0.0);
+    for (std::vector<double>* v : {&cz_, &cv_, &ca_, &gz_, &gv_, &ga_}) v->assign(terms, 0.0);
     for (std::int64_t i = 1; i <= n_; ++i) {
       const FamilyRow r = model_.Row(i);
       const auto ui = static_cast<std::size_t>(i);
