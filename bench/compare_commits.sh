@@ -8,6 +8,9 @@
 #   transient  `platoon transient --n 1200` (E of the leader step to 1e-6)
 #   frequency  `platoon frequency --n 20000 --threads 1` (||G_N||_inf; one thread, since the
 #              machine is shared)
+#   ploeg-cacc (not by default: commits with the model family) bench/bench_family.cc's job,
+#              `simulate --preset ploeg-cacc`, leader step, N = 1200, t_end = 500 s,
+#              rtol = atol = 1e-8
 # and it checks that both commits give the same simulate CSV (byte for byte) and the same
 # transient and frequency output (transient's report of its own wall time aside). Times: bash's
 # `time` (wall, and CPU as user + sys, to the millisecond); on a shared machine the CPU time is
@@ -15,6 +18,7 @@
 #
 #   bash bench/compare_commits.sh [OLD [NEW]]     # defaults: 37cdcc1 (before the model family), HEAD
 #   REPS=7 BUILD_ROOT=/tmp/platoon-compare bash bench/compare_commits.sh
+#   JOBS="ploeg-cacc simulate" bash bench/compare_commits.sh a975b03 HEAD
 #
 # The binaries are kept under BUILD_ROOT by commit (a rerun builds nothing; the worktrees are
 # removed once built); run from the repository.
@@ -49,7 +53,7 @@ new_bin=$(build "$new")
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
-jobs=(simulate transient frequency)
+read -r -a jobs <<<"${JOBS:-simulate transient frequency}"
 # Runs job $1 with binary $2 (outputs at the prefix $3) and appends its wall and CPU seconds
 # to $4.
 time_job() {
@@ -59,8 +63,13 @@ time_job() {
       args=(simulate --n 1200 --t-end 20000 --dt 100 --vehicles 1200 --rtol 1e-8 --atol 1e-8
         --out "$3.csv")
       out=/dev/null ;;
+    ploeg-cacc)
+      args=(simulate --preset ploeg-cacc --n 1200 --t-end 500 --dt 500 --vehicles 1200
+        --rtol 1e-8 --atol 1e-8 --out "$3.csv")
+      out=/dev/null ;;
     transient) args=(transient --n 1200); out=$3.txt ;;
     frequency) args=(frequency --n 20000 --threads 1); out=$3.txt ;;
+    *) echo "unknown job $1 (simulate, transient, frequency, ploeg-cacc)" >&2; exit 2 ;;
   esac
   # bash's time: wall, user and sys to the millisecond (getrusage of the child).
   local TIMEFORMAT='%3R %3U %3S'
@@ -89,7 +98,7 @@ for job in "${jobs[@]}"; do
   oc=$(median "$tmp/$job.old.times" 2)
   nc=$(median "$tmp/$job.new.times" 2)
   ext=txt
-  [[ $job == simulate ]] && ext=csv
+  [[ $job == simulate || $job == ploeg-cacc ]] && ext=csv
   same=differs
   # transient prints its own wall time: the rest must agree.
   cmp -s <(sed -E 's/, [0-9.]+ s$//' "$tmp/$job.old.$ext") \
