@@ -151,14 +151,12 @@ void OneWaySweep::Sweep(const double* __restrict prev, double* __restrict cur, D
       b.z = rz[i] + s * b.v;
     }
     double x = f.t * top[i] + dot(f.self, b);
-    for (int k = 0; k < kLook; ++k)
-      x += dot(f.pred[static_cast<std::size_t>(k)], hb[static_cast<std::size_t>(k)]);
+    for (std::size_t k = 0; k < kLook; ++k) x += dot(f.pred[k], hb[k]);
     if (leader_terms || i == 1) {
       x += f.leader.z * drive.z + f.leader.v * drive.v + f.leader.a * drive.a;
     }
     // The serial chain: w_{i-1}'s term last.
-    for (int k = kLook - 1; k >= 1; --k)
-      x += f.l[static_cast<std::size_t>(k)] * hw[static_cast<std::size_t>(k)];
+    for (std::size_t k = kLook - 1; k >= 1; --k) x += f.l[k] * hw[k];
     const double wi = x + f.l[0] * hw[0];
     w[i] = wi;
     if constexpr (kKind == Kind::kOrder2) {
@@ -170,9 +168,9 @@ void OneWaySweep::Sweep(const double* __restrict prev, double* __restrict cur, D
       v[i] = vi;
       z[i] = rz[i] + s * vi;
     }
-    for (int k = kLook - 1; k >= 1; --k) {
-      hb[static_cast<std::size_t>(k)] = hb[static_cast<std::size_t>(k - 1)];
-      hw[static_cast<std::size_t>(k)] = hw[static_cast<std::size_t>(k - 1)];
+    for (std::size_t k = kLook - 1; k >= 1; --k) {
+      hb[k] = hb[k - 1];
+      hw[k] = hw[k - 1];
     }
     hb[0] = b;
     hw[0] = wi;
@@ -205,10 +203,10 @@ void OneWaySweep::ApplyRows(const double* __restrict y, double* __restrict f, Dr
     x.v = v[i];
     if constexpr (kKind != Kind::kOrder2) x.a = a[i];
     double fb = dot(r.self, x);
-    for (int k = 0; k < kLook; ++k)
-      fb += dot(r.pred[static_cast<std::size_t>(k)], hx[static_cast<std::size_t>(k)]);
-    if (leader_terms || i == 1)
+    for (std::size_t k = 0; k < kLook; ++k) fb += dot(r.pred[k], hx[k]);
+    if (leader_terms || i == 1) {
       fb += r.leader.z * drive.z + r.leader.v * drive.v + r.leader.a * drive.a;
+    }
     f[i] = x.v;
     if constexpr (kKind == Kind::kOrder2) {
       f[m + i] = fb;
@@ -221,8 +219,7 @@ void OneWaySweep::ApplyRows(const double* __restrict y, double* __restrict f, Dr
       f[3 * m + i] = (-u[i] + fb + u_ahead) * inv_h;
       u_ahead = u[i];
     }
-    for (int k = kLook - 1; k >= 1; --k)
-      hx[static_cast<std::size_t>(k)] = hx[static_cast<std::size_t>(k - 1)];
+    for (std::size_t k = kLook - 1; k >= 1; --k) hx[k] = hx[k - 1];
     hx[0] = x;
   }
 }

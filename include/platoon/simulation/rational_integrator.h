@@ -76,8 +76,10 @@ inline constexpr double kRationalRtolFloor = 1e-11;
 // method on their full linear system y' = A y + B C(t) in the user's frame, the leader's
 // C = (z_0, z_0', z_0'') as augmented states: each solve eliminates every vehicle's chain to one
 // unknown per vehicle, a banded system (look-ahead r below the diagonal, 1 above) factored once
-// per step size with partial pivoting, O(N r) a step; an active window only on one-way paths
-// at rest beyond their initial support, and the tolerances act on the user's state as for dopri5. Their accuracy rule is RationalFamilyNonNormality.
+// per step size with partial pivoting, O(N r) a step; on a one-way path (rho_x = rho_v = 0) the
+// system is lower triangular and one forward sweep solves it. An active window only on one-way
+// paths at rest beyond their initial support, and the tolerances act on the user's state as
+// for dopri5. Their accuracy rule is RationalFamilyNonNormality.
 //
 // True when the rational integrator can run this case. The paper's member: friction, gx, gv >= 0
 // for every vehicle
