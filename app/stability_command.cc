@@ -86,6 +86,14 @@ int RunStability(const StabilityArgs& args) {
       poles.stable ? (*poles.stable ? "all in the open left half plane" : "NOT all stable")
                    : "undecided",
       poles.reason.empty() ? "" : " (" + poles.reason + ")");
+  if (report.ring_verdict) {
+    const StabilityVerdict& ring = *report.ring_verdict;
+    std::cout << fmt::format(
+        "ring poles ({}): {}{}\n", StabilityBasisName(ring.method),
+        ring.stable ? (*ring.stable ? "all in the open left half plane" : "NOT all stable")
+                    : "undecided",
+        ring.reason.empty() ? "" : " (" + ring.reason + ")");
+  }
   if (path) {
     std::cout << fmt::format(
         "path spectrum ({} eigenvalues, dense): max Re = {} (non-normal: eigenvalues do not "
@@ -128,7 +136,8 @@ Runner AddStabilityCommand(CLI::App& app) {
   cmd->add_flag("--json", args->json,
                 "print stable, stable_basis, conditions {I, II, III}, margin, critical_friction, "
                 "rho_v_range [, theorem_reason], circular_max_real [, circular_reason], "
-                "path_stable, path_unstable_poles, path_max_real [, path_skipped] [, flock] as "
+                "path_stable, path_unstable_poles, path_max_real [, path_skipped] [, ring_stable, "
+                "ring_unstable_poles, ring_stability_method (topology circular)] [, flock] as "
                 "JSON");
   args->options.Register(*cmd, commands::StabilityOptions(), own);
   cmd->footer(std::string(help.footer));

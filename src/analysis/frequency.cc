@@ -18,8 +18,11 @@
 //                                mode sum; CircularModeTransfer;
 //   transfer_continuants.cc      TransferFunction on the path: the continuant recurrences in
 //                                SIMD lanes, the closed-form screen, the gap ratios;
-//   frequency_stability.cc       DecideFrequencyStability: argument principle, dense spectrum,
-//                                circular modes;
+//   frequency_stability.cc       DecideFrequencyStability: the path's argument principle and
+//                                dense spectrum, the ring's verdict;
+//   phase_tracker.h/cc           the argument principle on the phase of a determinant;
+//   ring_stability.cc            DecideRingStability (ring_stability.h): the circular modes,
+//                                the cyclic continuant of per-vehicle rings;
 //   brent_search.h               Brent's minimizer, one proposal at a time;
 //   hinf_norm.cc                 FrequencyGrid, ComputeHinf: the search for the norms' peaks;
 //   local_string_stability.h/cc  the norms of the gap ratios (ComputeHinf's string stability);

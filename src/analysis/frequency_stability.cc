@@ -7,10 +7,10 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "platoon/analysis/circular_spectrum.h"
+#include "phase_tracker.h"
+#include "platoon/analysis/ring_stability.h"
 #include "platoon/analysis/stability.h"
 #include "scaled_complex.h"
-#include "transfer_rows.h"
 
 namespace platoon {
 
@@ -22,224 +22,20 @@ using namespace frequency_detail;
 
 namespace {
 
-// One point of the phase path of det P(j omega) (see DecideFrequencyStability).
-struct PhasePoint {
-  double omega = 0.0;
-  bool closed = false;  // the identical-vehicle closed form, else the continuant
-  // Closed form: det P = r_dom^(N-1) m / diff, m = a_dom - w a_sub, w = (r_sub / r_dom)^(N-1).
-  cd r_dom, r_sub, diff, a_dom, a_sub, w, m;
-  double log_w = 0.0;  // Re ln w
-  // Continuant: det P = d 2^de.
-  bool has_d = false;
-  cd d;
-  std::int64_t de = 0;
-};
-
-class PhaseTracker {
- public:
-  explicit PhaseTracker(const TransferFunction& tf)
-      : tf_(tf),
-        n_(tf.params().n),
-        order_(tf.params().order),
-        closed_available_(tf.uniform() && tf.params().n >= 2) {}
-
-  StabilityVerdict Run() {
-    StabilityVerdict v;
-    v.method = StabilityBasis::kArgument;
-    const double r = tf_.PoleBound();
-    const double degree = static_cast<double>(order_ * n_);
-    const double omega_end = 8.0 * degree * r;
-    const double direct_cap = r / (16.0 * order_ * static_cast<double>(n_));
-    PhasePoint cur = Direct(0.0);
-    if (cur.d == 0.0) {
-      v.reason = "det P(0) = 0: a pole at s = 0";
-      return v;
-    }
-    // det P(0) is real; a negative value means an odd number of positive real poles.
-    const double phase0 = cur.d.real() > 0 ? 0.0 : kPi;
-    double phase = phase0;
-    double h = direct_cap;
-    while (cur.omega < omega_end) {
-      double step = std::min(h, omega_end - cur.omega);
-      bool accepted = false, decided = false;
-      double increment = 0.0;
-      PhasePoint next;
-      if (closed_available_) {
-        const PhasePoint a = cur.closed ? cur : Closed(cur.omega, nullptr);
-        if (a.closed) {
-          const PhasePoint b = Closed(cur.omega + step, &a);
-          if (b.closed) {
-            decided = true;
-            accepted = AcceptClosed(a, b, &increment);
-            if (accepted) next = Relabel(b);
-          }
-        }
-      }
-      if (!decided) {
-        // The continuant: several steps per pole spacing below the pole bound.
-        if (cur.omega < r) step = std::min(step, direct_cap);
-        if (!cur.has_d) {
-          const PhasePoint d = Direct(cur.omega);
-          cur.d = d.d;
-          cur.de = d.de;
-          cur.has_d = true;
-        }
-        next = Direct(cur.omega + step);
-        if (next.d != 0.0) {
-          const cd ratio = Ldexp(next.d / cur.d, next.de - cur.de);
-          accepted = std::abs(ratio - 1.0) <= 0.5;
-          increment = std::arg(ratio);
-        }
-      }
-      if (accepted) {
-        phase += increment;
-        NoteRate(cur.omega, next.omega, increment, &v);
-        cur = next;
-        h = step * (cur.omega > r ? 2.0 : 1.5);
-      } else {
-        h = step * 0.5;
-        if (h < 1e-13 * std::max(cur.omega, r / static_cast<double>(n_))) {
-          v.reason = fmt::format(
-              "a pole on or within about {:.1e} rad/s of the imaginary axis near omega = {:.6g} "
-              "rad/s",
-              h, cur.omega);
-          v.evaluations = evaluations_;
-          return v;
-        }
-      }
-    }
-    // Beyond omega_end, arg(det P(j w) / (j w)^degree) stays within pi / 16 of zero.
-    const double final_phase = phase - Principal(phase - degree * kPi / 2.0);
-    const double count = (degree - 2.0 * (final_phase - phase0) / kPi) / 2.0;
-    v.evaluations = evaluations_;
-    const double rounded = std::round(count);
-    if (std::abs(count - rounded) > 0.05 || rounded < 0 || rounded > degree) {
-      v.reason = fmt::format(
-          "the phase of det P(j omega) did not close on a whole number of quarter turns "
-          "(count {:.3f})",
-          count);
-      return v;
-    }
-    v.unstable_poles = static_cast<std::int64_t>(rounded);
-    v.stable = v.unstable_poles == 0;
-    if (!*v.stable) {
-      v.reason = fmt::format(
-          "{} of the {} poles of the path platoon lie in the closed right half plane "
-          "(argument principle on det P(j omega))",
-          v.unstable_poles, order_ * n_);
-    }
-    return v;
-  }
-
- private:
-  // Local maxima of the phase rate |d arg det P / d omega| above 1e3 / omega: near-axis poles.
-  void NoteRate(double a, double b, double increment, StabilityVerdict* v) {
-    const double rate = std::abs(increment) / (b - a);
-    const double mid = 0.5 * (a + b);
-    if (rising_ && rate < last_rate_ && last_rate_ * last_mid_ > 1e3 &&
-        v->near_axis_poles.size() < 100000) {
-      v->near_axis_poles.push_back({last_mid_, 1.0 / last_rate_});
-    }
-    rising_ = rate > last_rate_;
-    last_rate_ = rate;
-    last_mid_ = mid;
-  }
-  double last_rate_ = 0.0, last_mid_ = 0.0;
-  bool rising_ = false;
-
-  PhasePoint Direct(double omega) {
-    ++evaluations_;
-    PhasePoint p;
-    p.omega = omega;
-    p.d = tf_.PathDeterminant(cd(0.0, omega), &p.de);
-    p.has_d = true;
-    return p;
-  }
-
-  // Closed form at omega; roots labelled by continuity with `ref` (else by magnitude). Returns
-  // closed = false where the form loses accuracy (nearly double roots) or overflows.
-  PhasePoint Closed(double omega, const PhasePoint* ref) {
-    ++evaluations_;
-    PhasePoint p;
-    p.omega = omega;
-    const cd s(0.0, omega);
-    const TransferFunction::Rows& rows = tf_.rows();
-    const RowAt in = RowOf(rows, order_, 0, s);
-    const RowAt last = RowOf(rows, order_, static_cast<std::size_t>(n_ - 1), s);
-    const UniformRoots u = RootsOf(in);
-    if (u.big == 0.0) return p;
-    const cd big = u.big, small = u.small, big_minus_small = u.diff;
-    const cd t_of_big = u.t_big, t_of_small = u.t_small;
-    bool dom_is_big = true;
-    if (ref) dom_is_big = std::abs(big - ref->r_dom) <= std::abs(small - ref->r_dom);
-    p.r_dom = dom_is_big ? big : small;
-    p.r_sub = dom_is_big ? small : big;
-    p.diff = dom_is_big ? big_minus_small : -big_minus_small;
-    if (!(std::abs(p.diff) >= 1e-6 * std::abs(big)) || p.r_dom == 0.0) return p;
-    // Row N: diag_N = alpha_N - sub_N (no follower), so diag_N r - sub_N sup = alpha_N r -
-    // sub_N (r + sup).
-    const cd t_dom = dom_is_big ? t_of_big : t_of_small, t_sub = dom_is_big ? t_of_small : t_of_big;
-    p.a_dom = last.alpha * p.r_dom - last.sub * t_dom;
-    p.a_sub = last.alpha * p.r_sub - last.sub * t_sub;
-    const double nm1 = static_cast<double>(n_ - 1);
-    if (p.r_sub == 0.0) {
-      p.w = 0.0;
-      p.log_w = -kInf;
-    } else {
-      const cd l = nm1 * std::log(p.r_sub / p.r_dom);
-      if (l.real() > 600.0) return p;
-      p.log_w = l.real();
-      p.w = std::exp(l);
-    }
-    p.m = p.a_dom - p.w * p.a_sub;
-    if (!std::isfinite(std::abs(p.m)) || p.m == 0.0) return p;
-    p.closed = true;
-    return p;
-  }
-
-  // Makes the larger root the dominant one at an accepted point (|w| <= 1 at a step's start).
-  PhasePoint Relabel(const PhasePoint& p) {
-    if (std::abs(p.r_sub) <= std::abs(p.r_dom)) return p;
-    PhasePoint q = Closed(p.omega, nullptr);
-    return q.closed ? q : p;
-  }
-
-  static double ArgStep(cd a, cd b) { return Principal(std::arg(b) - std::arg(a)); }
-  static double LogRatio(cd a, cd b) { return std::log(std::abs(b) / std::abs(a)); }
-
-  bool AcceptClosed(const PhasePoint& a, const PhasePoint& b, double* increment) const {
-    constexpr double kTurn = kPi / 8.0;
-    const double span = std::min(std::abs(a.diff), std::abs(b.diff));
-    // The labels are unambiguous along the step.
-    if (std::abs(b.r_dom - a.r_dom) > 0.25 * span || std::abs(b.r_sub - a.r_sub) > 0.25 * span) {
-      return false;
-    }
-    const double d_dom = ArgStep(a.r_dom, b.r_dom);
-    if (std::abs(d_dom) > kTurn || std::abs(LogRatio(a.r_dom, b.r_dom)) > 0.25) return false;
-    const double d_diff = ArgStep(a.diff, b.diff);
-    if (std::abs(d_diff) > kTurn || std::abs(LogRatio(a.diff, b.diff)) > 0.25) return false;
-    if (std::abs(ArgStep(a.a_dom, b.a_dom)) > kTurn) return false;
-    const cd wa = a.w * a.a_sub, wb = b.w * b.a_sub;
-    const double m_min = std::min(std::abs(a.m), std::abs(b.m));
-    if (std::abs(b.a_dom - a.a_dom) + std::abs(wb - wa) > 0.5 * m_min) return false;
-    if (std::max(std::abs(wa), std::abs(wb)) > 1e-3 * m_min) {
-      // (r_sub / r_dom)^(N-1) matters: its rotation is followed through arg(r_sub / r_dom).
-      const double d_sub = ArgStep(a.r_sub, b.r_sub);
-      if (std::abs(d_sub) > kTurn) return false;
-      const double rotation = static_cast<double>(n_ - 1) * Principal(d_sub - d_dom);
-      if (std::abs(rotation) > kTurn || std::abs(b.log_w - a.log_w) > 0.25) return false;
-      if (std::abs(ArgStep(a.a_sub, b.a_sub)) > kTurn) return false;
-    }
-    *increment = static_cast<double>(n_ - 1) * d_dom + ArgStep(a.m, b.m) - d_diff;
-    return true;
-  }
-
-  const TransferFunction& tf_;
-  std::int64_t n_;
-  int order_;
-  bool closed_available_;
-  std::int64_t evaluations_ = 0;
-};
+// The path's det P(j omega) by the continuant, and by the closed form where the vehicles are
+// identical.
+StabilityVerdict PathByArgument(const TransferFunction& tf) {
+  PhaseProblem problem;
+  problem.degree = static_cast<std::int64_t>(tf.params().order) * tf.params().n;
+  problem.pole_bound = tf.PoleBound();
+  problem.determinant = [&tf](double omega, std::int64_t* e) {
+    return tf.PathDeterminant(cd(0.0, omega), e);
+  };
+  problem.closed_form = &tf;
+  problem.poles_of = "the path platoon";
+  problem.zero_at_origin = "det P(0) = 0: a pole at s = 0";
+  return CountByArgument(problem);
+}
 
 StabilityVerdict DensePathStability(const PlatoonParams& params, std::int64_t cap) {
   StabilityVerdict v;
@@ -252,6 +48,7 @@ StabilityVerdict DensePathStability(const PlatoonParams& params, std::int64_t ca
   v.max_real = spectrum.max_real;
   std::int64_t count = 0;
   for (const cd& e : spectrum.eigenvalues) {
+    v.first_turn = v.first_turn == 0.0 ? std::abs(e) : std::min(v.first_turn, std::abs(e));
     count += e.real() >= 0.0 ? 1 : 0;
     if (e.imag() > 0 && -e.real() < 1e-3 * e.imag()) {
       v.near_axis_poles.push_back({e.imag(), std::max(-e.real(), 1e-16 * e.imag())});
@@ -273,29 +70,8 @@ StabilityVerdict DecideFrequencyStability(const PlatoonParams& params, const Fre
   options.Validate();
   const TransferFunction tf(params, input, output);
   if (tf.ring()) {
-    StabilityVerdict v;
-    v.method = StabilityBasis::kCircularModes;
-    const double max_real = CircularMaxReal(params);
-    v.max_real = max_real;
-    std::int64_t count = 0;
-    for (const CircularMode& mode : CircularSpectrum(params)) {
-      if (mode.m == 0) continue;
-      for (int r = 0; r < params.order; ++r) {
-        const cd nu = mode.nu[static_cast<std::size_t>(r)];
-        count += nu.real() >= 0.0 ? 1 : 0;
-        if (nu.imag() > 0 && -nu.real() < 1e-3 * nu.imag()) {
-          v.near_axis_poles.push_back({nu.imag(), std::max(-nu.real(), 1e-16 * nu.imag())});
-        }
-      }
-    }
-    v.unstable_poles = count;
-    v.stable = max_real < 0.0;
-    if (!*v.stable) {
-      v.reason = fmt::format(
-          "{} roots of the non-trivial circular modes have Re >= 0 (max Re = "
-          "{:.6g}, eq. chareqNoPlug)",
-          count, max_real);
-    } else if (output == FrequencyOutput::kPosition) {
+    StabilityVerdict v = DecideRingStability(params);
+    if (v.stable.value_or(false) && output == FrequencyOutput::kPosition) {
       v.stable = false;
       v.unstable_poles = 1;
       v.reason =
@@ -308,7 +84,7 @@ StabilityVerdict DecideFrequencyStability(const PlatoonParams& params, const Fre
     case StabilityMethod::kDense:
       return DensePathStability(params, options.dense_cap);
     case StabilityMethod::kArgument:
-      return PhaseTracker(tf).Run();
+      return PathByArgument(tf);
     case StabilityMethod::kAuto:
       break;
   }
@@ -323,7 +99,7 @@ StabilityVerdict DecideFrequencyStability(const PlatoonParams& params, const Fre
         work);
     return v;
   }
-  return PhaseTracker(tf).Run();
+  return PathByArgument(tf);
 }
 
 }  // namespace platoon

@@ -338,11 +338,24 @@ HinfResult ComputeHinf(const PlatoonParams& params, const FrequencyInput& input,
   const int threads = options.threads > 0
                           ? options.threads
                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const std::vector<double> grid = FrequencyGrid(tf, options);
+  result.stability = DecideFrequencyStability(params, input, output, options);
+  std::vector<double> grid = FrequencyGrid(tf, options);
+  // The automatic grid starts two decades below the path's lowest mode at rho_x = 1/2; poles
+  // far slower than that (rho_x > 1/2: a pair at about sqrt(gx lambda_min / a), lambda_min ~
+  // ((1 - rho_x) / rho_x)^N) have their peak below it. It then starts two decades below the
+  // verdict's first turn, at the same density.
+  const double turn = result.stability.first_turn;
+  if (options.points == 0 && turn > 0.0 && turn < 10.0 * grid.front()) {
+    FrequencyOptions extended = options;
+    extended.omega_min = 0.01 * turn;
+    extended.omega_max = grid.back();
+    extended.points =
+        static_cast<std::int64_t>(std::ceil(250.0 * std::log10(grid.back() / (0.01 * turn)))) + 1;
+    grid = FrequencyGrid(tf, extended);
+  }
   result.omega_min = grid.front();
   result.omega_max = grid.back();
   result.points = static_cast<std::int64_t>(grid.size());
-  result.stability = DecideFrequencyStability(params, input, output, options);
   const bool string_applies = output == FrequencyOutput::kGap && !tf.ring() &&
                               input.kind == FrequencyInput::Kind::kLeader && params.n >= 2;
   if (!string_applies) {

@@ -20,6 +20,67 @@ namespace platoon {
 using namespace frequency_detail;
 
 // ---------------------------------------------------------------------------------------------
+// Rows of P(s) and the pole bound
+
+TransferFunction::Rows frequency_detail::AssembleTransferRows(const Coupling& coupling) {
+  TransferFunction::Rows out;
+  const std::int64_t n = coupling.n();
+  const std::size_t rows = static_cast<std::size_t>(coupling.ring() ? n + 1 : n);
+  const auto assemble = [&](auto terms, std::vector<double>& sub, std::vector<double>& diag,
+                            std::vector<double>& sup) {
+    sub.assign(rows, 0.0);
+    diag.assign(rows, 0.0);
+    sup.assign(rows, 0.0);
+    coupling.Assemble<double>(terms, sub.data(), diag.data(), sup.data());
+  };
+  std::vector<double> unused_sub, unused_sup;
+  assemble(
+      [](const CouplingRow& r) {
+        return Coupling::RowTerms{0.0, r.gx, 0.0};
+      },
+      out.kx_sub, out.kx_diag, out.kx_sup);
+  assemble(
+      [](const CouplingRow& r) {
+        return Coupling::RowTerms{0.0, 0.0, r.gv};
+      },
+      out.kv_sub, out.kv_diag, out.kv_sup);
+  assemble(
+      [](const CouplingRow& r) {
+        return Coupling::RowTerms{r.friction, 0.0, 0.0};
+      },
+      unused_sub, out.friction, unused_sup);
+  // The leader's weights gx_i W and gv_i W of every follower row (path only): they add to the
+  // row sums, and with the leader input they are the right-hand side's entries beyond row 1.
+  out.leader_coupled = coupling.leader_coupling() != 0.0;
+  if (out.leader_coupled) {
+    out.kx_leader.resize(rows);
+    out.kv_leader.resize(rows);
+    for (std::int64_t i = 1; i <= n; ++i) {
+      const CouplingRow r = coupling.row(i);
+      out.kx_leader[static_cast<std::size_t>(i - 1)] = r.gx * r.x.leader;
+      out.kv_leader[static_cast<std::size_t>(i - 1)] = r.gv * r.v.leader;
+    }
+  }
+  return out;
+}
+
+// For |s| > R, ||s^-order (P(s) - s^order I)||_inf <= alpha / |s| + beta / |s|^2 + gamma / |s|^3
+// < 1 (order 3; order 2 without the friction), so P(s) is nonsingular.
+double frequency_detail::PoleBoundOf(const TransferFunction::Rows& rows, int order) {
+  double fa = 0.0, fb = 0.0, fc = 0.0;
+  for (std::size_t k = 0; k < rows.friction.size(); ++k) {
+    fa = std::max(fa, std::abs(rows.friction[k]));
+    fb = std::max(fb, std::abs(rows.kv_sub[k]) + std::abs(rows.kv_diag[k]) +
+                          std::abs(rows.kv_sup[k]));
+    fc = std::max(fc, std::abs(rows.kx_sub[k]) + std::abs(rows.kx_diag[k]) +
+                          std::abs(rows.kx_sup[k]));
+  }
+  const double bound = order == 3 ? std::max({3.0 * fa, std::sqrt(3.0 * fb), std::cbrt(3.0 * fc)})
+                                  : std::max(2.0 * fb, std::sqrt(2.0 * fc));
+  return std::max(bound * 1.001, 1e-6);
+}
+
+// ---------------------------------------------------------------------------------------------
 // Transfer functions
 
 TransferFunction::TransferFunction(const PlatoonParams& params, FrequencyInput input,
@@ -36,58 +97,10 @@ TransferFunction::TransferFunction(const PlatoonParams& params, FrequencyInput i
                    fmt::format("the disturbance vehicle J must be in {}..N = {}..{}", lo, lo, n));
     }
   }
-  const Coupling& coupling = coupling_;
-  uniform_ = coupling.uniform();
+  uniform_ = coupling_.uniform();
   const std::size_t rows = static_cast<std::size_t>(ring_ ? n + 1 : n);
-  const auto assemble = [&](auto terms, std::vector<double>& sub, std::vector<double>& diag,
-                            std::vector<double>& sup) {
-    sub.assign(rows, 0.0);
-    diag.assign(rows, 0.0);
-    sup.assign(rows, 0.0);
-    coupling.Assemble<double>(terms, sub.data(), diag.data(), sup.data());
-  };
-  std::vector<double> unused_sub, unused_sup;
-  assemble(
-      [](const CouplingRow& r) {
-        return Coupling::RowTerms{0.0, r.gx, 0.0};
-      },
-      rows_.kx_sub, rows_.kx_diag, rows_.kx_sup);
-  assemble(
-      [](const CouplingRow& r) {
-        return Coupling::RowTerms{0.0, 0.0, r.gv};
-      },
-      rows_.kv_sub, rows_.kv_diag, rows_.kv_sup);
-  assemble(
-      [](const CouplingRow& r) {
-        return Coupling::RowTerms{r.friction, 0.0, 0.0};
-      },
-      unused_sub, rows_.friction, unused_sup);
-  // The leader's weights gx_i W and gv_i W of every follower row (path only): they add to the
-  // row sums, and with the leader input they are the right-hand side's entries beyond row 1.
-  rows_.leader_coupled = coupling.leader_coupling() != 0.0;
-  if (rows_.leader_coupled) {
-    rows_.kx_leader.resize(rows);
-    rows_.kv_leader.resize(rows);
-    for (std::int64_t i = 1; i <= n; ++i) {
-      const CouplingRow r = coupling.row(i);
-      rows_.kx_leader[static_cast<std::size_t>(i - 1)] = r.gx * r.x.leader;
-      rows_.kv_leader[static_cast<std::size_t>(i - 1)] = r.gv * r.v.leader;
-    }
-  }
-
-  // Pole bound: for |s| > R, ||s^-order (P(s) - s^order I)||_inf <= alpha / |s| + beta / |s|^2
-  // + gamma / |s|^3 < 1 (order 3; order 2 without the friction), so P(s) is nonsingular.
-  double fa = 0.0, fb = 0.0, fc = 0.0;
-  for (std::size_t k = 0; k < rows; ++k) {
-    fa = std::max(fa, std::abs(rows_.friction[k]));
-    fb = std::max(
-        fb, std::abs(rows_.kv_sub[k]) + std::abs(rows_.kv_diag[k]) + std::abs(rows_.kv_sup[k]));
-    fc = std::max(
-        fc, std::abs(rows_.kx_sub[k]) + std::abs(rows_.kx_diag[k]) + std::abs(rows_.kx_sup[k]));
-  }
-  pole_bound_ = order_ == 3 ? std::max({3.0 * fa, std::sqrt(3.0 * fb), std::cbrt(3.0 * fc)})
-                            : std::max(2.0 * fb, std::sqrt(2.0 * fc));
-  pole_bound_ = std::max(pole_bound_ * 1.001, 1e-6);
+  rows_ = AssembleTransferRows(coupling_);
+  pole_bound_ = PoleBoundOf(rows_, order_);
 
   if (ring_) {
     // The circulant's eigenvalues from its (equal) rows: with zero row sums (model/coupling.h),

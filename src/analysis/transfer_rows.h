@@ -6,9 +6,17 @@
 #include <cstddef>
 
 #include "platoon/analysis/frequency.h"
+#include "platoon/model/coupling.h"
 #include "scaled_complex.h"
 
 namespace platoon::frequency_detail {
+
+// The real rows of P(s) from the coupling (TransferFunction::Rows: path rows 1..N at index
+// i - 1, ring rows 0..N at index i).
+TransferFunction::Rows AssembleTransferRows(const Coupling& coupling);
+
+// The pole bound R of TransferFunction::PoleBound for these rows: every eigenvalue |s| < R.
+double PoleBoundOf(const TransferFunction::Rows& rows, int order);
 
 // alpha(s) of eq. vehmod in the Laplace domain: s^2 (s + a) for order 3, s^2 for order 2.
 inline cd AlphaOf(int order, double friction, cd s) {

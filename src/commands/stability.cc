@@ -5,6 +5,7 @@
 
 #include "platoon/analysis/circular_spectrum.h"
 #include "platoon/analysis/family_frequency.h"
+#include "platoon/analysis/ring_stability.h"
 #include "platoon/commands/model_json.h"
 #include "platoon/model/vehicle_params.h"
 
@@ -22,10 +23,12 @@ const CommandHelp& StabilityHelp() {
       "stability",
       "Check Theorem stability-3rd-order (conditions I-III, margin, critical friction), the "
       "circular and path spectra and optionally probe flock stability by simulation.",
-      "The topology option is irrelevant here: the theorem and circular spectrum are for the "
-      "ring, the path spectrum and flock probe for the path. With N above --path-cap and no "
-      "--no-path, text mode exits 2; --json reports path_max_real = null and a path_skipped "
-      "reason."};
+      "The theorem and circular spectrum are for the ring, the path's poles, path spectrum "
+      "and flock probe for the path. The verdict `stable` follows the topology: with --topology "
+      "circular it is this ring's poles (ring_stable; per-vehicle rings by the argument "
+      "principle), on the path the theorem where it applies, else this path platoon's poles. "
+      "With N above --path-cap and no --no-path, text mode exits 2; --json reports "
+      "path_max_real = null and a path_skipped reason."};
   return help;
 }
 
@@ -148,7 +151,13 @@ StabilityReport RunStability(const StabilityRequest& request, bool cap_is_error,
   path.topology = Topology::kPath;
   report.path_verdict = DecideFrequencyStability(path, FrequencyInput{}, FrequencyOutput::kError);
   if (!report.path_skipped) report.path = ComputePathSpectrum(p, request.path_cap);
-  if (report.conditions) {
+  if (p.topology == Topology::kCircular) {
+    // The ring asked for: its own poles decide, for this N (the path's say nothing about it).
+    report.ring_verdict = DecideRingStability(p);
+    report.stable = report.ring_verdict->stable;
+    report.stable_basis = fmt::format("the poles of this ring ({})",
+                                      StabilityBasisName(report.ring_verdict->method));
+  } else if (report.conditions) {
     report.stable = report.conditions->stable;
     report.stable_basis = "Theorem stability-3rd-order (every N)";
   } else {
@@ -185,6 +194,14 @@ nlohmann::json ToJson(const StabilityReport& r) {
   j["path_stability_method"] = std::string(StabilityBasisName(v.method));
   if (!v.reason.empty()) j["path_stability_reason"] = v.reason;
   j["path_max_real"] = r.path ? nlohmann::json(r.path->max_real) : nlohmann::json(nullptr);
+  if (r.ring_verdict) {
+    const StabilityVerdict& ring = *r.ring_verdict;
+    j["ring_stable"] = ring.stable ? nlohmann::json(*ring.stable) : nlohmann::json(nullptr);
+    j["ring_unstable_poles"] =
+        ring.unstable_poles >= 0 ? nlohmann::json(ring.unstable_poles) : nlohmann::json(nullptr);
+    j["ring_stability_method"] = std::string(StabilityBasisName(ring.method));
+    if (!ring.reason.empty()) j["ring_stability_reason"] = ring.reason;
+  }
   if (r.path_skipped) j["path_skipped"] = *r.path_skipped;
   if (r.flock) {
     const FlockProbe& f = *r.flock;

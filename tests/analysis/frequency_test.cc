@@ -348,6 +348,79 @@ TEST(FrequencyStabilityTest, LargePlatoonsAreDecidedQuickly) {
   EXPECT_GT(u.unstable_poles, 0);
 }
 
+// The dense count of unstable poles of the follower block of the test's own system matrix, or
+// -1 where some eigenvalue has |Re| < 1e-7 (its side is then below the dense rounding).
+std::int64_t ReferenceUnstableCount(const PlatoonParams& p) {
+  const Eigen::MatrixXd sys = testing::ReferenceSystemMatrix(p);
+  const Eigen::Index m = p.vehicles();
+  std::vector<Eigen::Index> followers;
+  for (int b = 0; b < p.order; ++b) {
+    for (Eigen::Index i = 1; i < m; ++i) followers.push_back(b * m + i);
+  }
+  std::int64_t count = 0;
+  for (const cd& e : testing::Eigenvalues(Eigen::MatrixXd(sys(followers, followers)))) {
+    if (std::abs(e.real()) < 1e-7) return -1;
+    count += e.real() > 0 ? 1 : 0;
+  }
+  return count;
+}
+
+TEST(FrequencyStabilityTest, WholeRhoRangeAgreesWithTheDensePoles) {
+  // Issue 28: identical vehicles with rho_x in (1/2, 1) were left undecided ("a pole within
+  // 2.9e-13 rad/s of the axis near omega = 0") by the closed form. Every (rho_x, rho_v) of a
+  // grid over [0, 1]^2 (rho_x = 1/2 +- 1e-6 included), N = 2, 3, 8, both orders: the default
+  // route decides, and its count equals the dense count of the matrix built here wherever
+  // that decides. rho_x = 1 has a pole at s = 0 (det Lx = 0): not stable.
+  int compared = 0;
+  for (const int order : {3, 2}) {
+    for (const std::int64_t n : {2, 3, 8}) {
+      for (const double rho_x : {0.0, 0.2, 0.4, 0.499999, 0.5, 0.500001, 0.55, 0.6, 0.75, 0.9,
+                                 0.99, 1.0}) {
+        for (const double rho_v : {0.0, 0.3, 0.5, 0.7, 1.0}) {
+          PlatoonParams p = Paper(n, rho_x, rho_v);
+          p.order = order;
+          const StabilityVerdict v = DecideFrequencyStability(p, {}, FrequencyOutput::kError);
+          const std::string where = "order " + std::to_string(order) + " N = " +
+                                    std::to_string(n) + " rho = " + std::to_string(rho_x) +
+                                    ", " + std::to_string(rho_v);
+          ASSERT_TRUE(v.stable.has_value()) << where << ": " << v.reason;
+          if (rho_x == 1.0) {
+            EXPECT_FALSE(*v.stable) << where;
+            EXPECT_THAT(v.reason, HasSubstr("s = 0")) << where;
+            continue;
+          }
+          const std::int64_t dense = ReferenceUnstableCount(p);
+          if (dense < 0) continue;
+          EXPECT_EQ(v.unstable_poles, dense) << where;
+          ++compared;
+        }
+      }
+    }
+  }
+  EXPECT_GE(compared, 250);
+}
+
+TEST(FrequencyStabilityTest, EqualAsymmetriesAboveOneHalfMatchTheExactCount) {
+  // rho_x = rho_v = rho > 1/2 at N = 30: the poles from the symmetric similarity of L, exact
+  // where the dense spectrum is not. The Laplacian's smallest eigenvalue lambda ~ ((1 - rho) /
+  // rho)^N puts a pole pair at about sqrt(lambda) from the origin, lambda gv / 2a from the
+  // axis: decided while that is above 1e-13 of its frequency, undecided with that reason
+  // below (rho = 0.9: 1e-27 rad/s from the axis).
+  for (const double rho : {0.55, 0.6, 0.7, 0.8}) {
+    for (const double friction : {2.0, 0.5}) {
+      PlatoonParams p = Paper(30, rho, rho);
+      p.friction = friction;
+      const StabilityVerdict v = DecideFrequencyStability(p, {}, FrequencyOutput::kError);
+      ASSERT_TRUE(v.stable.has_value()) << "rho " << rho << ": " << v.reason;
+      EXPECT_EQ(v.unstable_poles, ExactEqualRhoUnstableCount(p)) << "rho " << rho;
+    }
+  }
+  const StabilityVerdict near = DecideFrequencyStability(Paper(30, 0.9, 0.9), {},
+                                                         FrequencyOutput::kError);
+  EXPECT_FALSE(near.stable.has_value());
+  EXPECT_THAT(near.reason, HasSubstr("of the imaginary axis"));
+}
+
 TEST(FrequencyStabilityTest, RingModesAndTheMeanMotion) {
   PlatoonParams p = Paper(40);
   p.topology = Topology::kCircular;
@@ -433,6 +506,23 @@ void ExpectNormMatchesDense(const PlatoonParams& p, const FrequencyInput& input,
       << "N = " << p.n << " " << input.Name() << " " << FrequencyOutputName(output)
       << " k = " << vehicle << " peak at " << r.per_vehicle[0].peak_frequency << " (reference "
       << ref_at << ")";
+}
+
+TEST(HinfTest, RhoXAboveOneHalfMatchesDenseReference) {
+  // The norms that rho_x > 1/2 lost with the verdict (issue 28: N = 2, rho_x = 0.6 gives
+  // 1.795), against the dense sup; tolerance 1e-6 relative.
+  ExpectNormMatchesDense(Paper(2, 0.6, 0.4), {}, FrequencyOutput::kPosition, 2, 1e-6);
+  EXPECT_NEAR(*ComputeHinf(Paper(2, 0.6, 0.4), {}, FrequencyOutput::kPosition).per_vehicle[0]
+                   .hinf_norm,
+              1.7952608884, 1e-9);
+  for (const double rho_x : {0.500001, 0.6, 0.75, 0.9}) {
+    for (const double rho_v : {0.3, 0.5, 0.8}) {
+      const PlatoonParams p = Paper(6, rho_x, rho_v);
+      if (!*DecideFrequencyStability(p, {}, FrequencyOutput::kError).stable) continue;
+      ExpectNormMatchesDense(p, {}, FrequencyOutput::kError, 6, 1e-6);
+      ExpectNormMatchesDense(p, {}, FrequencyOutput::kGap, 3, 1e-6);
+    }
+  }
 }
 
 TEST(HinfTest, MatchesDenseReference) {

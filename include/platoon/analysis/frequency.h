@@ -209,6 +209,12 @@ struct StabilityVerdict {
     double omega = 0.0, damping = 0.0;
   };
   std::vector<NearAxisPole> near_axis_poles;
+  // Where the slowest poles begin to shape the response [rad/s]: the argument principle's
+  // first frequency at which arg det P(j omega) has turned by pi / 2 from its value at 0 (a
+  // pole pair near the axis turns it by pi at its frequency), the dense method's smallest
+  // |pole|; 0 when not known (circular modes, undecided). ComputeHinf extends its automatic
+  // grid below it.
+  double first_turn = 0.0;
 };
 
 struct FrequencyOptions {
@@ -298,7 +304,9 @@ struct HinfResult {
 };
 
 // H-infinity norms sup_{omega >= 0} |G_i(j omega)| of the vehicles `vehicles` (empty: the last
-// one). Method: |G| on the log-spaced search grid, plus omega = 0 and the limit omega -> inf.
+// one). Method: |G| on the log-spaced search grid, plus omega = 0 and the limit omega -> inf;
+// the automatic grid is extended down to 0.01 StabilityVerdict::first_turn where that lies
+// below ten times its start (poles slower than the path's lowest mode at rho_x = 1/2).
 // Every local maximum of the sampled curve (above rounding noise, and not so far below the
 // largest sample that no pole damped by more than 1e-3 |s| could lift it to the top: a factor
 // 100 sqrt(1 + (d / 2e-3)^2) for the grid's relative spacing d) is refined inside its two grid

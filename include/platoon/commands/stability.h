@@ -41,13 +41,17 @@ struct StabilityReport {
   // The poles of this path platoon, counted by the argument principle
   // (DecideFrequencyStability, reliable where the dense eigenvalues are not).
   StabilityVerdict path_verdict;
+  // Topology circular: the poles of this ring (DecideRingStability: the circular modes, or the
+  // argument principle for per-vehicle rings); absent on the path.
+  std::optional<StabilityVerdict> ring_verdict;
   std::optional<PathSpectrum> path;         // the dense eigenvalues (path_cap, no_path)
   std::optional<std::string> path_skipped;  // why the dense path spectrum was not computed
   std::optional<FlockProbe> flock;
   std::string flock_reason;  // why the requested probe did not run
-  // The verdict: the theorem's where it applies (every N, the ring and by Assumption
-  // flockUnstab the path), else this path platoon's poles; `stable_basis` says which. Absent
-  // when the poles could not be counted (path_verdict.reason says why).
+  // The verdict: on the ring (topology circular) this ring's poles (ring_verdict); on the path
+  // the theorem's where it applies (every N, by Assumption flockUnstab also the path), else
+  // this path platoon's poles; `stable_basis` says which. Absent when the poles could not be
+  // counted (the verdict's reason says why).
   std::optional<bool> stable;
   std::string stable_basis;
 };
@@ -65,8 +69,10 @@ StabilityReport RunStability(const StabilityRequest& request, bool cap_is_error,
 // stable, stable_basis, conditions {I, II, III}, margin, critical_friction, rho_v_range (null,
 // with theorem_reason, where the theorem does not apply), circular_max_real (null with
 // circular_reason), path_stable, path_unstable_poles, path_stability_reason, path_max_real
-// [, path_skipped] [, flock {n, max_error, growth, exponential_rate, power_exponent}, or
-// flock_reason], parameters (ModelJson: the model as used).
+// [, path_skipped] [, ring_stable, ring_unstable_poles, ring_stability_method
+// [, ring_stability_reason] (topology circular)] [, flock {n, max_error, growth,
+// exponential_rate, power_exponent}, or flock_reason], parameters (ModelJson: the model as
+// used).
 nlohmann::json ToJson(const StabilityReport& report);
 
 }  // namespace platoon::commands

@@ -1,0 +1,34 @@
+#pragma once
+// Internal to the frequency files of the analysis layer: the argument principle on the phase
+// of a determinant along the imaginary axis, shared by the path (DecideFrequencyStability) and
+// the ring with per-vehicle parameters (DecideRingStability).
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "platoon/analysis/frequency.h"
+#include "scaled_complex.h"
+
+namespace platoon::frequency_detail {
+
+// The zeros to count: those of a polynomial D(s) with real coefficients whose leading term is
+// s^degree, all of modulus below pole_bound.
+struct PhaseProblem {
+  std::int64_t degree = 0;
+  double pole_bound = 0.0;
+  // D(j omega) as m 2^e (|m| of order one, or 0).
+  std::function<cd(double omega, std::int64_t* exponent)> determinant;
+  // The identical-vehicle path: its closed form det P = r_dom^(N-1) m / (r_dom - r_sub) is
+  // followed wherever it is accurate (see PhaseTracker in phase_tracker.cc). Null: D alone.
+  const TransferFunction* closed_form = nullptr;
+  // Words of the reasons: whose poles they are ("the path platoon") and what D(0) = 0 means.
+  std::string poles_of;
+  std::string zero_at_origin;
+};
+
+// The number of zeros of D in the closed right half plane by the argument principle (the
+// method of DecideFrequencyStability, frequency.h), as a verdict with basis kArgument.
+StabilityVerdict CountByArgument(const PhaseProblem& problem);
+
+}  // namespace platoon::frequency_detail
