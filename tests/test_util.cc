@@ -88,6 +88,21 @@ Eigen::MatrixXd ReferenceSystemMatrix(const PlatoonParams& p) {
   return sys;
 }
 
+std::int64_t DenseRingUnstableCount(const PlatoonParams& params) {
+  std::vector<std::complex<double>> ev = Eigenvalues(ReferenceSystemMatrix(params));
+  std::sort(ev.begin(), ev.end(), [](const std::complex<double>& a,
+                                     const std::complex<double>& b) {
+    return std::abs(a) < std::abs(b);
+  });
+  if (ev.size() < 2 || std::abs(ev[1]) > 1e-7) return -1;  // no double eigenvalue at 0
+  std::int64_t count = 0;
+  for (std::size_t i = 2; i < ev.size(); ++i) {
+    if (std::abs(ev[i].real()) < 1e-7) return -1;
+    count += ev[i].real() > 0 ? 1 : 0;
+  }
+  return count;
+}
+
 std::string ErrorOf(const std::function<void()>& f) {
   try {
     f();

@@ -46,6 +46,11 @@ std::vector<std::complex<double>> Eigenvalues(const Eigen::MatrixXcd& m);  // Co
 Eigen::VectorXd SymmetricEigenvalues(const Eigen::MatrixXd& m);            // SelfAdjointEigenSolver
 double SmallestSingularValue(const Eigen::MatrixXcd& m);                   // JacobiSVD
 
+// The ring's unstable poles from the dense eigenvalues of ReferenceSystemMatrix (topology
+// circular): those with Re > 0, the mean motion's double eigenvalue at 0 left out. -1 where
+// the dense spectrum cannot decide: another eigenvalue with |Re| < 1e-7 (below its rounding).
+std::int64_t DenseRingUnstableCount(const PlatoonParams& params);
+
 struct Samples {
   std::vector<double> t;
   std::vector<std::vector<double>> z;  // z[k][i]: z_i at t[k] (leader from the scenario)

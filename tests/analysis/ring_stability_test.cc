@@ -22,21 +22,6 @@ namespace {
 using cd = std::complex<double>;
 using ::testing::HasSubstr;
 
-// The dense count of the ring's unstable poles: eigenvalues with Re > 0, the mean motion's
-// double eigenvalue at 0 left out. Returns -1 where the dense spectrum cannot decide: another
-// eigenvalue with |Re| < 1e-7 (its sign is then below the dense solver's rounding).
-std::int64_t DenseRingUnstable(const PlatoonParams& p) {
-  std::vector<cd> ev = testing::Eigenvalues(testing::ReferenceSystemMatrix(p));
-  std::sort(ev.begin(), ev.end(), [](cd a, cd b) { return std::abs(a) < std::abs(b); });
-  EXPECT_LT(std::abs(ev[1]), 1e-7) << "the mean motion's double eigenvalue at 0";
-  std::int64_t count = 0;
-  for (std::size_t i = 2; i < ev.size(); ++i) {
-    if (std::abs(ev[i].real()) < 1e-7) return -1;
-    count += ev[i].real() > 0 ? 1 : 0;
-  }
-  return count;
-}
-
 // Per-vehicle values drawn around `p` for every follower (vehicle 0 keeps the scalars):
 // gains and frictions within +-`spread` relative, asymmetries anywhere in [0, 1] when
 // `rho_anywhere`, else within +-spread.
@@ -81,7 +66,7 @@ TEST(RingStabilityTest, PerVehicleRingsCountTheDensePoles) {
         const PlatoonParams p = Drawn(nominal, seed++, 0.4, anywhere);
         const StabilityVerdict v = DecideRingStability(p);
         EXPECT_EQ(v.method, StabilityBasis::kArgument);
-        const std::int64_t dense = DenseRingUnstable(p);
+        const std::int64_t dense = testing::DenseRingUnstableCount(p);
         if (dense < 0) continue;
         ASSERT_TRUE(v.stable.has_value()) << v.reason;
         EXPECT_EQ(v.unstable_poles, dense) << "order " << order << " N = " << n << " seed " << seed;
@@ -101,13 +86,13 @@ TEST(RingStabilityTest, UnequalFrictionsKeepTheFrictionPole) {
   p.per_vehicle.gx = {6.0, 6.5, 5.9, 6.3, 6.1, 6.2, 6.4, 6.0};
   const StabilityVerdict equal = DecideRingStability(p);
   ASSERT_TRUE(equal.stable.has_value()) << equal.reason;
-  EXPECT_EQ(equal.unstable_poles, DenseRingUnstable(p));
+  EXPECT_EQ(equal.unstable_poles, testing::DenseRingUnstableCount(p));
   EXPECT_THAT(equal.reason, HasSubstr("0, 0, -a"));
   p.per_vehicle.friction.assign(8, 2.0);
   p.per_vehicle.friction[3] = 2.5;
   const StabilityVerdict unequal = DecideRingStability(p);
   ASSERT_TRUE(unequal.stable.has_value()) << unequal.reason;
-  EXPECT_EQ(unequal.unstable_poles, DenseRingUnstable(p));
+  EXPECT_EQ(unequal.unstable_poles, testing::DenseRingUnstableCount(p));
   EXPECT_THAT(unequal.reason, HasSubstr("double pole at 0"));
 }
 
@@ -144,7 +129,7 @@ TEST(RingStabilityTest, TheRingIsNotThePath) {
   const StabilityVerdict v = DecideRingStability(p);
   ASSERT_TRUE(v.stable.has_value());
   EXPECT_FALSE(*v.stable);
-  EXPECT_EQ(v.unstable_poles, DenseRingUnstable(p));
+  EXPECT_EQ(v.unstable_poles, testing::DenseRingUnstableCount(p));
   p.per_vehicle.gx.assign(10, 1.0);
   p.per_vehicle.gx[0] = 1.0 + 1e-9;
   const StabilityVerdict w = DecideRingStability(p);

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <set>
 
 #include "platoon/analysis/circular_spectrum.h"
@@ -76,6 +77,74 @@ TEST(AnalysisCliTest, StabilityTextVerdictExitsZeroEvenWhenUnstable) {
   EXPECT_EQ(run.exit_code, 0) << run.err;
   EXPECT_THAT(run.out, HasSubstr("condition III fails"));
   EXPECT_THAT(run.out, HasSubstr("stable for friction a > 2.141"));
+}
+
+TEST(AnalysisCliTest, StabilityOfTheRingComesFromTheRing) {
+  // Issue 28: this ring was called stable from the path's poles (max Re of its modes +0.209,
+  // and it diverges). Every route to its vehicles: identical, --spread, lists,
+  // --vehicle-params, --set-vehicle; each verdict against the dense spectrum of the ring's
+  // matrix built in the test (testing::ReferenceSystemMatrix).
+  TempDir dir;
+  const std::string table = dir.file("vehicles.csv");
+  {
+    std::ofstream f(table);
+    f << "vehicle,gx,rho_v\n3,1.2,0.35\n7,0.9,0.3\n";
+  }
+  PlatoonParams p;
+  p.n = 10;
+  p.topology = Topology::kCircular;
+  p.order = 2;
+  p.rho_x = 0.3;
+  p.rho_v = 0.3;
+  p.gx = 1.0;
+  p.gv = 0.3;
+  const std::vector<std::string> base = {"stability", "--json",   "--n",     "10",
+                                         "--topology", "circular", "--order", "2",
+                                         "--rho-x",   "0.3",      "--rho-v", "0.3",
+                                         "--gv",      "0.3"};
+  struct Route {
+    std::vector<std::string> args;
+    PlatoonParams model;  // the ring those options describe (the spread: the identical one)
+    const char* method;
+  };
+  PlatoonParams list = p;
+  list.gx = 6.2;  // a list gives followers 1..N; ring member 0 keeps the scalar (the default)
+  list.per_vehicle.gx = {1, 1, 1, 1, 1, 1, 1, 1, 1, 1.5};
+  PlatoonParams from_table = p;
+  from_table.per_vehicle.gx = {1, 1, 1.2, 1, 1, 1, 0.9, 1, 1, 1};
+  from_table.per_vehicle.rho_v = {0.3, 0.3, 0.35, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3};
+  PlatoonParams set = p;
+  set.per_vehicle.gx = {1, 1, 1, 1, 0.7, 1, 1, 1, 1, 1};
+  set.per_vehicle.gv = {0.3, 0.3, 0.3, 0.3, 0.5, 0.3, 0.3, 0.3, 0.3, 0.3};
+  const std::vector<Route> routes = {
+      {{"--gx", "1"}, p, "circular modes"},
+      {{"--gx", "1", "--spread", "gx=1e-9"}, p, "argument principle"},
+      {{"--gx", "1,1,1,1,1,1,1,1,1,1.5"}, list, "argument principle"},
+      {{"--gx", "1", "--vehicle-params", table}, from_table, "argument principle"},
+      {{"--gx", "1", "--set-vehicle", "5:gx=0.7,gv=0.5"}, set, "argument principle"}};
+  for (const Route& route : routes) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), route.args.begin(), route.args.end());
+    const auto run = RunCli(args);
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    const nlohmann::json j = nlohmann::json::parse(run.out);
+    const std::int64_t dense = testing::DenseRingUnstableCount(route.model);
+    ASSERT_GE(dense, 0);
+    const std::string what = route.args.back();
+    EXPECT_EQ(j["ring_stability_method"], route.method) << what;
+    ASSERT_TRUE(j["stable"].is_boolean()) << what << ": " << run.out;
+    EXPECT_EQ(j["stable"].get<bool>(), dense == 0) << what;
+    EXPECT_EQ(j["ring_stable"], j["stable"]) << what;
+    EXPECT_EQ(j["ring_unstable_poles"].get<std::int64_t>(), dense) << what;
+    EXPECT_THAT(j["stable_basis"].get<std::string>(), HasSubstr("this ring")) << what;
+  }
+  // The identical ring is unstable; the path with the same options is not.
+  EXPECT_GT(testing::DenseRingUnstableCount(p), 0);
+  const auto text = RunCli({"stability", "--n", "10", "--topology", "circular", "--order", "2",
+                            "--rho-x", "0.3", "--rho-v", "0.3", "--gx", "1", "--gv", "0.3"});
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_THAT(text.out, HasSubstr("stable: no (by the poles of this ring (circular modes))"));
+  EXPECT_THAT(text.out, HasSubstr("ring poles (circular modes): NOT all stable"));
 }
 
 TEST(AnalysisCliTest, WavesWritesOneRowPerMode) {
