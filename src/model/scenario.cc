@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include "platoon/common/validation.h"
 
@@ -58,9 +60,23 @@ void Scenario::Validate(const PlatoonParams& params) const {
         RequireFinite(field_t, profile[i].t);
         RequireFinite(fmt::format("profile[{}].v", i), profile[i].v);
         if (profile[i].t < 0) ThrowInvalid(field_t, profile[i].t, "must be >= 0");
+        // A subnormal time has lost its precision, and the acceleration of a segment that
+        // short, (v_i - v_{i-1}) / (t_i - t_{i-1}), overflows.
+        if (profile[i].t > 0 && profile[i].t < std::numeric_limits<double>::min()) {
+          ThrowInvalid(field_t, profile[i].t,
+                       fmt::format("must be 0 or at least {} (a normal double)",
+                                   FormatNumber(std::numeric_limits<double>::min())));
+        }
         if (i > 0 && !(profile[i].t > profile[i - 1].t)) {
           ThrowInvalid(field_t, profile[i].t,
                        fmt::format("times must increase strictly (previous {})",
+                                   FormatNumber(profile[i - 1].t)));
+        }
+        if (i > 0 && !std::isfinite((profile[i].v - profile[i - 1].v) /
+                                    (profile[i].t - profile[i - 1].t))) {
+          ThrowInvalid(field_t, profile[i].t,
+                       fmt::format("the acceleration from the previous point (t = {}) is not a "
+                                   "finite number: the points are too close",
                                    FormatNumber(profile[i - 1].t)));
         }
       }

@@ -105,6 +105,13 @@ TEST(HostileInputTest, PositionsBeyondTheRangeOfDoublesAreRefused) {
             "profile = 1e+308 is invalid: the leader would travel"},
            {{"simulate", "--leader-velocity", "1e300", "--t-end", "10", "--n", "5", "--out", out},
             "leader_velocity = 1e+300 is invalid"},
+           // Issue 28: a subnormal time (its segment's acceleration overflows).
+           {{"simulate", "--scenario", "profile", "--profile", "0:1,5e-324:0", "--n", "5", "--out",
+             out},
+            "profile[1].t = 5e-324 is invalid: must be 0 or at least"},
+           {{"simulate", "--scenario", "profile", "--profile", "3e-308:0,4e-308:2", "--n", "5",
+             "--out", out},
+            "profile[1].t = 4e-308 is invalid: the acceleration from the previous point"},
        }) {
     ExpectRefused(c, dir);
   }
