@@ -71,9 +71,9 @@ int RunTransient(const TransientArgs& args) {
   for (const commands::TransientPoint& point : run.points) {
     const SimulationStatus status = point.report.measured.status;
     if (status != SimulationStatus::kCompleted) {
-      std::cerr << fmt::format("platoon: transient at N = {} ended {}; E, T and A are not "
+      std::cerr << fmt::format("platoon: transient at N = {} ended {} ({}); E, T and A are not "
                                "measured\n",
-                               point.n, StatusName(status));
+                               point.n, StatusName(status), StatusMeaning(status));
       return kExitNumerical;
     }
   }

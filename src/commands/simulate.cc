@@ -170,10 +170,14 @@ SampledRun SimulateSampled(const SimulationSpec& spec, const Stop& stop) {
 std::string SimulateSummary(const SimulationSpec& spec, const SampledRun& run) {
   const SimulationResult& result = run.result;
   return fmt::format(
-      "simulate: {} at t = {} s; {}, {} steps ({} rejected), {:.3f} s{}", StatusName(result.status),
+      "simulate: {} at t = {} s; {}, {} steps ({} rejected), {:.3f} s{}{}",
+      StatusName(result.status),
       FormatNumber(result.t_final), IntegratorName(result.stats.integrator), result.stats.steps,
       result.stats.rejected_steps, result.stats.wall_seconds,
-      spec.out.empty() ? "" : fmt::format("; wrote {} rows to {}", run.rows, spec.out));
+      spec.out.empty() ? "" : fmt::format("; wrote {} rows to {}", run.rows, spec.out),
+      result.status == SimulationStatus::kCompleted
+          ? ""
+          : fmt::format(" ({})", StatusMeaning(result.status)));
 }
 
 }  // namespace platoon::commands

@@ -58,8 +58,25 @@ std::string_view StatusName(SimulationStatus status) {
       return "diverged";
     case SimulationStatus::kStepLimit:
       return "step_limit";
+    case SimulationStatus::kStepUnderflow:
+      return "step_underflow";
   }
   return "completed";
+}
+
+std::string_view StatusMeaning(SimulationStatus status) {
+  switch (status) {
+    case SimulationStatus::kCompleted:
+      return "";
+    case SimulationStatus::kDiverged:
+      return "a spacing error passed the divergence bound or the state stopped being finite";
+    case SimulationStatus::kStepLimit:
+      return "max_steps accepted steps did not reach t_end (raise --max-steps)";
+    case SimulationStatus::kStepUnderflow:
+      return "the step size fell below the resolution of t: the tolerances cannot be met in "
+             "double precision (values or rates beyond its range)";
+  }
+  return "";
 }
 
 std::string_view IntegratorName(Integrator integrator) {
@@ -139,9 +156,9 @@ SimulationResult Simulate(const PlatoonParams& params, const Scenario& scenario,
           break;
         }
         // A step size that no longer moves t (or is not a number) cannot recover: the error
-        // control has failed on this problem, so the run ends at the step limit.
+        // control has failed on this problem.
         if (!(h > 0) || t + h == t) {
-          result.status = SimulationStatus::kStepLimit;
+          result.status = SimulationStatus::kStepUnderflow;
           stopped = true;
           break;
         }

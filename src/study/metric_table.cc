@@ -78,7 +78,7 @@ const std::vector<Metric>& MetricTable() {
        [](const PointAnalyses& a) { return At(Measured(a).amplitude_ratios, 1); }},
       {"converged", "E's tail criterion was met before the horizon", "-", kFlag, kTransient,
        [](const PointAnalyses& a) -> MetricCell { return Measured(a).converged; }},
-      {"status", "simulation status: completed, diverged, step_limit", "-", kText, kTransient,
+      {"status", "simulation status: completed, diverged, step_limit, step_underflow", "-", kText, kTransient,
        [](const PointAnalyses& a) -> MetricCell {
          return std::string(StatusName(Measured(a).status));
        }},

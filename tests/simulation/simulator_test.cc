@@ -7,6 +7,7 @@
 #include <cmath>
 #include <tuple>
 
+#include "platoon/model/disturbance.h"
 #include "platoon/model/system_matrix.h"
 #include "test_util.h"
 
@@ -181,6 +182,24 @@ TEST(SimulatorTest, StepLimitIsReported) {
   EXPECT_LT(r.t_final, 100.0);
 }
 
+TEST(SimulatorTest, StepSizeUnderflowHasItsOwnStatus) {
+  // Issue 28: a step size that no longer moves t was reported as step_limit after one step.
+  PlatoonParams p;
+  p.n = 5;
+  p.friction = 1e308;
+  const SimulationResult r = testing::SimulateWith(p, Scenario{}, 100.0, Integrator::kDopri5);
+  EXPECT_EQ(r.status, SimulationStatus::kStepUnderflow);
+  EXPECT_EQ(StatusName(r.status), "step_underflow");
+  EXPECT_THAT(std::string(StatusMeaning(r.status)), ::testing::HasSubstr("resolution of t"));
+  EXPECT_LT(r.t_final, 1.0);
+  PlatoonParams q;
+  q.n = 5;
+  Scenario s;
+  s.disturbances = {ParseDisturbance("disturbance", "sine:3:1:0:1e20")};
+  EXPECT_EQ(testing::SimulateWith(q, s, 10.0, Integrator::kAuto).status,
+            SimulationStatus::kStepUnderflow);
+}
+
 TEST(SimulatorTest, SolverStatisticsAreConsistent) {
   PlatoonParams p;
   p.n = 40;
@@ -289,18 +308,22 @@ namespace platoon {
 namespace {
 
 // Inputs whose error estimate is not finite from the first step: the step size shrinks to
-// nothing. The driver ends the run (step limit or diverged) instead of retrying forever, for
-// both integrators.
+// nothing. The driver ends the run (step underflow or diverged) instead of retrying forever,
+// for both integrators.
 TEST(SimulatorTest, NonFiniteErrorEstimatesEndTheRun) {
   PlatoonParams p;
   p.n = 5;
-  std::vector<Scenario> cases(3);
+  std::vector<Scenario> cases(2);
   cases[0].leader_velocity = 1e308;
   cases[1].kind = ScenarioKind::kInitial;
   cases[1].vehicle = 2;
   cases[1].delta = 1e308;
-  cases[2].kind = ScenarioKind::kProfile;
-  cases[2].profile = {{0.0, 1.0}, {5e-324, 0.0}};
+  // A profile time of 5e-324 (an infinite acceleration) is refused up front instead.
+  Scenario subnormal;
+  subnormal.kind = ScenarioKind::kProfile;
+  subnormal.profile = {{0.0, 1.0}, {5e-324, 0.0}};
+  EXPECT_THAT(testing::ErrorOf([&] { subnormal.Validate(p); }),
+              ::testing::HasSubstr("profile[1].t = 5e-324 is invalid"));
   for (Integrator integrator : {Integrator::kAuto, Integrator::kDopri5}) {
     for (const Scenario& s : cases) {
       SolverOptions opt;

@@ -12,9 +12,16 @@ enum class SimulationStatus {
   kCompleted,  // reached t_end
   kDiverged,   // max_i |e_i| exceeded the divergence bound, or the state became non-finite
   kStepLimit,  // max_steps accepted steps were not enough to reach t_end
+  // The error control shrank the step below the resolution of t (t + h == t) or to zero: the
+  // tolerances cannot be met in double (values or rates beyond its range, a stiffness the
+  // integrator cannot follow); the run ends where the step vanished.
+  kStepUnderflow,
 };
 
+// "completed", "diverged", "step_limit", "step_underflow": the word of every output.
 std::string_view StatusName(SimulationStatus status);
+// One sentence on what a status that is not kCompleted means (empty for kCompleted).
+std::string_view StatusMeaning(SimulationStatus status);
 
 enum class Integrator {
   kAuto,      // rational where it applies (RationalIntegratorApplies) and rtol >= 1e-11,
