@@ -41,13 +41,17 @@ void PrintPoint(const commands::TransientPoint& point) {
       "  first amplitude A1 predicted {:<14} measured {}\n"
       "  ratio A2/A1        predicted {:<14} measured {}\n"
       "  ratio A3/A2        predicted {:<14} measured {}\n"
-      "  total abs error E  predicted {:<14} measured {:.10g} (tail {:.2g}, {})\n"
+      "  total abs error E  predicted {:<14} measured {}\n"
       "  simulated to t = {:.6g} s: {}, {} steps, {:.3f} s\n",
       num(p.half_period, 8), num(m.half_period_found ? m.half_period : nan, 8),
       num(p.first_amplitude, 8), num(at(m.amplitudes, 0), 8), num(p.amplitude_ratio, 8),
       num(at(m.amplitude_ratios, 0), 8), num(p.amplitude_ratio, 8),
-      num(at(m.amplitude_ratios, 1), 8), num(p.total_abs_error, 8), m.total_abs_error,
-      m.tail_estimate, m.converged ? "converged" : "horizon reached", m.t_final,
+      num(at(m.amplitude_ratios, 1), 8), num(p.total_abs_error, 8),
+      m.status == SimulationStatus::kCompleted
+          ? fmt::format("{:.10g} (tail {:.2g}, {})", m.total_abs_error, m.tail_estimate,
+                        m.converged ? "converged" : "horizon reached")
+          : fmt::format("- (not measured: the run ended {})", StatusName(m.status)),
+      m.t_final,
       StatusName(m.status), m.stats.steps, m.stats.wall_seconds);
 }
 

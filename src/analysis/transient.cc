@@ -260,6 +260,17 @@ TransientReport AnalyzeTransient(const PlatoonParams& params, const TransientOpt
   m.status = sim.status;
   m.t_final = sim.t_final;
   m.stats = sim.stats;
+  if (m.status != SimulationStatus::kCompleted) {
+    // A run that diverged or ended early measured nothing of the leader step's transient: what
+    // it saw before the stop is not T, A_k or E (every output then shows them as absent).
+    m.half_period_found = false;
+    m.half_period = kNaN;
+    m.amplitudes.clear();
+    m.amplitude_ratios.clear();
+    m.total_abs_error = kNaN;
+    m.tail_estimate = kNaN;
+    m.converged = false;
+  }
 
   if (!report.predicted) return report;
   TransientRelativeErrors& r = report.relative_errors.emplace();

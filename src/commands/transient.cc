@@ -138,7 +138,7 @@ std::string TransientTableHeader() {
   return "n,first_amplitude_pred,first_amplitude_meas,amplitude_ratio_pred,amplitude_ratio_2_1,"
          "amplitude_ratio_3_2,half_period_pred,half_period_meas,total_abs_error_pred,"
          "total_abs_error_meas,theta_first_amplitude,theta_amplitude_ratio_2_1,"
-         "theta_amplitude_ratio_3_2,theta_half_period,converged\n";
+         "theta_amplitude_ratio_3_2,theta_half_period,converged,status\n";
 }
 
 std::string TransientTableRow(const TransientPoint& point) {
@@ -154,13 +154,14 @@ std::string TransientTableRow(const TransientPoint& point) {
       r.predicted.value_or(TransientPrediction{nan, nan, nan, nan, nan, nan, nan});
   const TransientRelativeErrors e =
       r.relative_errors.value_or(TransientRelativeErrors{nan, {}, nan});
-  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", point.n,
+  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", point.n,
                      cell(p.first_amplitude), cell(at(m.amplitudes, 0)), cell(p.amplitude_ratio),
                      cell(at(m.amplitude_ratios, 0)), cell(at(m.amplitude_ratios, 1)),
                      cell(p.half_period), cell(m.half_period_found ? m.half_period : nan),
                      cell(p.total_abs_error), cell(m.total_abs_error), cell(e.first_amplitude),
                      cell(at(e.amplitude_ratios, 0)), cell(at(e.amplitude_ratios, 1)),
-                     cell(e.half_period), m.converged ? "true" : "false");
+                     cell(e.half_period), m.converged ? "true" : "false",
+                     StatusName(m.status));
 }
 
 }  // namespace platoon::commands

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -267,6 +268,59 @@ TEST(TransientTest, RejectsCircularTopologyAndBadOptions) {
   TransientOptions o;
   o.error_rtol = 0;
   EXPECT_THROW(AnalyzeTransient(PlatoonParams{}, o), std::invalid_argument);
+}
+
+TEST(TransientTest, ADivergedRunMeasuresNothing) {
+  // Issue 28: a friction below gx / gv diverges; E, T and A_k were reported from the part of
+  // the run before the stop. Unmeasured means absent, in the report and every output.
+  PlatoonParams p;
+  p.n = 8;
+  p.friction = 0.5;
+  const TransientReport r = AnalyzeTransient(p, TransientOptions{});
+  const TransientMeasurement& m = r.measured;
+  ASSERT_EQ(m.status, SimulationStatus::kDiverged);
+  EXPECT_FALSE(m.half_period_found);
+  EXPECT_TRUE(std::isnan(m.half_period));
+  EXPECT_TRUE(m.amplitudes.empty());
+  EXPECT_TRUE(m.amplitude_ratios.empty());
+  EXPECT_TRUE(std::isnan(m.total_abs_error));
+  EXPECT_TRUE(std::isnan(m.tail_estimate));
+  EXPECT_FALSE(m.converged);
+  ASSERT_TRUE(r.relative_errors.has_value());
+  EXPECT_TRUE(std::isnan(r.relative_errors->first_amplitude));
+  EXPECT_TRUE(std::isnan(r.relative_errors->half_period));
+
+  const auto json = testing::RunCli({"transient", "--n", "8", "--friction", "0.5", "--json"});
+  EXPECT_EQ(json.exit_code, 3);
+  const auto j = nlohmann::json::parse(json.out);
+  EXPECT_EQ(j["measured"]["status"], "diverged");
+  for (const char* k : {"half_period", "total_abs_error", "tail_estimate"}) {
+    EXPECT_TRUE(j["measured"][k].is_null()) << k;
+  }
+  EXPECT_TRUE(j["measured"]["amplitudes"].empty());
+  EXPECT_TRUE(j["relative_errors"]["half_period"].is_null());
+  const auto text = testing::RunCli({"transient", "--n", "8", "--friction", "0.5"});
+  EXPECT_EQ(text.exit_code, 3);
+  EXPECT_THAT(text.out, ::testing::HasSubstr("measured - (not measured: the run ended diverged)"));
+  EXPECT_THAT(text.out, ::testing::Not(::testing::HasSubstr("horizon reached")));
+  testing::TempDir dir;
+  const std::string out = dir.file("t.csv");
+  const auto table = testing::RunCli(
+      {"transient", "--n-list", "8,12", "--friction", "0.5", "--out", out});
+  EXPECT_EQ(table.exit_code, 3);
+  const testing::Csv csv = testing::ReadCsv(out);
+  ASSERT_EQ(csv.rows.size(), 2u);
+  EXPECT_EQ(csv.header.back(), "status");
+  EXPECT_THAT(testing::Slurp(out), ::testing::HasSubstr(",false,diverged\n"));
+  for (const char* column : {"first_amplitude_meas", "amplitude_ratio_2_1", "half_period_meas",
+                             "total_abs_error_meas", "theta_first_amplitude",
+                             "theta_half_period"}) {
+    const auto at = std::find(csv.header.begin(), csv.header.end(), column) - csv.header.begin();
+    ASSERT_LT(static_cast<std::size_t>(at), csv.header.size()) << column;
+    for (const auto& row : csv.rows) {
+      EXPECT_TRUE(std::isnan(row[static_cast<std::size_t>(at)])) << column;
+    }
+  }
 }
 
 TEST(TransientTest, CliPrintsTheDocumentedJsonKeys) {

@@ -270,14 +270,16 @@ TEST(SweepTest, DivergingPointIsRecordedAndTheSweepGoesOn) {
   testing::TempDir dir;
   SweepSpec s;
   s.base.n = 10;
-  s.axes = {ParseSweepAxis("friction", "-1,2")};
-  s.metrics = {"status", "total_abs_error", "converged"};
+  s.axes = {ParseSweepAxis("friction", "0.5,2")};
+  // Issue 28: T and A_1 of a diverged run were filled from the run before its stop.
+  s.metrics = {"status", "total_abs_error", "converged", "half_period", "first_amplitude",
+               "theta_half_period"};
   const SweepOutcome o = RunSweep(s, dir.file("d.csv"), false);
   EXPECT_TRUE(o.complete());
   EXPECT_TRUE(o.failed.empty());
   const CsvTable csv = ReadCsvTable(dir.file("d.csv"));
   ASSERT_EQ(csv.rows.size(), 2u);
-  EXPECT_EQ(csv.rows[0], (std::vector<std::string>{"-1", "diverged", "", "false"}));
+  EXPECT_EQ(csv.rows[0], (std::vector<std::string>{"0.5", "diverged", "", "false", "", "", ""}));
   EXPECT_EQ(csv.rows[1][1], "completed");
   EXPECT_GT(std::strtod(csv.rows[1][2].c_str(), nullptr), 0.0);
 }

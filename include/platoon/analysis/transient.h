@@ -27,6 +27,9 @@ struct TransientOptions {
   void Validate() const;
 };
 
+// Every quantity below is measured only when status is kCompleted; otherwise (diverged, step
+// limit, step underflow) T, A_k and E are absent: half_period_found false, the vectors empty,
+// total_abs_error and tail_estimate NaN, converged false.
 struct TransientMeasurement {
   SimulationStatus status = SimulationStatus::kCompleted;
   // Half period T: the smallest t > 0 with z_N(t) - z_0(t) = 0, the first root of the
