@@ -90,14 +90,9 @@ StabilityVerdict DecideFrequencyStability(const PlatoonParams& params, const Fre
   }
   const double work = static_cast<double>(params.order) * static_cast<double>(params.n) *
                       static_cast<double>(params.n);
-  if (!tf.uniform() && work > 5e7) {
-    StabilityVerdict v;
-    v.method = StabilityBasis::kArgument;
-    v.reason = fmt::format(
-        "not decided for per-vehicle parameters with order N^2 = {:.3g} > 5e7 (the count costs "
-        "O(N^2)); ask for the method explicitly",
-        work);
-    return v;
+  if (!tf.uniform() && work > kArgumentWorkLimit) {
+    return TooCostlyToCount(work, "per-vehicle parameters", "order N^2",
+                            "; ask for the method explicitly");
   }
   return PathByArgument(tf);
 }

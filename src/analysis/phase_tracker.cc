@@ -257,4 +257,13 @@ class PhaseTracker {
 
 StabilityVerdict CountByArgument(const PhaseProblem& problem) { return PhaseTracker(problem).Run(); }
 
+StabilityVerdict TooCostlyToCount(double work, std::string_view what, std::string_view size,
+                                  std::string_view advice) {
+  StabilityVerdict v;
+  v.method = StabilityBasis::kArgument;
+  v.reason = fmt::format("not decided for {} with {} = {:.3g} > 5e7 (the count costs O(N^2)){}",
+                         what, size, work, advice);
+  return v;
+}
+
 }  // namespace platoon::frequency_detail

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 
 #include "platoon/analysis/frequency.h"
 #include "scaled_complex.h"
@@ -30,5 +31,13 @@ struct PhaseProblem {
 // The number of zeros of D in the closed right half plane by the argument principle (the
 // method of DecideFrequencyStability, frequency.h), as a verdict with basis kArgument.
 StabilityVerdict CountByArgument(const PhaseProblem& problem);
+
+// The count costs O(order N^2) for per-vehicle parameters: above this `work` = order N^2 it is
+// not run by default.
+inline constexpr double kArgumentWorkLimit = 5e7;  // the reasons' text says 5e7
+// The undecided verdict for `work` above kArgumentWorkLimit: "not decided for <what> with
+// <size> = <work> > 5e7 (the count costs O(N^2))<advice>".
+StabilityVerdict TooCostlyToCount(double work, std::string_view what, std::string_view size,
+                                  std::string_view advice);
 
 }  // namespace platoon::frequency_detail

@@ -103,14 +103,8 @@ StabilityVerdict DecideRingStability(const PlatoonParams& params) {
 
   const std::int64_t blocks = static_cast<std::int64_t>(ring.order) * ring.vehicles();
   const double work = static_cast<double>(blocks) * static_cast<double>(ring.vehicles());
-  if (work > 5e7) {
-    StabilityVerdict v;
-    v.method = StabilityBasis::kArgument;
-    v.reason = fmt::format(
-        "not decided for a ring with per-vehicle parameters with order (N + 1)^2 = {:.3g} > "
-        "5e7 (the count costs O(N^2))",
-        work);
-    return v;
+  if (work > kArgumentWorkLimit) {
+    return TooCostlyToCount(work, "a ring with per-vehicle parameters", "order (N + 1)^2", "");
   }
   bool equal_friction = true;
   for (std::int64_t i = 0; i <= ring.n; ++i) {
