@@ -32,7 +32,11 @@ int RunReproduce(const reproduction::ReproductionOptions& options) {
     fmt::print(stderr, "reproduce: [{}/{}] {} ... ", index, count, f.name);
   };
   hooks.figure_finished = [](const reproduction::FigureRun& run) {
-    fmt::print(stderr, "{} ({:.1f} s)\n", run.reused ? "reused" : "done", run.seconds);
+    // A figure found stale says why it was computed again (a first run has nothing to say).
+    const bool recomputed =
+        !run.reused && run.stale != "--force" && run.stale != reproduction::kNoEarlierRun;
+    fmt::print(stderr, "{}{} ({:.1f} s)\n", run.reused ? "reused" : "done",
+               recomputed ? ", computed again: " + run.stale : "", run.seconds);
   };
   hooks.stop = [] { return Interrupted(); };
   const auto interrupted = [] {

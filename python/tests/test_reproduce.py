@@ -41,6 +41,13 @@ def test_quick_reproduction_matches_the_cli(cli, tmp_path, monkeypatch):
     assert all(f["reused"] for f in again["figures"].values())
     assert not (tmp_path / "pwned").exists()
 
+    # A figure whose data changed since it was written is computed again, not reused.
+    (py / "spreadMC_identical.csv").write_text("")
+    third = platoon.reproduce(out=py, quick=True)
+    assert [n for n, f in third["figures"].items() if not f["reused"]] == ["spreadMC"]
+    assert third["summary"]["failed"] == 0
+    assert [c["computed"] for c in third["checks"]] == [c["computed"] for c in written["checks"]]
+
 
 def test_bad_input_raises_value_error(tmp_path):
     (tmp_path / "file").write_text("")

@@ -189,11 +189,11 @@ Section FigureSection(const FigureDefinition& f, const FigureRun* run,
     s.blocks.push_back(TableBlock(ChecksTable(own, "checks-" + f.name)));
   }
   if (run != nullptr) {
-    s.blocks.push_back(
-        Paragraph({Text(fmt::format(
-                      "Wall time {} s{}.", FormatDecimals(run->seconds, 1),
-                      run->reused ? " (reused: parameters unchanged since an earlier run)" : ""))},
-                  "note"));
+    s.blocks.push_back(Paragraph(
+        {Text(fmt::format(
+            "Wall time {} s{}.", FormatDecimals(run->seconds, 1),
+            run->reused ? " (reused: parameters and files unchanged since an earlier run)" : ""))},
+        "note"));
   }
   return s;
 }

@@ -7,10 +7,12 @@
 #include <chrono>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include "platoon/common/output_file.h"
 #include "platoon/common/validation.h"
+#include "platoon/study/result_sink.h"
 
 namespace platoon::reproduction {
 namespace {
@@ -23,23 +25,59 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// The parameters a cached figure was computed with; null when absent or unreadable.
-nlohmann::ordered_json ReadStamp(const fs::path& stamp) {
-  std::ifstream in(stamp);
-  if (!in) return nullptr;
-  try {
-    return nlohmann::ordered_json::parse(in);
-  } catch (const nlohmann::json::exception&) {
-    return nullptr;
-  }
+// The 64-bit FNV-1a hash of a file's bytes (RowChecksum of its whole text); empty when the
+// file cannot be read (absent, a directory).
+std::string FileChecksum(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return "";
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in && !in.eof()) return "";
+  return RowChecksum(text.str());
 }
 
-bool Reusable(const FigureDefinition& figure, const fs::path& dir) {
-  if (ReadStamp(dir / (figure.name + ".params.json")) != figure.params) return false;
+fs::path ManifestPath(const FigureDefinition& figure, const fs::path& dir) {
+  return dir / (figure.name + ".manifest.json");
+}
+
+// The record of a finished figure: the parameters it was computed with and the size and
+// checksum of every file it left.
+nlohmann::ordered_json Manifest(const FigureDefinition& figure, const fs::path& dir) {
+  nlohmann::ordered_json files = nlohmann::ordered_json::object();
   for (const std::string& file : figure.Outputs()) {
-    if (!fs::exists(dir / file)) return false;
+    std::error_code ec;
+    const std::uintmax_t bytes = fs::file_size(dir / file, ec);
+    files[file] = {{"bytes", ec ? 0 : bytes}, {"fnv1a", FileChecksum(dir / file)}};
   }
-  return true;
+  return {{"params", figure.params}, {"files", files}};
+}
+
+// Why the figure in `dir` cannot be reused, or empty when it can: its manifest records this
+// figure's parameters and every output is there with the recorded size and checksum, so the
+// tables its checks read back are the ones it computed (not a file cut short, emptied or
+// edited since).
+std::string StaleReason(const FigureDefinition& figure, const fs::path& dir) {
+  std::ifstream in(ManifestPath(figure, dir));
+  if (!in) return kNoEarlierRun;
+  nlohmann::ordered_json recorded;
+  try {
+    recorded = nlohmann::ordered_json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    return "its record is unreadable";
+  }
+  if (!recorded.is_object() ||
+      recorded.value("params", nlohmann::ordered_json()) != figure.params) {
+    return "its parameters changed";
+  }
+  const nlohmann::ordered_json expected = Manifest(figure, dir);
+  for (const auto& [file, entry] : expected["files"].items()) {
+    if (entry["fnv1a"] == "") return file + " is missing";
+    if (!recorded["files"].contains(file) || recorded["files"][file] != entry) {
+      return file + " changed since it was written";
+    }
+  }
+  return "";
 }
 
 }  // namespace
@@ -105,23 +143,27 @@ ReproductionResult Reproduce(const ReproductionOptions& options,
     const auto figure_start = std::chrono::steady_clock::now();
     FigureRun run;
     run.name = figure.name;
-    run.reused = !options.force && Reusable(figure, dir);
-    const fs::path stamp = dir / (figure.name + ".params.json");
+    run.stale = options.force ? "--force" : StaleReason(figure, dir);
+    run.reused = run.stale.empty();
     if (run.reused) {
       for (const std::string& file : figure.check_tables) {
         run.tables[file] = ReadCsvTable((dir / file).string());
       }
     } else {
-      fs::remove(stamp);
+      // Without its record a figure killed while it is computed is computed again.
+      fs::remove(ManifestPath(figure, dir));
       run.tables = figure.compute(context);
       if (stopped()) {
         result.interrupted = true;
         return result;
       }
       for (const Plot& plot : figure.plots) hooks.draw(dir, plot);
-      OutputFile file(stamp.string());
-      file.stream() << figure.params.dump(2) << '\n';
-      file.Commit();
+      OutputFile params((dir / (figure.name + ".params.json")).string());
+      params.stream() << figure.params.dump(2) << '\n';
+      params.Commit();
+      OutputFile manifest(ManifestPath(figure, dir).string());
+      manifest.stream() << Manifest(figure, dir).dump(2) << '\n';
+      manifest.Commit();
     }
     run.seconds = SecondsSince(figure_start);
     if (hooks.figure_finished) hooks.figure_finished(run);

@@ -161,6 +161,51 @@ TEST_F(ReproduceTest, SecondRunReusesFiguresUnlessForced) {
   EXPECT_THAT(forced.err, HasSubstr("sigVel ... done"));
 }
 
+// A figure whose data no longer check out is computed again, never reused: a CSV emptied
+// (`: > spreadMC_identical.csv`), one cut short (responseOpt.csv) and a sweep row edited
+// (spreadMC.csv, whose .sweep.sums then vouch for every row but that one). The recomputed
+// files are the first run's, byte for byte, and every other figure is reused.
+TEST_F(ReproduceTest, FiguresWhoseDataChangedAreComputedAgain) {
+  ASSERT_EQ(run_->exit_code, 0) << run_->err;
+  const fs::path copy = dir_->file("tampered");
+  fs::copy(Out(""), copy, fs::copy_options::recursive);
+  const auto in_copy = [&](const char* f) { return testing::Slurp((copy / f).string()); };
+  std::ofstream(copy / "spreadMC_identical.csv", std::ios::trunc).close();
+  const std::string response = in_copy("responseOpt.csv");
+  std::ofstream(copy / "responseOpt.csv", std::ios::trunc)
+      << response.substr(0, response.size() / 2);
+  std::string mc = in_copy("spreadMC.csv");
+  const std::size_t row = mc.find('\n', mc.find('\n') + 1) + 1;  // the second row
+  const std::size_t digit = mc.find_first_of("123456789", mc.find(',', row) + 1);
+  mc[digit] = mc[digit] == '9' ? '8' : static_cast<char>(mc[digit] + 1);
+  std::ofstream(copy / "spreadMC.csv", std::ios::trunc) << mc;
+
+  const auto again = testing::RunCli({"reproduce", "--quick", "--out", copy.string()});
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_THAT(again.err,
+              HasSubstr("responseOpt ... done, computed again: responseOpt.csv changed since it "
+                        "was written"));
+  EXPECT_THAT(again.err,
+              HasSubstr("spreadMC ... done, computed again: spreadMC.csv changed since it was "
+                        "written"));
+  EXPECT_EQ(std::count(again.err.begin(), again.err.end(), '\n'), 12) << again.err;
+  int done = 0;
+  for (std::size_t p = again.err.find("... done"); p != std::string::npos;
+       p = again.err.find("... done", p + 1)) {
+    ++done;
+  }
+  EXPECT_EQ(done, 2) << again.err;
+  for (const char* f :
+       {"spreadMC.csv", "spreadMC_identical.csv", "spreadMC_distribution.csv", "responseOpt.csv"}) {
+    EXPECT_EQ(in_copy(f), testing::Slurp(Out(f).string())) << f;
+  }
+  EXPECT_THAT(again.out, HasSubstr("22 of 22 checks pass"));
+  const auto report = nlohmann::json::parse(in_copy("report.json"));
+  for (const auto& [name, info] : report["figures"].items()) {
+    EXPECT_EQ(info["reused"].get<bool>(), name != "responseOpt" && name != "spreadMC") << name;
+  }
+}
+
 // Under --quick the checks that need the paper's sizes are labelled, never passed or failed.
 TEST_F(ReproduceTest, ChecksThatRunUnderQuickPassAndTheOthersAreLabelled) {
   ASSERT_EQ(run_->exit_code, 0) << run_->err;

@@ -1,6 +1,6 @@
 // Reproduce() on a small hand-made figure: tables reach the checks in memory, a cached figure
-// reads them back from its CSV, a failed check shows in the summary and the report, and an
-// interrupted figure leaves no stamp.
+// reads them back from its CSV only while its manifest vouches for every output, a failed
+// check shows in the summary and the report, and an interrupted figure leaves no stamp.
 
 #include "platoon/reproduction/reproduction.h"
 
@@ -83,6 +83,7 @@ TEST_F(ReproductionRunnerTest, ComputedTablesReachTheChecksInMemory) {
   EXPECT_EQ(r.checks[0].status, CheckStatus::kFail);
   EXPECT_EQ(r.summary.failed, 1);
   EXPECT_TRUE(fs::exists(fs::path(options_.out) / "demo.params.json"));
+  EXPECT_TRUE(fs::exists(fs::path(options_.out) / "demo.manifest.json"));
 }
 
 TEST_F(ReproductionRunnerTest, ReusedFigureReadsItsTableBackFromTheCsv) {
@@ -105,6 +106,44 @@ TEST_F(ReproductionRunnerTest, ReusedFigureReadsItsTableBackFromTheCsv) {
   EXPECT_EQ(computed_, 4);
 }
 
+// The manifest vouches for every output: a file emptied, cut short or edited since it was
+// written (even to the same size), or an image changed, makes the figure compute again
+// instead of handing the altered table to its checks.
+TEST_F(ReproductionRunnerTest, FigureWhoseOutputChangedIsComputedAgain) {
+  Reproduce(options_, {figure_}, hooks_);
+  const fs::path out(options_.out);
+  const std::string csv = testing::Slurp((out / "demo.csv").string());
+  const std::string png = testing::Slurp((out / "demo.png").string());
+  const struct {
+    std::string file, text;
+  } tampered[] = {{"demo.csv", ""},
+                  {"demo.csv", csv.substr(0, csv.size() - 3)},
+                  {"demo.csv", "n,e\n3,9.5\n"},
+                  {"demo.png", png + "x"}};
+  int computed = computed_;
+  for (const auto& t : tampered) {
+    std::ofstream(out / t.file, std::ios::binary) << t.text;
+    const ReproductionResult r = Reproduce(options_, {figure_}, hooks_);
+    EXPECT_FALSE(r.figures[0].reused) << t.file << ": " << t.text;
+    EXPECT_EQ(r.figures[0].stale, t.file + " changed since it was written");
+    EXPECT_EQ(computed_, ++computed);
+    EXPECT_EQ(testing::Slurp((out / "demo.csv").string()), csv);
+    EXPECT_TRUE(Reproduce(options_, {figure_}, hooks_).figures[0].reused);
+  }
+  fs::remove(out / "demo.csv");
+  EXPECT_EQ(Reproduce(options_, {figure_}, hooks_).figures[0].stale, "demo.csv is missing");
+  // A directory with only the parameters (no manifest) cannot vouch for its files.
+  fs::remove(out / "demo.manifest.json");
+  EXPECT_TRUE(fs::exists(out / "demo.params.json"));
+  EXPECT_EQ(Reproduce(options_, {figure_}, hooks_).figures[0].stale, kNoEarlierRun);
+  std::ofstream(out / "demo.manifest.json") << "{";
+  EXPECT_EQ(Reproduce(options_, {figure_}, hooks_).figures[0].stale, "its record is unreadable");
+  figure_.params["N"] = 5;
+  EXPECT_EQ(Reproduce(options_, {figure_}, hooks_).figures[0].stale, "its parameters changed");
+  options_.force = true;
+  EXPECT_EQ(Reproduce(options_, {figure_}, hooks_).figures[0].stale, "--force");
+}
+
 TEST_F(ReproductionRunnerTest, StopBeforeDrawingLeavesNoStamp) {
   hooks_.stop = [this] { return computed_ > 0; };
   const ReproductionResult r = Reproduce(options_, {figure_}, hooks_);
@@ -112,6 +151,7 @@ TEST_F(ReproductionRunnerTest, StopBeforeDrawingLeavesNoStamp) {
   EXPECT_TRUE(r.checks.empty());
   EXPECT_EQ(drawn_, 0);
   EXPECT_FALSE(fs::exists(fs::path(options_.out) / "demo.params.json"));
+  EXPECT_FALSE(fs::exists(fs::path(options_.out) / "demo.manifest.json"));
 }
 
 TEST_F(ReproductionRunnerTest, FailedCheckIsRedInTheReportAndFalseInTheJson) {

@@ -28,10 +28,16 @@ struct ReproductionOptions {
 // is computed. Throws std::invalid_argument naming `out` when it cannot.
 void PrepareOutputDirectory(const std::string& out);
 
+// FigureRun::stale of a figure that has no manifest (never finished in this directory).
+inline constexpr const char* kNoEarlierRun = "no record of an earlier run";
+
 struct FigureRun {
   std::string name;
   double seconds = 0.0;
-  bool reused = false;  // parameters unchanged and every output present: not recomputed
+  bool reused = false;  // parameters unchanged and every output as written: not recomputed
+  // Why it was computed: "--force", "no record of an earlier run", "its parameters changed",
+  // "<file> is missing", "<file> changed since it was written", ...; empty when reused.
+  std::string stale;
   FigureTables tables;  // what the figure handed to its checks
 };
 
@@ -52,10 +58,15 @@ struct ReproductionResult {
   double total_seconds = 0.0;
 };
 
-// Runs `figures` into options.out (PrepareOutputDirectory first). A figure is reused when its
-// <name>.params.json equals FigureDefinition::params and all its outputs exist (unless
-// options.force); its check tables are then read back from its CSV files. The stamp is
-// written only after the figure is computed and drawn, so an interrupted figure reruns.
+// Runs `figures` into options.out (PrepareOutputDirectory first). A finished figure leaves
+// <name>.params.json (its parameters, for the reader) and <name>.manifest.json: the parameters
+// and the size and 64-bit FNV-1a checksum (study/result_sink.h RowChecksum) of every output
+// (FigureDefinition::Outputs). A figure is reused (unless options.force) only when its manifest
+// records FigureDefinition::params and every output still has the recorded size and checksum;
+// its check tables are then read back from its CSV files. Otherwise (a file missing, cut short,
+// emptied or edited) it is computed again, its sweeps resuming from the rows their own
+// checksums vouch for. The manifest is removed before and written only after the figure is
+// computed and drawn, so an interrupted figure reruns.
 ReproductionResult Reproduce(const ReproductionOptions& options,
                              const std::vector<FigureDefinition>& figures,
                              const ReproductionHooks& hooks);
