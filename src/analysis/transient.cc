@@ -6,6 +6,8 @@
 #include <limits>
 
 #include "platoon/analysis/applicability.h"
+#include "platoon/analysis/family_stability.h"
+#include "platoon/analysis/frequency.h"
 #include "platoon/common/validation.h"
 #include "step_polynomial.h"
 
@@ -211,6 +213,18 @@ class TransientObserver : public StepObserver {
   bool done_ = false;
 };
 
+// Whether every pole of the path platoon's followers is in the open left half plane (false
+// when undecided): the paper's member by the argument principle of DecideFrequencyStability
+// (O(1) per frequency for identical vehicles: milliseconds at N = 1200), any other member of
+// the family by DecideFamilyStability.
+bool StableForThisN(const PlatoonParams& params) {
+  if (params.paper_member()) {
+    return DecideFrequencyStability(params, FrequencyInput{}, FrequencyOutput::kError)
+        .stable.value_or(false);
+  }
+  return DecideFamilyStability(params).stable.value_or(false);
+}
+
 double RelativeError(double predicted, double measured) {
   if (!std::isfinite(measured) || measured == 0.0) return kNaN;
   return std::log(std::abs(predicted / measured - 1.0));
@@ -253,10 +267,22 @@ TransientReport AnalyzeTransient(const PlatoonParams& params, const TransientOpt
                                      : 10.0 * static_cast<double>(params.n);
   const double horizon = options.horizon > 0 ? options.horizon : 400.0 * fallback_window;
 
-  TransientObserver observer(params, scenario, options, fallback_window, stop);
-  const SimulationResult sim = Simulate(params, scenario, horizon, options.solver, observer);
   TransientMeasurement& m = report.measured;
-  observer.Fill(m);
+  SimulationResult sim;
+  {
+    TransientObserver observer(params, scenario, options, fallback_window, stop);
+    sim = Simulate(params, scenario, horizon, options.solver, observer);
+    observer.Fill(m);
+  }
+  if (sim.status == SimulationStatus::kDiverged && options.solver.divergence_bound == 0 &&
+      std::isfinite(sim.max_abs_spacing_error) && !(stop && stop()) &&
+      StableForThisN(params)) {
+    SolverOptions solver = options.solver;
+    solver.divergence_bound = kStableDivergenceBound;
+    TransientObserver observer(params, scenario, options, fallback_window, stop);
+    sim = Simulate(params, scenario, horizon, solver, observer);
+    observer.Fill(m);
+  }
   m.status = sim.status;
   m.t_final = sim.t_final;
   m.stats = sim.stats;

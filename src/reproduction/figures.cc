@@ -160,10 +160,37 @@ class Judge {
   std::vector<Check> checks_;
 };
 
-// A diverged run (empty cell) has unbounded E.
+// A diverged run (empty cell) has unbounded E: above every measured E for the minimum.
 std::vector<double> FiniteOrInf(std::vector<double> v) {
   for (double& x : v) x = std::isnan(x) ? INFINITY : x;
   return v;
+}
+
+// E at the first point of a sensitivity sweep over E at its minimum, as the report shows it:
+// a finite ratio, a lower bound when the first run reached its horizon before E's tail
+// criterion (converged = false), or not a number when that run diverged (its platoon is
+// unstable for this N, analysis/transient.h: E is unbounded, which no number states).
+struct GrowthRatio {
+  double value = 0.0;  // NaN when unbounded
+  bool unbounded = false;
+  bool lower_bound = false;
+  // Appended to the check's text: what the value is.
+  std::string Qualifier() const {
+    if (unbounded) return " (E diverged there: unstable for this N, E unbounded)";
+    if (lower_bound) return " (a lower bound: E's run reached its horizon unconverged)";
+    return "";
+  }
+};
+
+GrowthRatio FirstOverMin(const CsvTable& t, const std::vector<double>& e, std::size_t imin) {
+  GrowthRatio g;
+  g.unbounded = !std::isfinite(e.front());
+  g.value = g.unbounded ? NAN : e.front() / e[imin];
+  const auto col = std::find(t.header.begin(), t.header.end(), "converged") - t.header.begin();
+  const std::vector<std::string>& first = t.rows.front();
+  g.lower_bound = !g.unbounded && static_cast<std::size_t>(col) < first.size() &&
+                  first[static_cast<std::size_t>(col)] != "true";
+  return g;
 }
 
 std::size_t ArgMin(const std::vector<double>& v) {
@@ -576,8 +603,10 @@ FigureDefinition SensitivityToFriction(const Sizes& sizes, bool quick) {
     judge.AddAtPaperSizes(
         "friction of min E(a): E turns up at low friction (a < 1.514 flock unstable)", "< 1.514",
         a[amin], "min above the smallest a, below 1.514", 0, amin > 0 && a[amin] < 1.5144, needs);
-    judge.AddAtPaperSizes("E(a = 1.4) / min E(a): growth below the critical friction", "> 1",
-                          ea.front() / ea[amin], "ratio > 1", 0, ea.front() / ea[amin] > 1, needs);
+    const GrowthRatio growth = FirstOverMin(fric, ea, amin);
+    judge.AddAtPaperSizes(
+        "E(a = 1.4) / min E(a): growth below the critical friction" + growth.Qualifier(), "> 1",
+        growth.value, "ratio > 1", 0, growth.unbounded || growth.value > 1, needs);
     return judge.Take();
   };
   return f;
@@ -628,9 +657,10 @@ FigureDefinition SensitivityToRho(const Sizes& sizes, bool quick) {
                     PaperSizes().sensitivity_n, n);
     judge.AddAtPaperSizes("argmin of E(rho_v) (gx = 8.3): near rho_v* = 0.37", "0.37", rv[imin],
                           "+-0.015", 0.015, std::abs(rv[imin] - 0.37) <= 0.015, needs);
-    judge.AddAtPaperSizes("E(rho_v = 0.34) / min E: sharp growth below 0.36", "> 1",
-                          er.front() / er[imin], "ratio > 1.05", 0, er.front() / er[imin] > 1.05,
-                          needs);
+    const GrowthRatio growth = FirstOverMin(rho, er, imin);
+    judge.AddAtPaperSizes("E(rho_v = 0.34) / min E: sharp growth below 0.36" + growth.Qualifier(),
+                          "> 1", growth.value, "ratio > 1.05", 0,
+                          growth.unbounded || growth.value > 1.05, needs);
     return judge.Take();
   };
   return f;

@@ -10,6 +10,7 @@
 
 #include "../src/analysis/step_polynomial.h"
 #include "platoon/analysis/applicability.h"
+#include "platoon/analysis/stability.h"
 #include "test_util.h"
 
 namespace platoon {
@@ -259,6 +260,41 @@ TEST(TransientTest, RelativeErrorsFallAsNGrows) {
     last_t = r.relative_errors->half_period;
   }
   EXPECT_LT(last_a1, std::log(0.05));  // A_1 within 5% at N = 200
+}
+
+// A platoon that is stable for its N can exceed the heuristic divergence bound, 1e6 N, in its
+// transient: rho_x = rho_v = 0.4 amplifies the leader's step like e^{0.137 N}, beyond
+// 1.5e8 m at N = 150. Its E is finite and is measured to its tail criterion, as with the
+// bound near the double range set by the caller; a bound the caller sets is kept.
+TEST(TransientTest, StablePlatoonIsMeasuredPastTheHeuristicDivergenceBound) {
+  PlatoonParams p;
+  p.n = 150;
+  p.rho_x = p.rho_v = 0.4;
+  ASSERT_LT(ComputePathSpectrum(p).max_real, 0);  // stable for N = 150: the dense eigenvalues
+  TransientOptions heuristic;
+  heuristic.solver.divergence_bound = 1e6 * 150;
+  const TransientMeasurement stopped = AnalyzeTransient(p, heuristic).measured;
+  ASSERT_EQ(stopped.status, SimulationStatus::kDiverged);
+  const TransientMeasurement m = AnalyzeTransient(p, TransientOptions{}).measured;
+  EXPECT_EQ(m.status, SimulationStatus::kCompleted);
+  EXPECT_TRUE(m.converged);
+  EXPECT_TRUE(std::isfinite(m.total_abs_error));
+  EXPECT_GT(m.total_abs_error, stopped.total_abs_error);
+  TransientOptions wide;
+  wide.solver.divergence_bound = kStableDivergenceBound;
+  EXPECT_EQ(m.total_abs_error, AnalyzeTransient(p, wide).measured.total_abs_error);
+}
+
+// A platoon unstable for its N (a = 0.5, N = 8: 12 of its 24 poles in the right half plane)
+// stops at the heuristic bound.
+TEST(TransientTest, PlatoonUnstableForItsNStopsAtTheHeuristicBound) {
+  PlatoonParams p;
+  p.n = 8;
+  p.friction = 0.5;
+  ASSERT_GT(ComputePathSpectrum(p).max_real, 0);
+  const TransientMeasurement m = AnalyzeTransient(p, TransientOptions{}).measured;
+  EXPECT_EQ(m.status, SimulationStatus::kDiverged);
+  EXPECT_FALSE(m.converged);
 }
 
 TEST(TransientTest, RejectsCircularTopologyAndBadOptions) {

@@ -70,7 +70,19 @@ struct TransientReport {
   std::optional<TransientRelativeErrors> relative_errors;
 };
 
+// The divergence bound [m] of a leader step whose platoon is stable for its N: only numbers
+// that approach the double range stop it (E <= N horizon bound stays far below 1e308).
+inline constexpr double kStableDivergenceBound = 1e200;
+
 // Simulates the leader step (unit velocity) of the path platoon and measures its transient.
+// With the automatic divergence bound (options.solver.divergence_bound = 0: 1e6 N, a
+// heuristic), a run that exceeds it is measured to the end when the platoon is stable for this
+// N, every pole of the path's followers in the open left half plane (DecideFrequencyStability
+// for the paper's member, milliseconds; DecideFamilyStability for the others): it runs again
+// with kStableDivergenceBound, since a stable platoon's transient can grow exponentially in N
+// before it decays, and its E is finite (gx = 8.3, rho_v = 0.34, N = 1200: max |e| above
+// 1.2e9 m, ||T_0N||_inf = 1.5e12, E = 2.781e13 m s). An unstable or undecided platoon stops
+// at the heuristic bound (status diverged), as does every run whose bound the caller set.
 // The circular topology is rejected with the reason of TransientApplies() (its vehicle 0 is
 // not a driven leader). `stop` (may be empty) is polled after every step; when it returns true
 // the run ends there and the report holds what was measured up to then (converged false).

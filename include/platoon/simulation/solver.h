@@ -36,7 +36,8 @@ Integrator ParseIntegrator(std::string_view field, std::string_view text);
 struct SolverOptions {
   double rtol = 1e-8;
   double atol = 1e-8;
-  // Stop as diverged once max_i |z_0 - z_i| exceeds this bound [m]; 0 means 1e6 N.
+  // Stop as diverged once max_i |z_0 - z_i| exceeds this bound [m]; 0 means 1e6 N, a
+  // heuristic that AnalyzeTransient lifts for a platoon stable for its N (transient.h).
   double divergence_bound = 0.0;
   std::int64_t max_steps = 100'000'000;
   Integrator integrator = Integrator::kAuto;
