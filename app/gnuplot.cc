@@ -83,13 +83,15 @@ void RenderFigure(const std::filesystem::path& dir, const std::string& name,
   const std::string script = name + ".gp";
   {
     std::ofstream gp(dir / script);
-    gp << "set datafile separator ','\nset key inside left top opaque\nset grid\n"
-       << "set bmargin 6\n";
-    gp << fmt::format("set label 99 {} at screen 0.5, 0.03 center font ',10'\n",
+    // Enhanced text: the figures' labels write sub- and superscripts (z_0, T_{0,N}, 10^{%T})
+    // and UTF-8 symbols (ρ, ω, ∞); the caption is plain text (file names have underscores).
+    gp << "set encoding utf8\nset datafile separator ','\nset key inside left top opaque\n"
+       << "set grid\nset bmargin 6\n";
+    gp << fmt::format("set label 99 {} at screen 0.5, 0.03 center font ',10' noenhanced\n",
                       GnuplotQuoted(caption));
     for (const auto& [term, ext] : {std::pair{"pngcairo", "png"}, std::pair{"svg", "svg"}}) {
-      gp << fmt::format("set terminal {} size {},{} {}\nset output '{}.{}.tmp'\n", term, width,
-                        height, std::string(term) == "svg" ? "dynamic" : "noenhanced", name, ext);
+      gp << fmt::format("set terminal {} size {},{} enhanced{}\nset output '{}.{}.tmp'\n", term,
+                        width, height, std::string(term) == "svg" ? " dynamic" : "", name, ext);
       gp << body << "\nunset output\n";
     }
   }

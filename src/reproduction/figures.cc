@@ -22,6 +22,7 @@
 #include "platoon/simulation/dense_output.h"
 #include "platoon/study/statistics.h"
 #include "platoon/study/sweep.h"
+#include "unwrapped_phase.h"
 
 namespace platoon::reproduction {
 
@@ -315,15 +316,15 @@ FigureDefinition SigVel(const Sizes& sizes) {
        fmt::format("Fig. sigVel: {}; crosses: c+ = {:.4f}, c- = {:.4f} (eq. velc)", ParamsText(p),
                    w.c_plus, w.c_minus),
        "set title 'Phase velocities (solid) and damping (dashed) of the three branches'\n"
-       "set xlabel 'phi = 2 pi m/(N+1) [rad]'\nset ylabel 'velocity [vehicles/s], "
+       "set xlabel 'φ = 2π m/(N+1) [rad]'\nset ylabel 'velocity [vehicles/s], "
        "damping [1/s]'\n"
-       "set xrange [0:pi]\nset yrange [-3:3]\n"
+       "set xrange [-0.1:pi]\nset yrange [-3:3]\nset key outside right top\n"
        "plot for [b=1:3] 'sigVel.csv' using 1:(column(2*b)) with lines lw 2 lc b title "
        "sprintf('velocity %d', b), "
        "for [b=1:3] 'sigVel.csv' using 1:(column(2*b+1)) with lines dt 2 lc b title "
        "sprintf('damping %d', b), "
        "'sigVel_signal.csv' using 1:2 with points pt 2 ps 3 lw 3 lc rgb 'black' title "
-       "'c+, c-'"});
+       "'c_+, c_-'"});
   f.compute = [p, w](const FigureContext& ctx) {
     WriteBranches(ctx.dir / "sigVel.csv", p);
     OutputFile signal((ctx.dir / "sigVel_signal.csv").string());
@@ -396,9 +397,10 @@ FigureDefinition RelativeErrors(const Sizes& sizes, bool quick) {
        fmt::format("Fig. relative_erros_comp: theta = ln|pred/meas - 1| for N = {}; "
                    "a = 2, gx = 6.2, gv = 10, rho_x = 0.5, rho_v = 0.4",
                    sizes.relative_n),
-       "set title 'Relative error of the predictions (eq. relative_error_verif)'\n"
-       "set xlabel 'N'\nset ylabel 'theta = ln|chi_pred/chi_meas - 1|'\nset logscale x\n"
-       "set autoscale xfix\nset offsets graph 0.05, graph 0.05, 0, 0\nset key bottom left\n"
+       "set title 'Relative error of the predictions (eq. relative\\_error\\_verif)'\n"
+       "set xlabel 'N'\nset ylabel 'θ = ln|χ_{pred}/χ_{meas} - 1|'\nset logscale x\n"
+       "set autoscale xfix\nset offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n"
+       "set key bottom left\n"
        "plot 'relative_erros_comp.csv' using 1:11 with linespoints lw 2 title 'A_1', "
        "'' using 1:12 with linespoints lw 2 title 'A_2/A_1', "
        "'' using 1:13 with linespoints lw 2 title 'A_3/A_2', "
@@ -453,7 +455,7 @@ FigureDefinition Strategies(const Sizes& sizes) {
     const std::string csv = fmt::format("strategies_comp_{}.csv", k + 1);
     f.data_files.push_back(csv);
     body += fmt::format(
-        "set title '{} (rho_x = {}, rho_v = {})'\nplot for [i=2:{}] '{}' using 1:i with "
+        "set title '{} (ρ_x = {}, ρ_v = {})'\nplot for [i=2:{}] '{}' using 1:i with "
         "lines notitle\n",
         titles[k], rhos[k].first, rhos[k].second, p.n + 1, csv);
   }
@@ -504,11 +506,11 @@ FigureDefinition Scaling(const Sizes& sizes, bool quick) {
        "400 half periods (converged = false in the CSV)",
        "set title 'Total absolute error E(N) (eq. totalAbsError)'\nset xlabel 'N'\n"
        "set ylabel 'E [m s]'\nset logscale y\nset logscale x\n"
-       "plot 'scaling_symmetric.csv' using 1:2 with linespoints lw 2 title '1: rho_x = rho_v = "
+       "plot 'scaling_symmetric.csv' using 1:2 with linespoints lw 2 title '1: ρ_x = ρ_v = "
        "0.5', "
-       "'scaling_asymmetric.csv' using 1:2 with linespoints lw 2 title '2: rho_x = rho_v = "
+       "'scaling_asymmetric.csv' using 1:2 with linespoints lw 2 title '2: ρ_x = ρ_v = "
        "0.4', "
-       "'scaling_different.csv' using 1:2 with linespoints lw 2 title '3: rho_x = 0.5, rho_v = "
+       "'scaling_different.csv' using 1:2 with linespoints lw 2 title '3: ρ_x = 0.5, ρ_v = "
        "0.4', "
        "'scaling_different.csv' using 1:3 with lines dt 2 lw 2 title '4: estimate (eq. "
        "totalErrEst)'"});
@@ -569,8 +571,8 @@ FigureDefinition SensitivityToFriction(const Sizes& sizes, bool quick) {
        fmt::format("Fig. sensitivityToFric: {}; circular stability lost for a <= 1.514",
                    ParamsText(p)),
        "set title 'Sensitivity of E to the friction a'\nset xlabel 'friction a [1/s]'\n"
-       "set ylabel 'E [m s]'\nset arrow from 1.5144, graph 0 to 1.5144, graph 1 nohead "
-       "dt 2\n"
+       "set ylabel 'E [m s]'\nset logscale y\nset offsets graph 0.03, graph 0.03, 0, 0\n"
+       "set arrow from 1.5144, graph 0 to 1.5144, graph 1 nohead dt 2\n"
        "plot 'sensitivityToFric.csv' using 1:2 with linespoints lw 2 title 'E(a)'"});
   f.compute = [p, values = sizes.friction_values](const FigureContext& ctx) {
     FigureTables tables;
@@ -630,9 +632,10 @@ FigureDefinition SensitivityToRho(const Sizes& sizes, bool quick) {
   f.check_tables = f.data_files;
   f.plots.push_back(
       {"sensToRho", fmt::format("Fig. sensToRho: {} (rho_v swept); rho_v* = 0.37", ParamsText(q)),
-       "set title 'Sensitivity of E to the velocity asymmetry rho_v'\nset xlabel 'rho_v'\n"
-       "set ylabel 'E [m s]'\nset arrow from 0.37, graph 0 to 0.37, graph 1 nohead dt 2\n"
-       "plot 'sensToRho.csv' using 1:2 with linespoints lw 2 title 'E(rho_v)'"});
+       "set title 'Sensitivity of E to the velocity asymmetry ρ_v'\nset xlabel 'ρ_v'\n"
+       "set ylabel 'E [m s]'\nset logscale y\nset offsets graph 0.03, graph 0.03, 0, 0\n"
+       "set arrow from 0.37, graph 0 to 0.37, graph 1 nohead dt 2\n"
+       "plot 'sensToRho.csv' using 1:2 with linespoints lw 2 title 'E(ρ_v)'"});
   f.compute = [q, values = sizes.rho_values](const FigureContext& ctx) {
     FigureTables tables;
     Sweep(ctx, "sensToRho.csv", q, "rho_v", values, {"total_abs_error", "stable", "converged"},
@@ -711,12 +714,13 @@ FigureDefinition HinfScaling(const Sizes& sizes, bool quick) {
       {"hinfScaling",
        "||T_0N||_inf, leader position to vehicle N position, gx = 6.2, gv = 10, a = 2 (growth "
        "classes in hinfScaling_growth.csv)",
-       "set title 'H-infinity norm of T_{0,N} against N'\nset xlabel 'N'\n"
-       "set ylabel '||T_{0,N}||_inf'\nset logscale y\nset logscale x\nset format y '10^{%T}'\n"
-       "plot 'hinfScaling_symmetric.csv' using 1:2 with linespoints lw 2 title 'rho_x = rho_v = "
-       "0.5', 'hinfScaling_asymmetric.csv' using 1:2 with linespoints lw 2 title 'rho_x = rho_v "
-       "= 0.4', 'hinfScaling_different.csv' using 1:2 with linespoints lw 2 title 'rho_x = 0.5, "
-       "rho_v = 0.4'"});
+       "set title 'H_∞ norm of T_{0,N} against N'\nset xlabel 'N'\n"
+       "set ylabel '||T_{0,N}||_∞'\nset logscale y\nset logscale x\nset format y '10^{%T}'\n"
+       "set offsets graph 0.03, graph 0.03, 0, 0\n"
+       "plot 'hinfScaling_symmetric.csv' using 1:2 with linespoints lw 2 title 'ρ_x = ρ_v = "
+       "0.5', 'hinfScaling_asymmetric.csv' using 1:2 with linespoints lw 2 title 'ρ_x = ρ_v "
+       "= 0.4', 'hinfScaling_different.csv' using 1:2 with linespoints lw 2 title 'ρ_x = 0.5, "
+       "ρ_v = 0.4'"});
   f.compute = [arch](const FigureContext& ctx) {
     FigureTables out;
     OutputFile growth_file((ctx.dir / "hinfScaling_growth.csv").string());
@@ -797,23 +801,26 @@ FigureDefinition BodeOpt(const Sizes& sizes) {
   f.params = ModelJson(p);
   f.params["vehicles"] = fmt::format("{}, {}, {}", vehicles[0], vehicles[1], vehicles[2]);
   f.params["transfer function"] = "input leader, output position";
-  f.data_files = {"bodeOpt.csv"};
+  // bodeOpt.csv is the CSV of `platoon frequency --out` (principal phase in (-180, 180]);
+  // bodeOpt_phase.csv holds the unwrapped phase that the figure draws.
+  f.data_files = {"bodeOpt.csv", "bodeOpt_phase.csv"};
   std::string mag = "plot ", phase = "plot ";
   for (std::size_t k = 0; k < vehicles.size(); ++k) {
     const std::string sep = k == 0 ? "" : ", ";
     mag += fmt::format("{}'bodeOpt.csv' using 1:(20*log10(${})) with lines lw 2 title 'vehicle {}'",
                        sep, 2 + 2 * k, vehicles[k]);
-    phase += fmt::format("{}'bodeOpt.csv' using 1:{} with lines lw 2 title 'vehicle {}'", sep,
-                         3 + 2 * k, vehicles[k]);
+    phase += fmt::format("{}'bodeOpt_phase.csv' using 1:{} with lines lw 2 title 'vehicle {}'",
+                         sep, 2 + k, vehicles[k]);
   }
   f.plots.push_back(
       {"bodeOpt", fmt::format("Bode plot, leader position to vehicle positions, {}", ParamsText(p)),
        "set multiplot layout 2,1 title 'Bode plot of the optimized platoon'\nset logscale x\n"
-       "set key outside right\nset ylabel 'magnitude [dB]'\nset format x ''\nset yrange [-80:20]\n"
+       "set lmargin 12\nset key outside right\nset ylabel 'magnitude [dB]'\nset format x ''\n"
+       "set yrange [-80:20]\n"
        "set bmargin 1\n" +
            mag +
-           "\nset format x '%g'\nset xlabel 'omega [rad/s]'\nset ylabel 'phase [deg]'\n"
-           "set yrange [-180:180]\nset ytics 90\nset tmargin 1\nset bmargin 6\n" +
+           "\nset format x '%g'\nset xlabel 'ω [rad/s]'\nset ylabel 'phase (unwrapped) [deg]'\n"
+           "set autoscale y\nset ytics autofreq\nset tmargin 1\nset bmargin 6\n" +
            phase + "\nunset multiplot",
        900, 700});
   f.compute = [p, vehicles](const FigureContext& ctx) {
@@ -822,7 +829,8 @@ FigureDefinition BodeOpt(const Sizes& sizes) {
     file.stream() << "omega";
     for (const std::int64_t v : vehicles) file.stream() << fmt::format(",mag_{0},phase_{0}", v);
     file.stream() << '\n';
-    for (const double omega : FrequencyGrid(tf, {})) {
+    const std::vector<double> grid = FrequencyGrid(tf, {});
+    for (const double omega : grid) {
       file.stream() << FormatNumber(omega);
       for (const std::int64_t v : vehicles) {
         const std::complex<double> l = tf.Log(omega, v);
@@ -832,6 +840,18 @@ FigureDefinition BodeOpt(const Sizes& sizes) {
       file.stream() << '\n';
     }
     file.Commit();
+    OutputFile unwrapped((ctx.dir / "bodeOpt_phase.csv").string());
+    unwrapped.stream() << "omega";
+    for (const std::int64_t v : vehicles) unwrapped.stream() << fmt::format(",phase_{}", v);
+    unwrapped.stream() << '\n';
+    std::vector<std::vector<double>> phases;
+    for (const std::int64_t v : vehicles) phases.push_back(UnwrappedPhaseDegrees(tf, v, grid));
+    for (std::size_t j = 0; j < grid.size(); ++j) {
+      unwrapped.stream() << FormatNumber(grid[j]);
+      for (const auto& phase : phases) unwrapped.stream() << ',' << FormatNumber(phase[j]);
+      unwrapped.stream() << '\n';
+    }
+    unwrapped.Commit();
     return FigureTables{};
   };
   f.checks = [](const FigureTables&) { return std::vector<Check>{}; };
@@ -867,9 +887,10 @@ FigureDefinition SpreadMonteCarlo(const Sizes& sizes, bool quick) {
        fmt::format("{} seeds, 10% spread in gx and gv, {}", seeds, ParamsText(p)),
        "set title 'E and T over the seeds, relative to identical vehicles'\n"
        "set xlabel 'value / value for identical vehicles'\nset ylabel 'fraction of seeds'\n"
-       "set key left top\nset yrange [0:1]\nset arrow from 1, graph 0 to 1, graph 1 nohead dt 2\n"
-       "plot 'spreadMC_distribution.csv' using 2:1 with steps lw 2 title 'E / E_identical', "
-       "'spreadMC_distribution.csv' using 3:1 with steps lw 2 title 'T / T_identical'"});
+       "set key left top\nset yrange [0:1.05]\nset offsets graph 0.03, graph 0.03, 0, 0\n"
+       "set arrow from 1, graph 0 to 1, graph 1 nohead dt 2\n"
+       "plot 'spreadMC_distribution.csv' using 2:1 with steps lw 2 title 'E / E_{identical}', "
+       "'spreadMC_distribution.csv' using 3:1 with steps lw 2 title 'T / T_{identical}'"});
   const std::vector<std::string> metrics = {"total_abs_error", "half_period"};
   f.compute = [p, seeds, variation, metrics](const FigureContext& ctx) {
     FigureTables out;

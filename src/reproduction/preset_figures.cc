@@ -90,7 +90,8 @@ FigureDefinition PresetComparison(const Sizes& sizes) {
                      1100, 600});
   f.plots.push_back(
       {"presetsHinf", "||T_0N||_inf of each preset against N",
-       "set logscale xy\nset xlabel 'N'\nset ylabel '||T_0N||_inf'\nset key top left\n"
+       "set logscale xy\nset format y '10^{%T}'\nset xlabel 'N'\nset ylabel '||T_{0N}||_∞'\n"
+       "set key top left\nset offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05\n"
        "plot 'presetsHinf.csv' using 1:2 with linespoints lw 2 title 'paper', "
        "'presetsHinf.csv' using 1:3 with linespoints lw 2 title 'acc', "
        "'presetsHinf.csv' using 1:4 with linespoints lw 2 title 'ploeg-cacc'"});

@@ -123,6 +123,95 @@ TEST_F(ReproduceTest, BeyondFiguresAreTheFrequencyCommandsData) {
   EXPECT_EQ(diff.rows.back()[1], *r.per_vehicle[0].hinf_norm);
 }
 
+// bodeOpt draws the unwrapped phase (bodeOpt_phase.csv): no jump between neighbouring grid
+// points, and the angle of bodeOpt.csv's principal phase (the `frequency` CSV, which jumps by
+// 360 degrees wherever the phase passes -180) to rounding, modulo 360 degrees.
+TEST_F(ReproduceTest, BodePhaseIsUnwrapped) {
+  ASSERT_EQ(run_->exit_code, 0) << run_->err;
+  const testing::Csv bode = testing::ReadCsv(Out("bodeOpt.csv").string());
+  const testing::Csv phase = testing::ReadCsv(Out("bodeOpt_phase.csv").string());
+  ASSERT_EQ(phase.header, (std::vector<std::string>{"omega", "phase_1", "phase_15", "phase_30"}));
+  ASSERT_EQ(phase.rows.size(), bode.rows.size());
+  for (std::size_t k = 1; k <= 3; ++k) {
+    double principal_jump = 0, unwrapped_step = 0;
+    for (std::size_t j = 0; j < phase.rows.size(); ++j) {
+      ASSERT_EQ(phase.rows[j][0], bode.rows[j][0]);
+      const double unwrapped = phase.rows[j][k], principal = bode.rows[j][2 * k];
+      EXPECT_NEAR(std::remainder(unwrapped - principal, 360.0), 0.0, 1e-9) << j;
+      if (j == 0) continue;
+      principal_jump = std::max(principal_jump, std::abs(principal - bode.rows[j - 1][2 * k]));
+      unwrapped_step = std::max(unwrapped_step, std::abs(unwrapped - phase.rows[j - 1][k]));
+    }
+    EXPECT_LT(unwrapped_step, 90.0) << phase.header[k];
+    if (k > 1) {
+      EXPECT_GT(principal_jump, 300.0) << phase.header[k];  // the CSV's wraps
+    }
+  }
+  EXPECT_LT(phase.rows.back()[3], -3 * 360.0);  // vehicle N turns many times
+}
+
+// The figures' labels are gnuplot's enhanced text in the PNG as in the SVG (T_{0,N} and
+// 10^{5} set as sub- and superscripts, not shown literally); the caption under each plot,
+// which names files, is plain text.
+TEST_F(ReproduceTest, FiguresDrawEnhancedText) {
+  ASSERT_EQ(run_->exit_code, 0) << run_->err;
+  int scripts = 0;
+  for (const auto& entry : fs::directory_iterator(Out(""))) {
+    if (entry.path().extension() != ".gp") continue;
+    ++scripts;
+    std::istringstream lines(testing::Slurp(entry.path().string()));
+    int terminals = 0;
+    for (std::string line; std::getline(lines, line);) {
+      if (line.rfind("set terminal ", 0) == 0) {
+        ++terminals;
+        EXPECT_THAT(line, HasSubstr(" enhanced")) << entry.path();
+        EXPECT_THAT(line, Not(HasSubstr("noenhanced"))) << entry.path();
+      }
+      if (line.rfind("set label 99 ", 0) == 0) {
+        EXPECT_THAT(line, ::testing::EndsWith(" noenhanced")) << entry.path();
+      }
+    }
+    EXPECT_EQ(terminals, 2) << entry.path();
+  }
+  EXPECT_EQ(scripts, 14);
+  EXPECT_THAT(testing::Slurp(Out("hinfScaling.svg").string()), Not(HasSubstr("T_{0,N}")));
+}
+
+// No curve of a figure over a parameter runs along or past its frame: after each plot the
+// data's range (gnuplot's GPVAL_DATA_*) lies inside the axes' (GPVAL_*), at least 1% of the
+// span (of its logarithm on a log axis) from every edge.
+TEST_F(ReproduceTest, CurvesStayInsideTheirAxes) {
+  ASSERT_EQ(run_->exit_code, 0) << run_->err;
+  const fs::path copy = dir_->file("axes");
+  fs::copy(Out(""), copy, fs::copy_options::recursive);
+  for (const char* name : {"spreadMC", "sensToRho", "sensitivityToFric", "hinfScaling",
+                           "presetsHinf", "scaling", "relative_erros_comp"}) {
+    const std::string script = testing::Slurp((copy / (std::string(name) + ".gp")).string());
+    const fs::path probe = copy / (std::string(name) + ".probe.gp");
+    std::ofstream(probe) << script << "\nset print '" << name << ".range'\n"
+                         << "print GPVAL_X_MIN, GPVAL_DATA_X_MIN, GPVAL_DATA_X_MAX, GPVAL_X_MAX\n"
+                         << "print GPVAL_Y_MIN, GPVAL_DATA_Y_MIN, GPVAL_DATA_Y_MAX, GPVAL_Y_MAX\n";
+    ASSERT_EQ(std::system(fmt::format("cd '{}' && gnuplot '{}' 2>/dev/null", copy.string(),
+                                      probe.filename().string())
+                              .c_str()),
+              0)
+        << name;
+    std::istringstream range(testing::Slurp((copy / (std::string(name) + ".range")).string()));
+    for (const char axis : {'x', 'y'}) {
+      double lo = 0, data_lo = 0, data_hi = 0, hi = 0;
+      ASSERT_TRUE(range >> lo >> data_lo >> data_hi >> hi) << name << ' ' << axis;
+      const bool log = script.find(fmt::format("set logscale {}", axis)) != std::string::npos ||
+                       script.find("set logscale xy") != std::string::npos;
+      const auto at = [log](double v) { return log ? std::log10(v) : v; };
+      const double margin = 0.01 * (at(hi) - at(lo));
+      EXPECT_GT(at(data_lo) - at(lo), margin)
+          << name << ' ' << axis << ": " << lo << " " << data_lo;
+      EXPECT_GT(at(hi) - at(data_hi), margin)
+          << name << ' ' << axis << ": " << data_hi << " " << hi;
+    }
+  }
+}
+
 // The pass/fail marks follow from the computed values and tolerances (not constants).
 TEST_F(ReproduceTest, ReportMarksAreComputed) {
   ASSERT_EQ(run_->exit_code, 0) << run_->err;
