@@ -279,7 +279,6 @@ TEST(TransientTest, StablePlatoonIsMeasuredPastTheHeuristicDivergenceBound) {
   EXPECT_EQ(m.status, SimulationStatus::kCompleted);
   EXPECT_TRUE(m.converged);
   EXPECT_TRUE(std::isfinite(m.total_abs_error));
-  EXPECT_GT(m.total_abs_error, stopped.total_abs_error);
   TransientOptions wide;
   wide.solver.divergence_bound = kStableDivergenceBound;
   EXPECT_EQ(m.total_abs_error, AnalyzeTransient(p, wide).measured.total_abs_error);

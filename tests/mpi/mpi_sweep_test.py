@@ -17,9 +17,11 @@ import time
 # A small grid with completed and diverged points (friction below about 1 diverges).
 SMALL = ["--param", "friction", "--values", "0.4:2.8:4", "--param", "n", "--values", "10,20,30",
          "--metrics", "total_abs_error,half_period,stable,status"]
-# Long enough (a few seconds on one core) to be killed mid-way.
-LONG = ["--param", "friction", "--values", "0.2:3:12", "--param", "n", "--values",
-        "300,400,500", "--metrics", "total_abs_error,status"]
+# Long enough (a few seconds on one core) to be killed mid-way. Frictions from 1.2: below
+# about 1 these platoons are stable for their N with transients that grow toward the double
+# range (E = 8.7e134 at a = 0.71, N = 400), measured over minutes (analysis/transient.h).
+LONG = ["--param", "friction", "--values", "1.2:3:12", "--param", "n", "--values",
+        "400,600,800", "--metrics", "total_abs_error,status"]
 
 
 def env():
