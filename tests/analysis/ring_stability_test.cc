@@ -55,24 +55,27 @@ PlatoonParams Ring(std::int64_t n, int order, double rho_x, double rho_v) {
 
 TEST(RingStabilityTest, PerVehicleRingsCountTheDensePoles) {
   // Random rings, stable and unstable, both orders: the argument principle's count equals the
-  // dense count wherever the dense spectrum decides (at least 20 cases are compared).
+  // dense count wherever the dense spectrum decides. Rounds of draws go on (at most 8) until
+  // at least 16 cases are compared and 3 of them are unstable, whatever the seed offset.
   int compared = 0, unstable = 0;
   std::uint32_t seed = 1 + testing::SeedOffset();
-  for (const int order : {2, 3}) {
-    for (const std::int64_t n : {1, 2, 5, 12, 25}) {
-      for (const bool anywhere : {false, true}) {
-        PlatoonParams nominal = Ring(n, order, 0.5, 0.4);
-        if (order == 2) nominal.gx = 1.0, nominal.gv = 0.5;
-        const PlatoonParams p = Drawn(nominal, seed++, 0.4, anywhere);
-        const StabilityVerdict v = DecideRingStability(p);
-        EXPECT_EQ(v.method, StabilityBasis::kArgument);
-        const std::int64_t dense = testing::DenseRingUnstableCount(p);
-        if (dense < 0) continue;
-        ASSERT_TRUE(v.stable.has_value()) << v.reason;
-        EXPECT_EQ(v.unstable_poles, dense) << "order " << order << " N = " << n << " seed " << seed;
-        EXPECT_EQ(*v.stable, dense == 0);
-        ++compared;
-        unstable += dense > 0 ? 1 : 0;
+  for (int round = 0; round < 8 && (round == 0 || compared < 16 || unstable < 3); ++round) {
+    for (const int order : {2, 3}) {
+      for (const std::int64_t n : {1, 2, 5, 12, 25}) {
+        for (const bool anywhere : {false, true}) {
+          PlatoonParams nominal = Ring(n, order, 0.5, 0.4);
+          if (order == 2) nominal.gx = 1.0, nominal.gv = 0.5;
+          const PlatoonParams p = Drawn(nominal, seed++, 0.4, anywhere);
+          const StabilityVerdict v = DecideRingStability(p);
+          EXPECT_EQ(v.method, StabilityBasis::kArgument);
+          const std::int64_t dense = testing::DenseRingUnstableCount(p);
+          if (dense < 0) continue;
+          ASSERT_TRUE(v.stable.has_value()) << v.reason;
+          EXPECT_EQ(v.unstable_poles, dense) << "order " << order << " N = " << n << " seed " << seed;
+          EXPECT_EQ(*v.stable, dense == 0);
+          ++compared;
+          unstable += dense > 0 ? 1 : 0;
+        }
       }
     }
   }
