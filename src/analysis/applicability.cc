@@ -37,6 +37,11 @@ Applicability PaperMemberApplies(const PlatoonParams& p) {
   }
   if (p.headway != 0) return Applicability::No("headway", FormatNumber(p.headway), rule);
   if (p.feedforward) return Applicability::No("feedforward", "true", rule);
+  if (const PlatoonParams::DelayRef d = p.first_delay(); !d.field.empty()) {
+    return Applicability::No(std::string(d.field), FormatNumber(d.value),
+                             "the paper's analysis is for its member of the model family without "
+                             "delays");
+  }
   if (p.look_ahead != 1) return Applicability::No("look_ahead", std::to_string(p.look_ahead), rule);
   return Applicability::No("look_ahead_weights", FormatNumber(p.look_ahead_weights.at(0)), rule);
 }

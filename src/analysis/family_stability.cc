@@ -230,6 +230,10 @@ FamilyStability DenseFamilyStability(const PlatoonParams& params) {
 
 FamilyStability DecideFamilyStability(const PlatoonParams& params) {
   const FamilyModel model(params);
+  if (model.delayed()) {
+    return Undecided("the stability of a delayed platoon (a delay equation) is not decided here",
+                     0);
+  }
   const std::int64_t n = params.n;
   bool following = true;
   for (std::int64_t i = 1; i <= n && following; ++i) {

@@ -11,7 +11,8 @@ using Complex = std::complex<double>;
 
 FamilyTransfer::FamilyTransfer(const PlatoonParams& params) : model_(params) {
   model_.CacheRows();
-  pole_bound_ = BalancedNorm();
+  // A delay equation has infinitely many roots: no bound on all of them.
+  if (!model_.delayed()) pole_bound_ = BalancedNorm();
 }
 
 // ||D^-1 A D||_inf for the diagonal D of Osborne's balancing (as LAPACK's gebal, on the sparse
@@ -56,16 +57,40 @@ double FamilyTransfer::BalancedNorm() const {
   return *std::max_element(row.begin(), row.end());
 }
 
+namespace {
+
+// e^{-s tau} for the delays of one row, remembering the last: a row has at most two distinct
+// term delays (its own and the others', model/family.h), so O(1) exponentials a vehicle.
+struct DelayFactors {
+  Complex s;
+  double tau = 0.0;
+  Complex factor = 1.0;
+  Complex operator()(double t) {
+    if (t == 0.0) return 1.0;
+    if (t != tau) {
+      tau = t;
+      factor = std::exp(-s * t);
+    }
+    return factor;
+  }
+};
+
+}  // namespace
+
 template <class System>
 void FamilyTransfer::Assemble(Complex s, System& a) const {
   const std::int64_t n = model_.n();
+  const bool delayed = model_.delayed();
+  DelayFactors factors{s};
   for (std::int64_t i = 1; i <= n; ++i) {
     const FamilyRow& r = model_.rows()[static_cast<std::size_t>(i - 1)];
     const std::int64_t row = i - 1;
     a.at(row, row) += model_.Own(s, i);
     for (int t = 0; t < r.count; ++t) {
       const StencilTerm& k = r.terms[static_cast<std::size_t>(t)];
-      const Complex c = k.z + s * (k.v + s * k.a);
+      Complex c = k.z + s * (k.v + s * k.a);
+      // Delay-free rows are left as they were, bitwise.
+      if (delayed) c *= factors(FamilyModel::LaplaceTermDelay(r, i, k));
       if (k.j == 0) {
         a.rhs(row) += c;  // Z_0 = 1
       } else {
@@ -73,10 +98,13 @@ void FamilyTransfer::Assemble(Complex s, System& a) const {
       }
     }
     if (model_.feedforward()) {
+      const double previous = i == 1 ? 0.0 : model_.rows()[static_cast<std::size_t>(i - 2)].actuation;
+      const Complex late =
+          delayed ? factors(FamilyModel::LaplaceFeedDelay(r, previous)) : Complex(1.0);
       if (i == 1) {
-        a.rhs(row) += model_.Feed(s, 0);
+        a.rhs(row) += late * model_.Feed(s, 0);
       } else {
-        a.at(row, row - 1) -= model_.Feed(s, i - 1);
+        a.at(row, row - 1) -= late * model_.Feed(s, i - 1);
       }
     }
   }

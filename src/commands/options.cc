@@ -33,6 +33,12 @@ void RequirePaperMember(const PlatoonParams& params, std::string_view command) {
   }
   if (params.headway != 0) ThrowInvalid("headway", params.headway, rule);
   if (params.feedforward) ThrowInvalid("feedforward", "true", rule);
+  if (const PlatoonParams::DelayRef d = params.first_delay(); !d.field.empty()) {
+    ThrowInvalid(d.field, d.value,
+                 fmt::format("`platoon {}` covers the paper's member of the model family, without "
+                             "delays",
+                             command));
+  }
   if (params.look_ahead != 1) ThrowInvalid("look_ahead", fmt::format("{}", params.look_ahead), rule);
   ThrowInvalid("look_ahead_weights", fmt::format("{}", fmt::join(params.look_ahead_weights, ",")),
                rule);

@@ -3,6 +3,8 @@
 #include <string>
 #include <utility>
 
+#include "platoon/model/vehicle_params.h"
+
 namespace platoon {
 
 nlohmann::json ToJson(const PlatoonParams& p) {
@@ -22,17 +24,17 @@ nlohmann::json ToJson(const PlatoonParams& p) {
     j["look_ahead"] = p.look_ahead;
     if (!p.look_ahead_weights.empty()) j["look_ahead_weights"] = p.look_ahead_weights;
     j["feedforward"] = p.feedforward;
+    if (p.delayed()) {
+      j["sensing_delay"] = p.sensing_delay;
+      j["comm_delay"] = p.comm_delay;
+      j["actuation_delay"] = p.actuation_delay;
+    }
   }
   if (!p.per_vehicle.empty()) {
     nlohmann::json arrays = nlohmann::json::object();
-    const VehicleArrays& a = p.per_vehicle;
-    for (const auto& [name, values] : {std::pair{"friction", &a.friction},
-                                       {"gx", &a.gx},
-                                       {"gv", &a.gv},
-                                       {"rho_x", &a.rho_x},
-                                       {"rho_v", &a.rho_v},
-                                       {"tau", &a.tau}}) {
-      if (!values->empty()) arrays[name] = *values;
+    for (VehicleParam q : kVehicleParams) {
+      const std::vector<double>& values = ArrayOf(p.per_vehicle, q);
+      if (!values.empty()) arrays[std::string(VehicleParamName(q))] = values;
     }
     j["per_vehicle"] = arrays;
   }

@@ -80,7 +80,7 @@ void LoadVehicleArrays(SimulationSpec& spec, const toml::table& table, const std
     if (!FindVehicleParam(NormalizeKey(key.str()), p)) {
       throw std::invalid_argument(
           fmt::format("scenario file \"{}\": unknown key \"vehicles.{}\": the [vehicles] table "
-                      "takes friction, gx, gv, rho_x, rho_v, tau",
+                      "takes friction, gx, gv, rho_x, rho_v, tau, sensing_delay, comm_delay, actuation_delay",
                       path, key.str()));
     }
     const std::string field = fmt::format("vehicles.{}", VehicleParamName(p));

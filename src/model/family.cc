@@ -32,6 +32,7 @@ FamilyModel::FamilyModel(const PlatoonParams& params) : params_(params) {
   if (params_.topology != Topology::kPath) {
     ThrowInvalid("topology", "\"circular\"", "the model family is defined on the path");
   }
+  delayed_ = params_.delayed();
 }
 
 FamilyRow FamilyModel::Row(std::int64_t i) const {
@@ -42,6 +43,9 @@ FamilyRow FamilyModel::Row(std::int64_t i) const {
   const GapWeights w = StencilRow(params_.n, i, v.rho_v, params_.look_ahead,
                                   params_.look_ahead_weights, params_.leader_coupling);
   FamilyRow r;
+  r.sensing = v.sensing_delay;
+  r.comm = v.comm_delay;
+  r.actuation = v.actuation_delay;
   if (params_.order == 3) {
     if (params_.plant == Plant::kLag) {
       r.p = r.q = 1.0 / v.tau;
@@ -75,6 +79,11 @@ void FamilyModel::CacheRows() {
 }
 
 void FamilyModel::Evaluate(const double* y, double* dydt, const Leader& leader) const {
+  if (delayed_) {
+    ThrowInvalid("delays", params_.max_delay(),
+                 "the right-hand side at one instant holds no delay: a delayed platoon needs its "
+                 "history (a delay equation)");
+  }
   const std::int64_t n = params_.n;
   const std::int64_t m = n + 1;
   const int order = params_.order;

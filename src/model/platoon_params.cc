@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "platoon/common/validation.h"
@@ -30,7 +31,40 @@ Plant ParsePlant(std::string_view field, std::string_view text) {
 bool PlatoonParams::paper_member() const {
   const bool unit_weight =
       look_ahead_weights.empty() || (look_ahead_weights.size() == 1 && look_ahead_weights[0] == 1);
-  return plant == Plant::kPaper && headway == 0 && look_ahead == 1 && unit_weight && !feedforward;
+  return plant == Plant::kPaper && headway == 0 && look_ahead == 1 && unit_weight && !feedforward &&
+         !delayed();
+}
+
+bool PlatoonParams::delayed() const { return max_delay() > 0; }
+
+PlatoonParams::DelayRef PlatoonParams::first_delay() const {
+  const struct {
+    std::string_view field;
+    double scalar;
+    const std::vector<double>& values;
+  } kinds[] = {{"sensing_delay", sensing_delay, per_vehicle.sensing_delay},
+               {"comm_delay", comm_delay, per_vehicle.comm_delay},
+               {"actuation_delay", actuation_delay, per_vehicle.actuation_delay}};
+  for (const auto& k : kinds) {
+    double m = k.scalar;
+    for (double v : k.values) m = std::max(m, v);
+    if (m > 0) return {k.field, m};
+  }
+  return {};
+}
+
+double PlatoonParams::max_delay() const {
+  double m = 0.0;
+  for (const double* d : {&sensing_delay, &comm_delay, &actuation_delay}) {
+    if (*d > m) m = *d;  // NaN stays out: Validate names it
+  }
+  for (const std::vector<double>* a :
+       {&per_vehicle.sensing_delay, &per_vehicle.comm_delay, &per_vehicle.actuation_delay}) {
+    for (double d : *a) {
+      if (d > m) m = d;
+    }
+  }
+  return m;
 }
 
 void PlatoonParams::Validate() const {
@@ -75,6 +109,9 @@ void PlatoonParams::Validate() const {
   check("rho_x", per_vehicle.rho_x, 0.0, 1.0);
   check("rho_v", per_vehicle.rho_v, 0.0, 1.0);
   check("tau", per_vehicle.tau, 1.0, 0.0);
+  check("sensing_delay", per_vehicle.sensing_delay, 0.0, kMaxDelay);
+  check("comm_delay", per_vehicle.comm_delay, 0.0, kMaxDelay);
+  check("actuation_delay", per_vehicle.actuation_delay, 0.0, kMaxDelay);
   for (std::size_t k = 0; k < per_vehicle.tau.size(); ++k) {
     RequirePositive(fmt::format("tau[vehicle {}]", k + 1), per_vehicle.tau[k]);
   }
@@ -83,6 +120,7 @@ void PlatoonParams::Validate() const {
 // The combinations the family defines (model/family.h); any other is refused with the reason.
 void PlatoonParams::ValidateFamily() const {
   RequirePositive("tau", tau);
+  ValidateDelays();
   RequireFinite("headway", headway);
   if (headway < 0) ThrowInvalid("headway", headway, "must be >= 0");
   if (look_ahead < 1 || look_ahead > 3) {
@@ -123,13 +161,57 @@ void PlatoonParams::ValidateFamily() const {
   }
 }
 
+// The delays of model/platoon_params.h, where the family's text defines them.
+void PlatoonParams::ValidateDelays() const {
+  const auto any = [](double scalar, const std::vector<double>& values) {
+    if (scalar != 0) return true;
+    for (double v : values) {
+      if (v != 0) return true;
+    }
+    return false;
+  };
+  const std::string rule = fmt::format("must be in [0, {}] s", kMaxDelay);
+  for (const auto& [name, value] : {std::pair{"sensing_delay", sensing_delay},
+                                    {"comm_delay", comm_delay},
+                                    {"actuation_delay", actuation_delay}}) {
+    if (!(value >= 0 && value <= kMaxDelay)) ThrowInvalid(name, value, rule);
+  }
+  const struct {
+    const char* name;
+    double scalar;
+    const std::vector<double>& values;
+  } kinds[] = {{"sensing_delay", sensing_delay, per_vehicle.sensing_delay},
+               {"comm_delay", comm_delay, per_vehicle.comm_delay},
+               {"actuation_delay", actuation_delay, per_vehicle.actuation_delay}};
+  for (const auto& k : kinds) {
+    if (!any(k.scalar, k.values)) continue;
+    const double shown = k.scalar != 0 ? k.scalar : max_delay();
+    if (topology == Topology::kCircular) {
+      ThrowInvalid(k.name, shown,
+                   "delays are defined on the model family's path (the ring takes the paper's "
+                   "undelayed member only)");
+    }
+  }
+  if (any(comm_delay, per_vehicle.comm_delay) && !feedforward) {
+    ThrowInvalid("comm_delay", comm_delay != 0 ? comm_delay : max_delay(),
+                 "delays the feedforward signal F_{i-1}: needs feedforward = true");
+  }
+  if (any(actuation_delay, per_vehicle.actuation_delay) && order == 2) {
+    ThrowInvalid("actuation_delay", actuation_delay != 0 ? actuation_delay : max_delay(),
+                 "is defined for the order-3 plants (c' = U(t - phi), tau al' = -al + U(t - phi)), "
+                 "not for order 2");
+  }
+}
+
 VehicleParams PlatoonParams::Vehicle(std::int64_t i) const {
   const auto pick = [i](const std::vector<double>& values, double scalar) {
     return i >= 1 && !values.empty() ? values[static_cast<std::size_t>(i - 1)] : scalar;
   };
   return {pick(per_vehicle.friction, friction), pick(per_vehicle.gx, gx),
           pick(per_vehicle.gv, gv),       pick(per_vehicle.rho_x, rho_x),
-          pick(per_vehicle.rho_v, rho_v), pick(per_vehicle.tau, tau)};
+          pick(per_vehicle.rho_v, rho_v), pick(per_vehicle.tau, tau),
+          pick(per_vehicle.sensing_delay, sensing_delay), pick(per_vehicle.comm_delay, comm_delay),
+          pick(per_vehicle.actuation_delay, actuation_delay)};
 }
 
 bool PlatoonParams::identical() const {
@@ -141,7 +223,9 @@ bool PlatoonParams::identical() const {
   };
   return same(per_vehicle.friction, friction) && same(per_vehicle.gx, gx) &&
          same(per_vehicle.gv, gv) && same(per_vehicle.rho_x, rho_x) &&
-         same(per_vehicle.rho_v, rho_v) && same(per_vehicle.tau, tau);
+         same(per_vehicle.rho_v, rho_v) && same(per_vehicle.tau, tau) &&
+         same(per_vehicle.sensing_delay, sensing_delay) && same(per_vehicle.comm_delay, comm_delay) &&
+         same(per_vehicle.actuation_delay, actuation_delay);
 }
 
 }  // namespace platoon

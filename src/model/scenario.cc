@@ -35,7 +35,7 @@ void Scenario::Validate(const PlatoonParams& params) const {
   if (!disturbances.empty() && !params.paper_member()) {
     ThrowInvalid("disturbance", fmt::format("\"{}\"", disturbances.front().Text()),
                  "is defined for the paper's member of the model family only (plant paper, "
-                 "headway 0, look-ahead 1, no feedforward)");
+                 "headway 0, look-ahead 1, no feedforward, no delay)");
   }
   for (const Disturbance& d : disturbances) d.Validate(params);
   switch (kind) {

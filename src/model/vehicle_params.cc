@@ -35,6 +35,12 @@ std::vector<std::string> Cells(std::string_view line) {
 
 bool IsRho(VehicleParam p) { return p == VehicleParam::kRhoX || p == VehicleParam::kRhoV; }
 
+std::string ParamList() {
+  std::vector<std::string_view> names;
+  for (VehicleParam p : kVehicleParams) names.push_back(VehicleParamName(p));
+  return fmt::format("{}", fmt::join(names, ", "));
+}
+
 }  // namespace
 
 std::string_view VehicleParamName(VehicleParam p) {
@@ -51,6 +57,12 @@ std::string_view VehicleParamName(VehicleParam p) {
       return "rho_v";
     case VehicleParam::kTau:
       return "tau";
+    case VehicleParam::kSensingDelay:
+      return "sensing_delay";
+    case VehicleParam::kCommDelay:
+      return "comm_delay";
+    case VehicleParam::kActuationDelay:
+      return "actuation_delay";
   }
   return "friction";
 }
@@ -79,6 +91,12 @@ std::vector<double>& ArrayOf(VehicleArrays& a, VehicleParam p) {
       return a.rho_v;
     case VehicleParam::kTau:
       return a.tau;
+    case VehicleParam::kSensingDelay:
+      return a.sensing_delay;
+    case VehicleParam::kCommDelay:
+      return a.comm_delay;
+    case VehicleParam::kActuationDelay:
+      return a.actuation_delay;
   }
   return a.friction;
 }
@@ -101,6 +119,12 @@ double& ScalarOf(PlatoonParams& params, VehicleParam p) {
       return params.rho_v;
     case VehicleParam::kTau:
       return params.tau;
+    case VehicleParam::kSensingDelay:
+      return params.sensing_delay;
+    case VehicleParam::kCommDelay:
+      return params.comm_delay;
+    case VehicleParam::kActuationDelay:
+      return params.actuation_delay;
   }
   return params.friction;
 }
@@ -145,14 +169,13 @@ VehicleTable ParseVehicleTable(std::string source, std::string_view text) {
       header = true;
       if (cells[0] != "vehicle") {
         ThrowInvalid(where(number, "1"), quoted(cells[0]),
-                     "the header must start with \"vehicle\", then any of friction, gx, gv, "
-                     "rho_x, rho_v");
+                     "the header must start with \"vehicle\", then any of " + ParamList());
       }
       for (std::size_t c = 1; c < cells.size(); ++c) {
         VehicleParam p{};
         if (!FindVehicleParam(cells[c], p)) {
           ThrowInvalid(where(number, fmt::format("{}", c + 1)), quoted(cells[c]),
-                       "unknown column: must be one of friction, gx, gv, rho_x, rho_v");
+                       "unknown column: must be one of " + ParamList());
         }
         if (std::find(table.columns.begin(), table.columns.end(), p) != table.columns.end()) {
           ThrowInvalid(where(number, fmt::format("{}", c + 1)), quoted(cells[c]),
@@ -162,7 +185,7 @@ VehicleTable ParseVehicleTable(std::string source, std::string_view text) {
       }
       if (table.columns.empty()) {
         ThrowInvalid(where(number), quoted(Trim(line)),
-                     "the header must name at least one of friction, gx, gv, rho_x, rho_v");
+                     "the header must name at least one of " + ParamList());
       }
       cells_per_row = cells.size();
       continue;

@@ -160,6 +160,11 @@ void AddSetVehicle(VehicleTable& table, const std::string& item) {
       bad(fmt::format("{} must be in [0, 1]", VehicleParamName(p)));
     }
     if (p == VehicleParam::kTau && !(value > 0.0)) bad("tau must be > 0");
+    if ((p == VehicleParam::kSensingDelay || p == VehicleParam::kCommDelay ||
+         p == VehicleParam::kActuationDelay) &&
+        !(value >= 0.0 && value <= PlatoonParams::kMaxDelay)) {
+      bad(fmt::format("{} must be in [0, {}] s", VehicleParamName(p), PlatoonParams::kMaxDelay));
+    }
     const auto column = std::find(table.columns.begin(), table.columns.end(), p);
     std::size_t c = static_cast<std::size_t>(column - table.columns.begin());
     if (column == table.columns.end()) {
@@ -335,7 +340,8 @@ const std::vector<Field>& Fields() {
         &PlatoonParams::rho_v, &VehicleArrays::rho_v));
     f.push_back({{"vehicle_params", G::kModel,
                   "CSV of per-vehicle values: header vehicle, then any of friction,gx,gv,rho_x,"
-                  "rho_v; one row per listed follower 1..N; others take the options above"},
+                  "rho_v,tau,sensing_delay,comm_delay,actuation_delay; one row per listed "
+                  "follower 1..N; others take the options above"},
                  [](SimulationSpec& s, std::string_view text) {
                    // ReadVehicleTable (io/vehicle_table_file.h) from its parts below io: the
                    // file's plain read (common) and the CSV parse (model).
@@ -351,7 +357,8 @@ const std::vector<Field>& Fields() {
                  [](const SimulationSpec& s) { return s.variation.table.source; }});
     f.push_back({{"set_vehicle", G::kModel,
                   "per-vehicle values of one follower, I:name=value[,name=value...] with name "
-                  "one of friction, gx, gv, rho_x, rho_v, tau (e.g. 3:gx=8,tau=0.2); repeat the "
+                  "one of friction, gx, gv, rho_x, rho_v, tau, sensing_delay, comm_delay, actuation_delay "
+                  "(e.g. 3:gx=8,tau=0.2); repeat the "
                   "option (or separate with ';') for several; laid over --vehicle-params, later "
                   "items win; the spread is drawn around the result",
                   true},
@@ -406,6 +413,22 @@ const std::vector<Field>& Fields() {
     f.push_back(VehicleField(
         "tau", "actuator time constant tau [s] of the lag plant, > 0; a comma list: one value per "
         "follower 1..N", &PlatoonParams::tau, &VehicleArrays::tau));
+    f.push_back(VehicleField(
+        "sensing_delay",
+        "sensing delay theta_s [s] in [0, 1e4]: follower i takes every other vehicle's (and the "
+        "leader's) quantities at t - theta_s, its own at t; a comma list: one value per "
+        "follower 1..N",
+        &PlatoonParams::sensing_delay, &VehicleArrays::sensing_delay));
+    f.push_back(VehicleField(
+        "comm_delay",
+        "communication delay theta_c [s] in [0, 1e4] of the feedforward signal, h U_i' = -U_i + "
+        "fb_i + F_{i-1}(t - theta_c) (feedforward only); a comma list: one value per follower",
+        &PlatoonParams::comm_delay, &VehicleArrays::comm_delay));
+    f.push_back(VehicleField(
+        "actuation_delay",
+        "actuation delay phi [s] in [0, 1e4]: the plant receives U_i(t - phi) (order 3); a comma "
+        "list: one value per follower",
+        &PlatoonParams::actuation_delay, &VehicleArrays::actuation_delay));
     f.push_back(RealField(
         "headway", G::kModel,
         "time headway h [s] >= 0: desired gap d + h v_i (constant time-headway spacing)",

@@ -107,7 +107,7 @@ TEST(CouplingTest, EqualArraysReproduceScalarsBitwise) {
       for (double& x : out) x = v;
       return out;
     };
-    arrays.per_vehicle = {fill(1.7), fill(5.3), fill(8.9), fill(0.45), fill(0.38), {}};
+    arrays.per_vehicle = {fill(1.7), fill(5.3), fill(8.9), fill(0.45), fill(0.38), {}, {}, {}, {}};
     ASSERT_FALSE(Coupling(arrays).uniform());
     Scenario s;
     const PlatoonRhs a(scalar, s), b(arrays, s);

@@ -8,6 +8,8 @@
 // internal states (z' = v, v' = a, a' = -p a + q U[, h U' = -U + fb + F]) multiplies the
 // characteristic polynomial by positive constants only, so det P(s) = c det(sI - A), c > 0,
 // degree blocks x N: the argument principle of family_stability.h counts its zeros.
+// With delays (model/family.h) the rows carry the factors e^{-s tau}: T_i stays exact at every s,
+// and det P(s) is the entire function whose zeros are the delay equation's characteristic roots.
 
 #include <complex>
 #include <cstdint>
@@ -35,7 +37,8 @@ class FamilyTransfer {
   // The degree of det P: blocks x N.
   std::int64_t degree() const { return model_.blocks() * model_.n(); }
   // R = ||D^-1 A D||_inf of the followers' system matrix (model/system_matrix.h) balanced by a
-  // diagonal D (Osborne's iteration), which bounds the modulus of every pole.
+  // diagonal D (Osborne's iteration), which bounds the modulus of every pole. 0 for a delayed
+  // member (model/family.h), whose characteristic function has infinitely many zeros.
   double PoleBound() const { return pole_bound_; }
   const FamilyModel& model() const { return model_; }
 

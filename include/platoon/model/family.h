@@ -20,11 +20,21 @@
 // (p, q) = (a_i, 1) or (1/tau_i, 1/tau_i). Without feedforward U_i = fb_i; with Ploeg's
 // feedforward U_i is a state, h U_i' = -U_i + fb_i + F_{i-1}, F_j = U_j (j >= 1), F_0 the
 // leader's acceleration. With h = 0, r = 1 and the paper plant this is eq. overallSystemPath.
+//
+// Delays (model/platoon_params.h): with vehicle i's sensing delay theta_s, communication delay
+// theta_c and actuation delay phi, fb_i(t) takes every other vehicle's (and the leader's) term
+// at t - theta_s and its own at t; the feedforward row reads F_{i-1}(t - theta_c), and the plant
+// U_i(t - phi). Without feedforward U_i = fb_i, so fb_i's terms enter z_i''' at t - phi
+// [- theta_s]. In the Laplace form (Own, Feed) row i is then, multiplied through by e^{-s phi_i},
+//   D_i Z_i - sum_terms e^{-s (phi_i + [j != i] theta_s_i)} (z + s v + s^2 a) Z_j
+//           - [ff] e^{-s (theta_c_i + phi_i - phi_{i-1})} E_{i-1} Z_{i-1} = 0   (phi_0 = 0),
+// an entire function of s with the zeros of the delay equation's characteristic function.
 
 #include <array>
 #include <cstdint>
 #include <vector>
 
+#include "platoon/common/validation.h"
 #include "platoon/model/platoon_params.h"
 
 namespace platoon {
@@ -62,6 +72,8 @@ struct FamilyRow {
   // W), which comes from the scenario. At most 3 predecessors, self, follower and leader.
   std::array<StencilTerm, 6> terms{};
   int count = 0;
+  // Vehicle i's delays [s] (model/platoon_params.h).
+  double sensing = 0.0, comm = 0.0, actuation = 0.0;
 };
 
 class FamilyModel {
@@ -75,6 +87,7 @@ class FamilyModel {
   int blocks() const { return params_.blocks(); }
   bool feedforward() const { return params_.feedforward; }
   double headway() const { return params_.headway; }
+  bool delayed() const { return delayed_; }
 
   // Row i in 1..N, formed from vehicle i's parameters (O(r)).
   FamilyRow Row(std::int64_t i) const;
@@ -96,8 +109,30 @@ class FamilyModel {
   // The follower block as a linear system x' = A x + Bz z_0 + Bv z_0' + Ba z_0'', with x the
   // followers' states (block b, vehicle i at index b N + i - 1): visit(row, col, value) for
   // every entry of A, input(row, which, value) (which 0, 1, 2: z_0, z_0', z_0'') for the inputs.
+  // Delay-free members only (std::invalid_argument naming the delay otherwise).
   template <class Entry, class Input>
   void VisitLinear(Entry&& entry, Input&& input) const;
+  // The same system as a linear delay equation
+  //   x'(t) = sum_k A_k x(t - tau_k) + sum_k B_k (z_0, z_0', z_0'')(t - tau_k):
+  // entry(row, col, value, tau) for every entry of every A_k, input(row, which, value, tau).
+  // Several entries may share (row, col) with different tau. Delay 0 is A_0.
+  template <class Entry, class Input>
+  void VisitDelayed(Entry&& entry, Input&& input) const;
+
+  // The delay at which fb_i's term `t` enters the row that receives fb_i (time domain):
+  // [j != i] theta_s_i, plus phi_i without feedforward (U_i = fb_i reaches the plant late).
+  double TermDelay(const FamilyRow& row, std::int64_t i, const StencilTerm& t) const {
+    return (t.j != i ? row.sensing : 0.0) + (params_.feedforward ? 0.0 : row.actuation);
+  }
+  // The same term's delay in the Laplace form of row i (see the top): phi_i + [j != i] theta_s_i.
+  static double LaplaceTermDelay(const FamilyRow& row, std::int64_t i, const StencilTerm& t) {
+    return row.actuation + (t.j != i ? row.sensing : 0.0);
+  }
+  // The feedforward term's delay in row i's Laplace form: theta_c_i + phi_i - phi_{i-1}, with
+  // `previous_actuation` = phi_{i-1} (0 for the leader, i = 1).
+  static double LaplaceFeedDelay(const FamilyRow& row, double previous_actuation) {
+    return row.comm + row.actuation - previous_actuation;
+  }
 
   // The Laplace form of row i: with leader position Z_0(s) as the input,
   //   D_i(s) Z_i - sum_terms (z + s v + s^2 a) Z_j - [ff] E_{i-1}(s) Z_{i-1} = 0,
@@ -111,6 +146,7 @@ class FamilyModel {
 
  private:
   PlatoonParams params_;
+  bool delayed_ = false;
   std::vector<FamilyRow> rows_;  // CacheRows(): row i at i - 1
 };
 
@@ -132,38 +168,50 @@ T FamilyModel::Feed(T s, std::int64_t j) const {
 
 template <class Entry, class Input>
 void FamilyModel::VisitLinear(Entry&& entry, Input&& input) const {
+  if (delayed_) {
+    ThrowInvalid("delays", params_.max_delay(),
+                 "the delay-free system x' = A x holds no delay: the delayed platoon is a delay "
+                 "equation (FamilyModel::VisitDelayed)");
+  }
+  VisitDelayed([&](std::int64_t r, std::int64_t c, double v, double) { entry(r, c, v); },
+               [&](std::int64_t r, int which, double v, double) { input(r, which, v); });
+}
+
+template <class Entry, class Input>
+void FamilyModel::VisitDelayed(Entry&& entry, Input&& input) const {
   const std::int64_t n = params_.n;
   const int order = params_.order;
   const auto at = [n](int block, std::int64_t i) { return block * n + i - 1; };
   for (std::int64_t i = 1; i <= n; ++i) {
-    for (int b = 0; b + 1 < order; ++b) entry(at(b, i), at(b + 1, i), 1.0);
+    for (int b = 0; b + 1 < order; ++b) entry(at(b, i), at(b + 1, i), 1.0, 0.0);
     const FamilyRow r = Row(i);
     const int top = order - 1;  // the block that receives U: z'' (order 2) or z''' (order 3)
     // U_i's coefficient in the top row, and where fb_i enters.
     const double q = order == 3 ? r.q : 1.0;
-    if (order == 3) entry(at(2, i), at(2, i), -r.p);
+    if (order == 3) entry(at(2, i), at(2, i), -r.p, 0.0);
     // fb_i enters z''' (or z'') directly, or the feedforward state's row U' = (-U + fb + F) / h.
     const bool ff = params_.feedforward;
     const std::int64_t fb_row = ff ? at(3, i) : at(top, i);
     const double fb_scale = ff ? 1.0 / params_.headway : q;
     if (ff) {
-      entry(at(top, i), at(3, i), q);
-      entry(at(3, i), at(3, i), -1.0 / params_.headway);
+      entry(at(top, i), at(3, i), q, r.actuation);
+      entry(at(3, i), at(3, i), -1.0 / params_.headway, 0.0);
       if (i >= 2) {
-        entry(at(3, i), at(3, i - 1), 1.0 / params_.headway);
+        entry(at(3, i), at(3, i - 1), 1.0 / params_.headway, r.comm);
       } else {
-        input(at(3, i), 2, 1.0 / params_.headway);
+        input(at(3, i), 2, 1.0 / params_.headway, r.comm);
       }
     }
     for (int t = 0; t < r.count; ++t) {
       const StencilTerm& term = r.terms[static_cast<std::size_t>(t)];
       const double c[3] = {term.z, term.v, term.a};
+      const double delay = TermDelay(r, i, term);
       for (int b = 0; b < order; ++b) {
         if (c[b] == 0.0) continue;
         if (term.j == 0) {
-          input(fb_row, b, fb_scale * c[b]);
+          input(fb_row, b, fb_scale * c[b], delay);
         } else {
-          entry(fb_row, at(b, term.j), fb_scale * c[b]);
+          entry(fb_row, at(b, term.j), fb_scale * c[b], delay);
         }
       }
     }

@@ -39,15 +39,17 @@ Topology ParseTopology(std::string_view field, std::string_view text);
 // On the ring, vehicle 0 is a member too and takes the scalars.
 struct VehicleArrays {
   std::vector<double> friction, gx, gv, rho_x, rho_v, tau;
+  std::vector<double> sensing_delay, comm_delay, actuation_delay;  // [s], PlatoonParams
   bool empty() const {
     return friction.empty() && gx.empty() && gv.empty() && rho_x.empty() && rho_v.empty() &&
-           tau.empty();
+           tau.empty() && sensing_delay.empty() && comm_delay.empty() && actuation_delay.empty();
   }
 };
 
 // The parameters of one vehicle.
 struct VehicleParams {
   double friction = 0.0, gx = 0.0, gv = 0.0, rho_x = 0.0, rho_v = 0.0, tau = 0.0;
+  double sensing_delay = 0.0, comm_delay = 0.0, actuation_delay = 0.0;
 };
 
 // Defaults are the paper's optimized platoon (Section 8): N = 250, a = 2, gx = 6.2, gv = 10,
@@ -84,10 +86,25 @@ struct PlatoonParams {
   // and h > 0.
   bool feedforward = false;
 
+  // Delays [s], each >= 0 (scalars, or per follower through per_vehicle), added to the family's
+  // equations (model/family.h):
+  //   sensing theta_s: every quantity of another vehicle (and of the leader) that follower i
+  //     uses is taken at t - theta_s; its own states are not delayed;
+  //   communication theta_c: the feedforward signal arrives late, h U_i' = -U_i + fb_i +
+  //     F_{i-1}(t - theta_c) (feedforward only);
+  //   actuation phi: the plant receives U_i(t - phi): c_i' = U_i(t - phi) (paper) or
+  //     tau_i al_i' = -al_i + U_i(t - phi) (lag); not defined for order 2.
+  // Before t = 0 the platoon is in the scenario's initial equilibrium.
+  double sensing_delay = 0.0;
+  double comm_delay = 0.0;
+  double actuation_delay = 0.0;
+  static constexpr double kMaxDelay = 1e4;  // [s]
+
   // Throws std::invalid_argument "<field> = <value> is invalid: <rule>" on the first bad field,
   // and names n when kStateVectors copies of the state would not fit in physical memory.
   void Validate() const;
   void ValidateFamily() const;
+  void ValidateDelays() const;
   static constexpr int kStateVectors = 32;
 
   std::int64_t vehicles() const { return n + 1; }
@@ -97,8 +114,20 @@ struct PlatoonParams {
   // analyses of the paper, which assume identical vehicles, apply.
   bool identical() const;
   // The paper's member of the family: plant paper, headway 0, look-ahead 1 with weight 1, no
-  // feedforward. The paper's theorem, predictions and the rational method apply to it alone.
+  // feedforward, no delay. The paper's theorem, predictions and the rational method apply to it
+  // alone.
   bool paper_member() const;
+  // True when any delay (scalar or per-vehicle) is > 0.
+  bool delayed() const;
+  // The largest delay of any kind and vehicle [s] (0 without delays).
+  double max_delay() const;
+  // The first kind that is delayed ("sensing_delay", "comm_delay", "actuation_delay") and its
+  // largest value, for messages; field empty when not delayed().
+  struct DelayRef {
+    std::string_view field;
+    double value = 0.0;
+  };
+  DelayRef first_delay() const;
   // States per vehicle, each a block of N+1 in the state vector: z, z'[, z''] (the order) and,
   // with feedforward, U.
   int blocks() const { return order + (feedforward ? 1 : 0); }

@@ -49,11 +49,24 @@ inline double UnitInterval(std::uint64_t bits) {
 // The per-vehicle parameters, in the fixed order of the spread streams and of the CSV columns.
 // tau (the lag plant's time constant, model/family.h) came last, so the streams of the first
 // five are those they always were.
-enum class VehicleParam { kFriction, kGx, kGv, kRhoX, kRhoV, kTau };
-inline constexpr std::array<VehicleParam, 6> kVehicleParams = {
-    VehicleParam::kFriction, VehicleParam::kGx,  VehicleParam::kGv,
-    VehicleParam::kRhoX,     VehicleParam::kRhoV, VehicleParam::kTau};
-// "friction", "gx", "gv", "rho_x", "rho_v", "tau"
+// The delays (PlatoonParams::sensing_delay, ...) came after tau, likewise.
+enum class VehicleParam {
+  kFriction,
+  kGx,
+  kGv,
+  kRhoX,
+  kRhoV,
+  kTau,
+  kSensingDelay,
+  kCommDelay,
+  kActuationDelay
+};
+inline constexpr std::array<VehicleParam, 9> kVehicleParams = {
+    VehicleParam::kFriction,     VehicleParam::kGx,        VehicleParam::kGv,
+    VehicleParam::kRhoX,         VehicleParam::kRhoV,      VehicleParam::kTau,
+    VehicleParam::kSensingDelay, VehicleParam::kCommDelay, VehicleParam::kActuationDelay};
+// "friction", "gx", "gv", "rho_x", "rho_v", "tau", "sensing_delay", "comm_delay",
+// "actuation_delay"
 std::string_view VehicleParamName(VehicleParam p);
 // The parameter called `name`, or false.
 bool FindVehicleParam(std::string_view name, VehicleParam& p);
@@ -64,7 +77,7 @@ double ScalarOf(const PlatoonParams& params, VehicleParam p);
 
 // The relative half-widths s_p of the uniform spread, each in [0, 1); 0: not drawn.
 struct VehicleSpread {
-  std::array<double, 6> s = {0, 0, 0, 0, 0, 0};  // by VehicleParam
+  std::array<double, kVehicleParams.size()> s{};  // by VehicleParam
 
   double& operator[](VehicleParam p) { return s[static_cast<std::size_t>(p)]; }
   double operator[](VehicleParam p) const { return s[static_cast<std::size_t>(p)]; }
