@@ -123,6 +123,30 @@ void PrintFamily(const commands::FrequencyRequest& request, const commands::Freq
   if (!request.plot.empty()) std::cout << "wrote " << request.plot << '\n';
 }
 
+// --min-headway (analysis/minimum_headway.h).
+void PrintMinimumHeadway(const commands::FrequencyRun& run) {
+  const MinimumHeadway& m = *run.headway;
+  std::cout << fmt::format("minimum string-stable headway, N = {} (the model family's analysis)\n",
+                           run.params.n);
+  if (!m.min_headway) {
+    std::cout << "min headway: none: " << m.reason << '\n';
+  } else if (!m.attained) {
+    std::cout << fmt::format("min headway: 0 s (infimum): {}\n", m.reason);
+  } else {
+    std::cout << fmt::format("min headway: {} s (not string stable at {} s; relative tolerance {})\n",
+                             FormatNumber(*m.min_headway), FormatNumber(m.lower),
+                             FormatNumber(m.rtol));
+    if (m.at_minimum && m.at_minimum->string_stable) {
+      const FamilyFrequency& f = *m.at_minimum;
+      std::cout << fmt::format("at it: sup |Gamma_i| = {} at vehicle {}, omega = {} rad/s\n",
+                               FormatNumber(f.worst.value), f.worst.vehicle,
+                               FormatNumber(f.worst.frequency));
+    }
+  }
+  std::cout << fmt::format("headway cap {} s; {} frequency analyses\n", FormatNumber(m.cap),
+                           m.analyses);
+}
+
 int RunFrequency(const FrequencyArgs& args) {
   commands::FrequencyRequest request;
   args.options.Apply(request);
@@ -135,6 +159,8 @@ int RunFrequency(const FrequencyArgs& args) {
   }
   if (args.json) {
     std::cout << commands::ToJson(request, run).dump(2) << '\n';
+  } else if (run.headway) {
+    PrintMinimumHeadway(run);
   } else if (run.growth_mode) {
     PrintGrowth(request, run);
   } else if (run.family) {

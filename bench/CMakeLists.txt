@@ -31,3 +31,7 @@ target_link_libraries(platoon_bench_large PRIVATE platoon::platoon benchmark::be
 add_executable(platoon_bench_family bench_family.cc)
 target_link_libraries(platoon_bench_family PRIVATE platoon::platoon benchmark::benchmark
                                                    benchmark::benchmark_main platoon_warnings)
+# The model family's frequency analysis with delays against the delay-free run, N = 20000.
+add_executable(platoon_bench_delay_frequency bench_delay_frequency.cc)
+target_link_libraries(platoon_bench_delay_frequency PRIVATE platoon::platoon benchmark::benchmark
+                                                            benchmark::benchmark_main platoon_warnings)

@@ -440,7 +440,7 @@ py::dict Frequency(const py::kwargs& kwargs) {
     return commands::RunFrequency(request, /*bode=*/true, cli::RenderBode, stop);
   });
   py::dict out = ToDict(commands::ToJson(request, run));
-  if (run.growth_mode) return out;
+  if (run.growth_mode || run.headway) return out;
   commands::BodeTable& b = run.bode;
   const auto rows = static_cast<py::ssize_t>(b.omega.size());
   const auto columns = static_cast<py::ssize_t>(b.vehicles.size());

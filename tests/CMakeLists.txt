@@ -24,7 +24,7 @@ target_precompile_headers(platoon_tests PRIVATE <gmock/gmock.h> <gtest/gtest.h> 
 set_target_properties(platoon_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
 # The test utilities instantiate every Eigen solver of the references (test_util.h), the
 # longest compile of the suite: on their own, in parallel with the batches.
-set_source_files_properties(test_util.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+set_source_files_properties(test_util.cc delay_reference.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 gtest_discover_tests(platoon_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # find_package(platoon) from an installed tree, by a project outside this one.

@@ -71,6 +71,8 @@ CASES = [
     ("frequency", dict(n=25, leader_coupling=0.3, output="error", vehicles="all")),
     ("frequency", dict(topology="circular", n=30, input="disturbance:0", output="gap")),
     ("frequency", dict(rho_x=0.5, rho_v=0.5, n_list=[50, 100, 200])),
+    ("frequency", dict(preset="acc", n=5, min_headway=True)),
+    ("frequency", dict(preset="ploeg-cacc", n=6, comm_delay=0.1, sensing_delay=0.05)),
     ("transient", dict(n=30)),
     ("transient", dict(n_list=[10, 20])),
     ("transient", dict(n=20, order=2, integrator="dopri5")),

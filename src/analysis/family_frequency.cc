@@ -4,8 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string_view>
+#include <utility>
 
 #include "platoon/common/validation.h"
+#include "platoon/model/family.h"
 
 namespace platoon {
 
@@ -32,6 +35,62 @@ std::vector<double> FamilyFrequencyGrid(const FamilyFrequencyOptions& options) {
   return grid;
 }
 
+double FamilyDelaySpan(const PlatoonParams& params) {
+  if (!params.delayed()) return 0.0;
+  double span = 0.0;
+  for (std::int64_t i = 1; i <= params.n; ++i) {
+    const VehicleParams v = params.Vehicle(i);
+    span = std::max(span, v.sensing_delay + v.comm_delay + v.actuation_delay);
+  }
+  return span;
+}
+
+std::vector<double> FamilyFrequencyGrid(const FamilyFrequencyOptions& options,
+                                        const PlatoonParams& params) {
+  const double tau = options.points == 0 ? FamilyDelaySpan(params) : 0.0;
+  if (tau == 0.0) return FamilyFrequencyGrid(options);
+  constexpr double lo = 1e-4, hi = 1e3;
+  const double ratio = std::exp(std::log(hi / lo) / 1750.0);
+  const double step = M_PI / (8.0 * tau);
+  // Log-spaced below w_c = step / (ratio - 1), where the log step reaches `step`; linear above.
+  const double w_c = step / (ratio - 1.0);
+  const double estimate = w_c >= hi ? 1751.0
+                                    : std::log(std::max(w_c, lo) / lo) / std::log(ratio) +
+                                          (hi - std::max(w_c, lo)) / step + 2.0;
+  if (estimate > static_cast<double>(kMaxDelayGridPoints)) {
+    // Name the kind that holds the largest delay.
+    std::string_view field = "sensing_delay";
+    double largest = -1.0;
+    for (std::int64_t i = 1; i <= params.n; ++i) {
+      const VehicleParams v = params.Vehicle(i);
+      for (const auto& [name, value] : {std::pair<std::string_view, double>{"sensing_delay", v.sensing_delay},
+                                        {"comm_delay", v.comm_delay},
+                                        {"actuation_delay", v.actuation_delay}}) {
+        if (value > largest) {
+          largest = value;
+          field = name;
+        }
+      }
+    }
+    ThrowInvalid(field, largest,
+                 fmt::format("the automatic frequency grid would need about {:.3g} points (steps "
+                             "of pi / (8 tau) = {:.3g} rad/s up to 1e3 rad/s for tau = {:.6g} s, "
+                             "at most {}): give omega LO:HI:COUNT",
+                             estimate, step, tau, kMaxDelayGridPoints));
+  }
+  std::vector<double> grid;
+  grid.reserve(static_cast<std::size_t>(estimate) + 2);
+  double w = lo;
+  grid.push_back(w);
+  while (true) {
+    w = std::min(w * ratio, w + step);
+    if (w >= hi * (1.0 - 1e-12)) break;
+    grid.push_back(w);
+  }
+  grid.push_back(hi);
+  return grid;
+}
+
 bool IdenticalPredecessorFollowing(const PlatoonParams& params) {
   return params.topology == Topology::kPath && params.identical() && params.rho_x == 0.0 &&
          params.rho_v == 0.0 && params.look_ahead == 1 && params.leader_coupling == 0.0;
@@ -39,15 +98,23 @@ bool IdenticalPredecessorFollowing(const PlatoonParams& params) {
 
 FamilyFrequency ComputeFamilyFrequency(const PlatoonParams& params,
                                        const FamilyFrequencyOptions& options) {
+  options.Validate();
+  const FamilyModel check(params);  // validates before the stability decision
+  return ComputeFamilyFrequency(params, options, DecideFamilyStability(params));
+}
+
+FamilyFrequency ComputeFamilyFrequency(const PlatoonParams& params,
+                                       const FamilyFrequencyOptions& options,
+                                       const FamilyStability& verdict) {
   FamilyFrequency out;
-  const std::vector<double> grid = FamilyFrequencyGrid(options);
+  const std::vector<double> grid = FamilyFrequencyGrid(options, params);
   const bool automatic = options.points == 0;
   out.omega_min = automatic ? 1e-4 : options.omega_min;
   out.omega_max = automatic ? 1e3 : options.omega_max;
   out.points = static_cast<std::int64_t>(grid.size());
   const FamilyTransfer tf(params);
   out.identical_following = IdenticalPredecessorFollowing(params);
-  out.stability = DecideFamilyStability(params);
+  out.stability = verdict;
   if (out.stability.stable != true) {
     out.reason = out.stability.stable ? "not stable: " + out.stability.reason
                                       : "stability undecided: " + out.stability.reason;

@@ -1,6 +1,7 @@
 #include "platoon/analysis/family_transfer.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "platoon/linalg/banded_lu.h"
@@ -59,19 +60,27 @@ double FamilyTransfer::BalancedNorm() const {
 
 namespace {
 
-// e^{-s tau} for the delays of one row, remembering the last: a row has at most two distinct
-// term delays (its own and the others', model/family.h), so O(1) exponentials a vehicle.
+// e^{-s tau} for the rows' delays, remembering the last few: a row has at most three distinct
+// delays (its own term's, the other vehicles' and the feedforward's, model/family.h), and with
+// uniform delays every row has the same ones, so a platoon takes O(1) exponentials a frequency
+// (O(1) a vehicle with per-vehicle delays). Entries are replaced round robin.
 struct DelayFactors {
   Complex s;
-  double tau = 0.0;
-  Complex factor = 1.0;
+  static constexpr int kSlots = 4;
+  std::array<double, kSlots> tau{};
+  std::array<Complex, kSlots> factor{};
+  int used = 0, next = 0;
   Complex operator()(double t) {
     if (t == 0.0) return 1.0;
-    if (t != tau) {
-      tau = t;
-      factor = std::exp(-s * t);
+    for (int k = 0; k < used; ++k) {
+      if (tau[static_cast<std::size_t>(k)] == t) return factor[static_cast<std::size_t>(k)];
     }
-    return factor;
+    const auto slot = static_cast<std::size_t>(next);
+    tau[slot] = t;
+    factor[slot] = std::exp(-s * t);
+    used = std::max(used, next + 1);
+    next = (next + 1) % kSlots;
+    return factor[slot];
   }
 };
 

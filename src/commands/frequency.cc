@@ -258,6 +258,14 @@ const OptionTable<FrequencyRequest>& FrequencyOptionsTable() {
             "how the path's stability is decided: auto, argument (argument principle on "
             "det P(j omega)) or dense (dense eigenvalues, N <= 400)",
             [](R& r) -> std::string& { return r.stability; });
+    AddFlag(t, "min_headway",
+            "the smallest time headway h [s] for which the platoon is stable and string stable "
+            "(sup |Gamma_i| <= 1 + 1e-9 for every i >= 2), all else as given, by growing h "
+            "geometrically from 0.01 s (first h = 0 without feedforward) and bisecting to 1e-6 "
+            "relative; JSON min_headway (null with the reason when no h up to headway_cap is)",
+            [](R& r) -> bool& { return r.min_headway; });
+    AddReal(t, "headway_cap", "the largest h [s] that min_headway tries, in (0, 1e4]",
+            [](R& r) -> double& { return r.headway_cap; });
     AddInteger(t, "threads",
                "threads for the norm search (0: all cores); the result is the same for any count",
                [](R& r) -> int& { return r.threads; });
@@ -288,7 +296,7 @@ FrequencyRun RunFrequency(const FrequencyRequest& request, bool bode, const Draw
   options.threads = request.threads;
   options.Validate();
   if (!request.plot.empty()) PlotExtension(request.plot);
-  if (!model.paper_member() || request.output == "gamma") {
+  if (!model.paper_member() || request.output == "gamma" || request.min_headway) {
     return detail::RunFamilyFrequency(request, options, bode, draw, stop);
   }
   run.input = FrequencyInput::Parse("input", request.input);
@@ -362,7 +370,7 @@ void WriteBodeCsv(std::ostream& os, const BodeTable& table) {
 }
 
 nlohmann::json ToJson(const FrequencyRequest& request, const FrequencyRun& run) {
-  if (run.family || run.family_growth) return detail::FamilyJson(request, run);
+  if (run.family || run.family_growth || run.headway) return detail::FamilyJson(request, run);
   nlohmann::json j;
   if (run.growth_mode) return detail::GrowthJson(run.growth);
   const HinfResult& r = run.norms;

@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <complex>
 #include <optional>
 #include <stdexcept>
@@ -24,28 +26,103 @@ constexpr std::string_view kRoute = "the model family's frequency analysis";
 }
 
 // The Bode table of T_i (or Gamma_i) for the chosen vehicles: one banded solve per frequency.
+// A delayed member's phase falls without bound (e^{-j w tau} per vehicle), so its phase is
+// continuous rather than principal: arg T_i = sum_{j <= i} arg Gamma_j (Gamma_1 = T_1), each
+// arg Gamma_j followed along the grid from its principal value at the first frequency (where
+// Gamma_j is near its steady state 1), the interval between two grid points halved (up to 30
+// times, one solve each for all vehicles) while some Gamma_j turns by more than pi / 4 in it.
+// The automatic grid's steps of pi / (8 tau) (family_frequency.h) keep the halving rare.
 bool FamilyBode(const PlatoonParams& model, bool gamma, const std::vector<std::int64_t>& vehicles,
                 const FamilyFrequencyOptions& options, const Stop& stop, BodeTable& table) {
   const FamilyTransfer tf(model);
-  const std::vector<double> grid = FamilyFrequencyGrid(options);
+  const std::vector<double> grid = FamilyFrequencyGrid(options, model);
   std::vector<std::complex<double>> t;
+  const auto solve = [&](double w, std::vector<std::complex<double>>& out) {
+    if (!tf.EvaluateAll({0.0, w}, out)) {
+      throw std::runtime_error(fmt::format(
+          "{}: the transfer functions at omega = {} rad/s are not finite (a pole on the axis, or "
+          "|T_i| beyond the range of double): no Bode table",
+          kRoute, FormatNumber(w)));
+    }
+  };
+  const bool continuous = model.delayed();
+  std::int64_t last = 0;
+  for (const std::int64_t v : vehicles) last = std::max(last, v);
+  const auto ratio_args = [&](const std::vector<std::complex<double>>& x, std::vector<double>& arg) {
+    arg.resize(static_cast<std::size_t>(last));
+    for (std::int64_t j = 1; j <= last; ++j) {
+      arg[j - 1] = std::arg(j == 1 ? x[0] : x[j - 1] / x[j - 2]);
+    }
+  };
+  // The turn of every arg Gamma_j from w = a (principal args arg_a) to b (arg_b).
+  std::vector<std::complex<double>> mid_t;
+  const auto turn = [&](auto&& self, double a, const std::vector<double>& arg_a, double b,
+                        const std::vector<double>& arg_b, int depth, std::vector<double>& total) -> void {
+    bool fine = true;
+    for (std::size_t j = 0; j < arg_a.size(); ++j) {
+      if (std::abs(std::remainder(arg_b[j] - arg_a[j], 2.0 * M_PI)) > M_PI / 4) fine = false;
+    }
+    const double m = std::sqrt(a * b);
+    if (fine || depth >= 30 || !(a < m && m < b)) {
+      for (std::size_t j = 0; j < arg_a.size(); ++j) {
+        total[j] += std::remainder(arg_b[j] - arg_a[j], 2.0 * M_PI);
+      }
+      return;
+    }
+    solve(m, mid_t);
+    std::vector<double> arg_m;
+    ratio_args(mid_t, arg_m);
+    self(self, a, arg_a, m, arg_m, depth + 1, total);
+    self(self, m, arg_m, b, arg_b, depth + 1, total);
+  };
+  std::vector<double> unwrapped, arg_prev, arg_now;
   return FillBodeRows(vehicles, grid, stop,
                       [&](std::size_t j, std::vector<std::complex<double>>& logs) {
-                        if (!tf.EvaluateAll({0.0, grid[j]}, t)) {
-                          throw std::runtime_error(fmt::format(
-                              "{}: the transfer functions at omega = {} rad/s are not finite (a "
-                              "pole on the axis, or |T_i| beyond the range of double): no Bode "
-                              "table",
-                              kRoute, FormatNumber(grid[j])));
+                        solve(grid[j], t);
+                        if (continuous) {
+                          ratio_args(t, arg_now);
+                          if (j == 0) {
+                            unwrapped = arg_now;
+                          } else {
+                            turn(turn, grid[j - 1], arg_prev, grid[j], arg_now, 0, unwrapped);
+                          }
+                          arg_prev = arg_now;
                         }
                         for (std::size_t c = 0; c < vehicles.size(); ++c) {
                           const auto i = static_cast<std::size_t>(vehicles[c]);
                           const std::complex<double> ti = t[i - 1];
-                          logs[c] = std::log(gamma && i >= 2 ? ti / t[i - 2] : ti);
+                          const bool ratio = gamma && i >= 2;
+                          logs[c] = std::log(ratio ? ti / t[i - 2] : ti);
+                          if (!continuous) continue;
+                          double phase = unwrapped[i - 1];
+                          if (!ratio) {
+                            phase = 0.0;
+                            for (std::size_t k = 0; k < i; ++k) phase += unwrapped[k];
+                          }
+                          logs[c] = {logs[c].real(), phase};
                         }
                         return true;
                       },
                       table);
+}
+
+// --min-headway: the search of analysis/minimum_headway.h, nothing else.
+FrequencyRun RunMinimumHeadway(const FrequencyRequest& request, const FamilyFrequencyOptions& grid,
+                               FrequencyRun run) {
+  const auto refuse = [](std::string_view field, const std::string& value) {
+    ThrowInvalid(field, fmt::format("\"{}\"", value),
+                 "does not combine with min_headway (which reports the smallest string-stable h)");
+  };
+  if (!request.n_list.empty()) refuse("n_list", request.n_list);
+  if (!request.vehicles.empty()) refuse("vehicles", request.vehicles);
+  if (!request.out.empty()) refuse("out", request.out);
+  if (!request.plot.empty()) refuse("plot", request.plot);
+  if (request.output != "position") refuse("output", request.output);
+  MinimumHeadwayOptions options;
+  options.cap = request.headway_cap;
+  options.frequency = grid;
+  run.headway = FindMinimumHeadway(run.params, options);
+  return run;
 }
 
 }  // namespace
@@ -77,6 +154,7 @@ FrequencyRun RunFamilyFrequency(const FrequencyRequest& request, const Frequency
   options.omega_max = grid.omega_max;
   options.points = grid.points;
   options.Validate();
+  if (request.min_headway) return RunMinimumHeadway(request, options, std::move(run));
 
   if (!request.n_list.empty()) {
     run.growth_mode = run.family_growth = true;
@@ -124,6 +202,28 @@ FrequencyRun RunFamilyFrequency(const FrequencyRequest& request, const Frequency
 }
 
 nlohmann::json FamilyJson(const FrequencyRequest& request, const FrequencyRun& run) {
+  if (run.headway) {
+    const MinimumHeadway& m = *run.headway;
+    nlohmann::json j;
+    j["n"] = run.params.n;
+    j["model"] = ToJson(run.params);
+    j["min_headway"] = m.min_headway ? nlohmann::json(*m.min_headway) : nlohmann::json(nullptr);
+    j["min_headway_attained"] = m.min_headway ? nlohmann::json(m.attained) : nlohmann::json(nullptr);
+    j["headway_lower"] = m.min_headway ? nlohmann::json(m.lower) : nlohmann::json(nullptr);
+    j["headway_cap"] = m.cap;
+    j["headway_tolerance"] = m.rtol;
+    j["string_stable_tolerance"] = 1e-9;
+    if (m.at_minimum && m.at_minimum->string_stable) {
+      const FamilyFrequency& f = *m.at_minimum;
+      j["at_min_headway"] = {{"worst_vehicle", f.worst.vehicle},
+                             {"sup_gamma", f.worst.value},
+                             {"frequency", f.worst.frequency},
+                             {"points", f.points}};
+    }
+    if (!m.reason.empty()) j["reason"] = m.reason;
+    j["analyses"] = m.analyses;
+    return j;
+  }
   if (run.family_growth) {
     nlohmann::json j = GrowthJson(run.growth);
     j["model"] = ToJson(run.params);

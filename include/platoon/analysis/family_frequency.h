@@ -6,10 +6,21 @@
 // string stable when sup_w |Gamma_i(j w)| <= 1 for every i >= 2.
 //
 // T_i comes from FamilyTransfer (family_transfer.h), one O(N) banded solve per frequency, and the
-// verdict from DecideFamilyStability (family_stability.h). For identical predecessor-following vehicles Gamma is
-// the same for every i >= 2 and has the closed forms
+// verdict from DecideFamilyStability (family_stability.h), or from the caller. For identical
+// predecessor-following vehicles Gamma is the same for every i >= 2 and has the closed forms
 //   ACC:  K / ((1 + h s) K + s^2 (tau s + 1)),   CACC: (G K + 1) / ((1 + h s)(1 + G K)),
 // G = 1 / (s^2 (tau s + 1)), K = kp + kd s (kp = gx, kd = gv), which the tests check.
+//
+// Delays (issue 24; model/family.h) enter T_i exactly as the factors e^{-s tau} of the Laplace
+// rows. For identical predecessor following with sensing delay theta_s, communication delay
+// theta_c and actuation delay phi (from Z_i = G e^{-s phi} U_i, fb_i = K (e^{-s theta_s}
+// Z_{i-1} - (1 + h s) Z_i) and (1 + h s) U_i = fb_i + e^{-s theta_c} U_{i-1}):
+//   ACC:  G K e^{-s (phi + theta_s)} / (1 + (1 + h s) G K e^{-s phi}),
+//   CACC: (G K e^{-s (phi + theta_s)} + e^{-s theta_c}) / ((1 + h s)(1 + G K e^{-s phi}))
+// (Ploeg et al. 2014, eq. 14, with their D(s) = e^{-s theta}). Every quantity here is a
+// function of s along the axis that the delays leave continuous: the grid, w = 0 (T_i(0) = 1,
+// e^0 = 1) and the refinement need no change; the automatic grid is refined where |Gamma_i|
+// ripples with period 2 pi / tau (FamilyFrequencyGrid).
 
 #include <complex>
 #include <cstdint>
@@ -36,8 +47,18 @@ struct FamilyFrequencyOptions {
 };
 
 // The grid of `options`: omega_min .. omega_max, log-spaced (the search grid of the norms and
-// the frequencies of the Bode table).
+// the frequencies of the Bode table). The automatic grid of a delayed platoon also takes steps
+// of at most pi / (8 tau) [rad/s], tau = the largest theta_s + theta_c + phi of any follower
+// (FamilyDelaySpan), so that e^{-j w tau} turns by at most pi / 8 between neighbours and the
+// ripple of |Gamma_i| (period 2 pi / tau in w) is sampled 16 times a period up to 1e3 rad/s.
+// Where that would exceed kMaxDelayGridPoints the delay field is refused with the reason (give
+// omega LO:HI:COUNT). A grid given by the options is used as it is.
+std::vector<double> FamilyFrequencyGrid(const FamilyFrequencyOptions& options,
+                                        const PlatoonParams& params);
 std::vector<double> FamilyFrequencyGrid(const FamilyFrequencyOptions& options);
+inline constexpr std::int64_t kMaxDelayGridPoints = 2'000'000;
+// max over followers of theta_s + theta_c + phi [s]; 0 without delays.
+double FamilyDelaySpan(const PlatoonParams& params);
 
 // Identical vehicles, predecessor following (rho_x = rho_v = 0, look-ahead 1, no leader
 // coupling) on the path: every Gamma_i, i >= 2, is the one Gamma of the closed forms above (and
@@ -70,9 +91,18 @@ struct FamilyFrequency {
 };
 
 // Throws std::invalid_argument for invalid parameters or options. Where |T_i| leaves the range
-// of double on the grid the norms are absent with the reason.
+// of double on the grid the norms are absent with the reason. The norms and string stability
+// are reported only where `verdict` (the platoon's internal stability; DecideFamilyStability
+// by default) is stable: this code does not decide stability itself.
 FamilyFrequency ComputeFamilyFrequency(const PlatoonParams& params,
                                        const FamilyFrequencyOptions& options = {});
+FamilyFrequency ComputeFamilyFrequency(const PlatoonParams& params,
+                                       const FamilyFrequencyOptions& options,
+                                       const FamilyStability& verdict);
+
+// Decides a platoon's internal stability for the analyses that need it (DecideFamilyStability,
+// or a caller's own decision, e.g. a test's).
+using FamilyStabilityDecider = std::function<FamilyStability(const PlatoonParams&)>;
 
 // ||T_{0,N}||_inf for each N of `ns` (the other parameters from `params`) and its growth class
 // by the rule of ComputeHinfGrowth (frequency.h); `stop` is polled before each size.

@@ -12,6 +12,7 @@
 
 #include "platoon/analysis/family_frequency.h"
 #include "platoon/analysis/frequency.h"
+#include "platoon/analysis/minimum_headway.h"
 #include "platoon/commands/options.h"
 #include "platoon/simulation/simulation_spec.h"
 
@@ -28,6 +29,8 @@ struct FrequencyRequest {
   std::string n_list;               // sizes N: the growth of the norm
   std::string stability = "auto";   // auto, argument or dense
   int threads = 0;                  // of the norm search (0: all cores)
+  bool min_headway = false;         // the minimum string-stable headway instead (model family)
+  double headway_cap = 10.0;        // the largest h the search tries [s]
 };
 
 const CommandHelp& FrequencyHelp();
@@ -38,7 +41,9 @@ struct BodeTable {
   std::vector<std::int64_t> vehicles;
   std::vector<double> omega;    // [rad/s]
   std::vector<double> mag;      // |G_i(j omega)| (inf beyond the double range)
-  std::vector<double> phase;    // arg G_i(j omega) [deg], in (-180, 180]
+  // arg G_i(j omega) [deg]: in (-180, 180], or, for a delayed member of the model family (whose
+  // phase falls without bound), continuous along the grid from omega -> 0 (frequency_family.cc).
+  std::vector<double> phase;
   std::vector<double> log_mag;  // ln |G_i(j omega)|, finite beyond the double range
 };
 
@@ -58,6 +63,8 @@ struct FrequencyRun {
   std::optional<FamilyFrequency> family;
   bool family_growth = false;
   bool gamma = false;  // output gamma: the Bode table holds Gamma_i = Z_i / Z_{i-1}
+  // min_headway: the search of analysis/minimum_headway.h (nothing else is computed).
+  std::optional<MinimumHeadway> headway;
 };
 
 // Draws the Bode plot of a run to request.plot (the CLI and the Python module run gnuplot).
