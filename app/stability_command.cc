@@ -5,6 +5,7 @@
 #include <fmt/ranges.h>
 
 #include <cmath>
+#include <complex>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -102,6 +103,38 @@ int RunStability(const StabilityArgs& args) {
   } else {
     std::cout << "path spectrum: skipped (" << *path_skipped << ")\n";
   }
+  if (report.delayed) {
+    const commands::StabilityReport::Delayed& d = *report.delayed;
+    if (d.unstable_roots >= 0) {
+      std::cout << fmt::format(
+          "delayed platoon (argument principle): {} characteristic roots with Re >= 0\n",
+          d.unstable_roots);
+    } else {
+      std::cout << "delayed platoon (argument principle): " << (d.stable ? "not stable" : "undecided")
+                << " (" << d.reason << ")\n";
+    }
+    if (d.rightmost.rightmost.empty()) {
+      std::cout << "rightmost roots: not computed (" << d.rightmost.reason << ")\n";
+    } else {
+      std::cout << fmt::format("rightmost roots (Chebyshev collocation, {} nodes):", d.rightmost.nodes);
+      for (const std::complex<double>& z : d.rightmost.rightmost) {
+        std::cout << fmt::format(" {}{:+.6g}j", Num(z.real()), z.imag());
+      }
+      std::cout << '\n';
+    }
+  }
+  if (report.critical) {
+    const CriticalDelay& c = *report.critical;
+    const std::string_view field = DelayKindField(report.critical_kind);
+    if (c.delay) {
+      std::cout << fmt::format(
+          "critical {}: {} s, crossing frequency {} rad/s (roots with Re >= 0: {} just below, "
+          "{} just above)\n",
+          field, Num(*c.delay), Num(*c.frequency), c.unstable_below, c.unstable_above);
+    } else {
+      std::cout << fmt::format("critical {}: none ({})\n", field, c.reason);
+    }
+  }
   if (!report.flock_reason.empty()) {
     std::cout << "flock probe: not run (" << report.flock_reason << ")\n";
   }
@@ -137,8 +170,10 @@ Runner AddStabilityCommand(CLI::App& app) {
                 "print stable, stable_basis, conditions {I, II, III}, margin, critical_friction, "
                 "rho_v_range [, theorem_reason], circular_max_real [, circular_reason], "
                 "path_stable, path_unstable_poles, path_max_real [, path_skipped] [, ring_stable, "
-                "ring_unstable_poles, ring_stability_method (topology circular)] [, flock] as "
-                "JSON");
+                "ring_unstable_poles, ring_stability_method (topology circular)] [, flock] [, "
+                "delay_stable, unstable_roots, unstable_roots_method, rightmost_roots, "
+                "rightmost_roots_method (delayed members)] [, critical_delay, "
+                "crossing_frequency (--critical-delay)] as JSON");
   args->options.Register(*cmd, commands::StabilityOptions(), own);
   cmd->footer(std::string(help.footer));
   return [args]() { return RunStability(*args); };

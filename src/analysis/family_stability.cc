@@ -9,6 +9,7 @@
 #include <numbers>
 #include <vector>
 
+#include "platoon/analysis/delay_stability.h"
 #include "platoon/analysis/family_transfer.h"
 #include "platoon/model/family.h"
 #include "platoon/model/system_matrix.h"
@@ -204,6 +205,32 @@ FamilyStability ArgumentPrincipleStability(const FamilyTransfer& tf) {
                    evaluations);
 }
 
+// The delay equation's roots in the closed right half plane (analysis/delay_stability.h).
+FamilyStability DelayedFamilyStability(const FamilyTransfer& tf) {
+  const DelayRootCount count = CountDelayedRoots(tf);
+  FamilyStability out;
+  out.evaluations = count.evaluations;
+  out.method = StabilityBasis::kArgument;
+  if (count.axis_frequency) {
+    out.stable = false;
+    out.reason = count.reason + ": not asymptotically stable";
+    return out;
+  }
+  if (!count.unstable) {
+    out.method = StabilityBasis::kUndecided;
+    out.reason = count.reason;
+    return out;
+  }
+  out.unstable_poles = *count.unstable;
+  out.stable = *count.unstable == 0;
+  if (!*out.stable) {
+    out.reason = fmt::format("{} characteristic roots of the delay equation in the closed right "
+                             "half plane",
+                             *count.unstable);
+  }
+  return out;
+}
+
 }  // namespace
 
 FamilyStability DenseFamilyStability(const PlatoonParams& params) {
@@ -230,10 +257,7 @@ FamilyStability DenseFamilyStability(const PlatoonParams& params) {
 
 FamilyStability DecideFamilyStability(const PlatoonParams& params) {
   const FamilyModel model(params);
-  if (model.delayed()) {
-    return Undecided("the stability of a delayed platoon (a delay equation) is not decided here",
-                     0);
-  }
+  if (model.delayed()) return DelayedFamilyStability(FamilyTransfer(params));
   const std::int64_t n = params.n;
   bool following = true;
   for (std::int64_t i = 1; i <= n && following; ++i) {

@@ -59,19 +59,24 @@ double FamilyTransfer::BalancedNorm() const {
 
 namespace {
 
-// e^{-s tau} for the delays of one row, remembering the last: a row has at most two distinct
-// term delays (its own and the others', model/family.h), so O(1) exponentials a vehicle.
+// e^{-s tau} for the delays of the rows, remembering the last three: a row has at most three
+// distinct delays (its own terms', the others' and the feedforward's, model/family.h), so with
+// delays alike for every vehicle three exponentials in all, else O(1) a vehicle.
 struct DelayFactors {
   Complex s;
-  double tau = 0.0;
-  Complex factor = 1.0;
+  double tau[3] = {0.0, 0.0, 0.0};
+  Complex factor[3] = {1.0, 1.0, 1.0};
+  int next = 0;
   Complex operator()(double t) {
     if (t == 0.0) return 1.0;
-    if (t != tau) {
-      tau = t;
-      factor = std::exp(-s * t);
+    for (int k = 0; k < 3; ++k) {
+      if (tau[k] == t) return factor[k];
     }
-    return factor;
+    tau[next] = t;
+    factor[next] = std::exp(-s * t);
+    const Complex f = factor[next];
+    next = (next + 1) % 3;
+    return f;
   }
 };
 
@@ -133,6 +138,20 @@ std::optional<FamilyTransfer::Determinant> FamilyTransfer::DeterminantAt(Complex
     d.log_abs += std::log(std::abs(a.at(k, k)));
   }
   return d;
+}
+
+bool FamilyTransfer::UnpivotedRatios(Complex s, std::vector<Complex>& out) const {
+  const std::int64_t n = model_.n();
+  BandedSystem<Complex> a(n, model_.params().look_ahead, 1);
+  Assemble(s, a);
+  if (!a.Factor(false)) return false;
+  out.resize(static_cast<std::size_t>(n));
+  for (std::int64_t k = 0; k < n; ++k) {
+    const Complex d = model_.Own(s, k + 1);
+    if (d == 0.0) return false;
+    out[static_cast<std::size_t>(k)] = a.at(k, k) / d;
+  }
+  return true;
 }
 
 }  // namespace platoon

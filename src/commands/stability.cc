@@ -60,6 +60,16 @@ const OptionTable<StabilityRequest>& StabilityOptions() {
                [](StabilityRequest& r) -> std::int64_t& { return r.path_cap; });
     AddFlag(t, "no_path", "skip the dense path spectrum",
             [](StabilityRequest& r) -> bool& { return r.no_path; });
+    t.Add({"critical_delay", "",
+           "sensing, comm or actuation: the smallest delay of that kind (one value for every "
+           "follower, the other delays as given) at which the platoon loses stability, and the "
+           "crossing frequency (argument principle, bisection and Newton's method)",
+           OptionKind::kValue, "none", ValueType::kText},
+          [](StabilityRequest& r, std::string_view text) {
+            r.critical_delay = ParseDelayKind("critical_delay", text);
+          });
+    AddReal(t, "delay_cap", "the largest delay [s] searched by --critical-delay, in (0, 1e4]",
+            [](StabilityRequest& r) -> double& { return r.delay_cap; });
     return t;
   }();
   return table;
@@ -78,6 +88,14 @@ StabilityReport FamilyStabilityReport(const StabilityRequest& request, Stability
   report.circular_reason = paper_only;
   if (request.flock || !request.flock_n.empty()) report.flock_reason = paper_only;
   const FamilyStability f = DecideFamilyStability(report.params);
+  if (report.params.delayed()) {
+    StabilityReport::Delayed d;
+    d.stable = f.stable;
+    d.unstable_roots = f.unstable_poles;
+    d.reason = f.reason;
+    d.rightmost = FamilyRightmostRoots(report.params);
+    report.delayed = std::move(d);
+  }
   report.path_verdict.stable = f.stable;
   report.path_verdict.method = f.method;
   report.path_verdict.unstable_poles = f.unstable_poles;
@@ -93,8 +111,38 @@ StabilityReport FamilyStabilityReport(const StabilityRequest& request, Stability
 
 }  // namespace
 
+namespace {
+
+StabilityReport RunAnalyses(const StabilityRequest& request, bool cap_is_error, const Stop& stop,
+                            const PlatoonOfSize& platoon_of_size);
+
+}  // namespace
+
 StabilityReport RunStability(const StabilityRequest& request, bool cap_is_error, const Stop& stop,
                              const PlatoonOfSize& platoon_of_size) {
+  CriticalDelayOptions critical;
+  critical.cap = request.delay_cap;
+  critical.Validate();
+  if (request.critical_delay) {
+    // Refused before any analysis runs: per-vehicle values of the kind, or a kind the model
+    // does not define.
+    critical.kind = *request.critical_delay;
+    const PlatoonParams p = request.spec.ResolvedModel();
+    p.Validate();
+    FindCriticalDelayApplies(p, critical);
+  }
+  StabilityReport report = RunAnalyses(request, cap_is_error, stop, platoon_of_size);
+  if (request.critical_delay && !(stop && stop())) {
+    report.critical_kind = critical.kind;
+    report.critical = FindCriticalDelay(report.params, critical);
+  }
+  return report;
+}
+
+namespace {
+
+StabilityReport RunAnalyses(const StabilityRequest& request, bool cap_is_error, const Stop& stop,
+                            const PlatoonOfSize& platoon_of_size) {
   StabilityReport report;
   report.params = request.spec.ResolvedModel();
   report.variation = request.spec.variation;
@@ -168,6 +216,8 @@ StabilityReport RunStability(const StabilityRequest& request, bool cap_is_error,
   return report;
 }
 
+}  // namespace
+
 nlohmann::json ToJson(const StabilityReport& r) {
   nlohmann::json j;
   j["stable"] = r.stable ? nlohmann::json(*r.stable) : nlohmann::json(nullptr);
@@ -213,6 +263,37 @@ nlohmann::json ToJson(const StabilityReport& r) {
   } else if (!r.flock_reason.empty()) {
     j["flock"] = nullptr;
     j["flock_reason"] = r.flock_reason;
+  }
+  if (r.delayed) {
+    const StabilityReport::Delayed& d = *r.delayed;
+    j["delay_stable"] = d.stable ? nlohmann::json(*d.stable) : nlohmann::json(nullptr);
+    j["unstable_roots"] =
+        d.unstable_roots >= 0 ? nlohmann::json(d.unstable_roots) : nlohmann::json(nullptr);
+    j["unstable_roots_method"] = std::string(StabilityBasisName(StabilityBasis::kArgument));
+    if (!d.reason.empty()) j["unstable_roots_reason"] = d.reason;
+    if (d.rightmost.rightmost.empty()) {
+      j["rightmost_roots"] = nullptr;
+      j["rightmost_roots_method"] = nullptr;
+      j["rightmost_roots_reason"] = d.rightmost.reason;
+    } else {
+      nlohmann::json roots = nlohmann::json::array();
+      for (const std::complex<double>& z : d.rightmost.rightmost) {
+        roots.push_back(nlohmann::json::array({z.real(), z.imag()}));
+      }
+      j["rightmost_roots"] = roots;
+      j["rightmost_roots_method"] =
+          d.rightmost.nodes > 0
+              ? fmt::format("Chebyshev collocation ({} nodes)", d.rightmost.nodes)
+              : std::string("dense eigenvalues (no delay)");
+    }
+  }
+  if (r.critical) {
+    const CriticalDelay& c = *r.critical;
+    j["critical_delay"] = Nullable(c.delay);
+    j["crossing_frequency"] = Nullable(c.frequency);
+    j["critical_delay_kind"] = std::string(DelayKindName(r.critical_kind));
+    if (!c.delay) j["critical_delay_reason"] = c.reason;
+    j["critical_delay_counts"] = {{"below", c.unstable_below}, {"above", c.unstable_above}};
   }
   j["parameters"] = ModelJson(r.params, r.variation);
   return j;

@@ -34,6 +34,11 @@ class FamilyTransfer {
     double arg = 0.0, log_abs = 0.0;
   };
   std::optional<Determinant> DeterminantAt(std::complex<double> s) const;
+  // The pivots u_kk of P(s) = LU without row exchanges, each divided by its row's diagonal
+  // D_k(s) (FamilyModel::Own): det P = prod D_k prod out[k]. Where every row of P is strictly
+  // diagonally dominant the ratios lie in the disc |out[k] - 1| <= max_i sum_{j != i} |P_ij| /
+  // |D_i| (analysis/delay_stability.h). False on a zero pivot or a zero D_k.
+  bool UnpivotedRatios(std::complex<double> s, std::vector<std::complex<double>>& out) const;
   // The degree of det P: blocks x N.
   std::int64_t degree() const { return model_.blocks() * model_.n(); }
   // R = ||D^-1 A D||_inf of the followers' system matrix (model/system_matrix.h) balanced by a

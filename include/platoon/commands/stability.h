@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "platoon/analysis/critical_delay.h"
+#include "platoon/analysis/delay_spectrum.h"
 #include "platoon/analysis/frequency.h"
 #include "platoon/analysis/stability.h"
 #include "platoon/commands/options.h"
@@ -22,6 +24,10 @@ struct StabilityRequest {
   std::vector<std::int64_t> flock_n;  // the probe's ladder; given, it implies `flock`
   std::int64_t path_cap = 2000;       // largest N for the dense path spectrum
   bool no_path = false;
+  // --critical-delay sensing|comm|actuation: the smallest delay of that kind at which the
+  // platoon loses stability (analysis/critical_delay.h), searched up to delay_cap [s].
+  std::optional<DelayKind> critical_delay;
+  double delay_cap = 10.0;
 };
 
 const CommandHelp& StabilityHelp();
@@ -54,6 +60,18 @@ struct StabilityReport {
   // counted (the verdict's reason says why).
   std::optional<bool> stable;
   std::string stable_basis;
+  // Delayed members (PlatoonParams::delayed): the count of characteristic roots with Re >= 0 by
+  // the argument principle (analysis/delay_stability.h) and the rightmost roots by Chebyshev
+  // collocation (analysis/delay_spectrum.h; empty above its size cap, with the reason).
+  struct Delayed {
+    std::optional<bool> stable;
+    std::int64_t unstable_roots = -1;  // -1: undecided (reason)
+    std::string reason;
+    CollocationRoots rightmost;
+  };
+  std::optional<Delayed> delayed;
+  std::optional<CriticalDelay> critical;  // --critical-delay
+  DelayKind critical_kind = DelayKind::kSensing;
 };
 
 // Validates the request and runs the analyses in the order of their cost (the theorem, the
@@ -71,8 +89,13 @@ StabilityReport RunStability(const StabilityRequest& request, bool cap_is_error,
 // circular_reason), path_stable, path_unstable_poles, path_stability_reason, path_max_real
 // [, path_skipped] [, ring_stable, ring_unstable_poles, ring_stability_method
 // [, ring_stability_reason] (topology circular)] [, flock {n, max_error, growth,
-// exponential_rate, power_exponent}, or flock_reason], parameters (ModelJson: the model as
-// used).
+// exponential_rate, power_exponent}, or flock_reason] [, delay_stable, unstable_roots,
+// unstable_roots_method ("argument principle"), rightmost_roots ([re, im] pairs, the 6 with
+// the largest real part, or null), rightmost_roots_method ("Chebyshev collocation (M nodes)"
+// or null), rightmost_roots_reason (when null) (delayed members)] [, critical_delay,
+// crossing_frequency (null with critical_delay_reason), critical_delay_kind,
+// critical_delay_counts {below, above} (--critical-delay)], parameters (ModelJson: the model
+// as used).
 nlohmann::json ToJson(const StabilityReport& report);
 
 }  // namespace platoon::commands

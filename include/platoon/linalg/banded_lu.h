@@ -42,14 +42,15 @@ class BandedSystem {
   }
 
   // The elimination alone (rhs carried along): afterwards the diagonal holds the pivots, whose
-  // product times (-1)^swaps() is the determinant. False on a zero pivot.
-  bool Factor() {
+  // product times (-1)^swaps() is the determinant. False on a zero pivot. Without `pivoting`
+  // no rows are exchanged (the pivots of A = LU, used where A is diagonally dominant).
+  bool Factor(bool pivoting = true) {
     using std::abs;
     swaps_ = 0;
     for (std::int64_t k = 0; k < n_; ++k) {
       const std::int64_t last_row = std::min<std::int64_t>(n_ - 1, k + kl_);
       std::int64_t p = k;
-      for (std::int64_t i = k + 1; i <= last_row; ++i) {
+      for (std::int64_t i = k + 1; i <= last_row && pivoting; ++i) {
         if (abs(at(i, k)) > abs(at(p, k))) p = i;
       }
       const std::int64_t last_col = std::min<std::int64_t>(n_ - 1, k + ku_ + kl_);

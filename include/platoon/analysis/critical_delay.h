@@ -1,0 +1,64 @@
+#pragma once
+// The critical delay of a platoon (issue 24, item 3): the smallest delay of one kind (sensing
+// theta_s, communication theta_c or actuation phi; one value for every follower, the other
+// delays as given) at which the platoon loses stability, and the crossing frequency w_c, where
+// a pair of characteristic roots +-j w_c crosses the imaginary axis: det P(j w_c; tau_c) = 0.
+//
+// The count of roots with Re >= 0 (CountDelayedRoots, analysis/delay_stability.h) at delay 0
+// must be 0 (else there is no critical delay: unstable at 0). It is then taken on a scan, cap
+// 2^-k for k = 10..4 and cap k / 16 for k = 1..16, up to the first delay with a positive count
+// (or a root on the axis); none: stable up to the cap. The bracket [stable, unstable] is bisected
+// on the count to a width of `bracket` times its upper end; the difference of the two ends'
+// phase paths arg det P(j w) drops by 2 pi at the crossing (one root of the pair moves through
+// the axis), which places w_c; Newton's method on the two real equations det P(j w; tau) = 0 in
+// (tau, w) from the bracket's middle then gives tau_c and w_c to `tolerance` (relative). Where
+// Newton leaves the bracket the bracket's middle is reported (tolerance `bracket`) with the
+// phase paths' w_c. The counts at tau_c (1 -+ check) are kept (`unstable_below`, `above`).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "platoon/model/platoon_params.h"
+
+namespace platoon {
+
+enum class DelayKind { kSensing, kComm, kActuation };
+// "sensing", "comm", "actuation".
+std::string_view DelayKindName(DelayKind kind);
+// One of the names; otherwise std::invalid_argument naming `field`.
+DelayKind ParseDelayKind(std::string_view field, std::string_view text);
+// The field of PlatoonParams: "sensing_delay", "comm_delay", "actuation_delay".
+std::string_view DelayKindField(DelayKind kind);
+// `params` with the scalar delay of `kind` set to `value`.
+PlatoonParams WithDelay(PlatoonParams params, DelayKind kind, double value);
+
+struct CriticalDelayOptions {
+  DelayKind kind = DelayKind::kSensing;
+  double cap = 10.0;         // [s] the largest delay searched, in (0, 1e4]
+  double bracket = 1e-3;     // the bisection's relative width, in (0, 0.5]
+  double tolerance = 1e-9;   // Newton's relative tolerance on tau_c and w_c, in (0, 1e-3]
+  double check = 1e-4;       // the counts at tau_c (1 -+ check), in (0, 0.1]
+  // Throws std::invalid_argument naming the field.
+  void Validate() const;
+};
+
+struct CriticalDelay {
+  std::optional<double> delay;      // tau_c [s]; absent with the reason
+  std::optional<double> frequency;  // w_c [rad/s]
+  std::string reason;
+  bool refined = false;             // tau_c and w_c from Newton (else the bracket's middle)
+  double bracket_low = 0.0, bracket_high = 0.0;  // the bisection's last stable and unstable delay
+  std::int64_t unstable_below = -1, unstable_above = -1;  // counts at tau_c (1 -+ check)
+  std::int64_t counts = 0;          // argument-principle counts made
+  std::int64_t evaluations = 0;     // det P evaluations in all
+};
+
+// Throws std::invalid_argument naming the field when the options or the model are invalid, when
+// the delay of that kind is given per vehicle, or where the model does not define it.
+void FindCriticalDelayApplies(const PlatoonParams& params, const CriticalDelayOptions& options);
+// The search; throws as FindCriticalDelayApplies.
+CriticalDelay FindCriticalDelay(const PlatoonParams& params, const CriticalDelayOptions& options);
+
+}  // namespace platoon
