@@ -31,14 +31,11 @@ target_link_libraries(platoon_bench_large PRIVATE platoon::platoon benchmark::be
 add_executable(platoon_bench_family bench_family.cc)
 target_link_libraries(platoon_bench_family PRIVATE platoon::platoon benchmark::benchmark
                                                    benchmark::benchmark_main platoon_warnings)
-<<<<<<< HEAD
 # The model family's frequency analysis with delays against the delay-free run, N = 20000.
 add_executable(platoon_bench_delay_frequency bench_delay_frequency.cc)
 target_link_libraries(platoon_bench_delay_frequency PRIVATE platoon::platoon benchmark::benchmark
                                                             benchmark::benchmark_main platoon_warnings)
-=======
 # --critical-delay at N = 1000 (target: under 5 s), against one count of the same platoon.
 add_executable(platoon_bench_delay bench_delay.cc)
 target_link_libraries(platoon_bench_delay PRIVATE platoon::platoon benchmark::benchmark
                                                   benchmark::benchmark_main platoon_warnings)
->>>>>>> stab
