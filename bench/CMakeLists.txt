@@ -31,3 +31,7 @@ target_link_libraries(platoon_bench_large PRIVATE platoon::platoon benchmark::be
 add_executable(platoon_bench_family bench_family.cc)
 target_link_libraries(platoon_bench_family PRIVATE platoon::platoon benchmark::benchmark
                                                    benchmark::benchmark_main platoon_warnings)
+
+add_executable(platoon_bench_delays bench_delays.cc)
+target_link_libraries(platoon_bench_delays PRIVATE platoon::platoon benchmark::benchmark
+                                                   benchmark::benchmark_main platoon_warnings)

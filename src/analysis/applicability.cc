@@ -1,5 +1,7 @@
 #include "platoon/analysis/applicability.h"
 
+#include <algorithm>
+
 #include "platoon/common/validation.h"
 
 namespace platoon {
@@ -89,6 +91,14 @@ Applicability CircularSpectrumApplies(const PlatoonParams& p) {
   return Applicability::Yes();
 }
 
+namespace {
+double MaxSensingDelay(const PlatoonParams& p) {
+  double s = p.per_vehicle.sensing_delay.empty() ? p.sensing_delay : 0.0;
+  for (double x : p.per_vehicle.sensing_delay) s = std::max(s, x);
+  return s;
+}
+}  // namespace
+
 Applicability TransientApplies(const PlatoonParams& p) {
   if (p.topology != Topology::kPath) {
     return Applicability::No("topology", "\"circular\"",
@@ -103,6 +113,17 @@ Applicability TransientApplies(const PlatoonParams& p) {
         "headway", FormatNumber(p.headway),
         "the transient's error e_i = z_0 - z_i settles to i h v behind the moving leader, so "
         "its T, A_k and E = sum_i integral |e_i| dt are defined for headway = 0 only");
+  }
+  // A sensing delay makes each follower measure its predecessor where it was theta_s ago: behind
+  // a leader moving at v the measured gap is short by v theta_s, so the equilibrium has
+  // e_i != 0 growing along the platoon (x_{i-1} - x_i - d = v theta_s at the tail). The
+  // communication and actuation delays leave the equilibrium e_i = 0.
+  if (const double s = MaxSensingDelay(p); s > 0) {
+    return Applicability::No(
+        "sensing_delay", FormatNumber(s),
+        "behind the moving leader the delayed measurement x_{i-1}(t - theta_s) settles the gaps "
+        "at d + v theta_s, so e_i = z_0 - z_i does not tend to 0 and T, A_k and E are not "
+        "defined (communication and actuation delays keep e_i -> 0)");
   }
   return Applicability::Yes();
 }

@@ -56,14 +56,20 @@ nlohmann::json ToJson(const SolverStats& stats) {
   return {{"integrator", std::string(IntegratorName(stats.integrator))},
           {"method", rational ? "L-stable order-6 multiple-pole rational method on the linear "
                                 "dynamics, quintic Hermite dense output"
-                              : "dopri5 (Boost.Odeint runge_kutta_dopri5, controlled, dense "
-                                "output)"},
+                     : stats.history_steps > 0
+                         ? "dopri5 by the method of steps (Dormand-Prince 5(4), its continuous "
+                           "extension as the delays' history, steps no longer than the smallest "
+                           "delay)"
+                         : "dopri5 (Boost.Odeint runge_kutta_dopri5, controlled, dense "
+                           "output)"},
           {"steps", stats.steps},
           {"rejected_steps", stats.rejected_steps},
           {"rhs_evaluations", stats.rhs_evaluations},
           {"linear_solves", stats.linear_solves},
           {"window_vehicles", stats.window_vehicles},
           {"window_rows", stats.window_rows},
+          {"history_bytes", stats.history_bytes},
+          {"history_steps", stats.history_steps},
           {"wall_seconds", stats.wall_seconds}};
 }
 

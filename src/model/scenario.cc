@@ -32,10 +32,27 @@ ScenarioKind ParseScenario(std::string_view field, std::string_view text) {
 
 void Scenario::Validate(const PlatoonParams& params) const {
   RequireFinite("spacing", spacing);
-  if (!disturbances.empty() && !params.paper_member()) {
+  // A disturbance is a force on the vehicle's own acceleration (eq. vehmod), which no delay
+  // reaches: the paper's member takes it with delays too.
+  if (!disturbances.empty() && !params.paper_member() && !PaperMemberButDelays(params)) {
     ThrowInvalid("disturbance", fmt::format("\"{}\"", disturbances.front().Text()),
                  "is defined for the paper's member of the model family only (plant paper, "
-                 "headway 0, look-ahead 1, no feedforward, no delay)");
+                 "headway 0, look-ahead 1, no feedforward; delays allowed)");
+  }
+  if (sine_amplitude != 0.0 || sine_frequency != 0.0) {
+    const std::string text =
+        fmt::format("\"{}:{}\"", FormatNumber(sine_amplitude), FormatNumber(sine_frequency));
+    if (!(std::isfinite(sine_amplitude) && sine_amplitude > 0.0)) {
+      ThrowInvalid("leader_sine", text, "the amplitude A must be finite and > 0");
+    }
+    if (!(std::isfinite(sine_frequency) && sine_frequency > 0.0)) {
+      ThrowInvalid("leader_sine", text, "the angular frequency W must be finite and > 0");
+    }
+    if (params.topology != Topology::kPath || kind == ScenarioKind::kInitial) {
+      ThrowInvalid("leader_sine", text,
+                   "needs a driven path leader (topology \"path\", scenario \"leader-step\" or "
+                   "\"profile\")");
+    }
   }
   for (const Disturbance& d : disturbances) d.Validate(params);
   switch (kind) {
@@ -85,8 +102,20 @@ void Scenario::Validate(const PlatoonParams& params) const {
 }
 
 LeaderState Scenario::Leader(double t) const {
+  LeaderState s = BaseLeader(t);
+  if (sine_amplitude != 0.0 && t >= 0.0) {
+    const double wt = sine_frequency * t;
+    s.z += sine_amplitude * std::sin(wt);
+    s.v += sine_amplitude * sine_frequency * std::cos(wt);
+    s.a -= sine_amplitude * sine_frequency * sine_frequency * std::sin(wt);
+  }
+  return s;
+}
+
+LeaderState Scenario::BaseLeader(double t) const {
   switch (kind) {
     case ScenarioKind::kLeaderStep:
+      if (t < 0.0) return {};  // at rest before the step
       return {leader_velocity * t, leader_velocity, 0.0};
     case ScenarioKind::kInitial:
       return {vehicle == 0 ? delta : 0.0, 0.0, 0.0};
@@ -130,6 +159,15 @@ std::vector<double> Scenario::Breakpoints(double t_end) const {
   return out;
 }
 
+bool PaperMemberButDelays(const PlatoonParams& params) {
+  PlatoonParams p = params;
+  p.sensing_delay = p.comm_delay = p.actuation_delay = 0.0;
+  p.per_vehicle.sensing_delay.clear();
+  p.per_vehicle.comm_delay.clear();
+  p.per_vehicle.actuation_delay.clear();
+  return p.paper_member();
+}
+
 std::vector<StateJump> Scenario::Jumps(const PlatoonParams& params, double t) const {
   std::vector<StateJump> out;
   if (params.order != 3) return out;
@@ -152,9 +190,6 @@ std::vector<double> Scenario::InitialState(const PlatoonParams& params) const {
   switch (kind) {
     case ScenarioKind::kLeaderStep:
       v[0] = leader_velocity;
-      // Feedforward: the leader's acceleration is the impulse v delta(t), so
-      // h U_1' = ... + F_0 makes U_1 jump by v / h at t = 0 (model/family.h).
-      if (params.feedforward) y[static_cast<std::size_t>(3 * m + 1)] = leader_velocity / params.headway;
       break;
     case ScenarioKind::kInitial:
       z[vehicle] = delta;
@@ -162,7 +197,7 @@ std::vector<double> Scenario::InitialState(const PlatoonParams& params) const {
     case ScenarioKind::kProfile: {
       // The equilibrium of uniform motion at v(0): gaps d + h v(0), i.e. z_i = -i h v(0) (U = 0;
       // the paper plant's c_i = a_i v(0) is acc_i = 0).
-      const double v0 = Leader(0.0).v;
+      const double v0 = BaseLeader(0.0).v;
       std::fill(v, v + m, v0);
       if (params.headway != 0) {
         for (std::int64_t i = 1; i < m; ++i) z[i] = -static_cast<double>(i) * params.headway * v0;
@@ -170,8 +205,19 @@ std::vector<double> Scenario::InitialState(const PlatoonParams& params) const {
       break;
     }
   }
-  for (const StateJump& jump : Jumps(params, 0.0)) {
-    y[static_cast<std::size_t>(jump.index)] += jump.delta;
+  // The leader's velocity jumps at t = 0 by the step's v and the sine's A W.
+  double jump = kind == ScenarioKind::kLeaderStep ? leader_velocity : 0.0;
+  if (sine_amplitude != 0.0) {
+    v[0] += sine_amplitude * sine_frequency;
+    jump += sine_amplitude * sine_frequency;
+  }
+  // Feedforward: the leader's acceleration holds the impulse (jump) delta(t), so
+  // h U_1' = ... + F_0 makes U_1 jump by jump / h at t = 0 (model/family.h).
+  if (params.feedforward && kind != ScenarioKind::kInitial && jump != 0.0) {
+    y[static_cast<std::size_t>(3 * m + 1)] = jump / params.headway;
+  }
+  for (const StateJump& jump_k : Jumps(params, 0.0)) {
+    y[static_cast<std::size_t>(jump_k.index)] += jump_k.delta;
   }
   return y;
 }

@@ -86,7 +86,7 @@ ActiveWindow::Ranges ActiveWindow::outside() const {
 
 FarField ScenarioFarField(const Scenario& scenario) {
   FarField far;
-  if (scenario.kind == ScenarioKind::kProfile) far.velocity = scenario.Leader(0.0).v;
+  if (scenario.kind == ScenarioKind::kProfile) far.velocity = scenario.BaseLeader(0.0).v;
   return far;
 }
 
@@ -100,6 +100,7 @@ Scenario RelativeScenario(const Scenario& scenario) {
 }
 
 bool LeaderDrives(const Scenario& relative) {
+  if (relative.sine_amplitude != 0.0) return true;
   switch (relative.kind) {
     case ScenarioKind::kLeaderStep:
       return relative.leader_velocity != 0.0;

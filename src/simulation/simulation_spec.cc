@@ -14,6 +14,7 @@
 
 #include "platoon/common/input_file.h"
 #include "platoon/common/validation.h"
+#include "platoon/simulation/delay_integrator.h"
 
 namespace platoon {
 namespace {
@@ -507,6 +508,32 @@ const std::vector<Field>& Fields() {
                    }
                    return fmt::format("{}", fmt::join(items, ","));
                  }});
+    f.push_back({{"leader_sine", G::kScenario,
+                  "A:W: the leader's position gains A sin(W t) [m] for t >= 0 (W [rad/s]), on "
+                  "top of the leader-step or profile leader; A, W finite and > 0; \"none\": no "
+                  "sine"},
+                 [](SimulationSpec& s, std::string_view text) {
+                   const std::string trimmed = Trim(text);
+                   if (trimmed.empty() || trimmed == "none") {
+                     s.scenario.sine_amplitude = s.scenario.sine_frequency = 0.0;
+                     return;
+                   }
+                   const auto parts = SplitList(trimmed, ':');
+                   if (parts.size() != 2) ThrowInvalid("leader_sine", Quoted(text), "must be A:W");
+                   const double a = ParseNumber("leader_sine", parts[0]);
+                   const double w = ParseNumber("leader_sine", parts[1]);
+                   if (!(std::isfinite(a) && a > 0 && std::isfinite(w) && w > 0)) {
+                     ThrowInvalid("leader_sine", Quoted(text),
+                                  "A and W must be finite and > 0");
+                   }
+                   s.scenario.sine_amplitude = a;
+                   s.scenario.sine_frequency = w;
+                 },
+                 [](const SimulationSpec& s) {
+                   if (s.scenario.sine_amplitude == 0.0) return std::string("none");
+                   return FormatNumber(s.scenario.sine_amplitude) + ":" +
+                          FormatNumber(s.scenario.sine_frequency);
+                 }});
     f.push_back(RealField(
         "spacing", G::kScenario, "desired spacing d [m]; positions are x_i = z_i - i d",
         [](SimulationSpec & s) -> auto& { return s.scenario.spacing; }));
@@ -702,6 +729,7 @@ void SimulationSpec::Validate() const {
   used.Validate();
   scenario.Validate(used);
   solver.Validate();
+  ValidateDelayHistory(used);
   RequirePositive("t_end", t_end);
   RequirePositive("dt", dt);
   RequireAtLeast("max_output_rows", max_output_rows, 1);

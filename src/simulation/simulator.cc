@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "platoon/common/validation.h"
+#include "platoon/simulation/delay_integrator.h"
 #include "platoon/simulation/rational_integrator.h"
 #include "platoon/simulation/stepper.h"
 
@@ -117,18 +118,30 @@ SimulationResult Simulate(const PlatoonParams& params, const Scenario& scenario,
   scenario.Validate(params);
   options.Validate();
   RequirePositive("t_end", t_end);
+  const bool delayed = params.delayed();
+  if (delayed && options.integrator == Integrator::kRational) {
+    ThrowInvalid("integrator", "\"rational\"",
+                 fmt::format("does not take delays ({} = {} s): its steps solve x' = A x at one "
+                             "instant, and a delay equation needs the history of the method of "
+                             "steps; use \"auto\" or \"dopri5\"",
+                             params.first_delay().field, FormatNumber(params.first_delay().value)));
+  }
   const auto wall_start = std::chrono::steady_clock::now();
-  const std::unique_ptr<Stepper> stepper = UseRational(params, scenario, options)
-                                               ? MakeRationalStepper(params, scenario, options)
+  const std::unique_ptr<Stepper> stepper =
+      delayed ? MakeDelayStepper(params, scenario, options)
+      : UseRational(params, scenario, options) ? MakeRationalStepper(params, scenario, options)
                                                : MakeDopri5Stepper(params, scenario, options);
   SimulationResult result;
   const double bound = options.EffectiveBound(params);
   observer.OnStart(stepper->state());
 
-  std::vector<double> stops = scenario.Breakpoints(t_end);
+  std::vector<double> stops =
+      delayed ? DelayBreakpoints(params, scenario, t_end) : scenario.Breakpoints(t_end);
   stops.push_back(t_end);
   double t = 0.0;
   double h = std::min(1e-3, t_end);
+  // HUGE_VAL without delays, so that min() leaves h as it is.
+  const double h_cap = stepper->max_step();
   bool stopped = false;
   for (std::size_t segment = 0; segment < stops.size() && !stopped; ++segment) {
     const double t_stop = stops[segment];
@@ -144,6 +157,7 @@ SimulationResult Simulate(const PlatoonParams& params, const Scenario& scenario,
         stopped = true;
         break;
       }
+      h = std::min(h, h_cap);
       const bool clamped = h >= t_stop - t;
       const double h_try = clamped ? t_stop - t : h;
       const double t_new = clamped ? t_stop : t + h_try;

@@ -59,6 +59,22 @@ const std::vector<SweepableParam>& SweepableParams() {
          p.tau = v;
          p.per_vehicle.tau.clear();
        }},
+      {"sensing_delay", "sensing delay theta_s [s] >= 0 of every follower (model/platoon_params.h)",
+       false,
+       [](PlatoonParams& p, double v) {
+         p.sensing_delay = v;
+         p.per_vehicle.sensing_delay.clear();
+       }},
+      {"comm_delay", "communication delay theta_c [s] >= 0 of every follower (feedforward)", false,
+       [](PlatoonParams& p, double v) {
+         p.comm_delay = v;
+         p.per_vehicle.comm_delay.clear();
+       }},
+      {"actuation_delay", "actuation delay phi [s] >= 0 of every follower (order 3)", false,
+       [](PlatoonParams& p, double v) {
+         p.actuation_delay = v;
+         p.per_vehicle.actuation_delay.clear();
+       }},
       {"look_ahead", "predecessors r each follower measures, 1..3", true,
        [](PlatoonParams& p, double v) { p.look_ahead = static_cast<int>(v); }},
       {"look_ahead_weight_2", "weight w_2 of the second predecessor (the others keep theirs, 1 "

@@ -4,6 +4,8 @@
 
 #include "platoon/model/family.h"
 
+#include "platoon/model/coupling.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>

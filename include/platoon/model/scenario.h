@@ -49,11 +49,18 @@ struct Scenario {
   // Forces on single vehicles (disturbance.h), with any scenario kind; each is applied
   // independently of the others (they add).
   std::vector<Disturbance> disturbances;
+  // A sinusoidal leader on top of the scenario's (path, leader-step or profile): the leader's
+  // position gains A sin(W t) for t >= 0 (nothing before 0, where the platoon rests in the
+  // scenario's initial equilibrium), so its velocity jumps by A W at t = 0. A = 0: no sine.
+  // Both finite and > 0 when given (--leader-sine A:W).
+  double sine_amplitude = 0.0;  // A [m]
+  double sine_frequency = 0.0;  // W [rad/s]
 
   // Throws std::invalid_argument naming the field, value and rule.
   void Validate(const PlatoonParams& params) const;
 
-  // The leader's motion (path topology). Valid after Validate().
+  // The leader's motion (path topology) at any t, also before 0: at rest for the leader step,
+  // the uniform motion at v(0) of the profile. Valid after Validate().
   LeaderState Leader(double t) const;
 
   // Times in (0, t_end), increasing and distinct, at which the leader's acceleration jumps or
@@ -69,6 +76,12 @@ struct Scenario {
   // The state (z, z'[, z'']) of all N+1 vehicles at t = 0, blocks of N+1 as in SystemMatrix,
   // with the jumps of the disturbances that start at T0 = 0 (the state is right-continuous).
   std::vector<double> InitialState(const PlatoonParams& params) const;
+  // The leader of `kind` alone, without the sine.
+  LeaderState BaseLeader(double t) const;
 };
+
+// The paper's member of the model family (PlatoonParams::paper_member) once its delays are set
+// to 0: the members on which a disturbance is defined.
+bool PaperMemberButDelays(const PlatoonParams& params);
 
 }  // namespace platoon

@@ -86,7 +86,9 @@ inline constexpr double kRationalRtolFloor = 1e-11;
 // (the diagonal dominance of the solves). Every scenario of both topologies qualifies with the
 // paper's gains, with any disturbances: steps and pulses of order 3 are jumps of z'' at their
 // switching times, those of order 2 constant forces, and a sine an oscillator, which the
-// method carries as states of its augmented linear system.
+// method carries as states of its augmented linear system. False with any delay (a delay
+// equation needs the history of the method of steps, delay_integrator.h) and with a sinusoidal
+// leader (Scenario::sine_amplitude; its steps take the leader's velocity piecewise linear).
 bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scenario);
 
 // Under a constant leader acceleration a0 the spacing errors head for their steady value e_p

@@ -25,9 +25,10 @@ std::string_view StatusMeaning(SimulationStatus status);
 
 enum class Integrator {
   kAuto,      // rational where it applies (RationalIntegratorApplies) and rtol >= 1e-11,
-              // else dopri5
+              // else dopri5 (with delays: dopri5 by the method of steps, delay_integrator.h)
   kDopri5,    // Boost.Odeint Dormand-Prince 5(4): any topology and scenario; the reference
-  kRational,  // L-stable order-6 rational method of rational_integrator.h: linear cases only
+  kRational,  // L-stable order-6 rational method of rational_integrator.h: linear cases only,
+              // no delays
 };
 
 std::string_view IntegratorName(Integrator integrator);  // "auto", "dopri5", "rational"
@@ -61,6 +62,10 @@ struct SolverStats {
   std::int64_t linear_solves = 0;               // tridiagonal solves (rational integrator only)
   std::int64_t window_vehicles = 0;             // the active window's size at the end
   std::int64_t window_rows = 0;                 // sum over accepted steps of the window's size
+  // Delayed runs (delay_integrator.h): the peak memory of the history, 40 bytes per state
+  // component per step kept, and the peak number of steps kept; 0 without delays.
+  std::int64_t history_bytes = 0;
+  std::int64_t history_steps = 0;
   double wall_seconds = 0.0;
 };
 

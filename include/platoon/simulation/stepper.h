@@ -4,6 +4,7 @@
 // counts and limits, blow-up detection and the observer; a stepper owns its state, its error
 // control and the continuous extension of its last step.
 
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -44,11 +45,19 @@ class Stepper {
 
   // The integrator that ran and its work counts (rhs_evaluations, linear_solves).
   virtual void Report(SolverStats& stats) const = 0;
+
+  // The longest step the method may take (the method of steps: the smallest delay).
+  virtual double max_step() const { return HUGE_VAL; }
 };
 
 // Boost.Odeint's controlled runge_kutta_dopri5 with its continuous extension: any case.
 std::unique_ptr<Stepper> MakeDopri5Stepper(const PlatoonParams& params, const Scenario& scenario,
                                            const SolverOptions& options);
+
+// The delayed platoon (PlatoonParams::delayed()): Dormand-Prince 5(4) by the method of steps
+// (delay_integrator.h). Throws std::invalid_argument for a history beyond kMaxHistorySamples.
+std::unique_ptr<Stepper> MakeDelayStepper(const PlatoonParams& params, const Scenario& scenario,
+                                          const SolverOptions& options);
 
 // The rational method of rational_integrator.h. Throws std::invalid_argument when
 // RationalIntegratorApplies() is false.
