@@ -39,3 +39,7 @@ target_link_libraries(platoon_bench_delay_frequency PRIVATE platoon::platoon ben
 add_executable(platoon_bench_delay bench_delay.cc)
 target_link_libraries(platoon_bench_delay PRIVATE platoon::platoon benchmark::benchmark
                                                   benchmark::benchmark_main platoon_warnings)
+
+add_executable(platoon_bench_delays bench_delays.cc)
+target_link_libraries(platoon_bench_delays PRIVATE platoon::platoon benchmark::benchmark
+                                                   benchmark::benchmark_main platoon_warnings)
