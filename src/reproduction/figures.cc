@@ -59,6 +59,8 @@ Sizes QuickSizes() {
   s.mc_seeds = 24;
   s.presets_n = 20;
   s.presets_t_end = 60;
+  s.delay_critical_n = "10,20,50";
+  s.headway_comm_delays = "0:0.3:4";
   return s;
 }
 
@@ -946,6 +948,8 @@ std::vector<FigureDefinition> ExtensionFigures(const Sizes& sizes, bool quick) {
   figures.push_back(BodeOpt(sizes));
   figures.push_back(SpreadMonteCarlo(sizes, quick));
   figures.push_back(PresetComparison(sizes));
+  figures.push_back(CriticalDelayScaling(sizes));
+  figures.push_back(MinimumHeadwayDelay(sizes));
   return figures;
 }
 

@@ -124,7 +124,9 @@ TEST(DelayStabilityTest, HighFrequencyPivotsStayInTheDisc) {
   }
 }
 
-TEST(DelayStabilityTest, NeutralOrderTwoIsRefused) {
+// Order 2 with a headway would make the sensed acceleration a neutral term (x'' = U with U
+// holding a delayed x''): the model refuses the headway for order 2 before any count is made.
+TEST(DelayStabilityTest, NeutralOrderTwoIsRefusedByTheModel) {
   PlatoonParams p;
   p.n = 3;
   p.order = 2;
@@ -132,10 +134,9 @@ TEST(DelayStabilityTest, NeutralOrderTwoIsRefused) {
   p.gv = 2.0;
   p.headway = 0.5;
   p.sensing_delay = 0.1;
-  if (testing::ErrorOf([&] { p.Validate(); }) != "(no error)") GTEST_SKIP() << "refused earlier";
-  const DelayRootCount count = CountDelayedRoots(FamilyTransfer(p));
-  EXPECT_FALSE(count.unstable.has_value());
-  EXPECT_NE(count.reason.find("neutral"), std::string::npos) << count.reason;
+  const std::string error = testing::ErrorOf([&] { p.Validate(); });
+  EXPECT_EQ(error.rfind("headway = 0.5 is invalid: ", 0), 0u) << error;
+  EXPECT_THROW(FamilyTransfer{p}, std::invalid_argument);
 }
 
 }  // namespace

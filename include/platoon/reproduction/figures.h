@@ -36,6 +36,10 @@ struct Sizes {
   // The model family's presets (presetsBraking): platoon size and simulated interval.
   std::int64_t presets_n = 100;
   double presets_t_end = 150;
+  // The delays (delayCritical, delayHeadway): platoon sizes of the critical sensing delay, and
+  // the communication delays (start:stop:count) of ploeg-cacc's minimum headway.
+  std::string delay_critical_n = "10,20,50,100,200,500,1000";
+  std::string headway_comm_delays = "0:0.3:13";
 };
 Sizes PaperSizes();
 Sizes QuickSizes();
@@ -105,5 +109,8 @@ std::vector<FigureDefinition> ExtensionFigures(const Sizes& sizes, bool quick);
 
 // The presetsBraking figure of ExtensionFigures.
 FigureDefinition PresetComparison(const Sizes& sizes);
+// delay_figures.cc: the critical sensing delay against N, the minimum headway against theta_c.
+FigureDefinition CriticalDelayScaling(const Sizes& sizes);
+FigureDefinition MinimumHeadwayDelay(const Sizes& sizes);
 
 }  // namespace platoon::reproduction
