@@ -11,6 +11,7 @@
 
 #include "cli_support.h"
 #include "commands.h"
+#include "platoon/common/validation.h"
 
 namespace {
 
@@ -32,6 +33,8 @@ int HelpExit(const CLI::App& app, const CLI::Error& e) {
 
 }  // namespace
 
+// Every message goes through EscapeControl: CLI11's quote the command line, whose arguments may
+// hold a newline or a CR.
 int main(int argc, char** argv) {
   using namespace platoon::cli;
   InstallSignalHandlers();
@@ -55,8 +58,12 @@ int main(int argc, char** argv) {
     return HelpExit(app, e);
   } catch (const CLI::CallForAllHelp& e) {
     return HelpExit(app, e);
+  } catch (const CLI::ExtrasError& e) {
+    std::cerr << "platoon: error: "
+              << platoon::EscapeControl(UnexpectedArgumentsMessage(app, e, argc, argv)) << "\n";
+    return kExitBadInput;
   } catch (const CLI::ParseError& e) {
-    std::cerr << "platoon: error: " << e.what() << "\n";
+    std::cerr << "platoon: error: " << platoon::EscapeControl(e.what()) << "\n";
     return kExitBadInput;
   }
   try {
@@ -65,10 +72,10 @@ int main(int argc, char** argv) {
       return StdoutDelivered() ? code : kExitFailure;
     }
   } catch (const std::invalid_argument& e) {
-    std::cerr << "platoon: error: " << e.what() << "\n";
+    std::cerr << "platoon: error: " << platoon::EscapeControl(e.what()) << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "platoon: failure: " << e.what() << "\n";
+    std::cerr << "platoon: failure: " << platoon::EscapeControl(e.what()) << "\n";
     return kExitFailure;
   }
   return kExitFailure;

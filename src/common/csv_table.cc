@@ -9,6 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "platoon/common/validation.h"
+
 namespace platoon {
 
 std::vector<std::string> SplitCsvLine(const std::string& line) {
@@ -23,7 +25,7 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
 std::vector<double> CsvTable::Column(const std::string& name) const {
   const auto it = std::find(header.begin(), header.end(), name);
   if (it == header.end()) {
-    throw std::invalid_argument(fmt::format("column \"{}\" is missing", name));
+    throw std::invalid_argument(EscapeControl(fmt::format("column \"{}\" is missing", name)));
   }
   const auto k = static_cast<std::size_t>(it - header.begin());
   std::vector<double> out;
@@ -35,7 +37,7 @@ std::vector<double> CsvTable::Column(const std::string& name) const {
 
 CsvTable ReadCsvTable(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw std::invalid_argument(fmt::format("\"{}\" cannot be read", path));
+  if (!in) throw std::invalid_argument(EscapeControl(fmt::format("\"{}\" cannot be read", path)));
   CsvTable t;
   std::string line;
   bool first = true;

@@ -18,6 +18,7 @@
 #include <streambuf>
 
 #include "platoon/common/input_file.h"
+#include "platoon/common/validation.h"
 
 namespace platoon {
 namespace {
@@ -171,14 +172,14 @@ OutputFile::OutputFile(std::string path, std::string field)
                        : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
                        : S_ISFIFO(st.st_mode)                       ? "a FIFO"
                                                                     : "not a regular file";
-    throw std::invalid_argument(
+    throw std::invalid_argument(EscapeControl(
         fmt::format("{} = \"{}\" is invalid: must be a regular file or a new one (it is {})", field,
-                    path_, kind));
+                    path_, kind)));
   }
   if (const std::optional<std::string> input = RecordedInputAt(path_)) {
-    throw std::invalid_argument(fmt::format(
-        "{} = \"{}\" is invalid: it is the input {} of this run; write to another file", field,
-        path_, *input));
+    throw std::invalid_argument(EscapeControl(
+        fmt::format("{} = \"{}\" is invalid: it is the input {} of this run; write to another file",
+                    field, path_, *input)));
   }
   int fd = -1;
   for (int attempt = 0; attempt < kAttempts && fd < 0; ++attempt) {
@@ -187,8 +188,8 @@ OutputFile::OutputFile(std::string path, std::string field)
     if (fd < 0 && errno != EEXIST) break;
   }
   if (fd < 0) {
-    throw std::invalid_argument(fmt::format("{} = \"{}\" is invalid: cannot be written ({})", field,
-                                            path_, std::strerror(errno)));
+    throw std::invalid_argument(EscapeControl(fmt::format(
+        "{} = \"{}\" is invalid: cannot be written ({})", field, path_, std::strerror(errno))));
   }
   buffer_ = std::make_unique<Buffer>(fd);
   stream_.rdbuf(buffer_.get());
@@ -216,13 +217,13 @@ void OutputFile::Commit() {
   }
   stream_.setstate(std::ios::badbit);  // nothing more goes to the closed file
   if (!ok) {
-    throw std::runtime_error(fmt::format("writing \"{}\" failed: {}", temp_path_,
-                                         std::strerror(error != 0 ? error : EIO)));
+    throw std::runtime_error(EscapeControl(fmt::format("writing \"{}\" failed: {}", temp_path_,
+                                                       std::strerror(error != 0 ? error : EIO))));
   }
   if (commit_hook) commit_hook(path_);
   if (std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
-    throw std::runtime_error(fmt::format("renaming \"{}\" to \"{}\" failed: {}", temp_path_, path_,
-                                         std::strerror(errno)));
+    throw std::runtime_error(EscapeControl(fmt::format("renaming \"{}\" to \"{}\" failed: {}",
+                                                       temp_path_, path_, std::strerror(errno))));
   }
   Untrack(slot_);
   committed_ = true;

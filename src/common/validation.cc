@@ -16,8 +16,29 @@ std::string FormatNumber(double value) {
   return fmt::format("{}", value);
 }
 
+std::string EscapeControl(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte >= 0x20 && byte != 0x7f) {
+      out += c;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else {
+      out += fmt::format("\\x{:02x}", byte);
+    }
+  }
+  return out;
+}
+
 void ThrowInvalid(std::string_view field, std::string_view value, std::string_view rule) {
-  throw std::invalid_argument(fmt::format("{} = {} is invalid: {}", field, value, rule));
+  throw std::invalid_argument(fmt::format("{} = {} is invalid: {}", EscapeControl(field),
+                                          EscapeControl(value), EscapeControl(rule)));
 }
 
 void ThrowInvalid(std::string_view field, double value, std::string_view rule) {

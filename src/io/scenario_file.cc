@@ -38,8 +38,8 @@ bool IsNumberText(const std::string& text) {
 // Text form of a TOML value for SetField; arrays become the comma lists SetField reads.
 std::string TomlToText(const toml::node& node, std::string_view key) {
   const auto wrong = [&](std::string_view expected) -> std::string {
-    throw std::invalid_argument(
-        fmt::format("{} has the wrong type in the scenario file: expected {}", key, expected));
+    throw std::invalid_argument(EscapeControl(
+        fmt::format("{} has the wrong type in the scenario file: expected {}", key, expected)));
   };
   if (const auto* s = node.as_string()) {
     // TOML types its values: a number in quotes is most likely a slip, and read as text it
@@ -78,16 +78,16 @@ void LoadVehicleArrays(SimulationSpec& spec, const toml::table& table, const std
   for (const auto& [key, node] : table) {
     VehicleParam p{};
     if (!FindVehicleParam(NormalizeKey(key.str()), p)) {
-      throw std::invalid_argument(
-          fmt::format("scenario file \"{}\": unknown key \"vehicles.{}\": the [vehicles] table "
-                      "takes friction, gx, gv, rho_x, rho_v, tau, sensing_delay, comm_delay, actuation_delay",
-                      path, key.str()));
+      throw std::invalid_argument(EscapeControl(fmt::format(
+          "scenario file \"{}\": unknown key \"vehicles.{}\": the [vehicles] table "
+          "takes friction, gx, gv, rho_x, rho_v, tau, sensing_delay, comm_delay, actuation_delay",
+          path, key.str())));
     }
     const std::string field = fmt::format("vehicles.{}", VehicleParamName(p));
     const toml::array* arr = node.as_array();
     if (!arr || arr->empty()) {
-      throw std::invalid_argument(fmt::format(
-          "{} has the wrong type in the scenario file: expected an array of numbers", field));
+      throw std::invalid_argument(EscapeControl(fmt::format(
+          "{} has the wrong type in the scenario file: expected an array of numbers", field)));
     }
     std::vector<double> values;
     for (const toml::node& item : *arr) {
@@ -139,18 +139,18 @@ void LoadSpecFile(SimulationSpec& spec, const std::string& path) {
   std::error_code error;
   const std::filesystem::file_status status = std::filesystem::status(path, error);
   if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
-    throw std::invalid_argument(
-        fmt::format("scenario file = \"{}\" is invalid: must be a regular file", path));
+    throw std::invalid_argument(EscapeControl(
+        fmt::format("scenario file = \"{}\" is invalid: must be a regular file", path)));
   }
   if (!std::ifstream(path)) {
-    throw std::invalid_argument(fmt::format(
-        "scenario file = \"{}\" is invalid: cannot be read ({})", path, std::strerror(errno)));
+    throw std::invalid_argument(EscapeControl(fmt::format(
+        "scenario file = \"{}\" is invalid: cannot be read ({})", path, std::strerror(errno))));
   }
   std::ifstream in(path, std::ios::binary);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) {
     throw std::invalid_argument(
-        fmt::format("scenario file = \"{}\" is invalid: cannot be read", path));
+        EscapeControl(fmt::format("scenario file = \"{}\" is invalid: cannot be read", path)));
   }
   RecordInput("scenario file", path);
   LoadSpecText(spec, text, path);
@@ -159,11 +159,11 @@ void LoadSpecFile(SimulationSpec& spec, const std::string& path) {
 void LoadSpecText(SimulationSpec& spec, std::string_view text, const std::string& path) {
   toml::table table;
   try {
-    table = toml::parse(text, path);
+    table = toml::parse(PlainText(text), path);
   } catch (const toml::parse_error& e) {
     const auto& where = e.source().begin;
-    throw std::invalid_argument(fmt::format("scenario file = \"{}\" is invalid: {} at line {}",
-                                            path, e.description(), where.line));
+    throw std::invalid_argument(EscapeControl(fmt::format(
+        "scenario file = \"{}\" is invalid: {} at line {}", path, e.description(), where.line)));
   }
   // A preset sets several fields; the file's other keys override it, wherever they stand.
   if (const toml::node* preset = table.get("preset")) {
@@ -183,9 +183,9 @@ void LoadSpecText(SimulationSpec& spec, std::string_view text, const std::string
     const FieldInfo& field = FindFieldInfo(key.str(), fmt::format("scenario file \"{}\": ", path));
     if (const auto [it, fresh] = spelled.emplace(std::string(field.name), std::string(key.str()));
         !fresh) {
-      throw std::invalid_argument(fmt::format(
-          "scenario file \"{}\": {} is given twice, as \"{}\" and \"{}\"", path, field.name,
-          it->second, key.str()));
+      throw std::invalid_argument(
+          EscapeControl(fmt::format("scenario file \"{}\": {} is given twice, as \"{}\" and \"{}\"",
+                                    path, field.name, it->second, key.str())));
     }
     std::string text = TomlToText(node, field.name);
     if (field.name == "vehicle_params" && !text.empty()) {

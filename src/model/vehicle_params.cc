@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "platoon/common/input_file.h"
 #include "platoon/common/validation.h"
 
 namespace platoon {
@@ -156,7 +157,7 @@ VehicleTable ParseVehicleTable(std::string source, std::string_view text) {
                : fmt::format("vehicle_params ({}, line {}, column {})", table.source, line, column);
   };
   const auto quoted = [](std::string_view s) { return fmt::format("\"{}\"", s); };
-  std::istringstream in{std::string(text)};
+  std::istringstream in{PlainText(text)};
   std::string line;
   std::int64_t number = 0;
   bool header = false;

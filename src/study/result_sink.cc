@@ -22,6 +22,7 @@
 #include <unordered_set>
 
 #include "platoon/common/csv_table.h"
+#include "platoon/common/input_file.h"
 #include "platoon/common/output_file.h"
 #include "platoon/common/validation.h"
 
@@ -34,7 +35,8 @@ std::optional<std::string> ReadRegularFile(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return std::nullopt;
   std::ifstream in(path, std::ios::binary);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string text = PlainText(
+      std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()));
   if (!in && !in.eof()) return std::nullopt;
   while (!text.empty() && text.back() == '\n') text.pop_back();
   return text;
@@ -116,7 +118,7 @@ void WriteAll(int fd, const std::string& text, const std::string& path) {
     if (n < 0) {
       if (errno == EINTR) continue;
       throw std::runtime_error(
-          fmt::format("appending to \"{}\" failed: {}", path, std::strerror(errno)));
+          EscapeControl(fmt::format("appending to \"{}\" failed: {}", path, std::strerror(errno))));
     }
     done += static_cast<std::size_t>(n);
   }
@@ -208,7 +210,9 @@ std::vector<bool> CsvJournalSink::Open(const SweepLayout& layout) {
       std::unordered_map<std::string, std::int64_t> index_of;
       index_of.reserve(static_cast<std::size_t>(total));
       for (std::int64_t i = 0; i < total; ++i) index_of.emplace(plan_->CoordinateKey(i), i);
-      const std::string content = ReadAll(source, field_, source_path);
+      // A journal or CSV that went through an editor may have gained a BOM and CRLF line ends;
+      // the rows and their checksums are those of the plain text.
+      const std::string content = PlainText(ReadAll(source, field_, source_path));
       const std::size_t axes = plan_->axes().size();
       std::size_t pos = 0;
       bool first = true;
@@ -219,9 +223,9 @@ std::vector<bool> CsvJournalSink::Open(const SweepLayout& layout) {
         pos = nl + 1;
         if (first) {
           if (line != header_) {
-            throw std::invalid_argument(fmt::format(
+            throw std::invalid_argument(EscapeControl(fmt::format(
                 "resume = \"{}\" is invalid: its header \"{}\" is not this sweep's \"{}\"",
-                source_path, line, header_));
+                source_path, line, header_)));
           }
           first = false;
           continue;
@@ -232,9 +236,9 @@ std::vector<bool> CsvJournalSink::Open(const SweepLayout& layout) {
             cells.begin(), cells.begin() + static_cast<std::ptrdiff_t>(axes));
         const auto it = index_of.find(fmt::format("{}", fmt::join(key_cells, ",")));
         if (it == index_of.end()) {
-          throw std::invalid_argument(
+          throw std::invalid_argument(EscapeControl(
               fmt::format("resume = \"{}\" is invalid: row \"{}\" is not a point of this sweep",
-                          source_path, line));
+                          source_path, line)));
         }
         const auto i = static_cast<std::size_t>(it->second);
         done[i] = true;
@@ -251,10 +255,10 @@ std::vector<bool> CsvJournalSink::Open(const SweepLayout& layout) {
       std::fill(done.begin(), done.end(), false);
       for (std::string& row : rows_) row.clear();
     } else if (*recorded != layout.stamp) {
-      throw std::invalid_argument(fmt::format(
+      throw std::invalid_argument(EscapeControl(fmt::format(
           "resume = \"{}\" is invalid: its rows were computed with {}; resume only the same "
           "sweep, or write to another --out",
-          path_, StampDifference(*recorded, layout.stamp)));
+          path_, StampDifference(*recorded, layout.stamp))));
     }
   }
   // A row is kept only when its checksum, which covers this sweep's stamp, was recorded with
@@ -305,8 +309,8 @@ std::vector<bool> CsvJournalSink::Open(const SweepLayout& layout) {
   }
   Descriptor journal(::open(journal_path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC));
   if (journal.get() < 0) {
-    throw std::runtime_error(
-        fmt::format("cannot append to \"{}\": {}", journal_path, std::strerror(errno)));
+    throw std::runtime_error(EscapeControl(
+        fmt::format("cannot append to \"{}\": {}", journal_path, std::strerror(errno))));
   }
   // Between the rename and the lock another sweep may have replaced or locked the new file;
   // then it is that sweep's, and this one stops.
@@ -315,13 +319,13 @@ std::vector<bool> CsvJournalSink::Open(const SweepLayout& layout) {
   if (!TryLock(journal.get()) || ::fstat(journal.get(), &mine) != 0 ||
       ::stat(journal_path.c_str(), &now) != 0 || mine.st_dev != now.st_dev ||
       mine.st_ino != now.st_ino) {
-    throw std::runtime_error(
-        fmt::format("\"{}\" was taken over by another sweep while this one opened it", path_));
+    throw std::runtime_error(EscapeControl(
+        fmt::format("\"{}\" was taken over by another sweep while this one opened it", path_)));
   }
   Descriptor sums(::open(SumsPath(path_).c_str(), O_WRONLY | O_APPEND | O_CLOEXEC));
   if (sums.get() < 0) {
-    throw std::runtime_error(
-        fmt::format("cannot append to \"{}\": {}", SumsPath(path_), std::strerror(errno)));
+    throw std::runtime_error(EscapeControl(
+        fmt::format("cannot append to \"{}\": {}", SumsPath(path_), std::strerror(errno))));
   }
   journal_ = journal.release();
   sums_ = sums.release();

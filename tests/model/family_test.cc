@@ -8,6 +8,7 @@
 
 #include <cmath>
 
+#include "platoon/model/coupling.h"
 #include "platoon/model/presets.h"
 #include "platoon/model/system_matrix.h"
 #include "platoon/simulation/simulator.h"

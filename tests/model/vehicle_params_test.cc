@@ -193,5 +193,21 @@ TEST(VehicleTableTest, BadTablesNameTheFileLineColumnAndRule) {
   EXPECT_EQ(Rejection([&] { ResolveVehicles(p, v); }), "");
 }
 
+// Issue 28: a UTF-8 BOM became part of the header's first cell ("the header must start with
+// "vehicle""), and a NUL in a cell cut the message off at the NUL.
+TEST(VehicleTableTest, BomAndCrlfAreReadAndControlCharactersShownEscaped) {
+  const VehicleTable t = ParseVehicleTable("w.csv", "\xef\xbb\xbfvehicle,gx\r\n2,7.5\r\n");
+  ASSERT_EQ(t.columns.size(), 1u);
+  EXPECT_EQ(t.columns[0], VehicleParam::kGx);
+  ASSERT_EQ(t.rows.size(), 1u);
+  EXPECT_EQ(t.rows[0].vehicle, 2);
+  EXPECT_EQ(t.rows[0].values[0], 7.5);
+  const std::string msg =
+      Rejection([] { ParseVehicleTable("n.csv", std::string("vehicle,gx\n1,7\0junk\n", 19)); });
+  EXPECT_EQ(msg,
+            "vehicle_params (n.csv, line 2, column gx) = \"7\\x00junk\" is invalid: must be a "
+            "number");
+}
+
 }  // namespace
 }  // namespace platoon

@@ -203,6 +203,29 @@ TEST(CsvJournalSinkTest, AnInterruptedSweepLeavesTheCompleteCsvThere) {
   EXPECT_FALSE(fs::exists(JournalPath(csv)));
 }
 
+// Issue 28: a journal (and its record and sums) that went through an editor, with a UTF-8 BOM
+// and CRLF line ends, was refused as "its header "...\r" is not this sweep's"; its rows are
+// those of the plain text and are reused.
+TEST(CsvJournalSinkTest, AJournalWithABomAndCrlfLineEndsIsResumed) {
+  testing::TempDir dir;
+  RunSweep(OtherGainSweep(), dir.file("reference.csv"), false);
+  const std::string csv = dir.file("s.csv");
+  int started = 0;
+  const SweepOutcome part =
+      RunSweep(OtherGainSweep(), csv, false, {}, [&] { return started++ >= 2; });
+  ASSERT_TRUE(part.interrupted);
+  ASSERT_GT(part.computed, 0);
+  for (const std::string& path : {JournalPath(csv), SumsPath(csv), StampPath(csv)}) {
+    std::string text = "\xef\xbb\xbf";
+    for (const char c : testing::Slurp(path))
+      text += c == '\n' ? std::string("\r\n") : std::string(1, c);
+    std::ofstream(path, std::ios::binary) << text;
+  }
+  const SweepOutcome resumed = RunSweep(OtherGainSweep(), csv, true);
+  EXPECT_EQ(resumed.reused, part.computed);
+  EXPECT_EQ(testing::Slurp(csv), testing::Slurp(dir.file("reference.csv")));
+}
+
 TEST(CsvJournalSinkTest, RefusesRowsOfAnotherGrid) {
   testing::TempDir dir;
   const SweepSpec s = MixedSweep();

@@ -11,7 +11,14 @@ namespace platoon {
 // Shortest text that parses back to the same double ("0.1", "nan", "inf").
 std::string FormatNumber(double value);
 
-// Throws std::invalid_argument("<field> = <value> is invalid: <rule>").
+// `text` with every control character (bytes 0x00-0x1f and 0x7f) written as an escape: \n, \r,
+// \t, else \xNN (a NUL as \x00). Every message that quotes user text goes through it, so that a
+// NUL cannot cut the message off (what() is a C string) and a CR or a newline cannot make it
+// show something else. Other bytes, UTF-8 included, are kept.
+std::string EscapeControl(std::string_view text);
+
+// Throws std::invalid_argument("<field> = <value> is invalid: <rule>"), each part through
+// EscapeControl.
 [[noreturn]] void ThrowInvalid(std::string_view field, std::string_view value,
                                std::string_view rule);
 [[noreturn]] void ThrowInvalid(std::string_view field, double value, std::string_view rule);
