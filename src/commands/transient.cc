@@ -11,6 +11,7 @@
 #include "platoon/common/output_file.h"
 #include "platoon/io/simulation_json.h"
 #include "platoon/io/transient_json.h"
+#include "platoon/simulation/run_limits.h"
 #include "platoon/study/sweep.h"
 
 namespace platoon::commands {
@@ -73,6 +74,7 @@ TransientRun RunTransient(const TransientRequest& request, const Stop& stop,
   options.solver.active_window = request.spec.solver.active_window;
   options.disturbances = request.spec.scenario.disturbances;
   options.Validate();
+  RequireTractableRun(request.spec.ResolvedModel(), options.disturbances, options.solver);
   const std::vector<std::int64_t> ns = Sizes(request);
   for (std::int64_t n : ns) {  // every N before any output
     PlatoonParams params = request.spec.model;

@@ -14,6 +14,7 @@
 
 #include "platoon/common/input_file.h"
 #include "platoon/common/validation.h"
+#include "platoon/simulation/run_limits.h"
 
 namespace platoon {
 namespace {
@@ -250,7 +251,7 @@ std::vector<Disturbance> ParseDisturbanceList(std::string_view text) {
 
 template <typename Member>
 Field RealField(std::string_view name, FieldGroup group, std::string_view help, Member member) {
-  return {{name, group, help},
+  return {{name, group, help, false, false, ValueType::kReal},
           [name, member](SimulationSpec& s, std::string_view text) {
             std::invoke(member, s) = ParseNumber(name, text);
           },
@@ -288,7 +289,7 @@ Field VehicleField(std::string_view name, std::string_view help, double PlatoonP
 
 template <typename Member>
 Field IntegerField(std::string_view name, FieldGroup group, std::string_view help, Member member) {
-  return {{name, group, help},
+  return {{name, group, help, false, false, ValueType::kInteger},
           [name, member](SimulationSpec& s, std::string_view text) {
             using T = std::remove_reference_t<decltype(std::invoke(member, s))>;
             const std::int64_t value = ParseInteger(name, text);
@@ -382,13 +383,27 @@ const std::vector<Field>& Fields() {
           "s in [0, 1)"},
          [](SimulationSpec& s, std::string_view text) { s.variation.spread = ParseSpread(text); },
          [](const SimulationSpec& s) { return FormatSpread(s.variation.spread); }});
-    f.push_back({{"seed", G::kModel, "seed of the spread draw (SplitMix64), an integer >= 0"},
-                 [](SimulationSpec& s, std::string_view text) {
-                   const std::int64_t seed = ParseInteger("seed", text);
-                   if (seed < 0) ThrowInvalid("seed", fmt::format("{}", seed), "must be >= 0");
-                   s.variation.seed = static_cast<std::uint64_t>(seed);
-                 },
-                 [](const SimulationSpec& s) { return fmt::format("{}", s.variation.seed); }});
+    f.push_back(
+        {{"seed", G::kModel, "seed of the spread draw (SplitMix64), an integer in [0, 2^64 - 1]",
+          false, false, ValueType::kInteger},
+         [](SimulationSpec& s, std::string_view text) {
+           // SplitMix64 takes every 64-bit seed: read as an unsigned integer, so that
+           // 2^63 and above are taken as written.
+           const std::string t = Trim(text);
+           if (!t.empty() && t.front() == '-') {
+             ThrowInvalid("seed", t, "must be >= 0");
+           }
+           std::uint64_t seed = 0;
+           const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), seed);
+           if (ec == std::errc::result_out_of_range) {
+             ThrowInvalid("seed", Quoted(text), "must be at most 2^64 - 1");
+           }
+           if (t.empty() || ec != std::errc() || ptr != t.data() + t.size()) {
+             ThrowInvalid("seed", Quoted(text), "must be an integer");
+           }
+           s.variation.seed = seed;
+         },
+         [](const SimulationSpec& s) { return fmt::format("{}", s.variation.seed); }});
     f.push_back(RealField(
         "leader_coupling", G::kModel,
         "leader coupling W >= 0 (path only): each follower also measures its error to the "
@@ -625,8 +640,8 @@ const Field& FindField(std::string_view key, std::string_view context) {
   }
   std::vector<std::string_view> names;
   for (const Field& f : Fields()) names.push_back(f.info.name);
-  throw std::invalid_argument(fmt::format("{}unknown key \"{}\": the known keys are {}", context,
-                                          key, fmt::join(names, ", ")));
+  throw std::invalid_argument(EscapeControl(fmt::format(
+      "{}unknown key \"{}\": the known keys are {}", context, key, fmt::join(names, ", "))));
 }
 
 }  // namespace
@@ -702,6 +717,7 @@ void SimulationSpec::Validate() const {
   used.Validate();
   scenario.Validate(used);
   solver.Validate();
+  RequireTractableRun(used, scenario.disturbances, solver);
   RequirePositive("t_end", t_end);
   RequirePositive("dt", dt);
   RequireAtLeast("max_output_rows", max_output_rows, 1);

@@ -7,10 +7,12 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 #include "platoon/common/validation.h"
 #include "platoon/io/params_json.h"
 #include "platoon/io/simulation_json.h"
+#include "platoon/simulation/run_limits.h"
 
 namespace platoon {
 namespace {
@@ -40,10 +42,13 @@ struct Prepared {
 };
 
 Prepared Prepare(const SweepSpec& spec) {
-  spec.base.Validate();
   spec.transient.Validate();
   Prepared prep{spec.plan(), SelectMetrics(spec.metrics), {}};
   if (spec.threads < 0) ThrowInvalid("threads", spec.threads, "must be >= 0 (0: all cores)");
+  // The base's own value of a swept field is never used (sweeping n, its default 250 would be
+  // named where a point's n is meant): the first point stands for the base, and ValidatePoints
+  // names the point where another fails.
+  prep.plan.Params(0).Validate();
   prep.plan.ValidatePoints();
 
   // Where each metric applies: one pass over the grid, parameters only (nothing is computed),
@@ -62,6 +67,14 @@ Prepared Prepare(const SweepSpec& spec) {
     prep.plan.Apply(i, p);
     // A disturbance must name a vehicle of every point's platoon (a swept N included).
     for (const Disturbance& d : spec.transient.disturbances) d.Validate(p);
+    if (transient_metric != distinct.end()) {
+      try {
+        RequireTractableRun(p, spec.transient.disturbances, spec.transient.solver);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(
+            fmt::format("{} (at the grid point {})", e.what(), prep.plan.Describe(i)));
+      }
+    }
     if (transient_metric != distinct.end()) {
       if (Applicability a = TransientApplies(p)) {
         ++transient_points;

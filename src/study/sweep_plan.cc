@@ -30,6 +30,18 @@ void SetWeight(PlatoonParams& p, int k, double v) {
   p.look_ahead_weights[static_cast<std::size_t>(k - 1)] = v;
 }
 
+// Whether `item` is 2^53 written in digits ("9007199254740992", "+9007199254740992", with
+// blanks or leading zeros).
+bool IsTwoToThe53(std::string_view item) {
+  const auto first = item.find_first_not_of(" \t");
+  const auto last = item.find_last_not_of(" \t");
+  if (first == std::string_view::npos) return false;
+  std::string_view digits = item.substr(first, last - first + 1);
+  if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
+  while (digits.size() > 1 && digits.front() == '0') digits.remove_prefix(1);
+  return digits == "9007199254740992";
+}
+
 std::string ParamNames() {
   std::vector<std::string_view> names;
   for (const SweepableParam& p : SweepableParams()) names.push_back(p.name);
@@ -97,9 +109,19 @@ SweepAxis ParseSweepAxis(std::string_view param, std::string_view spec,
   const std::string field =
       field_name.empty() ? fmt::format("values ({})", axis.param) : std::string(field_name);
   const std::string text(spec);
+  const bool integer = FindParam(axis.param)->integer;
   const auto parse = [&](const std::string& item) {
     const double v = ParseNumber(field, item);
     RequireFinite(field, v);
+    // From 2^53 on, doubles are 2 apart: "9007199254740993" reads as 2^53, and an integer
+    // coordinate (a seed above all) would silently be another. Only 2^53 itself, in digits,
+    // names its integer exactly.
+    if (integer && std::fabs(v) >= 0x1.0p53 && !IsTwoToThe53(item)) {
+      ThrowInvalid(field, fmt::format("\"{}\"", item),
+                   fmt::format("{} must be an integer in {} (2^53 = 9007199254740992: beyond "
+                               "it a double does not hold every integer)",
+                               axis.param, axis.param == "n" ? "[1, 2^53]" : "[0, 2^53]"));
+    }
     return v;
   };
   if (text.find(':') != std::string::npos) {
@@ -188,6 +210,16 @@ SweepPlan::SweepPlan(PlatoonParams base, std::vector<SweepAxis> axes, VehicleVar
     }
     if (axes_[i].values.empty())
       ThrowInvalid(fmt::format("values ({})", axes_[i].param), "\"\"", "must not be empty");
+    // A row is found again on --resume by its coordinates: a value listed twice would be two
+    // points with one key, the second computed again on every resume. Refused, not merged, so
+    // that the grid's size and order stay what was asked.
+    std::vector<double> sorted = axes_[i].values;
+    std::sort(sorted.begin(), sorted.end());
+    if (const auto twice = std::adjacent_find(sorted.begin(), sorted.end());
+        twice != sorted.end()) {
+      ThrowInvalid(fmt::format("values ({})", axes_[i].param), *twice,
+                   "is listed twice; give each value of an axis once");
+    }
     params_.push_back(param);
     if (param->vary) {
       resolves_ = true;

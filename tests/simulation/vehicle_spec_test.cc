@@ -66,6 +66,13 @@ TEST(VehicleSpecTest, SpreadSeedAndLeaderCouplingFields) {
   EXPECT_EQ(ErrorOf([&] { SetField(spec, "spread", "gx=0.1,gx=0.2"); }),
             "spread = \"gx=0.2\" is invalid: names a parameter twice");
   EXPECT_EQ(ErrorOf([&] { SetField(spec, "seed", "-1"); }), "seed = -1 is invalid: must be >= 0");
+  // Issue 28: SplitMix64 takes every 64-bit seed; 2^63 was refused as "must be an integer".
+  SetField(spec, "seed", "9223372036854775808");
+  EXPECT_EQ(spec.variation.seed, std::uint64_t{1} << 63);
+  SetField(spec, "seed", "18446744073709551615");
+  EXPECT_EQ(spec.variation.seed, ~std::uint64_t{0});
+  EXPECT_EQ(ErrorOf([&] { SetField(spec, "seed", "18446744073709551616"); }),
+            "seed = \"18446744073709551616\" is invalid: must be at most 2^64 - 1");
   EXPECT_EQ(ErrorOf([&] {
               SimulationSpec s;
               SetField(s, "leader_coupling", "-1");

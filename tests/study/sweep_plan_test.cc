@@ -123,10 +123,41 @@ TEST(SweepPlanTest, RejectsBadSpecs) {
   EXPECT_THAT(ErrorOf([&] { s.Validate(); }), HasSubstr("at least one metric"));
   // Every point is checked, not a sample: only the last of 200 values is bad here.
   s = good;
-  s.base.per_vehicle.gx.assign(12, 6.2);
-  s.axes = {ParseSweepAxis("n", "12:12:199")};
-  s.axes[0].values.push_back(13);
-  EXPECT_THAT(ErrorOf([&] { s.Validate(); }), HasSubstr("at the grid point n = 13"));
+  s.axes = {ParseSweepAxis("rho_x", "0:0.5:199")};
+  s.axes[0].values.push_back(1.5);
+  EXPECT_THAT(ErrorOf([&] { s.Validate(); }), HasSubstr("at the grid point rho_x = 1.5"));
+}
+
+// Issue 28: from 2^53 on a double does not hold every integer: a seed 2^53 + 1 silently became
+// 2^53. 2^53 itself, in digits, is taken.
+TEST(SweepPlanTest, IntegersFromTwoToThe53AreRefusedUnlessExact) {
+  EXPECT_EQ(ErrorOf([] { ParseSweepAxis("seed", "1,9007199254740993"); }),
+            "values (seed) = \"9007199254740993\" is invalid: seed must be an integer in [0, "
+            "2^53] (2^53 = 9007199254740992: beyond it a double does not hold every integer)");
+  EXPECT_THAT(ErrorOf([] { ParseSweepAxis("seed", "0:9007199254740993:2"); }),
+              HasSubstr("\"9007199254740993\" is invalid"));
+  EXPECT_THAT(ErrorOf([] { ParseSweepAxis("n", "9.007199254740993e15"); }),
+              HasSubstr("n must be an integer in [1, 2^53]"));
+  EXPECT_EQ(ParseSweepAxis("seed", "9007199254740992").values,
+            (std::vector<double>{9007199254740992.0}));
+  EXPECT_EQ(ParseSweepAxis("seed", " +09007199254740992").values,
+            (std::vector<double>{9007199254740992.0}));
+  // A real parameter is not an integer: 2^53 + 1 is just a large number there.
+  EXPECT_EQ(ErrorOf([] { ParseSweepAxis("gx", "9007199254740993"); }), "(no error)");
+}
+
+// Issue 28: a value listed twice gave two points with one coordinate key, the second computed
+// again on every resume. It is refused (0 and -0 are one value).
+TEST(SweepPlanTest, ValueListedTwiceOnAnAxisIsRefused) {
+  const auto plan = [](const std::string& values) {
+    return ErrorOf([&] { SweepPlan(PlatoonParams{}, {ParseSweepAxis("gx", values)}); });
+  };
+  EXPECT_EQ(plan("1,2,1"),
+            "values (gx) = 1 is invalid: is listed twice; give each value of an "
+            "axis once");
+  EXPECT_THAT(plan("0,-0"), HasSubstr("is listed twice"));
+  EXPECT_THAT(plan("1:1:3"), HasSubstr("is listed twice"));
+  EXPECT_EQ(plan("1,2,3"), "(no error)");
 }
 
 }  // namespace

@@ -73,7 +73,7 @@ void AddSimulationFields(OptionTable<Request>& table, SimulationSpec Request::*s
       continue;
     }
     table.Add({name, std::string(FieldGroupName(f.group)), std::string(f.help), OptionKind::kValue,
-               default_text},
+               default_text, f.type},
               [spec, name](Request& r, std::string_view text) { SetField(r.*spec, name, text); });
   }
 }

@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "platoon/common/option_table.h"
 #include "platoon/model/platoon_params.h"
 #include "platoon/model/scenario.h"
 #include "platoon/model/vehicle_params.h"
@@ -61,6 +62,9 @@ struct FieldInfo {
   bool repeated = false;
   // An on/off switch: the CLI's --name alone, text "true" or "false" (TOML booleans).
   bool flag = false;
+  // One integer or one number (n, seed, t_end, ...): a list is refused where a caller could
+  // pass one (Python's n=[5] is not 5). kText: anything else, per-vehicle lists included.
+  ValueType type = ValueType::kText;
 };
 
 // Every settable field, in the order --help lists them.

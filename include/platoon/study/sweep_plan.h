@@ -34,7 +34,9 @@ struct SweepAxis {
 
 // `spec` is "start:stop:count" (count >= 1 evenly spaced values, both ends included) or a
 // comma-separated list. Throws std::invalid_argument naming `field` (default
-// "values (<param>)"), the value and the rule.
+// "values (<param>)"), the value and the rule. An integer parameter (n, look_ahead, seed) is
+// refused from 2^53 on, where a double no longer holds every integer (2^53 + 1 would read as
+// 2^53); 2^53 itself is taken when written in digits.
 SweepAxis ParseSweepAxis(std::string_view param, std::string_view spec,
                          std::string_view field = {});
 
@@ -64,7 +66,9 @@ struct SweepPoint {
 class SweepPlan {
  public:
   // Checks the axes: at least one, each a sweepable parameter swept once with at least one
-  // value, the grid size (GridSize), and that a swept seed has a spread to draw. Throws
+  // value and no value twice (rows are found again on --resume by their coordinates, so a
+  // repeated value is refused rather than computed again on every resume), the grid size
+  // (GridSize), and that a swept seed has a spread to draw. Throws
   // std::invalid_argument naming the field. The points' parameters are checked by
   // ValidatePoints().
   SweepPlan(PlatoonParams base, std::vector<SweepAxis> axes, VehicleVariation variation = {});
