@@ -1,6 +1,7 @@
 #include "cli_support.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -39,6 +40,52 @@ std::string OptionName(std::string_view field) {
   std::string name(field);
   std::replace(name.begin(), name.end(), '_', '-');
   return "--" + name;
+}
+
+std::string UnexpectedArgumentsMessage(const CLI::App& app, const CLI::ExtrasError& error, int argc,
+                                       const char* const* argv) {
+  const CLI::App* command = nullptr;
+  int first = argc;
+  for (int i = 1; i < argc && !command; ++i) {
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      if (sub->get_name() == argv[i]) {
+        command = sub;
+        first = i + 1;
+      }
+    }
+  }
+  if (!command) return error.what();
+  const std::string name = command->get_name();
+  for (int i = first; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    if (arg == "--") break;
+    if (arg.size() < 3 || arg.substr(0, 2) != "--") continue;
+    const std::size_t eq = arg.find('=');
+    const std::string option(arg.substr(0, eq));
+    if (command->get_option_no_throw(option)) continue;
+    std::string field = option.substr(2);
+    std::replace(field.begin(), field.end(), '-', '_');
+    std::string value;
+    if (eq != std::string_view::npos) {
+      value = fmt::format("\"{}\"", arg.substr(eq + 1));
+    } else if (i + 1 < argc && std::string_view(argv[i + 1]).substr(0, 2) != "--") {
+      value = fmt::format("\"{}\"", argv[i + 1]);
+    } else {
+      value = "(given)";
+    }
+    return fmt::format("{} = {} is invalid: `platoon {}` has no option {} (see platoon {} --help)",
+                       field, value, name, option, name);
+  }
+  // No unknown option: arguments the command takes none of (a second positional, a value of a
+  // flag), listed as given.
+  std::vector<std::string> extras = command->remaining();
+  if (extras.empty()) return error.what();
+  std::vector<std::string> quoted;
+  for (const std::string& e : extras) quoted.push_back(fmt::format("\"{}\"", e));
+  const bool several = extras.size() > 1;
+  return fmt::format("{} = {} is invalid: `platoon {}` does not take {} (see platoon {} --help)",
+                     several ? "arguments" : "argument", fmt::join(quoted, " "), name,
+                     several ? "them" : "it", name);
 }
 
 void FieldOptions::Register(CLI::App& app, const std::vector<FieldGroup>& groups,

@@ -28,6 +28,12 @@ inline constexpr int kExitInterrupted = 130;
 // "--rho-x" for the field or option "rho_x".
 std::string OptionName(std::string_view field);
 
+// The message for CLI11's ExtrasError, which lists the unexpected arguments last first ("not
+// expected: 1e-9 --rtol"): an unknown option of the subcommand as `<field> = "<value>" is
+// invalid: platoon <command> has no option --<name>`, other arguments in the order given.
+std::string UnexpectedArgumentsMessage(const CLI::App& app, const CLI::ExtrasError& error, int argc,
+                                       const char* const* argv);
+
 // Adds one --<field> option per registered field of the given groups; values are collected as
 // text and applied with SetField, so the library's validation speaks for the CLI.
 class FieldOptions {

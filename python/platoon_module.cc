@@ -113,6 +113,24 @@ bool IsNumpyScalar(const py::handle& value) {
 
 std::string ScalarText(const py::handle& value);
 
+// The items of a 1-D or 2-D array as T, each through `format`, joined by ',' (the columns of a
+// row by ':').
+template <typename T, typename Format>
+std::string ArrayItemsText(const py::array& array, const Format& format) {
+  const auto values = py::array_t<T, py::array::c_style | py::array::forcecast>(array);
+  const py::ssize_t rows = values.shape(0), columns = values.ndim() == 2 ? values.shape(1) : 1;
+  const T* data = values.data();
+  std::string text;
+  for (py::ssize_t r = 0; r < rows; ++r) {
+    if (r > 0) text += ',';
+    for (py::ssize_t c = 0; c < columns; ++c) {
+      if (c > 0) text += ':';
+      text += format(data[r * columns + c]);
+    }
+  }
+  return text;
+}
+
 // A numeric numpy array: its values joined by ',' (rows of a 2-D array, profile points, by
 // ':' within a row), without a Python object per element.
 std::string NumericArrayText(const py::array& array) {
@@ -120,19 +138,14 @@ std::string NumericArrayText(const py::array& array) {
   if (array.ndim() < 1 || array.ndim() > 2) {
     throw py::value_error("an option takes a 1-D array (or a 2-D array of pairs)");
   }
-  const auto values = py::array_t<double, py::array::c_style | py::array::forcecast>(array);
-  const py::ssize_t rows = values.shape(0), columns = values.ndim() == 2 ? values.shape(1) : 1;
-  const double* data = values.data();
-  std::string text;
-  for (py::ssize_t r = 0; r < rows; ++r) {
-    if (r > 0) text += ',';
-    for (py::ssize_t c = 0; c < columns; ++c) {
-      if (c > 0) text += ':';
-      const double v = data[r * columns + c];
-      text += kind == 'f' ? FormatNumber(v) : fmt::format("{}", static_cast<std::int64_t>(v));
-    }
-  }
-  return text;
+  // Integers are written from their own type: through a double, 2^53 + 1 would become 2^53
+  // and a uint64 from 2^63 on a negative int64.
+  if (kind == 'u')
+    return ArrayItemsText<std::uint64_t>(array,
+                                         [](std::uint64_t v) { return fmt::format("{}", v); });
+  if (kind == 'i')
+    return ArrayItemsText<std::int64_t>(array, [](std::int64_t v) { return fmt::format("{}", v); });
+  return ArrayItemsText<double>(array, [](double v) { return FormatNumber(v); });
 }
 
 // A list, tuple or array: items joined by ',' (an item that is itself a pair, a profile point,
@@ -256,6 +269,14 @@ Request BuildRequest(const char* command, const OptionTable<Request>& table,
       if (sequence && py::len(value) == 0) {
         throw py::value_error(fmt::format("{} = [] is invalid: must list at least one value",
                                           entry->info.name));
+      }
+      // One integer or number is meant (n, seed, t_end): n=[5] read as "5" would hide a slip.
+      if (sequence && entry->info.kind == OptionKind::kValue &&
+          entry->info.type != ValueType::kText) {
+        throw py::value_error(
+            fmt::format("{} = {} is invalid: must be one {}, not a list", entry->info.name,
+                        EscapeControl(py::str(py::repr(value)).template cast<std::string>()),
+                        entry->info.type == ValueType::kInteger ? "integer" : "number"));
       }
       if (entry->info.kind == OptionKind::kRepeated) {
         for (const std::string& item : RepeatedTexts(value)) entry->set(request, item);

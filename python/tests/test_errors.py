@@ -52,6 +52,19 @@ import platoon
     ("sweep", dict(param="friction", values="1:2:x"), "values (friction)"),
     ("sweep", dict(param="friction", values="1,2", metrics="e_max"), "metrics"),
     ("sweep", dict(param="friction"), "param = 1 times is invalid"),
+    # Issue 28: a list where one integer or number is meant was read as its single item.
+    ("simulate", dict(n=[5]), "n = [5] is invalid: must be one integer, not a list"),
+    ("stability", dict(n=np.array([5])), "n = array([5]) is invalid: must be one integer"),
+    ("simulate", dict(seed=(1,)), "seed = (1,) is invalid: must be one integer, not a list"),
+    ("simulate", dict(t_end=[10.0]), "t_end = [10.0] is invalid: must be one number, not a list"),
+    # Issue 28: integer arrays went through a double: uint64 2^63 came out negative, 2^53 + 1 as
+    # 2^53.
+    ("sweep", dict(param="seed", values=np.array([2**63], dtype=np.uint64), spread="gx=0.1",
+                   metrics="stable"),
+     'values (seed) = "9223372036854775808" is invalid: seed must be an integer in [0, 2^53]'),
+    ("sweep", dict(param="seed", values=np.array([1, 2**53 + 1], dtype=np.int64),
+                   spread="gx=0.1", metrics="stable"),
+     'values (seed) = "9007199254740993" is invalid'),
 ])
 def test_bad_input_raises_value_error_with_the_cli_message(command, options, message):
     with pytest.raises(ValueError) as error:
@@ -89,3 +102,10 @@ def test_none_means_the_default():
     a = platoon.stability(n=20, rho_v=None)
     b = platoon.stability(n=20)
     assert a == b
+
+
+def test_a_64_bit_seed_is_taken_as_given():
+    # Issue 28: SplitMix64 takes every 64-bit seed; 2^63 and above are not negative numbers.
+    for seed in (np.uint64(2**63), 2**64 - 1):
+        run = platoon.simulate(n=3, t_end=1, spread="gx=0.1", seed=seed)
+        assert run["parameters"]["seed"] == int(seed)

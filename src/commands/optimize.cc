@@ -36,14 +36,28 @@ const OptionTable<OptimizeRequest>& OptimizeOptions() {
                [](R& r) -> int& { return r.max_evaluations; });
     AddSimulationFields(t, &R::family, {},
                         {"preset", "plant", "tau", "headway", "look_ahead", "look_ahead_weights",
-                         "feedforward"});
+                         "feedforward", "order", "topology"});
     return t;
   }();
   return table;
 }
 
 OptimizeReport RunOptimize(const OptimizeRequest& request, const Stop& stop) {
-  RequirePaperMember(request.family.ResolvedModel(), "optimize");
+  const PlatoonParams model = request.family.ResolvedModel();
+  RequirePaperMember(model, "optimize");
+  // The criterion (eq. finalCrit) and the stability conditions it is minimized under (eq.
+  // modStabCrit) are the Theorem's, which holds for the path platoon of third-order vehicles:
+  // the model options are shared with the other commands, and these two take only that.
+  if (model.order != 3) {
+    ThrowInvalid("order", fmt::format("{}", model.order),
+                 "`platoon optimize` designs third-order vehicles (the Theorem's conditions and "
+                 "eq. finalCrit hold for order 3)");
+  }
+  if (model.topology != Topology::kPath) {
+    ThrowInvalid("topology", fmt::format("\"{}\"", TopologyName(model.topology)),
+                 "`platoon optimize` designs the path platoon (the Theorem's conditions and eq. "
+                 "finalCrit hold for the path)");
+  }
   request.problem.Validate();
   if (request.objective != "proxy" && request.objective != "simulated") {
     ThrowInvalid("objective", fmt::format("\"{}\"", request.objective),

@@ -7,8 +7,10 @@
 #include <chrono>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "platoon/common/output_file.h"
 #include "platoon/common/validation.h"
@@ -80,11 +82,31 @@ std::string StaleReason(const FigureDefinition& figure, const fs::path& dir) {
   return "";
 }
 
+// The first of `out` and its parents that is a symbolic link to nothing, with its target:
+// create_directories would fail there with "File exists", which names neither.
+std::optional<std::pair<fs::path, fs::path>> DanglingLink(const std::string& out) {
+  std::error_code ec;
+  fs::path prefix;
+  for (const fs::path& part : fs::path(out)) {
+    prefix /= part;
+    if (!fs::is_symlink(fs::symlink_status(prefix, ec))) continue;
+    if (fs::exists(fs::status(prefix, ec))) continue;
+    return std::pair{prefix, fs::read_symlink(prefix, ec)};
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 void ReproductionOptions::Validate() const {
   if (threads < 0) ThrowInvalid("threads", static_cast<double>(threads), "must be >= 0");
   if (out.empty()) ThrowInvalid("out", Quoted(out), "must name a directory");
+  if (const auto link = DanglingLink(out)) {
+    ThrowInvalid("out", Quoted(out),
+                 fmt::format("\"{}\" is a symbolic link to \"{}\", which does not exist; create "
+                             "the target or write to another directory",
+                             link->first.string(), link->second.string()));
+  }
   std::error_code ec;
   if (fs::exists(out, ec) && !fs::is_directory(out, ec)) {
     ThrowInvalid("out", Quoted(out), "names an existing file; must be a directory");

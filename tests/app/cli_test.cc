@@ -206,5 +206,26 @@ TEST(CliTest, OptimizeRefusesOtherMembersWithTheRule) {
   EXPECT_TRUE(nlohmann::json::parse(paper.out)["feasible"].get<bool>());
 }
 
+// Issue 28: the model options are shared, so optimize takes --order and --topology where the
+// design is defined (order 3, the path) and refuses the others with the rule.
+TEST(CliTest, OptimizeTakesTheOrderAndTopologyItDefines) {
+  const testing::CliRun defined =
+      testing::RunCli({"optimize", "--order", "3", "--topology", "path", "--json"});
+  ASSERT_EQ(defined.exit_code, 0) << defined.err;
+  EXPECT_TRUE(nlohmann::json::parse(defined.out)["feasible"].get<bool>());
+  const testing::CliRun order = testing::RunCli({"optimize", "--order", "2"});
+  EXPECT_EQ(order.exit_code, 2);
+  EXPECT_NE(order.err.find("order = 2 is invalid: `platoon optimize` designs third-order "
+                           "vehicles"),
+            std::string::npos)
+      << order.err;
+  const testing::CliRun ring = testing::RunCli({"optimize", "--topology", "circular"});
+  EXPECT_EQ(ring.exit_code, 2);
+  EXPECT_NE(ring.err.find("topology = \"circular\" is invalid: `platoon optimize` designs the "
+                          "path platoon"),
+            std::string::npos)
+      << ring.err;
+}
+
 }  // namespace
 }  // namespace platoon

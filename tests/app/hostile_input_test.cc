@@ -277,5 +277,100 @@ TEST(HostileInputTest, SignalsStopTheNormsOfEveryVehiclePromptly) {
   }
 }
 
+// Issue 28: CLI11 listed an unknown option last first ("not expected: 1e-9 --rtol"); the
+// message names the option, its value and the command. Other extra arguments come in the
+// order given.
+TEST(HostileInputTest, UnknownOptionsAreNamedWithTheirValue) {
+  TempDir dir;
+  const std::string out = dir.file("out.csv");
+  for (const RefusedCase& c : std::vector<RefusedCase>{
+           {{"sweep", "--param", "n", "--values", "4", "--rtol", "1e-9", "--out", out},
+            "rtol = \"1e-9\" is invalid: `platoon sweep` has no option --rtol"},
+           {{"sweep", "--param", "n", "--values", "4", "--rtol=1e-9", "--out", out},
+            "rtol = \"1e-9\" is invalid: `platoon sweep` has no option --rtol"},
+           {{"stability", "a", "b"},
+            "arguments = \"a\" \"b\" is invalid: `platoon stability` "
+            "does not take them"},
+       }) {
+    ExpectRefused(c, dir);
+  }
+}
+
+// Issue 28: values that made a run crawl through 10^8 tiny steps are refused with the rule
+// (simulation/run_limits.h), in every command that steps in time.
+TEST(HostileInputTest, AbsurdRatesAndTolerancesAreRefused) {
+  TempDir dir;
+  const std::string out = dir.file("out.csv");
+  const std::string rate = "must be at most 1e6 in magnitude in a time-domain run";
+  for (const RefusedCase& c : std::vector<RefusedCase>{
+           {{"simulate", "--n", "5", "--gv", "1e308", "--out", out},
+            "gv = 1e+308 is invalid: " + rate},
+           {{"simulate", "--n", "5", "--rtol", "1e-300", "--out", out},
+            "rtol = 1e-300 is invalid: must be >= 1e-14"},
+           {{"simulate", "--n", "5", "--disturbance", "sine:3:1:0:1e15", "--out", out},
+            "the angular frequency W of a sine must be at most 1e6 rad/s"},
+           {{"simulate", "--n", "3", "--friction", "1,2,-2e6", "--out", out},
+            "friction[vehicle 3] = -2000000 is invalid: " + rate},
+           {{"transient", "--n", "5", "--gx", "1e7", "--out", out}, "gx = 10000000 is invalid"},
+           {{"transient", "--n", "5", "--rtol", "1e-15", "--out", out}, "rtol = 1e-15 is invalid"},
+           {{"sweep", "--param", "leader_coupling", "--values", "0,1e9", "--metrics",
+             "total_abs_error", "--out", out},
+            "(at the grid point leader_coupling = 1000000000)"},
+       }) {
+    ExpectRefused(c, dir);
+  }
+  // At the limits the runs go (1e6 and 1e-14 are taken).
+  const auto run = RunCli({"simulate", "--n", "3", "--t-end", "1", "--rtol", "1e-14"});
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+}
+
+// Issue 28: a dangling symbolic link as reproduce's --out (or above it) was reported as
+// "cannot create the directory (File exists)".
+TEST(HostileInputTest, DanglingLinkAsOutputDirectoryIsNamed) {
+  TempDir dir;
+  const TempDir links;
+  const std::string link = links.file("figures");
+  std::filesystem::create_symlink(dir.file("gone/deeper"), link);
+  for (const std::string& out : {link, link + "/sub"}) {
+    const auto run = RunCli({"reproduce", "--quick", "--out", out});
+    EXPECT_EQ(run.exit_code, 2) << run.err;
+    EXPECT_THAT(run.err, HasSubstr(fmt::format("\"{}\" is a symbolic link to \"{}\", which does "
+                                               "not exist",
+                                               link, dir.file("gone/deeper"))));
+    EXPECT_THAT(run.err, ::testing::Not(HasSubstr("File exists")));
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+// Issue 28: sweeping n, the base's unused n = 250 was named ("must hold one value per
+// follower, n = 250"); it is the grid point's n.
+TEST(HostileInputTest, SweepingNNamesThePointsN) {
+  TempDir dir;
+  ExpectRefused({{"sweep", "--param", "n", "--values", "4", "--friction", "1,2,3", "--metrics",
+                  "stable", "--out", dir.file("x.csv")},
+                 "friction = [3 values] is invalid: must hold one value per follower, n = 4"},
+                dir);
+  const auto run = RunCli({"sweep", "--param", "n", "--values", "3", "--friction", "1,2,3",
+                           "--metrics", "stable", "--out", dir.file("y.csv")});
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+}
+
+// Issue 28: a grid value listed twice was computed again on every resume, and a seed
+// 2^53 + 1 silently became 2^53.
+TEST(HostileInputTest, SweepGridsAreExact) {
+  TempDir dir;
+  const std::string out = dir.file("x.csv");
+  for (const RefusedCase& c : std::vector<RefusedCase>{
+           {{"sweep", "--param", "gx", "--values", "1,2,1", "--metrics", "stable", "--out", out},
+            "values (gx) = 1 is invalid: is listed twice"},
+           {{"sweep", "--param", "seed", "--values", "9007199254740993", "--spread", "gx=0.1",
+             "--metrics", "stable", "--out", out},
+            "values (seed) = \"9007199254740993\" is invalid: seed must be an integer in [0, "
+            "2^53]"},
+       }) {
+    ExpectRefused(c, dir);
+  }
+}
+
 }  // namespace
 }  // namespace platoon
