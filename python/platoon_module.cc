@@ -271,8 +271,7 @@ Request BuildRequest(const char* command, const OptionTable<Request>& table,
                                           entry->info.name));
       }
       // One integer or number is meant (n, seed, t_end): n=[5] read as "5" would hide a slip.
-      if (sequence && entry->info.kind == OptionKind::kValue &&
-          entry->info.type != ValueType::kText) {
+      if (sequence && entry->info.kind == OptionKind::kValue && entry->info.single) {
         throw py::value_error(
             fmt::format("{} = {} is invalid: must be one {}, not a list", entry->info.name,
                         EscapeControl(py::str(py::repr(value)).template cast<std::string>()),

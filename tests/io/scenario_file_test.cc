@@ -71,6 +71,20 @@ TEST(SimulationSpecTest, TomlErrorsAreClear) {
               HasSubstr("cannot be read"));
 }
 
+// Issue 28: a scenario written on Windows (a UTF-8 BOM, CRLF line ends) is read as any other;
+// a control character in an unknown key is shown escaped, not printed.
+TEST(SimulationSpecTest, TomlWithABomAndCrlfIsReadAndKeysAreShownEscaped) {
+  SimulationSpec s;
+  LoadSpecText(s, "\xef\xbb\xbfn = 4\r\ngx = 7\r\n", "w.toml");
+  EXPECT_EQ(s.model.n, 4);
+  EXPECT_EQ(s.model.gx, 7.0);
+  EXPECT_THAT(ErrorOf([] {
+                SimulationSpec t;
+                LoadSpecText(t, "\"sp\\u001beed\" = 3\n", "k.toml");
+              }),
+              HasSubstr("unknown key \"sp\\x1beed\""));
+}
+
 TEST(VehicleSpecTest, TomlTakesAVehiclesTableAndAFileBesideIt) {
   testing::TempDir dir;
   std::ofstream(dir.file("cars.csv")) << "vehicle,friction\n1,1.5\n";

@@ -73,7 +73,7 @@ void AddSimulationFields(OptionTable<Request>& table, SimulationSpec Request::*s
       continue;
     }
     table.Add({name, std::string(FieldGroupName(f.group)), std::string(f.help), OptionKind::kValue,
-               default_text, f.type},
+               default_text, f.type, f.type != ValueType::kText},
               [spec, name](Request& r, std::string_view text) { SetField(r.*spec, name, text); });
   }
 }
@@ -84,7 +84,7 @@ void AddReal(OptionTable<Request>& table, std::string name, std::string help, Ac
   Request defaults;
   table.Add(
       {name, "", std::move(help), OptionKind::kValue, FormatNumber(access(defaults)),
-       ValueType::kReal},
+       ValueType::kReal, true},
       [name, access](Request& r, std::string_view text) { access(r) = ParseNumber(name, text); });
 }
 
@@ -93,7 +93,7 @@ template <typename Request, typename Access>
 void AddInteger(OptionTable<Request>& table, std::string name, std::string help, Access access) {
   Request defaults;
   table.Add({name, "", std::move(help), OptionKind::kValue, fmt::format("{}", access(defaults)),
-             ValueType::kInteger},
+             ValueType::kInteger, true},
             [name, access](Request& r, std::string_view text) {
               using T = std::remove_reference_t<decltype(access(r))>;
               const std::int64_t value = ParseInteger(name, text);

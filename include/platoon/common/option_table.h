@@ -38,6 +38,10 @@ struct OptionInfo {
   // when no default is shown (flags, options whose absence is described by the help).
   std::string default_text;
   ValueType type = ValueType::kText;
+  // One value, not a list: where a caller can pass a list (Python), one is refused rather
+  // than read as its single item (n=[5] is not 5). A typed option may still take a comma list
+  // of its type (a ladder of N) when this is false.
+  bool single = false;
 };
 
 template <typename Request>

@@ -62,8 +62,9 @@ struct FieldInfo {
   bool repeated = false;
   // An on/off switch: the CLI's --name alone, text "true" or "false" (TOML booleans).
   bool flag = false;
-  // One integer or one number (n, seed, t_end, ...): a list is refused where a caller could
-  // pass one (Python's n=[5] is not 5). kText: anything else, per-vehicle lists included.
+  // One integer or one number (n, seed, t_end, ...): its option is OptionInfo::single, so a
+  // list is refused where a caller could pass one (Python's n=[5] is not 5). kText: anything
+  // else, per-vehicle lists included.
   ValueType type = ValueType::kText;
 };
 
