@@ -218,7 +218,9 @@ const CommandHelp& FrequencyHelp() {
       "the grid, omega = 0 and omega -> inf, every local maximum refined by Brent's method; it "
       "exists only when every pole is in the open left half plane. The ring's position output "
       "keeps the mean motion's pole at s = 0 (no norm); use error or gap. Phases are principal "
-      "values in (-180, 180]."};
+      "values in (-180, 180], except for a delayed member of the model family (--sensing-delay, "
+      "--comm-delay, --actuation-delay), whose phase falls without bound: continuous along the "
+      "grid from omega -> 0 (docs/delays.md)."};
   return help;
 }
 

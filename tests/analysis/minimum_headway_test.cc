@@ -98,6 +98,8 @@ TEST(MinimumHeadwayTest, GrowsWithTheCommunicationDelay) {
     ASSERT_TRUE(m.min_headway) << theta << ": " << m.reason;
     EXPECT_GT(*m.min_headway, last) << theta;
     last = *m.min_headway;
+    ::testing::Test::RecordProperty("min_headway_theta_c_" + std::to_string(theta),
+                                    fmt::format("{:.9g}", last));
   }
 }
 

@@ -93,6 +93,40 @@ TEST(FrequencyDelayCliTest, DelayedJsonAndContinuousBodePhase) {
   EXPECT_NEAR(last[4] - last[2], expected, 1.0);
 }
 
+// --output gamma and --n-list take the delays: Gamma_i's Bode table is the library's
+// T_i / T_{i-1}, and every size of the growth carries the reason of its absent norm (or its
+// norm, once the library decides the stability of delayed platoons).
+TEST(FrequencyDelayCliTest, GammaOutputAndGrowthTakeTheDelays) {
+  TempDir dir;
+  const std::string csv = dir.file("gamma.csv");
+  const auto gamma = RunCli({"frequency", "--preset", "ploeg-cacc", "--n", "5", "--comm-delay",
+                             "0.15", "--output", "gamma", "--vehicles", "3", "--omega",
+                             "0.1:10:7", "--out", csv, "--json"});
+  ASSERT_EQ(gamma.exit_code, 0) << gamma.err;
+  const testing::Csv table = testing::ReadCsv(csv);
+  ASSERT_EQ(table.rows.size(), 7u);
+  PlatoonParams p;
+  ApplyPreset(Preset::kPloegCacc, p);
+  p.n = 5;
+  p.comm_delay = 0.15;
+  const FamilyTransfer tf(p);
+  for (const std::vector<double>& row : table.rows) {
+    std::vector<std::complex<double>> t;
+    ASSERT_TRUE(tf.EvaluateAll({0.0, row[0]}, t));
+    const std::complex<double> g = t[2] / t[1];
+    EXPECT_NEAR(row[1], std::abs(g), 1e-12 * std::abs(g));
+    EXPECT_NEAR(std::remainder(row[2] - std::arg(g) * 180 / M_PI, 360.0), 0.0, 1e-9);
+  }
+  const auto growth = RunCli({"frequency", "--preset", "ploeg-cacc", "--comm-delay", "0.1",
+                              "--n-list", "4,8", "--omega", "0.01:10:50", "--json"});
+  ASSERT_EQ(growth.exit_code, 0) << growth.err;
+  const nlohmann::json j = nlohmann::json::parse(growth.out);
+  ASSERT_EQ(j["points"].size(), 2u);
+  for (const nlohmann::json& point : j["points"]) {
+    EXPECT_TRUE(point["hinf_norm"].is_number() || point.contains("reason")) << point.dump();
+  }
+}
+
 // --min-headway --json: the documented keys. Delay-free ACC (the library decides its
 // stability): between 3.1 and 3.3 s; delay-free CACC: the infimum 0, not attained; a delayed
 // CACC with the library's undecided verdict: null with the reason.

@@ -63,6 +63,8 @@ double FamilyDelaySpan(const PlatoonParams& params);
 // Identical vehicles, predecessor following (rho_x = rho_v = 0, look-ahead 1, no leader
 // coupling) on the path: every Gamma_i, i >= 2, is the one Gamma of the closed forms above (and
 // Gamma_1 = T_1 too without feedforward; with it, vehicle 1 receives the leader's acceleration).
+// Identical includes the delays (PlatoonParams::identical): uniform delays keep the closed
+// forms, per-vehicle delays that differ do not.
 bool IdenticalPredecessorFollowing(const PlatoonParams& params);
 
 struct GammaPeak {
