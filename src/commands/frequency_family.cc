@@ -29,9 +29,12 @@ constexpr std::string_view kRoute = "the model family's frequency analysis";
 // A delayed member's phase falls without bound (e^{-j w tau} per vehicle), so its phase is
 // continuous rather than principal: arg T_i = sum_{j <= i} arg Gamma_j (Gamma_1 = T_1), each
 // arg Gamma_j followed along the grid from its principal value at the first frequency (where
-// Gamma_j is near its steady state 1), the interval between two grid points halved (up to 30
-// times, one solve each for all vehicles) while some Gamma_j turns by more than pi / 4 in it.
-// The automatic grid's steps of pi / (8 tau) (family_frequency.h) keep the halving rare.
+// Gamma_j is near its steady state 1). Each interval between two grid points is first cut into
+// pieces of at most pi / (8 tau) rad/s (tau = FamilyDelaySpan), in which the delays turn
+// e^{-j w tau} by at most pi / 8, so that their turn cannot alias to a small principal
+// difference; each piece is then halved (up to 30 times, one solve each for all vehicles)
+// while some Gamma_j turns by more than pi / 4 in it. The automatic grid's steps are already
+// at most pi / (8 tau) (family_frequency.h), so it needs neither in the common case.
 bool FamilyBode(const PlatoonParams& model, bool gamma, const std::vector<std::int64_t>& vehicles,
                 const FamilyFrequencyOptions& options, const Stop& stop, BodeTable& table) {
   const FamilyTransfer tf(model);
@@ -54,6 +57,7 @@ bool FamilyBode(const PlatoonParams& model, bool gamma, const std::vector<std::i
       arg[j - 1] = std::arg(j == 1 ? x[0] : x[j - 1] / x[j - 2]);
     }
   };
+  std::vector<double> unwrapped;
   // The turn of every arg Gamma_j from w = a (principal args arg_a) to b (arg_b).
   std::vector<std::complex<double>> mid_t;
   const auto turn = [&](auto&& self, double a, const std::vector<double>& arg_a, double b,
@@ -75,7 +79,29 @@ bool FamilyBode(const PlatoonParams& model, bool gamma, const std::vector<std::i
     self(self, a, arg_a, m, arg_m, depth + 1, total);
     self(self, m, arg_m, b, arg_b, depth + 1, total);
   };
-  std::vector<double> unwrapped, arg_prev, arg_now;
+  const double span = FamilyDelaySpan(model);
+  // The turn from grid[j - 1] to grid[j] in pieces of at most pi / (8 span).
+  std::vector<double> piece_arg, next_arg;
+  const auto advance = [&](double a, const std::vector<double>& arg_a, double b,
+                           const std::vector<double>& arg_b) {
+    const double pieces = std::ceil((b - a) * span / (M_PI / 8));
+    const auto count = static_cast<std::int64_t>(std::max(1.0, pieces));
+    piece_arg = arg_a;
+    double from = a;
+    for (std::int64_t k = 1; k <= count; ++k) {
+      const double to = k == count ? b : a + (b - a) * static_cast<double>(k) / static_cast<double>(count);
+      if (k == count) {
+        next_arg = arg_b;
+      } else {
+        solve(to, mid_t);
+        ratio_args(mid_t, next_arg);
+      }
+      turn(turn, from, piece_arg, to, next_arg, 0, unwrapped);
+      piece_arg = next_arg;
+      from = to;
+    }
+  };
+  std::vector<double> arg_prev, arg_now;
   return FillBodeRows(vehicles, grid, stop,
                       [&](std::size_t j, std::vector<std::complex<double>>& logs) {
                         solve(grid[j], t);
@@ -84,7 +110,7 @@ bool FamilyBode(const PlatoonParams& model, bool gamma, const std::vector<std::i
                           if (j == 0) {
                             unwrapped = arg_now;
                           } else {
-                            turn(turn, grid[j - 1], arg_prev, grid[j], arg_now, 0, unwrapped);
+                            advance(grid[j - 1], arg_prev, grid[j], arg_now);
                           }
                           arg_prev = arg_now;
                         }
