@@ -77,7 +77,10 @@ struct DelayFactors {
     }
     const auto slot = static_cast<std::size_t>(next);
     tau[slot] = t;
-    factor[slot] = std::exp(-s * t);
+    // On the axis (s = j w, every frequency sweep) e^{-j w t} is one sincos, without the
+    // exponential of the real part that std::exp(complex) also takes.
+    factor[slot] = s.real() == 0.0 ? Complex(std::cos(s.imag() * t), -std::sin(s.imag() * t))
+                                   : std::exp(-s * t);
     used = std::max(used, next + 1);
     next = (next + 1) % kSlots;
     return factor[slot];
