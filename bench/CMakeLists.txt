@@ -35,3 +35,11 @@ target_link_libraries(platoon_bench_family PRIVATE platoon::platoon benchmark::b
 add_executable(platoon_bench_delay_frequency bench_delay_frequency.cc)
 target_link_libraries(platoon_bench_delay_frequency PRIVATE platoon::platoon benchmark::benchmark
                                                             benchmark::benchmark_main platoon_warnings)
+# --critical-delay at N = 1000 (target: under 5 s), against one count of the same platoon.
+add_executable(platoon_bench_delay bench_delay.cc)
+target_link_libraries(platoon_bench_delay PRIVATE platoon::platoon benchmark::benchmark
+                                                  benchmark::benchmark_main platoon_warnings)
+
+add_executable(platoon_bench_delays bench_delays.cc)
+target_link_libraries(platoon_bench_delays PRIVATE platoon::platoon benchmark::benchmark
+                                                   benchmark::benchmark_main platoon_warnings)

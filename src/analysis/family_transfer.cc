@@ -147,4 +147,18 @@ std::optional<FamilyTransfer::Determinant> FamilyTransfer::DeterminantAt(Complex
   return d;
 }
 
+bool FamilyTransfer::UnpivotedRatios(Complex s, std::vector<Complex>& out) const {
+  const std::int64_t n = model_.n();
+  BandedSystem<Complex> a(n, model_.params().look_ahead, 1);
+  Assemble(s, a);
+  if (!a.Factor(false)) return false;
+  out.resize(static_cast<std::size_t>(n));
+  for (std::int64_t k = 0; k < n; ++k) {
+    const Complex d = model_.Own(s, k + 1);
+    if (d == 0.0) return false;
+    out[static_cast<std::size_t>(k)] = a.at(k, k) / d;
+  }
+  return true;
+}
+
 }  // namespace platoon
