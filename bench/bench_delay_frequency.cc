@@ -8,8 +8,8 @@
 // explicitly, the same work per frequency). The counter ns_per_vehicle_frequency is the CPU
 // time per banded solve per vehicle; the ratio is delayed / delay-free of it (grid 1), and of
 // the wall time (grid 0). Run with --benchmark_enable_random_interleaving=true (the machine is
-// noisy). The stability verdict is given (that of the delay-free platoon, vehicle blocks): the
-// library's own is undecided for delayed members, and deciding it is not the work timed here.
+// noisy). The stability verdict is given (that of the delay-free platoon, vehicle blocks):
+// deciding a delayed platoon's stability (the root count) is not the work timed here.
 
 #include <benchmark/benchmark.h>
 

@@ -16,8 +16,7 @@ def test_frequency_takes_the_delays_and_keeps_the_phase_continuous():
     steps = np.abs(np.diff(r["phase"], axis=0))
     assert steps.max() < 180.0
     assert r["phase"][-1, -1] < -360.0 * 10
-    if r["stable"] is None:  # the library's verdict on delayed members: undecided today
-        assert r["hinf_norm"] is None and "undecided" in r["reason"]
+    assert r["stable"] is True and r["hinf_norm"] > 0
 
 
 def test_zero_delays_are_the_delay_free_run():
@@ -32,6 +31,8 @@ def test_min_headway():
     r = platoon.frequency(preset="acc", n=5, min_headway=True)
     assert 3.1 < r["min_headway"] < 3.3
     assert r["headway_cap"] == 10.0 and r["headway_tolerance"] == 1e-6
+    cacc = platoon.frequency(preset="ploeg-cacc", n=5, comm_delay=0.1, min_headway=True)
+    assert abs(cacc["min_headway"] - 0.547) < 1e-3
     capped = platoon.frequency(preset="acc", n=5, min_headway=True, headway_cap=1.0)
     assert capped["min_headway"] is None and "cap" in capped["reason"]
 

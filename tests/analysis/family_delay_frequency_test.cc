@@ -197,18 +197,22 @@ FamilyStability DelayFreeVehicleVerdict(const PlatoonParams& p) {
 }
 
 // Norms and string stability of a delayed platoon come only with a stable verdict: the
-// library's own verdict is undecided for delayed members today (DecideFamilyStability), so no
-// norm; with the test's verdict the sup of |Gamma| is the closed form's on a dense scan.
+// library's own (the root count) agrees with the test's here and gives the same norms; the
+// sup of |Gamma| is the closed form's on a dense scan.
 TEST(FamilyDelayFrequencyTest, StringStabilityOfADelayedPlatoonNeedsAStableVerdict) {
   PlatoonParams p = DelayedFollowing(Preset::kPloegCacc, 10);
   p.comm_delay = 0.2;
-  const FamilyFrequency undecided = ComputeFamilyFrequency(p);
-  if (undecided.stability.stable != true) {
-    EXPECT_FALSE(undecided.hinf_norm);
-    EXPECT_FALSE(undecided.string_stable);
-    EXPECT_FALSE(undecided.reason.empty());
-  }
+  const FamilyFrequency library = ComputeFamilyFrequency(p);
   const FamilyFrequency f = ComputeFamilyFrequency(p, {}, DelayFreeVehicleVerdict(p));
+  ASSERT_EQ(library.stability.stable, std::optional<bool>(true)) << library.stability.reason;
+  EXPECT_EQ(library.hinf_norm, f.hinf_norm);
+  EXPECT_EQ(library.worst.value, f.worst.value);
+  PlatoonParams unstable = p;
+  unstable.gv = 0.01;  // kd < tau kp: every vehicle unstable, no norm
+  const FamilyFrequency none = ComputeFamilyFrequency(unstable, {}, DelayFreeVehicleVerdict(unstable));
+  EXPECT_FALSE(none.hinf_norm);
+  EXPECT_FALSE(none.string_stable);
+  EXPECT_FALSE(none.reason.empty());
   ASSERT_TRUE(f.string_stable);
   ASSERT_TRUE(f.hinf_norm);
   // The closed form's sup on a fine scan (1e-3 .. 1e2 rad/s, 2e5 points): the library's

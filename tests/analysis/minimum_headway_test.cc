@@ -25,7 +25,7 @@ PlatoonParams Cacc(double theta_c, std::int64_t n = 6) {
   return p;
 }
 
-// The test's stability verdict (the library's is undecided for delayed members today): for
+// The test's own stability verdict, independent of the library's root count: for
 // identical predecessor following without actuation delay the characteristic matrix is block
 // lower triangular and its diagonal blocks hold no delay (theta_s and theta_c reach only the
 // predecessor's entries), so the delayed platoon is stable exactly when every vehicle's
@@ -125,8 +125,9 @@ TEST(MinimumHeadwayTest, AccWithoutDelaysUsesTheLibrarysVerdict) {
   EXPECT_LT(*m.min_headway, 3.3);
 }
 
-// Not string stable up to the cap: null with the reason; the library's undecided verdict on a
-// delayed member ends the search with that reason; the refusals name their field.
+// Not string stable up to the cap: null with the reason; with the library's verdict (the root
+// count of the delayed platoon) the search finds the h of the test's verdict; the refusals
+// name their field.
 TEST(MinimumHeadwayTest, ReportsWhyNotAndRefusesWhatDoesNotApply) {
   PlatoonParams acc;
   ApplyPreset(Preset::kAcc, acc);
@@ -136,8 +137,11 @@ TEST(MinimumHeadwayTest, ReportsWhyNotAndRefusesWhatDoesNotApply) {
   const MinimumHeadway capped = FindMinimumHeadway(acc, low);
   EXPECT_FALSE(capped.min_headway);
   EXPECT_THAT(capped.reason, ::testing::HasSubstr("cap"));
-  const MinimumHeadway undecided = FindMinimumHeadway(Cacc(0.1));
-  if (!undecided.min_headway) { EXPECT_THAT(undecided.reason, ::testing::HasSubstr("undecided")); }
+  const MinimumHeadway library = FindMinimumHeadway(Cacc(0.1));
+  const MinimumHeadway own = FindMinimumHeadway(Cacc(0.1), {}, CaccVehicleVerdict);
+  ASSERT_TRUE(library.min_headway) << library.reason;
+  ASSERT_TRUE(own.min_headway);
+  EXPECT_NEAR(*library.min_headway, *own.min_headway, 1e-6 * *own.min_headway);
   using testing::ErrorOf;
   using ::testing::HasSubstr;
   PlatoonParams one = Cacc(0.1, 1);

@@ -48,8 +48,8 @@ TEST(FrequencyDelayCliTest, BadDelaysExitTwoNamingTheField) {
   }
 }
 
-// A delayed member's --json: the library's stability verdict is undecided for delayed members
-// today, so the norms are absent with the reason; the Bode CSV's phase is continuous (no jump
+// A delayed member's --json: stable by the library's root count, with its norm and string
+// stability; the Bode CSV's phase is continuous (no jump
 // of 360 degrees between neighbours) and falls with the delay: about -i theta w at high w.
 TEST(FrequencyDelayCliTest, DelayedJsonAndContinuousBodePhase) {
   TempDir dir;
@@ -58,10 +58,9 @@ TEST(FrequencyDelayCliTest, DelayedJsonAndContinuousBodePhase) {
                            "--vehicles", "1,6", "--out", csv, "--json"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json j = nlohmann::json::parse(run.out);
-  if (j["stable"].is_null()) {
-    EXPECT_TRUE(j["hinf_norm"].is_null());
-    EXPECT_THAT(j["reason"].get<std::string>(), HasSubstr("undecided"));
-  }
+  EXPECT_TRUE(j["stable"].get<bool>());
+  EXPECT_TRUE(j["hinf_norm"].is_number());
+  EXPECT_TRUE(j["string_stable"].is_boolean());
   const testing::Csv bode = testing::ReadCsv(csv);
   ASSERT_EQ(bode.header, (std::vector<std::string>{"omega", "mag_1", "phase_1", "mag_6", "phase_6"}));
   // Continuous: each step turns by less than 180 degrees (T_6's true turn per step of the
@@ -129,7 +128,8 @@ TEST(FrequencyDelayCliTest, GammaOutputAndGrowthTakeTheDelays) {
 
 // --min-headway --json: the documented keys. Delay-free ACC (the library decides its
 // stability): between 3.1 and 3.3 s; delay-free CACC: the infimum 0, not attained; a delayed
-// CACC with the library's undecided verdict: null with the reason.
+// CACC (theta_c = 0.1 s): the headline number, about 0.547 s (minimum_headway_test checks it
+// against a dense scan of the closed form).
 TEST(FrequencyDelayCliTest, MinHeadwayJson) {
   const auto acc = RunCli({"frequency", "--preset", "acc", "--n", "5", "--min-headway", "--json"});
   ASSERT_EQ(acc.exit_code, 0) << acc.err;
@@ -151,7 +151,8 @@ TEST(FrequencyDelayCliTest, MinHeadwayJson) {
                                "0.1", "--min-headway", "--json"});
   ASSERT_EQ(delayed.exit_code, 0) << delayed.err;
   const nlohmann::json d = nlohmann::json::parse(delayed.out);
-  if (d["min_headway"].is_null()) { EXPECT_FALSE(d["reason"].get<std::string>().empty()); }
+  ASSERT_TRUE(d["min_headway"].is_number()) << d.dump();
+  EXPECT_NEAR(d["min_headway"].get<double>(), 0.547, 1e-3);
   const auto text = RunCli({"frequency", "--preset", "acc", "--n", "5", "--min-headway"});
   ASSERT_EQ(text.exit_code, 0) << text.err;
   EXPECT_THAT(text.out, HasSubstr("min headway: "));
