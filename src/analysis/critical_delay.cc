@@ -54,10 +54,11 @@ class Search {
   Search(const PlatoonParams& params, const CriticalDelayOptions& options, CriticalDelay& out)
       : params_(params), options_(options), out_(out) {}
 
-  Sample At(double tau, bool keep_track) {
+  Sample At(double tau, bool keep_track, bool confirm = false) {
     const FamilyTransfer tf(WithDelay(params_, options_.kind, tau));
     DelayCountOptions count;
     count.keep_track = keep_track;
+    count.confirm = confirm;
     Sample s{tau, CountDelayedRoots(tf, count)};
     ++out_.counts;
     out_.evaluations += s.count.evaluations;
@@ -73,32 +74,87 @@ class Search {
     return std::polar(std::exp(std::clamp(d->log_abs - log_ref, -700.0, 700.0)), d->arg);
   }
 
-  // Newton's method on Re, Im det P(j w; tau) = 0 in (tau, w); absent when it does not
-  // converge to `tolerance` within the bracket.
-  std::optional<std::pair<double, double>> Newton(double tau, double w, double lo, double hi) {
-    const FamilyTransfer tf0(WithDelay(params_, options_.kind, tau));
-    const std::optional<FamilyTransfer::Determinant> d0 = tf0.DeterminantAt({0.0, w});
-    if (!d0) return std::pair{tau, w};
-    const double ref = d0->log_abs;
-    for (int it = 0; it < 40; ++it) {
-      const std::optional<Complex> f = Det(tau, w, ref);
-      if (!f) return std::pair{tau, w};
-      const double dt = 1e-7 * std::max(tau, 1e-6), dw = 1e-7 * std::max(w, 1e-6);
-      const std::optional<Complex> ft = Det(tau + dt, w, ref), fw = Det(tau, w + dw, ref);
-      if (!ft || !fw) return std::nullopt;
-      const Complex jt = (*ft - *f) / dt, jw = (*fw - *f) / dw;
-      // [Re jt, Re jw; Im jt, Im jw] (d tau, d w) = -(Re f, Im f).
-      const double det = jt.real() * jw.imag() - jw.real() * jt.imag();
-      if (det == 0.0 || !std::isfinite(det)) return std::nullopt;
-      const double step_t = -(f->real() * jw.imag() - jw.real() * f->imag()) / det;
-      const double step_w = -(jt.real() * f->imag() - f->real() * jt.imag()) / det;
-      tau += step_t;
-      w += step_w;
-      if (!(tau > 0.0) || !(w > 0.0) || tau < lo - (hi - lo) || tau > hi + (hi - lo)) {
-        return std::nullopt;
+  // The minimum of ln |det P(j w; tau)| over [a, b] by golden sections (40, a relative 1e-8 of
+  // the interval): the crossing root's imaginary part, next to the axis at the bracket's ends.
+  double Dip(double tau, double a, double b) {
+    const FamilyTransfer tf(WithDelay(params_, options_.kind, tau));
+    const auto at = [&](double w) {
+      ++out_.evaluations;
+      const std::optional<FamilyTransfer::Determinant> d = tf.DeterminantAt({0.0, w});
+      return d ? d->log_abs : -HUGE_VAL;
+    };
+    const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+    double c = b - g * (b - a), d = a + g * (b - a), fc = at(c), fd = at(d);
+    for (int k = 0; k < 40; ++k) {
+      if (fc < fd) {
+        b = d;
+        d = c;
+        fd = fc;
+        c = b - g * (b - a);
+        fc = at(c);
+      } else {
+        a = c;
+        c = d;
+        fc = fd;
+        d = a + g * (b - a);
+        fd = at(d);
       }
-      if (std::abs(step_t) <= options_.tolerance * tau && std::abs(step_w) <= options_.tolerance * w) {
-        return std::pair{tau, w};
+    }
+    return 0.5 * (a + b);
+  }
+
+  // The characteristic root near s by Newton's method on det P(s; tau) (the ratio
+  // det P(s + h) / det P(s) from the logarithms, no overflow), to a relative 1e-14; absent when
+  // it does not converge in 30 steps.
+  std::optional<Complex> Root(double tau, Complex s) {
+    const FamilyTransfer tf(WithDelay(params_, options_.kind, tau));
+    for (int it = 0; it < 30; ++it) {
+      const double h = 1e-7 * std::max(1.0, std::abs(s));
+      out_.evaluations += 2;
+      const std::optional<FamilyTransfer::Determinant> f = tf.DeterminantAt(s);
+      if (!f) return s;
+      const std::optional<FamilyTransfer::Determinant> g = tf.DeterminantAt(s + h);
+      if (!g) return s + h;
+      const Complex ratio = std::polar(std::exp(std::clamp(g->log_abs - f->log_abs, -700.0, 700.0)),
+                                       g->arg - f->arg);
+      if (ratio == 1.0) return std::nullopt;
+      const Complex step = -h / (ratio - 1.0);
+      s += step;
+      if (!std::isfinite(s.real()) || !std::isfinite(s.imag())) return std::nullopt;
+      if (std::abs(step) <= 1e-14 * std::max(1.0, std::abs(s))) return s;
+    }
+    return std::nullopt;
+  }
+
+  // The delay in [lo, hi] where the root followed from j w crosses the axis: the root at both
+  // ends (Newton's method in s), then the secant method (safeguarded by bisection) on
+  // Re lambda(tau) = 0, each root continued from the last. (tau_c, w_c), or absent when the
+  // roots at the ends do not lie on either side of the axis or it does not converge.
+  std::optional<std::pair<double, double>> Crossing(double lo, double hi, double w0, double w1) {
+    // The unstable end's root with Re >= 0 from starts across [w0, w1], then the same root at
+    // the stable end.
+    std::optional<Complex> b;
+    for (int k = 0; k <= 16 && !b; ++k) {
+      const std::optional<Complex> r = Root(hi, {0.0, w0 + (w1 - w0) * k / 16.0});
+      if (r && r->real() >= 0.0 && r->imag() > 0.0) b = r;
+    }
+    if (!b) return std::nullopt;
+    std::optional<Complex> a = Root(lo, *b);
+    if (!a || !(a->real() < 0.0) || std::abs(*a - *b) > 0.1 * std::abs(*b)) return std::nullopt;
+    for (int it = 0; it < 60; ++it) {
+      double t = lo - a->real() * (hi - lo) / (b->real() - a->real());
+      if (!(t > lo && t < hi) || it % 4 == 3) t = 0.5 * (lo + hi);
+      const std::optional<Complex> c = Root(t, a->real() > -b->real() ? *a : *b);
+      if (!c) return std::nullopt;
+      if (std::abs(c->real()) <= 1e-13 * std::abs(*c) || hi - lo <= options_.tolerance * t) {
+        return std::pair{t, std::abs(c->imag())};
+      }
+      if (c->real() < 0.0) {
+        lo = t;
+        a = c;
+      } else {
+        hi = t;
+        b = c;
       }
     }
     return std::nullopt;
@@ -111,17 +167,20 @@ class Search {
 };
 
 // Where the phase path of the unstable end first falls pi below the stable end's (interpolated
-// linearly in w): the crossing's frequency; absent when the paths never part by pi.
-std::optional<double> PartingFrequency(const std::vector<std::pair<double, double>>& stable,
-                                       const std::vector<std::pair<double, double>>& unstable) {
+// linearly in w): the interval between that sample of the unstable path and the one before,
+// which holds the crossing's frequency; absent when the paths never part by pi.
+std::optional<std::pair<double, double>> PartingInterval(
+    const std::vector<std::pair<double, double>>& stable,
+    const std::vector<std::pair<double, double>>& unstable) {
   if (stable.size() < 2) return std::nullopt;
   std::size_t k = 0;
-  for (const auto& [w, phase] : unstable) {
+  for (std::size_t i = 1; i < unstable.size(); ++i) {
+    const auto& [w, phase] = unstable[i];
     while (k + 2 < stable.size() && stable[k + 1].first < w) ++k;
     const auto& [w0, p0] = stable[k];
     const auto& [w1, p1] = stable[k + 1];
     const double t = w1 > w0 ? std::clamp((w - w0) / (w1 - w0), 0.0, 1.0) : 0.0;
-    if (phase - (p0 + t * (p1 - p0)) < -kPi) return w;
+    if (phase - (p0 + t * (p1 - p0)) < -kPi) return std::pair{unstable[i - 1].first, w};
   }
   return std::nullopt;
 }
@@ -233,35 +292,53 @@ CriticalDelay FindCriticalDelay(const PlatoonParams& params, const CriticalDelay
                              field, options.cap, scan.size());
     return out;
   }
-  while (hi->tau - lo.tau > options.bracket * hi->tau) {
-    Sample mid = search.At(0.5 * (lo.tau + hi->tau), true);
-    if (!mid.count.unstable && !mid.count.axis_frequency) {
-      out.reason = fmt::format("the count at {} = {:.9g} s is undecided: {}", field, mid.tau,
-                               mid.count.reason);
-      return out;
+  // Bisection to a relative width of 1e-2 and the root's crossing; failing that, bisection to
+  // `bracket` and the crossing again.
+  std::optional<std::pair<double, double>> root;
+  std::optional<double> w;
+  for (const double width : {std::max(1e-2, options.bracket), options.bracket}) {
+    while (hi->tau - lo.tau > width * hi->tau) {
+      Sample mid = search.At(0.5 * (lo.tau + hi->tau), true);
+      if (!mid.count.unstable && !mid.count.axis_frequency) {
+        out.reason = fmt::format("the count at {} = {:.9g} s is undecided: {}", field, mid.tau,
+                                 mid.count.reason);
+        return out;
+      }
+      (mid.unstable() ? *hi : lo) = std::move(mid);
     }
-    (mid.unstable() ? *hi : lo) = std::move(mid);
+    w = hi->count.axis_frequency;
+    std::pair<double, double> part{0.0, 0.0};
+    if (w) {
+      part = {*w, *w};
+    } else if (const auto found = PartingInterval(lo.count.track, hi->count.track)) {
+      part = *found;
+      w = search.Dip(hi->tau, part.first, part.second);
+    }
+    if (w) root = search.Crossing(lo.tau, hi->tau, part.first, part.second);
+    if (root) break;
   }
   out.bracket_low = lo.tau;
   out.bracket_high = hi->tau;
-  const double middle = 0.5 * (lo.tau + hi->tau);
-  std::optional<double> w = hi->count.axis_frequency;
-  if (!w) w = PartingFrequency(lo.count.track, hi->count.track);
   if (!w) {
     out.reason = fmt::format("the count changes between {} = {:.9g} and {:.9g} s, but no crossing "
                              "frequency was found on the phase paths",
                              field, lo.tau, hi->tau);
     return out;
   }
-  out.delay = middle;
-  out.frequency = *w;
-  if (const auto root = search.Newton(middle, *w, lo.tau, hi->tau)) {
+  if (root) {
     out.delay = root->first;
     out.frequency = root->second;
     out.refined = true;
+  } else {
+    out.delay = 0.5 * (lo.tau + hi->tau);
+    out.frequency = *w;
   }
-  const Sample below = search.At(*out.delay * (1.0 - options.check), false);
-  const Sample above = search.At(*out.delay * (1.0 + options.check), false);
+  // Confirmed by counts with two agreeing passes: at tau_c (1 -+ check), or at the bracket's
+  // ends where the crossing was not found.
+  const double below_tau = root ? *out.delay * (1.0 - options.check) : lo.tau;
+  const double above_tau = root ? *out.delay * (1.0 + options.check) : hi->tau;
+  const Sample below = search.At(below_tau, false, true);
+  const Sample above = search.At(above_tau, false, true);
   out.unstable_below = below.count.unstable.value_or(-1);
   out.unstable_above = above.count.unstable.value_or(-1);
   return out;

@@ -55,15 +55,20 @@ class RowBounds {
   const FamilyModel& model_;
 };
 
-// One pass of the phase of det P(j w) from 0 to omega with steps of at most h_max.
+// One pass of the phase of det P(j w) from 0 to omega: steps of at most h_max, starting at
+// 1e-6 h_max from w = 0 (a long platoon's slowest roots sit next to the origin) and growing by
+// at most 3/2, each also limited to `turn` over the phase rate of the step before (a smooth
+// phase is never sampled more coarsely than `turn` a step, so it cannot wrap by 2 pi unseen),
+// halved while the sampled change exceeds 2 turn (a root near the axis, straddled, turns the
+// phase by about pi).
 struct Pass {
   std::optional<double> change;  // Delta arg det P over [0, omega]
   std::optional<double> axis;    // a root on the axis
   std::string reason;
 };
 
-Pass FollowPhase(const FamilyTransfer& tf, double omega, double h_max, std::int64_t& evaluations,
-                 std::vector<std::pair<double, double>>* track) {
+Pass FollowPhase(const FamilyTransfer& tf, double omega, double h_max, double turn,
+                 std::int64_t& evaluations, std::vector<std::pair<double, double>>* track) {
   Pass out;
   ++evaluations;
   std::optional<FamilyTransfer::Determinant> last = tf.DeterminantAt({0.0, 0.0});
@@ -72,7 +77,7 @@ Pass FollowPhase(const FamilyTransfer& tf, double omega, double h_max, std::int6
     out.reason = "a characteristic root at s = 0 (det P(0) = 0)";
     return out;
   }
-  double w = 0.0, phase = 0.0, h = h_max;
+  double w = 0.0, phase = 0.0, h = 1e-6 * h_max;
   if (track) track->assign(1, {0.0, 0.0});
   while (w < omega) {
     const double step = std::min(h, omega - w);
@@ -82,10 +87,8 @@ Pass FollowPhase(const FamilyTransfer& tf, double omega, double h_max, std::int6
     bool accepted = false;
     double increment = 0.0;
     if (next) {
-      const Complex ratio = std::polar(std::exp(std::min(next->log_abs - last->log_abs, 700.0)),
-                                       next->arg - last->arg);
-      accepted = std::abs(ratio - 1.0) <= 0.5;
-      increment = std::arg(ratio);
+      increment = std::remainder(next->arg - last->arg, 2.0 * kPi);
+      accepted = std::abs(increment) <= 2.0 * turn;
     }
     if (accepted) {
       phase += increment;
@@ -93,6 +96,8 @@ Pass FollowPhase(const FamilyTransfer& tf, double omega, double h_max, std::int6
       last = next;
       if (track) track->push_back({w, phase});
       h = std::min(h_max, 1.5 * step);
+      const double rate = std::abs(increment) / step;
+      if (rate * h > turn) h = turn / rate;
       continue;
     }
     h = 0.5 * step;
@@ -181,7 +186,7 @@ DelayRootCount CountDelayedRoots(const FamilyTransfer& tf, const DelayCountOptio
   std::int64_t previous = -1;  // the last pass's count, -1: none
   for (int m = options.first_density; m <= options.max_density; m *= 2) {
     std::vector<std::pair<double, double>> track;
-    const Pass pass = FollowPhase(tf, omega, omega / (m * deg), out.evaluations,
+    const Pass pass = FollowPhase(tf, omega, omega / (m * deg), kPi / (6.0 * m), out.evaluations,
                                   options.keep_track ? &track : nullptr);
     if (!pass.change) {
       out.axis_frequency = pass.axis;
@@ -196,7 +201,7 @@ DelayRootCount CountDelayedRoots(const FamilyTransfer& tf, const DelayCountOptio
       continue;
     }
     const auto z = static_cast<std::int64_t>(rounded);
-    if (previous == z) {
+    if (previous == z || !options.confirm) {
       out.unstable = z;
       out.density = m;
       out.track = std::move(track);

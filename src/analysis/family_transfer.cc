@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "platoon/linalg/banded_lu.h"
 
@@ -130,13 +131,20 @@ std::optional<FamilyTransfer::Determinant> FamilyTransfer::DeterminantAt(Complex
   BandedSystem<Complex> a(n, model_.params().look_ahead, 1);
   Assemble(s, a);
   if (!a.Factor()) return std::nullopt;
-  // Sums of the pivots' arguments (reduced to (-pi, pi] as they go) and log moduli.
-  Determinant d;
-  d.arg = a.swaps() % 2 == 0 ? 0.0 : M_PI;
+  // The pivots' product as m 2^e (frexp on the larger part after every pivot, so no overflow):
+  // one arg and one log at the end instead of one per pivot.
+  Complex m = a.swaps() % 2 == 0 ? 1.0 : -1.0;
+  long e = 0;
   for (std::int64_t k = 0; k < n; ++k) {
-    d.arg = std::remainder(d.arg + std::arg(a.at(k, k)), 2.0 * M_PI);
-    d.log_abs += std::log(std::abs(a.at(k, k)));
+    m *= a.at(k, k);
+    int ex = 0;
+    std::frexp(std::max(std::abs(m.real()), std::abs(m.imag())), &ex);
+    m = {std::ldexp(m.real(), -ex), std::ldexp(m.imag(), -ex)};
+    e += ex;
   }
+  Determinant d;
+  d.arg = std::arg(m);
+  d.log_abs = std::log(std::abs(m)) + static_cast<double>(e) * std::numbers::ln2;
   return d;
 }
 

@@ -6,14 +6,20 @@
 //
 // The count of roots with Re >= 0 (CountDelayedRoots, analysis/delay_stability.h) at delay 0
 // must be 0 (else there is no critical delay: unstable at 0). It is then taken on a scan, cap
-// 2^-k for k = 10..4 and cap k / 16 for k = 1..16, up to the first delay with a positive count
-// (or a root on the axis); none: stable up to the cap. The bracket [stable, unstable] is bisected
-// on the count to a width of `bracket` times its upper end; the difference of the two ends'
-// phase paths arg det P(j w) drops by 2 pi at the crossing (one root of the pair moves through
-// the axis), which places w_c; Newton's method on the two real equations det P(j w; tau) = 0 in
-// (tau, w) from the bracket's middle then gives tau_c and w_c to `tolerance` (relative). Where
-// Newton leaves the bracket the bracket's middle is reported (tolerance `bracket`) with the
-// phase paths' w_c. The counts at tau_c (1 -+ check) are kept (`unstable_below`, `above`).
+// 2^-k for k = 10..5 and cap k / 16 for k = 1..16, up to the first delay with a positive count
+// (or a root on the axis); none: stable up to the cap. These counts take one pass of the phase
+// (DelayCountOptions::confirm false). The bracket [stable, unstable] is bisected on the count to
+// a relative width of 1e-2; the difference of the two ends' phase paths arg det P(j w) drops by
+// 2 pi at the crossing (one root of the pair moves through the axis), which places w_c between
+// two samples (w_0, w_1). Newton's method on det P(s) at the unstable end from 17 starts across
+// j [w_0, w_1] finds the root with Re >= 0, and from it the same root at the stable end (Re < 0);
+// it is followed in tau by the secant method on
+// Re lambda(tau) = 0, safeguarded by bisection, to |Re lambda| <= 1e-13 |lambda| or a bracket of
+// `tolerance` (relative): tau_c, and w_c = Im lambda. Failing that, the bracket is bisected on
+// to `bracket` and the crossing sought again; failing again,
+// the bracket's middle is reported (refined false, tolerance `bracket`) with w_c where |det P(j w)|
+// is least on [w_0, w_1] at the unstable end (golden sections). The result is confirmed by counts with two agreeing passes at tau_c (1 -+ check), or at
+// the bracket's ends when not refined (`unstable_below`, `unstable_above`).
 
 #include <cstdint>
 #include <optional>
@@ -38,7 +44,7 @@ struct CriticalDelayOptions {
   DelayKind kind = DelayKind::kSensing;
   double cap = 10.0;         // [s] the largest delay searched, in (0, 1e4]
   double bracket = 1e-3;     // the bisection's relative width, in (0, 0.5]
-  double tolerance = 1e-9;   // Newton's relative tolerance on tau_c and w_c, in (0, 1e-3]
+  double tolerance = 1e-12;  // the crossing's relative tolerance on tau_c, in (0, 1e-3]
   double check = 1e-4;       // the counts at tau_c (1 -+ check), in (0, 0.1]
   // Throws std::invalid_argument naming the field.
   void Validate() const;
@@ -48,9 +54,9 @@ struct CriticalDelay {
   std::optional<double> delay;      // tau_c [s]; absent with the reason
   std::optional<double> frequency;  // w_c [rad/s]
   std::string reason;
-  bool refined = false;             // tau_c and w_c from Newton (else the bracket's middle)
+  bool refined = false;             // tau_c and w_c from the root's crossing (else the bracket's middle)
   double bracket_low = 0.0, bracket_high = 0.0;  // the bisection's last stable and unstable delay
-  std::int64_t unstable_below = -1, unstable_above = -1;  // counts at tau_c (1 -+ check)
+  std::int64_t unstable_below = -1, unstable_above = -1;  // the confirming counts
   std::int64_t counts = 0;          // argument-principle counts made
   std::int64_t evaluations = 0;     // det P evaluations in all
 };

@@ -25,9 +25,12 @@
 //   pi Z = -Delta_{0..Omega} arg det P - sum_i [pi/2 - atan(Omega / p_i) (+ pi/2 - atan(h Omega))]
 //          + sum_k Arg u_k(j Omega) + deg pi / 2,                deg = sum_i d_i.
 // From 0 to Omega the phase of det P(j w) (O(N) a frequency, FamilyTransfer::DeterminantAt) is
-// followed with steps of at most Omega / (m deg), each halved while the ratio of consecutive
-// values leaves |ratio - 1| <= 1/2 and grown by 3/2 after an accepted one; m = 1, 2, 4, ... until
-// two consecutive counts agree (m <= 64). A step halved below 1e-13 w (a root on or within
+// followed with steps of at most Omega / (m deg), starting at 1e-6 of that from w = 0 (a long
+// platoon's slowest roots sit next to the origin), grown by at most 3/2 after an accepted step
+// and limited to a turn of pi / (6 m) at the last step's phase rate (a smooth phase cannot wrap
+// by 2 pi unseen), each halved while its sampled change exceeds pi / (3 m) (a root near the
+// axis, straddled, turns the phase by about pi); m = 1, 2, 4, ... until two consecutive counts
+// agree (m <= 64; `first_density` and `max_density` set the range). A step halved below 1e-13 w (a root on or within
 // rounding of the axis) reports that root's frequency instead of a count.
 
 #include <cstdint>
@@ -44,6 +47,9 @@ struct DelayCountOptions {
   int first_density = 1;  // m of the first pass (steps of at most Omega / (m deg))
   int max_density = 64;   // the last m tried
   bool keep_track = false;  // keep (w, Delta_{0..w} arg det P) of the last pass
+  // False: the first pass's whole count is taken without a second pass to confirm it (the
+  // critical delay's scan and bisection, whose result is confirmed at its end).
+  bool confirm = true;
   // Throws std::invalid_argument naming the field: 1 <= first_density <= max_density <= 4096.
   void Validate() const;
 };

@@ -153,7 +153,8 @@ class FamilyModel {
 template <class T>
 T FamilyModel::Own(T s, std::int64_t i) const {
   if (params_.order == 2) return s * s;
-  const FamilyRow r = Row(i);
+  // The cached row where there is one (CacheRows): Own and Feed are read at every frequency.
+  const FamilyRow r = rows_.empty() ? Row(i) : rows_[static_cast<std::size_t>(i - 1)];
   T d = s * s * (s + r.p) / r.q;
   if (params_.feedforward) d *= T(1) + params_.headway * s;
   return d;
@@ -162,7 +163,7 @@ T FamilyModel::Own(T s, std::int64_t i) const {
 template <class T>
 T FamilyModel::Feed(T s, std::int64_t j) const {
   if (j == 0) return s * s;
-  const FamilyRow r = Row(j);
+  const FamilyRow r = rows_.empty() ? Row(j) : rows_[static_cast<std::size_t>(j - 1)];
   return s * s * (s + r.p) / r.q;
 }
 
