@@ -186,7 +186,7 @@ DelayRootCount CountDelayedRoots(const FamilyTransfer& tf, const DelayCountOptio
   std::int64_t previous = -1;  // the last pass's count, -1: none
   for (int m = options.first_density; m <= options.max_density; m *= 2) {
     std::vector<std::pair<double, double>> track;
-    const Pass pass = FollowPhase(tf, omega, omega / (m * deg), kPi / (6.0 * m), out.evaluations,
+    const Pass pass = FollowPhase(tf, omega, omega / (m * deg), kPi / (3.0 * m), out.evaluations,
                                   options.keep_track ? &track : nullptr);
     if (!pass.change) {
       out.axis_frequency = pass.axis;

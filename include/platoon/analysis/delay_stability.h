@@ -27,8 +27,8 @@
 // From 0 to Omega the phase of det P(j w) (O(N) a frequency, FamilyTransfer::DeterminantAt) is
 // followed with steps of at most Omega / (m deg), starting at 1e-6 of that from w = 0 (a long
 // platoon's slowest roots sit next to the origin), grown by at most 3/2 after an accepted step
-// and limited to a turn of pi / (6 m) at the last step's phase rate (a smooth phase cannot wrap
-// by 2 pi unseen), each halved while its sampled change exceeds pi / (3 m) (a root near the
+// and limited to a turn of pi / (3 m) at the last step's phase rate (a smooth phase cannot wrap
+// by 2 pi unseen), each halved while its sampled change exceeds 2 pi / (3 m) (a root near the
 // axis, straddled, turns the phase by about pi); m = 1, 2, 4, ... until two consecutive counts
 // agree (m <= 64; `first_density` and `max_density` set the range). A step halved below 1e-13 w (a root on or within
 // rounding of the axis) reports that root's frequency instead of a count.

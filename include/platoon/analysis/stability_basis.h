@@ -26,7 +26,9 @@ enum class StabilityBasis {
   // that step over its distance), up to w_end = R / sin(pi / (8 deg)), beyond which
   // arg(det P(j w) / (j w)^deg) stays within pi / 8 of 0. A step halved below 1e-13 w (a pole on
   // or within rounding of the axis) or a total that is not a whole number of quarter turns
-  // leaves the verdict undecided. O(N) per step, about 100 deg steps: O(N^2).
+  // leaves the verdict undecided. O(N) per step, about 100 deg steps: O(N^2). Delayed members
+  // (a delay equation): the count of analysis/delay_stability.h, with its exact high-frequency
+  // part.
   kArgument,
   // The dense eigenvalues of the follower block (the reference of the tests), blocks N <= 1200.
   kDense,
