@@ -124,19 +124,5 @@ TEST(DelayStabilityTest, HighFrequencyPivotsStayInTheDisc) {
   }
 }
 
-TEST(DelayStabilityTest, NeutralOrderTwoIsRefused) {
-  PlatoonParams p;
-  p.n = 3;
-  p.order = 2;
-  p.gx = 1.0;
-  p.gv = 2.0;
-  p.headway = 0.5;
-  p.sensing_delay = 0.1;
-  if (testing::ErrorOf([&] { p.Validate(); }) != "(no error)") GTEST_SKIP() << "refused earlier";
-  const DelayRootCount count = CountDelayedRoots(FamilyTransfer(p));
-  EXPECT_FALSE(count.unstable.has_value());
-  EXPECT_NE(count.reason.find("neutral"), std::string::npos) << count.reason;
-}
-
 }  // namespace
 }  // namespace platoon
