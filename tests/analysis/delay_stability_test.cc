@@ -124,5 +124,20 @@ TEST(DelayStabilityTest, HighFrequencyPivotsStayInTheDisc) {
   }
 }
 
+// Order 2 with a headway would make the sensed acceleration a neutral term (x'' = U with U
+// holding a delayed x''): the model refuses the headway for order 2 before any count is made.
+TEST(DelayStabilityTest, NeutralOrderTwoIsRefusedByTheModel) {
+  PlatoonParams p;
+  p.n = 3;
+  p.order = 2;
+  p.gx = 1.0;
+  p.gv = 2.0;
+  p.headway = 0.5;
+  p.sensing_delay = 0.1;
+  const std::string error = testing::ErrorOf([&] { p.Validate(); });
+  EXPECT_EQ(error.rfind("headway = 0.5 is invalid: ", 0), 0u) << error;
+  EXPECT_THROW(FamilyTransfer{p}, std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace platoon

@@ -4,10 +4,13 @@
 
 #include "platoon/model/family.h"
 
+#include "platoon/model/coupling.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
+#include "platoon/model/coupling.h"
 #include "platoon/model/presets.h"
 #include "platoon/model/system_matrix.h"
 #include "platoon/simulation/simulator.h"
