@@ -24,8 +24,6 @@ std::vector<double> Values(const std::string& spec, std::string_view param) {
   return ParseSweepAxis(param, spec).values;
 }
 
-std::string Cell(const std::optional<double>& v) { return v ? FormatNumber(*v) : ""; }
-
 Check Claim(std::string figure, std::string what, std::string paper, double computed,
             std::string rule, bool pass) {
   return {std::move(figure), std::move(what), std::move(paper), computed, std::move(rule), 0.0,
@@ -52,8 +50,8 @@ FigureDefinition CriticalDelayScaling(const Sizes& sizes) {
       "theta_c with imaginary part w_c.";
   f.params = {{"a", 2.0}, {"gx", 6.2}, {"gv", 10.0}, {"rho_x", 0.5}, {"rho_v", 0.4},
               {"N", sizes.delay_critical_n}};
-  f.data_files = {"delayCritical.csv"};
-  f.check_tables = {"delayCritical.csv"};
+  f.data_files = {"delayCritical.csv", "delayCritical_collocation.csv"};
+  f.check_tables = {"delayCritical.csv", "delayCritical_collocation.csv"};
   f.plots.push_back(
       {"delayCritical", "critical sensing delay theta_c of the optimized platoon against N",
        "set logscale x\nset xlabel 'N'\nset ylabel 'θ_c [s]'\nset y2label 'ω_c [rad/s]'\n"
@@ -63,40 +61,47 @@ FigureDefinition CriticalDelayScaling(const Sizes& sizes) {
        "'delayCritical.csv' using 1:3 axes x1y2 with linespoints lw 2 dt 2 title 'ω_c'"});
   f.compute = [ns = sizes.delay_critical_n](const FigureContext& ctx) {
     OutputFile file((ctx.dir / "delayCritical.csv").string());
-    file.stream() << "n,critical_delay,crossing_frequency,collocation_real,collocation_imag\n";
-    bool first = true;
+    file.stream() << "n,critical_delay,crossing_frequency\n";
+    std::string collocation;
     for (const double value : Values(ns, "n")) {
       if (ctx.stop && ctx.stop()) return FigureTables{};
       PlatoonParams p;  // the paper's optimized platoon
       p.n = static_cast<std::int64_t>(value);
       const CriticalDelay c = FindCriticalDelay(p, CriticalDelayOptions{});
-      if (!c.delay) {
+      if (!c.delay || !c.frequency) {
         throw std::runtime_error(fmt::format("delayCritical, N = {}: {}", p.n, c.reason));
       }
-      std::string colloc = ",";
-      if (first) {
-        // The independent check: the collocation's rightmost root at theta_c.
+      if (collocation.empty()) {
+        // The independent check at the smallest N: the collocation's rightmost root at theta_c.
         const CollocationRoots roots =
             FamilyRightmostRoots(WithDelay(p, DelayKind::kSensing, *c.delay));
         if (roots.rightmost.empty()) {
           throw std::runtime_error("delayCritical: collocation: " + roots.reason);
         }
-        colloc = fmt::format("{},{}", FormatNumber(roots.rightmost[0].real()),
-                             FormatNumber(std::abs(roots.rightmost[0].imag())));
-        first = false;
+        collocation = fmt::format("{},{},{},{},{}\n", p.n, FormatNumber(*c.delay),
+                                  FormatNumber(*c.frequency),
+                                  FormatNumber(roots.rightmost[0].real()),
+                                  FormatNumber(std::abs(roots.rightmost[0].imag())));
       }
-      file.stream() << fmt::format("{},{},{},{}\n", p.n, FormatNumber(*c.delay),
-                                   Cell(c.frequency), colloc);
+      file.stream() << fmt::format("{},{},{}\n", p.n, FormatNumber(*c.delay),
+                                   FormatNumber(*c.frequency));
     }
     file.Commit();
+    OutputFile check((ctx.dir / "delayCritical_collocation.csv").string());
+    check.stream() << "n,critical_delay,crossing_frequency,root_real,root_imag\n" << collocation;
+    check.Commit();
     FigureTables tables;
-    tables["delayCritical.csv"] = ReadCsvTable((ctx.dir / "delayCritical.csv").string());
+    for (const char* t : {"delayCritical.csv", "delayCritical_collocation.csv"}) {
+      tables[t] = ReadCsvTable((ctx.dir / t).string());
+    }
     return tables;
   };
   f.checks = [name = f.name](const FigureTables& tables) {
     const CsvTable& t = tables.at("delayCritical.csv");
-    const std::vector<double> tau = t.Column("critical_delay"), w = t.Column("crossing_frequency");
-    const std::vector<double> re = t.Column("collocation_real"), im = t.Column("collocation_imag");
+    const std::vector<double> tau = t.Column("critical_delay");
+    const CsvTable& c = tables.at("delayCritical_collocation.csv");
+    const std::vector<double> w = c.Column("crossing_frequency");
+    const std::vector<double> re = c.Column("root_real"), im = c.Column("root_imag");
     std::vector<Check> checks;
     bool positive = !tau.empty();
     for (double x : tau) positive = positive && std::isfinite(x) && x > 0;
