@@ -1,12 +1,15 @@
 // The delayed platoon in the time domain (issue 24, item 5): the leader step of the paper's
 // platoon with a sensing delay of 0.1 s against the delay-free dopri5 run of the same platoon
 // in the same binary. Target: within 5x. The ratio is the counter "ratio_to_delay_free" of the
-// delayed case (the delay-free case runs first and leaves its time behind).
+// delayed cases (the delay-free case runs first and leaves its time behind), in CPU time of the
+// process (the machine is shared, so wall time varies with the load). The delayed case runs
+// twice: with every step capped at the delay (the default, the plain method of steps) and with
+// overlapping steps (SolverOptions::delay_overlap, the fixed-point sweeps).
 //   build/bench/platoon_bench_delays --benchmark_filter=BM_DelayedLeaderStep
 
 #include <benchmark/benchmark.h>
 
-#include <chrono>
+#include <ctime>
 
 #include "platoon/simulation/simulator.h"
 
@@ -14,7 +17,13 @@ namespace {
 
 double delay_free_seconds = 0.0;
 
-// Args: N, t_end, sensing delay in ms (0: the delay-free dopri5 run).
+double CpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Args: N, t_end, sensing delay in ms (0: the delay-free dopri5 run), overlap (1) or capped (0).
 void BM_DelayedLeaderStep(benchmark::State& state) {
   platoon::PlatoonParams params;
   params.n = state.range(0);
@@ -22,31 +31,43 @@ void BM_DelayedLeaderStep(benchmark::State& state) {
   const double t_end = static_cast<double>(state.range(1));
   platoon::SolverOptions options;
   options.integrator = platoon::Integrator::kDopri5;
+  options.delay_overlap = state.range(3) != 0;
   platoon::NullObserver null;
-  std::int64_t steps = 0, iterations = 0;
+  std::int64_t steps = 0, rejected = 0, evaluations = 0, iterations = 0;
   double seconds = 0.0, history = 0.0;
   for (auto _ : state) {
-    const auto start = std::chrono::steady_clock::now();
+    const double start = CpuSeconds();
     const auto r = platoon::Simulate(params, platoon::Scenario{}, t_end, options, null);
-    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    seconds += CpuSeconds() - start;
     steps += r.stats.steps;
+    rejected += r.stats.rejected_steps;
+    evaluations += r.stats.rhs_evaluations;
     history = static_cast<double>(r.stats.history_bytes);
     ++iterations;
   }
   seconds /= static_cast<double>(iterations);
-  if (state.range(2) == 0) delay_free_seconds = seconds;
-  state.SetLabel(state.range(2) == 0 ? "delay-free dopri5" : "method of steps");
-  state.counters["steps"] =
-      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kAvgIterations);
+  const bool delayed = state.range(2) != 0;
+  if (!delayed) delay_free_seconds = seconds;
+  state.SetLabel(!delayed              ? "delay-free dopri5"
+                 : state.range(3) != 0 ? "overlapping steps"
+                                       : "steps capped at the delay");
+  const auto avg = [](std::int64_t x) {
+    return benchmark::Counter(static_cast<double>(x), benchmark::Counter::kAvgIterations);
+  };
+  state.counters["steps"] = avg(steps);
+  state.counters["rejected"] = avg(rejected);
+  state.counters["rhs"] = avg(evaluations);
   state.counters["history_bytes"] = history;
-  if (state.range(2) != 0 && delay_free_seconds > 0) {
+  state.counters["cpu_s"] = seconds;
+  if (delayed && delay_free_seconds > 0) {
     state.counters["ratio_to_delay_free"] = seconds / delay_free_seconds;
   }
 }
 
 BENCHMARK(BM_DelayedLeaderStep)
-    ->Args({1200, 1000, 0})
-    ->Args({1200, 1000, 100})
+    ->Args({1200, 1000, 0, 1})
+    ->Args({1200, 1000, 100, 0})
+    ->Args({1200, 1000, 100, 1})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
 

@@ -12,14 +12,26 @@ namespace platoon::delay_detail {
 
 // Dormand-Prince's continuous extension on [t0, t1], theta = (s - t0) / (t1 - t0):
 //   y(theta) = r1 + theta (r2 + (1 - theta) (r3 + theta (r4 + (1 - theta) r5))),
-// the five coefficients of component k at c[5 k .. 5 k + 4] (one cache line per read).
+// coefficient j of component k at c[j n + k] for a state of size n: an evaluation interpolates
+// runs of consecutive components, five contiguous streams that the compiler vectorizes.
 struct HistoryStep {
   double t0 = 0.0, t1 = 0.0;
   std::vector<double> c;
 };
 
-inline double Interpolate(const double* c, double theta) {
-  return c[0] + theta * (c[1] + (1.0 - theta) * (c[2] + theta * (c[3] + (1.0 - theta) * c[4])));
+// out[k] = y_k(theta) for k in [begin, end).
+inline void InterpolateRun(const double* c, std::size_t n, double theta, std::size_t begin,
+                           std::size_t end, double* out) {
+  const double* __restrict c0 = c;
+  const double* __restrict c1 = c + n;
+  const double* __restrict c2 = c + 2 * n;
+  const double* __restrict c3 = c + 3 * n;
+  const double* __restrict c4 = c + 4 * n;
+  double* __restrict o = out;
+  const double u = 1.0 - theta;
+  for (std::size_t k = begin; k < end; ++k) {
+    o[k] = c0[k] + theta * (c1[k] + u * (c2[k] + theta * (c3[k] + u * c4[k])));
+  }
 }
 
 class DelayHistory {
@@ -51,6 +63,7 @@ class DelayHistory {
     peak_ = std::max(peak_, steps_.size());
   }
   bool empty() const { return steps_.empty(); }
+  const HistoryStep& back() const { return steps_.back(); }
 
   // The step that holds s and its theta. `left`: the step with t0 < s <= t1 (the left limit at
   // a step boundary, where a jump may sit), else t0 <= s < t1. Beyond the last step's end

@@ -1,25 +1,30 @@
 // The delayed platoon's integrator (delay_integrator.h): Dormand-Prince 5(4) by the method of
-// steps, the right-hand side assembled once from FamilyModel::VisitDelayed as sparse rows whose
-// entries carry their delay, so each evaluation is O(nonzeros): one history lookup per distinct
-// delay per stage (a binary search over the steps kept), then one interpolation per delayed
-// entry.
+// steps, the right-hand side assembled once from FamilyModel::VisitDelayed as sparse rows over
+// one source vector: the state, then per distinct delay the components some row reads at
+// t - tau, then the leader's quantities at each delay. An evaluation fills the source (one
+// history lookup per distinct delay, a binary search over the steps kept, then one interpolation
+// per component that delay reaches, in contiguous runs) and applies the rows, stored as the
+// diagonals of each block of the state (Diagonalize): O(nonzeros), in loops over contiguous
+// memory.
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <utility>
+#include <vector>
 
+#include "delay_history.h"
 #include "platoon/common/validation.h"
 #include "platoon/model/family.h"
 #include "platoon/simulation/delay_integrator.h"
 #include "platoon/simulation/stepper.h"
-#include "delay_history.h"
 
 namespace platoon {
 namespace {
 
 using delay_detail::DelayHistory;
 using delay_detail::HistoryStep;
-using delay_detail::Interpolate;
 
 // The Dormand-Prince 5(4) tableau (Dormand and Prince 1980), as in Boost.Odeint's
 // runge_kutta_dopri5, and the coefficients of its continuous extension (Hairer's DOPRI5).
@@ -33,11 +38,12 @@ constexpr double kA[7][6] = {
     {9017.0 / 3168, -355.0 / 33, 46732.0 / 5247, 49.0 / 176, -5103.0 / 18656},
     {35.0 / 384, 0.0, 500.0 / 1113, 125.0 / 192, -2187.0 / 6784, 11.0 / 84}};
 // b - b*: the embedded error estimate.
-constexpr double kE[7] = {71.0 / 57600,      0.0,         -71.0 / 16695, 71.0 / 1920,
+constexpr double kE[7] = {71.0 / 57600,      0.0,        -71.0 / 16695, 71.0 / 1920,
                           -17253.0 / 339200, 22.0 / 525, -1.0 / 40};
-constexpr double kD[7] = {-12715105075.0 / 11282082432.0, 0.0, 87487479700.0 / 32700410799.0,
-                          -10690763975.0 / 1880347072.0,  701980252875.0 / 199316789632.0,
-                          -1453857185.0 / 822651844.0,   69997945.0 / 29380423.0};
+constexpr double kD[7] = {-12715105075.0 / 11282082432.0,  0.0,
+                          87487479700.0 / 32700410799.0,   -10690763975.0 / 1880347072.0,
+                          701980252875.0 / 199316789632.0, -1453857185.0 / 822651844.0,
+                          69997945.0 / 29380423.0};
 
 // One entry of the delay equation in the state's layout (blocks of N+1): the value of column
 // `col` (or, for col < 0, the leader's quantity -1 - col: z, z', z'') at t - delays[id].
@@ -47,9 +53,53 @@ struct Entry {
   std::int32_t id = 0;  // 0: undelayed
 };
 
+// An entry of the assembled rows: the coefficient of source_[index].
+struct SourceEntry {
+  std::int64_t index = 0;
+  double value = 0.0;
+};
+
+// A diagonal of the assembled rows: rows first..last read source_[row + offset] with
+// value[row - first] (0 where a row in between does not).
+struct Diagonal {
+  std::int64_t offset = 0;
+  std::size_t first = 0, last = 0;
+  std::vector<double> value;
+};
+
+// The diagonals of one block of the state, and the rows [common_first, common_end) that every
+// one of them spans: there they run four at a time (one pass over the output per four).
+struct DiagonalBlock {
+  std::vector<Diagonal> diagonals;
+  std::size_t common_first = 0, common_end = 0;
+};
+
+// An entry of a row that no diagonal holds.
+struct RestEntry {
+  std::size_t row = 0;
+  SourceEntry entry;
+};
+
+// Overlapping steps: the sweeps stop once no stage derivative moves by more than kSweepTol of
+// the error control's scale (h |k_s^(j) - k_s^(j-1)|_i <= kSweepTol (atol + rtol max(|y_i(t)|,
+// |y_i(t + h)|)) for every stage s and component i); a step whose sweeps have not settled after
+// kMaxSweeps is rejected and retried at half its length.
+constexpr double kSweepTol = 1e-2;
+constexpr int kMaxSweeps = 4;
+
+// Where a delayed argument s past `from` (the current step's start) is read: the coefficients
+// `c` at theta = (s - origin) / span (the current step's own extension, or the last finished
+// step's, extrapolated, before the first sweep).
+struct Inside {
+  double from = HUGE_VAL;
+  const double* c = nullptr;
+  double origin = 0.0, span = 1.0;
+};
+
 class DelayDenseStep final : public DenseStep {
  public:
-  DelayDenseStep(std::int64_t m, int blocks) : window_(ActiveWindow::Full(m, false)), blocks_(blocks) {}
+  DelayDenseStep(std::int64_t m, int blocks)
+      : window_(ActiveWindow::Full(m, false)), blocks_(blocks) {}
   void Set(double t0, double t1, const HistoryStep* coeffs, const std::vector<double>* y1) {
     t0_ = t0;
     t1_ = t1;
@@ -76,7 +126,7 @@ class DelayDenseStep final : public DenseStep {
     }
     const double theta = t <= t0_ ? 0.0 : (t - t0_) / (t1_ - t0_);
     const double* c = coeffs_->c.data();
-    for (std::size_t k = 0; k < count; ++k) y[k] = Interpolate(c + 5 * k, theta);
+    delay_detail::InterpolateRun(c, y1_->size(), theta, 0, count, y);
   }
   ActiveWindow window_;
   int blocks_;
@@ -91,6 +141,7 @@ class DelayStepper final : public Stepper {
       : params_(params),
         scenario_(scenario),
         options_(options),
+        overlap_(options.delay_overlap),
         m_(params.vehicles()),
         size_(static_cast<std::size_t>(params.state_size())),
         y_(scenario.InitialState(params)),
@@ -113,51 +164,79 @@ class DelayStepper final : public Stepper {
     }
     history_.Reset(size_, delays_.back());
     for (auto* k : {&k_[0], &k_[1], &k_[2], &k_[3], &k_[4], &k_[5], &k_[6]}) k->assign(size_, 0.0);
+    for (auto& p : previous_) p.assign(size_, 0.0);
     stage_.assign(size_, 0.0);
     y_new_.assign(size_, 0.0);
-    points_.resize(delays_.size());
     BuildStart();
     leader_.resize(delays_.size());
     top_ = (params.order - 1) * m_;
   }
 
   const std::vector<double>& state() const override { return y_; }
-  double max_step() const override { return delays_.size() > 1 ? delays_[1] : HUGE_VAL; }
+  // The capped method of steps: no step longer than tau_min.
+  double max_step() const override {
+    return !overlap_ && delays_.size() > 1 ? delays_[1] : HUGE_VAL;
+  }
 
   void BeginSegment(double t) override {
     if (feed_jump_ != 0.0 && t == feed_jump_time_) {
       y_[static_cast<std::size_t>(3 * m_ + 1)] += feed_jump_;
     }
     segment_ = t;
-    Evaluate(y_, k_[0], t, false);
+    Evaluate(y_, k_[0], t, false, Inside{});
   }
 
   void Jump(const std::vector<StateJump>& jumps) override {
     for (const StateJump& jump : jumps) y_[static_cast<std::size_t>(jump.index)] += jump.delta;
   }
 
+  // Without overlap (h <= tau_min, or the capped method) one sweep of the stages: every delayed
+  // argument t + c h - tau <= t lies in a finished step. With overlap the arguments past t read
+  // the step's own continuous extension: the first sweep from the last finished step's,
+  // extrapolated, every later one from the extension the previous sweep built, until the stages
+  // settle (kSweepTol) or kMaxSweeps pass (the step is rejected, retried at h / 2).
   Trial TryStep(double t, double h, double t_new) override {
-    for (int s = 1; s < 7; ++s) {
-      for (std::size_t k = 0; k < size_; ++k) {
-        double sum = 0.0;
-        for (int j = 0; j < s; ++j) sum += kA[s][j] * k_[j][k];
-        stage_[k] = y_[k] + h * sum;
-      }
-      const double ts = s >= 5 ? t_new : t + kC[s] * h;
-      if (s == 6) {
-        y_new_.swap(stage_);
-        Evaluate(y_new_, k_[6], ts, true);
+    if (pending_.c.empty()) pending_ = history_.TakeBuffer();
+    const bool overlap = overlap_ && t_new - delays_[1] > t;
+    Inside inside;
+    if (overlap) {
+      if (history_.empty()) {
+        inside = {t, initial_.data(), t, 1.0};
       } else {
-        Evaluate(stage_, k_[s], ts, true);
+        const HistoryStep& last = history_.back();
+        inside = {t, last.c.data(), last.t0, last.t1 - last.t0};
       }
     }
+    for (int sweep = 1;; ++sweep) {
+      if (sweep > 1) {
+        for (int s = 1; s < 7; ++s) k_[s].swap(previous_[s]);
+      }
+      Stages(t, h, t_new, inside);
+      if (!overlap) break;
+      if (sweep > 1) {
+        ++sweeps_;
+        if (Change(h) <= kSweepTol) break;
+        if (sweep == kMaxSweeps) {
+          ++unsettled_;
+          return {false, 0.5 * h};
+        }
+      }
+      Extension(h);
+      inside = {t, pending_.c.data(), t, h};
+    }
     double err = 0.0;
-    for (std::size_t k = 0; k < size_; ++k) {
-      double e = 0.0;
-      for (int j = 0; j < 7; ++j) e += kE[j] * k_[j][k];
-      const double scale =
-          options_.atol + options_.rtol * std::max(std::abs(y_[k]), std::abs(y_new_[k]));
-      err = std::max(err, std::abs(h * e) / scale);
+    {
+      const double* __restrict k[7];
+      for (int j = 0; j < 7; ++j) k[j] = k_[j].data();
+      const double* __restrict y = y_.data();
+      const double* __restrict y1 = y_new_.data();
+      for (std::size_t i = 0; i < size_; ++i) {
+        double e = 0.0;
+        for (int j = 0; j < 7; ++j) e += kE[j] * k[j][i];
+        const double scale =
+            options_.atol + options_.rtol * std::max(std::abs(y[i]), std::abs(y1[i]));
+        err = std::max(err, std::abs(h * e) / scale);
+      }
     }
     if (!(err <= 1.0)) {
       // Non-finite errors shrink the step as far as the driver allows.
@@ -165,21 +244,9 @@ class DelayStepper final : public Stepper {
       return {false, h * fac};
     }
     const double fac = err == 0.0 ? 5.0 : std::clamp(0.9 * std::pow(err, -0.2), 0.2, 5.0);
-    pending_ = history_.TakeBuffer();
+    Extension(h);
     pending_.t0 = t;
     pending_.t1 = t_new;
-    double* c = pending_.c.data();
-    for (std::size_t k = 0; k < size_; ++k) {
-      const double r2 = y_new_[k] - y_[k];
-      const double r3 = h * k_[0][k] - r2;
-      double d = 0.0;
-      for (int j = 0; j < 7; ++j) d += kD[j] * k_[j][k];
-      c[5 * k] = y_[k];
-      c[5 * k + 1] = r2;
-      c[5 * k + 2] = r3;
-      c[5 * k + 3] = r2 - h * k_[6][k] - r3;
-      c[5 * k + 4] = h * d;
-    }
     dense_.Set(t, t_new, &pending_, &y_new_);
     return {true, h * fac};
   }
@@ -200,6 +267,87 @@ class DelayStepper final : public Stepper {
   }
 
  private:
+  // The six stages of Dormand-Prince from y_ and k_[0]: k_[1..6] and y_new_.
+  void Stages(double t, double h, double t_new, const Inside& inside) {
+    for (int s = 1; s < 7; ++s) {
+      switch (s) {
+        case 1:
+          Combine<1>(h);
+          break;
+        case 2:
+          Combine<2>(h);
+          break;
+        case 3:
+          Combine<3>(h);
+          break;
+        case 4:
+          Combine<4>(h);
+          break;
+        case 5:
+          Combine<5>(h);
+          break;
+        default:
+          Combine<6>(h);
+          break;
+      }
+      const double ts = s >= 5 ? t_new : t + kC[s] * h;
+      if (s == 6) {
+        y_new_.swap(stage_);
+        Evaluate(y_new_, k_[6], ts, true, inside);
+      } else {
+        Evaluate(stage_, k_[s], ts, true, inside);
+      }
+    }
+  }
+
+  // stage_ = y_ + h sum_{j < S} a_Sj k_j, one pass that the compiler vectorizes.
+  template <int S>
+  void Combine(double h) {
+    const double* __restrict k[S];
+    for (int j = 0; j < S; ++j) k[j] = k_[j].data();
+    const double* __restrict y = y_.data();
+    double* __restrict out = stage_.data();
+    for (std::size_t i = 0; i < size_; ++i) {
+      double sum = 0.0;
+      for (int j = 0; j < S; ++j) sum += kA[S][j] * k[j][i];
+      out[i] = y[i] + h * sum;
+    }
+  }
+
+  // The sweep's change: max over stages and components of h |k_s - previous_s| / scale.
+  double Change(double h) const {
+    double worst = 0.0;
+    for (std::size_t k = 0; k < size_; ++k) {
+      double d = 0.0;
+      for (int s = 1; s < 7; ++s) d = std::max(d, std::abs(k_[s][k] - previous_[s][k]));
+      const double scale =
+          options_.atol + options_.rtol * std::max(std::abs(y_[k]), std::abs(y_new_[k]));
+      worst = std::max(worst, h * d / scale);
+    }
+    return worst;
+  }
+
+  // The continuous extension of the step from t over h into pending_.
+  void Extension(double h) {
+    const double* __restrict k[7];
+    for (int j = 0; j < 7; ++j) k[j] = k_[j].data();
+    const double* __restrict y = y_.data();
+    const double* __restrict y1 = y_new_.data();
+    double* __restrict c = pending_.c.data();
+    const std::size_t n = size_;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double r2 = y1[i] - y[i];
+      const double r3 = h * k[0][i] - r2;
+      double d = 0.0;
+      for (int j = 0; j < 7; ++j) d += kD[j] * k[j][i];
+      c[i] = y[i];
+      c[n + i] = r2;
+      c[2 * n + i] = r3;
+      c[3 * n + i] = r2 - h * k[6][i] - r3;
+      c[4 * n + i] = h * d;
+    }
+  }
+
   // The rows of the delay equation in the state's layout, from the one description.
   void Assemble() {
     const FamilyModel model(params_);
@@ -223,23 +371,115 @@ class DelayStepper final : public Stepper {
           leader_used_[static_cast<std::size_t>(id(tau))] = true;
         });
     leader_used_.resize(delays_.size(), false);
-    // Split by kind (undelayed state, delayed state, leader), each in the visit's order.
-    state_start_.assign(size_ + 1, 0);
-    delayed_start_.assign(size_ + 1, 0);
-    leader_start_.assign(size_ + 1, 0);
+    // The source: the state, then per positive delay d a block of size_ at d size_ (the
+    // components read at t - tau_d), then the leader's z, z', z'' at t - tau_d at
+    // leader_base_ + 3 d. Each row keeps the visit's order within its kind (undelayed state,
+    // delayed state, leader).
+    const auto blocks = static_cast<std::int64_t>(delays_.size());
+    leader_base_ = blocks * static_cast<std::int64_t>(size_);
+    source_.assign(static_cast<std::size_t>(leader_base_ + 3 * blocks), 0.0);
+    std::vector<std::vector<bool>> needed(delays_.size(), std::vector<bool>(size_, false));
+    row_start_.assign(size_ + 1, 0);
     for (std::size_t r = 0; r < size_; ++r) {
-      for (const Entry& e : rows[r]) {
-        if (e.col < 0) {
-          leaders_.push_back(e);
-        } else if (e.id == 0) {
-          state_.push_back(e);
-        } else {
-          delayed_.push_back(e);
+      for (int kind = 0; kind < 3; ++kind) {
+        for (const Entry& e : rows[r]) {
+          const int of = e.col < 0 ? 2 : e.id == 0 ? 0 : 1;
+          if (of != kind) continue;
+          const std::int64_t index = e.col < 0 ? leader_base_ + 3 * e.id + (-1 - e.col)
+                                               : e.id * static_cast<std::int64_t>(size_) + e.col;
+          if (kind == 1)
+            needed[static_cast<std::size_t>(e.id)][static_cast<std::size_t>(e.col)] = true;
+          entries_.push_back({index, e.value});
         }
       }
-      state_start_[r + 1] = state_.size();
-      delayed_start_[r + 1] = delayed_.size();
-      leader_start_[r + 1] = leaders_.size();
+      row_start_[r + 1] = entries_.size();
+    }
+    // The components each delay reaches, as runs of consecutive indices.
+    needed_.assign(delays_.size(), {});
+    for (std::size_t d = 1; d < delays_.size(); ++d) {
+      for (std::size_t k = 0; k < size_; ++k) {
+        if (!needed[d][k]) continue;
+        const auto i = static_cast<std::int64_t>(k);
+        if (!needed_[d].empty() && needed_[d].back().second == i) {
+          ++needed_[d].back().second;
+        } else {
+          needed_[d].push_back({i, i + 1});
+        }
+      }
+    }
+    Diagonalize();
+  }
+
+  // The rows as diagonals: within a block of the state (rows b m .. b m + m - 1) an offset
+  // index - row that a quarter of the block's rows read becomes a diagonal over the rows from
+  // the first to the last that read it (zeros between), so an evaluation runs contiguous loads
+  // the compiler vectorizes; the other entries (the leader's, the ends of the platoon) stay a
+  // short list. Each row sums its diagonals in increasing offset (RunBlock), then its listed
+  // entries.
+  void Diagonalize() {
+    const std::size_t m = static_cast<std::size_t>(m_);
+    for (std::size_t first = 0; first < size_; first += m) {
+      const std::size_t end = std::min(size_, first + m);
+      std::vector<std::pair<std::int64_t, std::size_t>> offsets;  // offset, rows reading it
+      for (std::size_t r = first; r < end; ++r) {
+        for (std::size_t k = row_start_[r]; k < row_start_[r + 1]; ++k) {
+          if (entries_[k].index >= leader_base_) continue;
+          const std::int64_t o = entries_[k].index - static_cast<std::int64_t>(r);
+          auto it = std::find_if(offsets.begin(), offsets.end(),
+                                 [o](const auto& x) { return x.first == o; });
+          if (it == offsets.end()) {
+            offsets.push_back({o, 1});
+          } else {
+            ++it->second;
+          }
+        }
+      }
+      std::sort(offsets.begin(), offsets.end());
+      DiagonalBlock block;
+      block.common_first = first;
+      block.common_end = end;
+      std::vector<std::int64_t> chosen;
+      for (const auto& [o, rows] : offsets) {
+        if (4 * rows >= end - first) chosen.push_back(o);
+      }
+      for (const std::int64_t o : chosen) {
+        Diagonal diagonal;
+        diagonal.offset = o;
+        diagonal.first = end;
+        diagonal.last = first;
+        for (std::size_t r = first; r < end; ++r) {
+          for (std::size_t k = row_start_[r]; k < row_start_[r + 1]; ++k) {
+            if (entries_[k].index < leader_base_ &&
+                entries_[k].index - static_cast<std::int64_t>(r) == o) {
+              diagonal.first = std::min(diagonal.first, r);
+              diagonal.last = std::max(diagonal.last, r);
+            }
+          }
+        }
+        diagonal.value.assign(diagonal.last - diagonal.first + 1, 0.0);
+        for (std::size_t r = diagonal.first; r <= diagonal.last; ++r) {
+          for (std::size_t k = row_start_[r]; k < row_start_[r + 1]; ++k) {
+            if (entries_[k].index < leader_base_ &&
+                entries_[k].index - static_cast<std::int64_t>(r) == o) {
+              diagonal.value[r - diagonal.first] += entries_[k].value;
+            }
+          }
+        }
+        block.common_first = std::max(block.common_first, diagonal.first);
+        block.common_end = std::min(block.common_end, diagonal.last + 1);
+        block.diagonals.push_back(std::move(diagonal));
+      }
+      if (block.common_end < block.common_first) block.common_end = block.common_first;
+      blocks_.push_back(std::move(block));
+      for (std::size_t r = first; r < end; ++r) {
+        for (std::size_t k = row_start_[r]; k < row_start_[r + 1]; ++k) {
+          const SourceEntry& e = entries_[k];
+          const bool on_diagonal =
+              e.index < leader_base_ && std::binary_search(chosen.begin(), chosen.end(),
+                                                           e.index - static_cast<std::int64_t>(r));
+          if (!on_diagonal) rest_.push_back({r, e});
+        }
+      }
     }
   }
 
@@ -249,12 +489,6 @@ class DelayStepper final : public Stepper {
   LeaderState LeaderAt(double s, bool left) const {
     return scenario_.Leader(left ? std::nextafter(s, -HUGE_VAL) : s);
   }
-
-  // Where each delayed argument t - tau lies: before 0 (the equilibrium), at the initial state
-  // (no step finished yet), or in a finished step.
-  struct Lookup {
-    DelayHistory::Point point;
-  };
 
   // Before the first finished step every delayed lookup reads coefficients in the history's
   // layout too: the history before 0 is linear in s, c0 + s c1 (theta = s), and the initial
@@ -266,48 +500,53 @@ class DelayStepper final : public Stepper {
       const auto block = static_cast<std::int64_t>(k) / m_;
       const auto i = static_cast<std::size_t>(static_cast<std::int64_t>(k) % m_);
       if (block == 0) {
-        before_[5 * k] = y0_[i];
-        before_[5 * k + 1] = y0_[static_cast<std::size_t>(m_) + i];
+        before_[k] = y0_[i];
+        before_[size_ + k] = y0_[static_cast<std::size_t>(m_) + i];
       } else if (block == 1) {
-        before_[5 * k] = y0_[k];
+        before_[k] = y0_[k];
       }
-      initial_[5 * k] = y0_[k];
+      initial_[k] = y0_[k];
     }
   }
 
-  void Evaluate(const std::vector<double>& y, std::vector<double>& dydt, double t, bool left) {
+  void Evaluate(const std::vector<double>& y, std::vector<double>& dydt, double t, bool left,
+                const Inside& inside) {
     ++evaluations_;
+    double* __restrict src = source_.data();
+    std::copy(y.begin(), y.end(), src);
     for (std::size_t d = 0; d < delays_.size(); ++d) {
       const double s = t - delays_[d];
-      if (d == 0 || leader_used_[d]) leader_[d] = LeaderAt(s, left);
+      if (d == 0 || leader_used_[d]) {
+        const LeaderState l = LeaderAt(s, left);
+        leader_[d] = l;
+        double* to = src + leader_base_ + 3 * static_cast<std::int64_t>(d);
+        to[0] = l.z;
+        to[1] = l.v;
+        to[2] = l.a;
+      }
       if (d == 0) continue;
-      Lookup& l = points_[d];
+      DelayHistory::Point p;
       if (s < 0.0 || (left && s == 0.0)) {
-        l.point = {before_.data(), s};
+        p = {before_.data(), s};
+      } else if (s > inside.from) {
+        p = {inside.c, (s - inside.origin) / inside.span};
       } else if (history_.empty()) {
-        l.point = {initial_.data(), 0.0};
+        p = {initial_.data(), 0.0};
       } else {
-        l.point = history_.Locate(s, left);
+        p = history_.Locate(s, left);
+      }
+      double* __restrict to = src + static_cast<std::int64_t>(d) * static_cast<std::int64_t>(size_);
+      const double* __restrict c = p.c;
+      const double theta = p.theta;
+      for (const auto& [begin, end] : needed_[d]) {
+        delay_detail::InterpolateRun(c, size_, theta, static_cast<std::size_t>(begin),
+                                     static_cast<std::size_t>(end), to);
       }
     }
-    const double* __restrict yy = y.data();
-    for (std::size_t r = 0; r < size_; ++r) {
-      double sum = 0.0;
-      for (std::size_t k = state_start_[r]; k < state_start_[r + 1]; ++k) {
-        sum += state_[k].value * yy[state_[k].col];
-      }
-      for (std::size_t k = delayed_start_[r]; k < delayed_start_[r + 1]; ++k) {
-        const Entry& x = delayed_[k];
-        const DelayHistory::Point& p = points_[static_cast<std::size_t>(x.id)].point;
-        sum += x.value * Interpolate(p.c + 5 * x.col, p.theta);
-      }
-      for (std::size_t k = leader_start_[r]; k < leader_start_[r + 1]; ++k) {
-        const Entry& x = leaders_[k];
-        const LeaderState& l = leader_[static_cast<std::size_t>(x.id)];
-        sum += x.value * (x.col == -1 ? l.z : x.col == -2 ? l.v : l.a);
-      }
-      dydt[r] = sum;
-    }
+    double* __restrict out = dydt.data();
+    std::fill(out, out + size_, 0.0);
+    for (const DiagonalBlock& b : blocks_) RunBlock(b, src, out);
+    for (const RestEntry& e : rest_) out[e.row] += e.entry.value * src[e.entry.index];
     // The leader's entries follow the scenario (they are read from it, not from the state).
     dydt[0] = leader_[0].v;
     dydt[static_cast<std::size_t>(m_)] = leader_[0].a;
@@ -317,19 +556,69 @@ class DelayStepper final : public Stepper {
     }
   }
 
+  // out += the block's diagonals applied to src: outside the common rows one diagonal at a
+  // time, inside four at a time (each row's sum in one fixed order, run after run).
+  static void RunBlock(const DiagonalBlock& b, const double* __restrict src,
+                       double* __restrict out) {
+    const std::size_t lo = b.common_first, hi = b.common_end;
+    for (const Diagonal& g : b.diagonals) {
+      for (std::size_t r = g.first; r <= g.last; ++r) {
+        if (r >= lo && r < hi) {
+          r = hi - 1;
+          continue;
+        }
+        out[r] += g.value[r - g.first] * src[static_cast<std::int64_t>(r) + g.offset];
+      }
+    }
+    const auto at = [&](const Diagonal& g) {
+      return src + static_cast<std::int64_t>(lo) + g.offset;
+    };
+    const auto values = [&](const Diagonal& g) { return g.value.data() + (lo - g.first); };
+    const std::size_t count = hi - lo;
+    double* __restrict o = out + lo;
+    std::size_t j = 0;
+    const std::size_t n = b.diagonals.size();
+    for (; j + 4 <= n; j += 4) {
+      const double* __restrict v0 = values(b.diagonals[j]);
+      const double* __restrict v1 = values(b.diagonals[j + 1]);
+      const double* __restrict v2 = values(b.diagonals[j + 2]);
+      const double* __restrict v3 = values(b.diagonals[j + 3]);
+      const double* __restrict x0 = at(b.diagonals[j]);
+      const double* __restrict x1 = at(b.diagonals[j + 1]);
+      const double* __restrict x2 = at(b.diagonals[j + 2]);
+      const double* __restrict x3 = at(b.diagonals[j + 3]);
+      for (std::size_t r = 0; r < count; ++r) {
+        o[r] += v0[r] * x0[r] + v1[r] * x1[r] + v2[r] * x2[r] + v3[r] * x3[r];
+      }
+    }
+    for (; j < n; ++j) {
+      const double* __restrict v = values(b.diagonals[j]);
+      const double* __restrict x = at(b.diagonals[j]);
+      for (std::size_t r = 0; r < count; ++r) o[r] += v[r] * x[r];
+    }
+  }
+
   PlatoonParams params_;
   Scenario scenario_;
   SolverOptions options_;
+  bool overlap_ = true;  // SolverOptions::delay_overlap
   std::int64_t m_;
   std::size_t size_;
   std::int64_t top_ = 0;
   std::vector<double> y_, y0_, y_new_, stage_;
   std::vector<double> k_[7];
   std::vector<double> delays_;  // 0, then the distinct positive delays, increasing
-  std::vector<std::size_t> state_start_, delayed_start_, leader_start_;
-  std::vector<Entry> state_, delayed_, leaders_;
+  std::vector<std::size_t> row_start_;
+  std::vector<SourceEntry> entries_;
+  std::vector<double> source_;  // Assemble(): the values the rows read
+  std::int64_t leader_base_ = 0;
+  // By delay id: the components read, as half-open runs [first, end).
+  std::vector<std::vector<std::pair<std::int64_t, std::int64_t>>> needed_;
+  std::vector<DiagonalBlock> blocks_;  // Diagonalize()
+  std::vector<RestEntry> rest_;
+  std::vector<double> previous_[7];  // the previous sweep's stage derivatives
+  std::int64_t sweeps_ = 0, unsettled_ = 0;
   std::vector<double> before_, initial_;  // BuildStart()
-  std::vector<Lookup> points_;
   std::vector<LeaderState> leader_;
   std::vector<bool> leader_used_;  // by delay id: some entry reads the leader at t - tau
   DelayHistory history_;

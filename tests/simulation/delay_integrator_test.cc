@@ -41,7 +41,7 @@ struct Ref {
   std::int64_t n = 0;
   double H = 0.0;
   std::vector<std::vector<double>> yl, yr, fl, fr;  // per grid point: left/right state, derivative
-  std::vector<double> y0;                            // at t = 0 (right)
+  std::vector<double> y0;                           // at t = 0 (right)
 
   double Ths(std::int64_t i) const { return p.Vehicle(i).sensing_delay; }
   double Thc(std::int64_t i) const { return p.Vehicle(i).comm_delay; }
@@ -174,7 +174,8 @@ struct Ref {
   }
   // Follower i's quantity b at grid time t (right value).
   double At(double t, std::int64_t i, int b) const {
-    return yr[static_cast<std::size_t>(std::llround(t / H))][static_cast<std::size_t>((i - 1) * nb + b)];
+    return yr[static_cast<std::size_t>(std::llround(t / H))]
+             [static_cast<std::size_t>((i - 1) * nb + b)];
   }
 };
 
@@ -216,7 +217,8 @@ class DelayReferenceTest : public ::testing::TestWithParam<DelayCase> {};
 // The method of steps against the RK4 reference at H = 0.005 and 0.0025 s over 12 s: the two
 // references agree to 1e-6 (so the finer one's own error, about their difference / 15 at order
 // 4, is below 1e-7), and the integrator (rtol = atol = 1e-11) matches the finer one to 1e-6 in
-// every follower's z, v, a at every sample.
+// every follower's z, v, a at every sample: with every step capped at the smallest delay (the
+// default) and with overlapping steps (the sweeps on the step's own extension).
 TEST_P(DelayReferenceTest, MatchesFixedStepMethodOfSteps) {
   const DelayCase c = GetParam();
   const PlatoonParams p = CaseParams(c);
@@ -229,25 +231,29 @@ TEST_P(DelayReferenceTest, MatchesFixedStepMethodOfSteps) {
   fine.H = 0.0025;
   coarse.Run(t_end);
   fine.Run(t_end);
-  SolverOptions options;
-  options.rtol = options.atol = 1e-11;
   std::vector<double> times;
   for (int k = 1; k <= 48; ++k) times.push_back(0.25 * k);
-  double worst_ref = 0.0, worst = 0.0;
-  Sampler sampler(p, sc, SampleGrid(times), [&](const StateView& v) {
-    for (std::int64_t i = 1; i <= p.n; ++i) {
-      const double mine[3] = {v.z(i), v.v(i), v.a(i)};
-      for (int b = 0; b < 3; ++b) {
-        worst_ref = std::max(worst_ref, std::abs(coarse.At(v.t(), i, b) - fine.At(v.t(), i, b)));
-        worst = std::max(worst, std::abs(mine[b] - fine.At(v.t(), i, b)));
+  for (const bool overlap : {true, false}) {
+    SCOPED_TRACE(overlap ? "overlapping steps" : "steps capped at the smallest delay");
+    SolverOptions options;
+    options.rtol = options.atol = 1e-11;
+    options.delay_overlap = overlap;
+    double worst_ref = 0.0, worst = 0.0;
+    Sampler sampler(p, sc, SampleGrid(times), [&](const StateView& v) {
+      for (std::int64_t i = 1; i <= p.n; ++i) {
+        const double mine[3] = {v.z(i), v.v(i), v.a(i)};
+        for (int b = 0; b < 3; ++b) {
+          worst_ref = std::max(worst_ref, std::abs(coarse.At(v.t(), i, b) - fine.At(v.t(), i, b)));
+          worst = std::max(worst, std::abs(mine[b] - fine.At(v.t(), i, b)));
+        }
       }
-    }
-  });
-  const SimulationResult r = Simulate(p, sc, t_end, options, sampler);
-  ASSERT_EQ(r.status, SimulationStatus::kCompleted);
-  EXPECT_LT(worst_ref, 1e-6) << "the reference's own error";
-  EXPECT_LT(worst, 1e-6);
-  EXPECT_GT(r.stats.history_bytes, 0);
+    });
+    const SimulationResult r = Simulate(p, sc, t_end, options, sampler);
+    ASSERT_EQ(r.status, SimulationStatus::kCompleted);
+    EXPECT_LT(worst_ref, 1e-6) << "the reference's own error";
+    EXPECT_LT(worst, 1e-6);
+    EXPECT_GT(r.stats.history_bytes, 0);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -265,6 +271,57 @@ INSTANTIATE_TEST_SUITE_P(
                       DelayCase{"acc_sensing_step", Preset::kAcc, 0.1, 0, 0, false},
                       DelayCase{"acc_actuation_step", Preset::kAcc, 0, 0, 0.05, false}),
     [](const auto& info) { return std::string(info.param.name); });
+
+// A small sensing delay (2 ms) under overlapping steps: the steps pass the delay (the longest
+// is over 20 tau, the run takes under a quarter of the capped run's steps), and the samples
+// agree with the capped method of steps to 1e-6 (rtol = atol = 1e-10; both match the RK4 reference
+// above).
+TEST(DelayIntegratorTest, OverlappingStepsPassTheSmallestDelay) {
+  PlatoonParams p;
+  p.n = 5;
+  p.sensing_delay = 0.002;
+  const Scenario sc;
+  const double t_end = 20.0;
+  struct Run {
+    std::vector<double> z;
+    double longest = 0.0;
+    SimulationResult result;
+  };
+  const auto run = [&](bool overlap) {
+    Run out;
+    SolverOptions options;
+    options.rtol = options.atol = 1e-10;
+    options.delay_overlap = overlap;
+    Sampler sampler(p, sc, SampleTimes(t_end, 0.5), [&](const StateView& v) {
+      for (std::int64_t i = 1; i <= p.n; ++i) out.z.push_back(v.z(i));
+    });
+    struct Longest : StepObserver {
+      StepObserver* inner = nullptr;
+      double* longest = nullptr;
+      void OnStart(const std::vector<double>& y0) override { inner->OnStart(y0); }
+      void OnStep(const DenseStep& step) override {
+        *longest = std::max(*longest, step.t1() - step.t0());
+        inner->OnStep(step);
+      }
+    } observer;
+    observer.inner = &sampler;
+    observer.longest = &out.longest;
+    out.result = Simulate(p, sc, t_end, options, observer);
+    return out;
+  };
+  const Run overlap = run(true), capped = run(false);
+  ASSERT_EQ(overlap.result.status, SimulationStatus::kCompleted);
+  ASSERT_EQ(capped.result.status, SimulationStatus::kCompleted);
+  EXPECT_GT(overlap.longest, 20 * p.sensing_delay);
+  EXPECT_LE(capped.longest, p.sensing_delay * (1 + 1e-12));
+  EXPECT_LT(4 * overlap.result.stats.steps, capped.result.stats.steps);
+  ASSERT_EQ(overlap.z.size(), capped.z.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < overlap.z.size(); ++k) {
+    worst = std::max(worst, std::abs(overlap.z[k] - capped.z[k]));
+  }
+  EXPECT_LT(worst, 1e-6);
+}
 
 // Zero delays given explicitly take the delay-free path: bitwise the same samples.
 TEST(DelayIntegratorTest, ZeroDelaysAreBitwiseTheDelayFreeRun) {
@@ -331,9 +388,8 @@ TEST(DelayIntegratorTest, SteadySineHasTheTransferFunctionsGain) {
   PlatoonParams free = p;
   free.sensing_delay = free.comm_delay = free.actuation_delay = 0.0;
   row = 0;
-  Sampler again(free, sc, SampleGrid(times), [&](const StateView& v) {
-    zn(static_cast<Eigen::Index>(row++)) = v.z(free.n);
-  });
+  Sampler again(free, sc, SampleGrid(times),
+                [&](const StateView& v) { zn(static_cast<Eigen::Index>(row++)) = v.z(free.n); });
   ASSERT_EQ(Simulate(free, sc, t_end, options, again).status, SimulationStatus::kCompleted);
   const Eigen::Vector3d fit0 = a.colPivHouseholderQr().solve(zn);
   ASSERT_TRUE(FamilyTransfer(free).EvaluateAll({0.0, w}, t));

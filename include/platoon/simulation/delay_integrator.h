@@ -8,7 +8,12 @@
 //
 // - Step cap: no step is longer than the smallest positive delay tau_min, so a stage at
 //   t + c h reads x(t + c h - tau) with t + c h - tau <= t: every delayed value comes from a
-//   finished step (or the history before 0), and no iteration is needed.
+//   finished step (or the history before 0), and no iteration is needed. With
+//   SolverOptions::delay_overlap steps may pass tau_min: the arguments past the step's start
+//   read the step's own continuous extension by fixed-point sweeps over the stages (Hairer,
+//   Norsett and Wanner I, II.17), stopped once h |k_s^(j) - k_s^(j-1)| <= 0.01 of the error
+//   control's scale in every stage and component, the step rejected (h / 2) after 4 sweeps
+//   unsettled; docs/delays.md says why it is not the default.
 // - History: before t = 0 the platoon is in the scenario's initial equilibrium, the motion
 //   z_i(s) = z_i(0) + v_i(0) s, z_i' = v_i(0), z_i'' = U_i = 0 (uniform motion at v(0) with gaps
 //   d + h v(0) for the profile, at rest for the leader step; the initial scenario's placement at
