@@ -4,7 +4,7 @@
 // t - tau, then the leader's quantities at each delay. An evaluation fills the source (one
 // history lookup per distinct delay, a binary search over the steps kept, then one interpolation
 // per component that delay reaches, in contiguous runs) and applies the rows, stored as the
-// diagonals of each block of the state (Diagonalize): O(nonzeros), in loops over contiguous
+// diagonals of each block of the state (delay_rows.h): O(nonzeros), in loops over contiguous
 // memory.
 
 #include <algorithm>
@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "delay_history.h"
+#include "delay_rows.h"
 #include "platoon/common/validation.h"
 #include "platoon/model/family.h"
 #include "platoon/simulation/delay_integrator.h"
@@ -24,7 +25,9 @@ namespace platoon {
 namespace {
 
 using delay_detail::DelayHistory;
+using delay_detail::DelayRows;
 using delay_detail::HistoryStep;
+using delay_detail::SourceEntry;
 
 // The Dormand-Prince 5(4) tableau (Dormand and Prince 1980), as in Boost.Odeint's
 // runge_kutta_dopri5, and the coefficients of its continuous extension (Hairer's DOPRI5).
@@ -51,33 +54,6 @@ struct Entry {
   std::int64_t col = 0;
   double value = 0.0;
   std::int32_t id = 0;  // 0: undelayed
-};
-
-// An entry of the assembled rows: the coefficient of source_[index].
-struct SourceEntry {
-  std::int64_t index = 0;
-  double value = 0.0;
-};
-
-// A diagonal of the assembled rows: rows first..last read source_[row + offset] with
-// value[row - first] (0 where a row in between does not).
-struct Diagonal {
-  std::int64_t offset = 0;
-  std::size_t first = 0, last = 0;
-  std::vector<double> value;
-};
-
-// The diagonals of one block of the state, and the rows [common_first, common_end) that every
-// one of them spans: there they run four at a time (one pass over the output per four).
-struct DiagonalBlock {
-  std::vector<Diagonal> diagonals;
-  std::size_t common_first = 0, common_end = 0;
-};
-
-// An entry of a row that no diagonal holds.
-struct RestEntry {
-  std::size_t row = 0;
-  SourceEntry entry;
 };
 
 // Overlapping steps: the sweeps stop once no stage derivative moves by more than kSweepTol of
@@ -407,80 +383,7 @@ class DelayStepper final : public Stepper {
         }
       }
     }
-    Diagonalize();
-  }
-
-  // The rows as diagonals: within a block of the state (rows b m .. b m + m - 1) an offset
-  // index - row that a quarter of the block's rows read becomes a diagonal over the rows from
-  // the first to the last that read it (zeros between), so an evaluation runs contiguous loads
-  // the compiler vectorizes; the other entries (the leader's, the ends of the platoon) stay a
-  // short list. Each row sums its diagonals in increasing offset (RunBlock), then its listed
-  // entries.
-  void Diagonalize() {
-    const std::size_t m = static_cast<std::size_t>(m_);
-    for (std::size_t first = 0; first < size_; first += m) {
-      const std::size_t end = std::min(size_, first + m);
-      std::vector<std::pair<std::int64_t, std::size_t>> offsets;  // offset, rows reading it
-      for (std::size_t r = first; r < end; ++r) {
-        for (std::size_t k = row_start_[r]; k < row_start_[r + 1]; ++k) {
-          if (entries_[k].index >= leader_base_) continue;
-          const std::int64_t o = entries_[k].index - static_cast<std::int64_t>(r);
-          auto it = std::find_if(offsets.begin(), offsets.end(),
-                                 [o](const auto& x) { return x.first == o; });
-          if (it == offsets.end()) {
-            offsets.push_back({o, 1});
-          } else {
-            ++it->second;
-          }
-        }
-      }
-      std::sort(offsets.begin(), offsets.end());
-      DiagonalBlock block;
-      block.common_first = first;
-      block.common_end = end;
-      std::vector<std::int64_t> chosen;
-      for (const auto& [o, rows] : offsets) {
-        if (4 * rows >= end - first) chosen.push_back(o);
-      }
-      for (const std::int64_t o : chosen) {
-        Diagonal diagonal;
-        diagonal.offset = o;
-        diagonal.first = end;
-        diagonal.last = first;
-        for (std::size_t r = first; r < end; ++r) {
-          for (std::size_t k = row_start_[r]; k < row_start_[r + 1]; ++k) {
-            if (entries_[k].index < leader_base_ &&
-                entries_[k].index - static_cast<std::int64_t>(r) == o) {
-              diagonal.first = std::min(diagonal.first, r);
-              diagonal.last = std::max(diagonal.last, r);
-            }
-          }
-        }
-        diagonal.value.assign(diagonal.last - diagonal.first + 1, 0.0);
-        for (std::size_t r = diagonal.first; r <= diagonal.last; ++r) {
-          for (std::size_t k = row_start_[r]; k < row_start_[r + 1]; ++k) {
-            if (entries_[k].index < leader_base_ &&
-                entries_[k].index - static_cast<std::int64_t>(r) == o) {
-              diagonal.value[r - diagonal.first] += entries_[k].value;
-            }
-          }
-        }
-        block.common_first = std::max(block.common_first, diagonal.first);
-        block.common_end = std::min(block.common_end, diagonal.last + 1);
-        block.diagonals.push_back(std::move(diagonal));
-      }
-      if (block.common_end < block.common_first) block.common_end = block.common_first;
-      blocks_.push_back(std::move(block));
-      for (std::size_t r = first; r < end; ++r) {
-        for (std::size_t k = row_start_[r]; k < row_start_[r + 1]; ++k) {
-          const SourceEntry& e = entries_[k];
-          const bool on_diagonal =
-              e.index < leader_base_ && std::binary_search(chosen.begin(), chosen.end(),
-                                                           e.index - static_cast<std::int64_t>(r));
-          if (!on_diagonal) rest_.push_back({r, e});
-        }
-      }
-    }
+    rows_.Build(row_start_, entries_, static_cast<std::size_t>(m_), leader_base_);
   }
 
   // The leader at s; `left`: its left limit (the stages of a step that ends on a breakpoint
@@ -543,58 +446,13 @@ class DelayStepper final : public Stepper {
                                      static_cast<std::size_t>(end), to);
       }
     }
-    double* __restrict out = dydt.data();
-    std::fill(out, out + size_, 0.0);
-    for (const DiagonalBlock& b : blocks_) RunBlock(b, src, out);
-    for (const RestEntry& e : rest_) out[e.row] += e.entry.value * src[e.entry.index];
+    rows_.Apply(src, dydt.data());
     // The leader's entries follow the scenario (they are read from it, not from the state).
     dydt[0] = leader_[0].v;
     dydt[static_cast<std::size_t>(m_)] = leader_[0].a;
     const double segment = segment_ >= 0 ? segment_ : t;
     for (const Disturbance& d : scenario_.disturbances) {
       dydt[static_cast<std::size_t>(top_ + d.vehicle)] += d.Forcing(params_.order, t, segment);
-    }
-  }
-
-  // out += the block's diagonals applied to src: outside the common rows one diagonal at a
-  // time, inside four at a time (each row's sum in one fixed order, run after run).
-  static void RunBlock(const DiagonalBlock& b, const double* __restrict src,
-                       double* __restrict out) {
-    const std::size_t lo = b.common_first, hi = b.common_end;
-    for (const Diagonal& g : b.diagonals) {
-      for (std::size_t r = g.first; r <= g.last; ++r) {
-        if (r >= lo && r < hi) {
-          r = hi - 1;
-          continue;
-        }
-        out[r] += g.value[r - g.first] * src[static_cast<std::int64_t>(r) + g.offset];
-      }
-    }
-    const auto at = [&](const Diagonal& g) {
-      return src + static_cast<std::int64_t>(lo) + g.offset;
-    };
-    const auto values = [&](const Diagonal& g) { return g.value.data() + (lo - g.first); };
-    const std::size_t count = hi - lo;
-    double* __restrict o = out + lo;
-    std::size_t j = 0;
-    const std::size_t n = b.diagonals.size();
-    for (; j + 4 <= n; j += 4) {
-      const double* __restrict v0 = values(b.diagonals[j]);
-      const double* __restrict v1 = values(b.diagonals[j + 1]);
-      const double* __restrict v2 = values(b.diagonals[j + 2]);
-      const double* __restrict v3 = values(b.diagonals[j + 3]);
-      const double* __restrict x0 = at(b.diagonals[j]);
-      const double* __restrict x1 = at(b.diagonals[j + 1]);
-      const double* __restrict x2 = at(b.diagonals[j + 2]);
-      const double* __restrict x3 = at(b.diagonals[j + 3]);
-      for (std::size_t r = 0; r < count; ++r) {
-        o[r] += v0[r] * x0[r] + v1[r] * x1[r] + v2[r] * x2[r] + v3[r] * x3[r];
-      }
-    }
-    for (; j < n; ++j) {
-      const double* __restrict v = values(b.diagonals[j]);
-      const double* __restrict x = at(b.diagonals[j]);
-      for (std::size_t r = 0; r < count; ++r) o[r] += v[r] * x[r];
     }
   }
 
@@ -614,8 +472,7 @@ class DelayStepper final : public Stepper {
   std::int64_t leader_base_ = 0;
   // By delay id: the components read, as half-open runs [first, end).
   std::vector<std::vector<std::pair<std::int64_t, std::int64_t>>> needed_;
-  std::vector<DiagonalBlock> blocks_;  // Diagonalize()
-  std::vector<RestEntry> rest_;
+  DelayRows rows_;                   // the rows of entries_ as diagonals
   std::vector<double> previous_[7];  // the previous sweep's stage derivatives
   std::int64_t sweeps_ = 0, unsettled_ = 0;
   std::vector<double> before_, initial_;  // BuildStart()

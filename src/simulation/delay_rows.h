@@ -1,0 +1,171 @@
+#pragma once
+// The rows of the delayed platoon's right-hand side (delay_stepper.cc) as the diagonals of each
+// block of the state: within a block (rows b m .. b m + m - 1) an offset index - row that a
+// quarter of the block's rows read becomes a diagonal over the rows from the first to the last
+// that read it (zeros between), so an evaluation runs contiguous loads the compiler vectorizes;
+// the other entries (the leader's, the ends of the platoon) stay a short list.
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace platoon::delay_detail {
+
+// An entry of the assembled rows: the coefficient of the source at index.
+struct SourceEntry {
+  std::int64_t index = 0;
+  double value = 0.0;
+};
+
+// A diagonal of the assembled rows: rows first..last read source[row + offset] with
+// value[row - first] (0 where a row in between does not).
+struct Diagonal {
+  std::int64_t offset = 0;
+  std::size_t first = 0, last = 0;
+  std::vector<double> value;
+};
+
+// The diagonals of one block of the state, and the rows [common_first, common_end) that every
+// one of them spans: there they run four at a time (one pass over the output per four).
+struct DiagonalBlock {
+  std::vector<Diagonal> diagonals;
+  std::size_t common_first = 0, common_end = 0;
+};
+
+// An entry of a row that no diagonal holds.
+struct RestEntry {
+  std::size_t row = 0;
+  SourceEntry entry;
+};
+
+class DelayRows {
+ public:
+  // From the rows in compressed form (row r: entries[row_start[r] .. row_start[r + 1])), blocks
+  // of block_rows rows; sources at or past diagonal_end (the leader's) are never diagonals.
+  // Each row sums its diagonals in increasing offset (RunBlock), then its listed entries.
+  void Build(const std::vector<std::size_t>& row_start, const std::vector<SourceEntry>& entries,
+             std::size_t block_rows, std::int64_t diagonal_end) {
+    blocks_.clear();
+    rest_.clear();
+    rows_ = row_start.size() - 1;
+    const std::size_t m = block_rows;
+    for (std::size_t first = 0; first < rows_; first += m) {
+      const std::size_t end = std::min(rows_, first + m);
+      std::vector<std::pair<std::int64_t, std::size_t>> offsets;  // offset, rows reading it
+      for (std::size_t r = first; r < end; ++r) {
+        for (std::size_t k = row_start[r]; k < row_start[r + 1]; ++k) {
+          if (entries[k].index >= diagonal_end) continue;
+          const std::int64_t o = entries[k].index - static_cast<std::int64_t>(r);
+          auto it = std::find_if(offsets.begin(), offsets.end(),
+                                 [o](const auto& x) { return x.first == o; });
+          if (it == offsets.end()) {
+            offsets.push_back({o, 1});
+          } else {
+            ++it->second;
+          }
+        }
+      }
+      std::sort(offsets.begin(), offsets.end());
+      DiagonalBlock block;
+      block.common_first = first;
+      block.common_end = end;
+      std::vector<std::int64_t> chosen;
+      for (const auto& [o, rows] : offsets) {
+        if (4 * rows >= end - first) chosen.push_back(o);
+      }
+      for (const std::int64_t o : chosen) {
+        Diagonal diagonal;
+        diagonal.offset = o;
+        diagonal.first = end;
+        diagonal.last = first;
+        for (std::size_t r = first; r < end; ++r) {
+          for (std::size_t k = row_start[r]; k < row_start[r + 1]; ++k) {
+            if (entries[k].index < diagonal_end &&
+                entries[k].index - static_cast<std::int64_t>(r) == o) {
+              diagonal.first = std::min(diagonal.first, r);
+              diagonal.last = std::max(diagonal.last, r);
+            }
+          }
+        }
+        diagonal.value.assign(diagonal.last - diagonal.first + 1, 0.0);
+        for (std::size_t r = diagonal.first; r <= diagonal.last; ++r) {
+          for (std::size_t k = row_start[r]; k < row_start[r + 1]; ++k) {
+            if (entries[k].index < diagonal_end &&
+                entries[k].index - static_cast<std::int64_t>(r) == o) {
+              diagonal.value[r - diagonal.first] += entries[k].value;
+            }
+          }
+        }
+        block.common_first = std::max(block.common_first, diagonal.first);
+        block.common_end = std::min(block.common_end, diagonal.last + 1);
+        block.diagonals.push_back(std::move(diagonal));
+      }
+      if (block.common_end < block.common_first) block.common_end = block.common_first;
+      blocks_.push_back(std::move(block));
+      for (std::size_t r = first; r < end; ++r) {
+        for (std::size_t k = row_start[r]; k < row_start[r + 1]; ++k) {
+          const SourceEntry& e = entries[k];
+          const bool on_diagonal =
+              e.index < diagonal_end && std::binary_search(chosen.begin(), chosen.end(),
+                                                           e.index - static_cast<std::int64_t>(r));
+          if (!on_diagonal) rest_.push_back({r, e});
+        }
+      }
+    }
+  }
+
+  // out[r] = sum over row r's entries of value * src[index].
+  void Apply(const double* __restrict src, double* __restrict out) const {
+    std::fill(out, out + rows_, 0.0);
+    for (const DiagonalBlock& b : blocks_) RunBlock(b, src, out);
+    for (const RestEntry& e : rest_) out[e.row] += e.entry.value * src[e.entry.index];
+  }
+
+ private:
+  static void RunBlock(const DiagonalBlock& b, const double* __restrict src,
+                       double* __restrict out) {
+    const std::size_t lo = b.common_first, hi = b.common_end;
+    for (const Diagonal& g : b.diagonals) {
+      for (std::size_t r = g.first; r <= g.last; ++r) {
+        if (r >= lo && r < hi) {
+          r = hi - 1;
+          continue;
+        }
+        out[r] += g.value[r - g.first] * src[static_cast<std::int64_t>(r) + g.offset];
+      }
+    }
+    const auto at = [&](const Diagonal& g) {
+      return src + static_cast<std::int64_t>(lo) + g.offset;
+    };
+    const auto values = [&](const Diagonal& g) { return g.value.data() + (lo - g.first); };
+    const std::size_t count = hi - lo;
+    double* __restrict o = out + lo;
+    std::size_t j = 0;
+    const std::size_t n = b.diagonals.size();
+    for (; j + 4 <= n; j += 4) {
+      const double* __restrict v0 = values(b.diagonals[j]);
+      const double* __restrict v1 = values(b.diagonals[j + 1]);
+      const double* __restrict v2 = values(b.diagonals[j + 2]);
+      const double* __restrict v3 = values(b.diagonals[j + 3]);
+      const double* __restrict x0 = at(b.diagonals[j]);
+      const double* __restrict x1 = at(b.diagonals[j + 1]);
+      const double* __restrict x2 = at(b.diagonals[j + 2]);
+      const double* __restrict x3 = at(b.diagonals[j + 3]);
+      for (std::size_t r = 0; r < count; ++r) {
+        o[r] += v0[r] * x0[r] + v1[r] * x1[r] + v2[r] * x2[r] + v3[r] * x3[r];
+      }
+    }
+    for (; j < n; ++j) {
+      const double* __restrict v = values(b.diagonals[j]);
+      const double* __restrict x = at(b.diagonals[j]);
+      for (std::size_t r = 0; r < count; ++r) o[r] += v[r] * x[r];
+    }
+  }
+  std::size_t rows_ = 0;
+  std::vector<DiagonalBlock> blocks_;
+  std::vector<RestEntry> rest_;
+};
+
+}  // namespace platoon::delay_detail
