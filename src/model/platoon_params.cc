@@ -4,6 +4,7 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "platoon/common/validation.h"
@@ -37,33 +38,39 @@ bool PlatoonParams::paper_member() const {
 
 bool PlatoonParams::delayed() const { return max_delay() > 0; }
 
+namespace {
+
+// The three delay kinds of a platoon, each with its scalar and per-vehicle values.
+struct DelayKindValues {
+  std::string_view field;
+  double scalar;
+  const std::vector<double>& values;
+  // The largest of the kind (NaN stays out: Validate names it).
+  double largest() const {
+    double m = scalar > 0 ? scalar : 0.0;
+    for (double v : values) m = std::max(m, v);
+    return m;
+  }
+};
+
+std::array<DelayKindValues, 3> DelayKinds(const PlatoonParams& p) {
+  return {{{"sensing_delay", p.sensing_delay, p.per_vehicle.sensing_delay},
+           {"comm_delay", p.comm_delay, p.per_vehicle.comm_delay},
+           {"actuation_delay", p.actuation_delay, p.per_vehicle.actuation_delay}}};
+}
+
+}  // namespace
+
 PlatoonParams::DelayRef PlatoonParams::first_delay() const {
-  const struct {
-    std::string_view field;
-    double scalar;
-    const std::vector<double>& values;
-  } kinds[] = {{"sensing_delay", sensing_delay, per_vehicle.sensing_delay},
-               {"comm_delay", comm_delay, per_vehicle.comm_delay},
-               {"actuation_delay", actuation_delay, per_vehicle.actuation_delay}};
-  for (const auto& k : kinds) {
-    double m = k.scalar;
-    for (double v : k.values) m = std::max(m, v);
-    if (m > 0) return {k.field, m};
+  for (const DelayKindValues& k : DelayKinds(*this)) {
+    if (const double m = k.largest(); m > 0) return {k.field, m};
   }
   return {};
 }
 
 double PlatoonParams::max_delay() const {
   double m = 0.0;
-  for (const double* d : {&sensing_delay, &comm_delay, &actuation_delay}) {
-    if (*d > m) m = *d;  // NaN stays out: Validate names it
-  }
-  for (const std::vector<double>* a :
-       {&per_vehicle.sensing_delay, &per_vehicle.comm_delay, &per_vehicle.actuation_delay}) {
-    for (double d : *a) {
-      if (d > m) m = d;
-    }
-  }
+  for (const DelayKindValues& k : DelayKinds(*this)) m = std::max(m, k.largest());
   return m;
 }
 
@@ -163,43 +170,27 @@ void PlatoonParams::ValidateFamily() const {
 
 // The delays of model/platoon_params.h, where the family's text defines them.
 void PlatoonParams::ValidateDelays() const {
-  const auto any = [](double scalar, const std::vector<double>& values) {
-    if (scalar != 0) return true;
-    for (double v : values) {
-      if (v != 0) return true;
-    }
-    return false;
-  };
   const std::string rule = fmt::format("must be in [0, {}] s", kMaxDelay);
-  for (const auto& [name, value] : {std::pair{"sensing_delay", sensing_delay},
-                                    {"comm_delay", comm_delay},
-                                    {"actuation_delay", actuation_delay}}) {
-    if (!(value >= 0 && value <= kMaxDelay)) ThrowInvalid(name, value, rule);
+  for (const DelayKindValues& k : DelayKinds(*this)) {
+    if (!(k.scalar >= 0 && k.scalar <= kMaxDelay)) ThrowInvalid(k.field, k.scalar, rule);
   }
-  const struct {
-    const char* name;
-    double scalar;
-    const std::vector<double>& values;
-  } kinds[] = {{"sensing_delay", sensing_delay, per_vehicle.sensing_delay},
-               {"comm_delay", comm_delay, per_vehicle.comm_delay},
-               {"actuation_delay", actuation_delay, per_vehicle.actuation_delay}};
-  for (const auto& k : kinds) {
-    if (!any(k.scalar, k.values)) continue;
-    const double shown = k.scalar != 0 ? k.scalar : max_delay();
+  for (const DelayKindValues& k : DelayKinds(*this)) {
+    const double largest = k.largest();
+    if (largest == 0) continue;
     if (topology == Topology::kCircular) {
-      ThrowInvalid(k.name, shown,
+      ThrowInvalid(k.field, largest,
                    "delays are defined on the model family's path (the ring takes the paper's "
                    "undelayed member only)");
     }
-  }
-  if (any(comm_delay, per_vehicle.comm_delay) && !feedforward) {
-    ThrowInvalid("comm_delay", comm_delay != 0 ? comm_delay : max_delay(),
-                 "delays the feedforward signal F_{i-1}: needs feedforward = true");
-  }
-  if (any(actuation_delay, per_vehicle.actuation_delay) && order == 2) {
-    ThrowInvalid("actuation_delay", actuation_delay != 0 ? actuation_delay : max_delay(),
-                 "is defined for the order-3 plants (c' = U(t - phi), tau al' = -al + U(t - phi)), "
-                 "not for order 2");
+    if (k.field == "comm_delay" && !feedforward) {
+      ThrowInvalid(k.field, largest,
+                   "delays the feedforward signal F_{i-1}: needs feedforward = true");
+    }
+    if (k.field == "actuation_delay" && order == 2) {
+      ThrowInvalid(k.field, largest,
+                   "is defined for the order-3 plants (c' = U(t - phi), tau al' = -al + U(t - phi)), "
+                   "not for order 2");
+    }
   }
 }
 

@@ -1,7 +1,7 @@
 // The critical delay (analysis/critical_delay.h) against a closed form (one follower, actuation
 // delay), and at the crossing of a bidirectional platoon: |T_N(j w_c)| unbounded, the count of
 // unstable roots changing by 2, and det(s I - sum_k A_k e^{-s tau_k}) = 0 at s = j w_c with the
-// A_k of the test (tests/support/delayed_reference.h).
+// A_k of the test (tests/delay_reference.h).
 
 #include "platoon/analysis/critical_delay.h"
 
@@ -11,7 +11,7 @@
 #include <numbers>
 
 #include "platoon/analysis/family_transfer.h"
-#include "support/delayed_reference.h"
+#include "delay_reference.h"
 #include "test_util.h"
 
 namespace platoon {
@@ -85,7 +85,7 @@ TEST(CriticalDelayTest, TransferIsUnboundedAtTheCrossing) {
   EXPECT_EQ(c.unstable_above - c.unstable_below, 2);
   EXPECT_EQ(c.unstable_below, 0);
   // det(j w_c I - sum A_k e^{-j w_c tau_k}) = 0 with the test's own A_k: sigma_min / norm < 1e-8.
-  const testing::DelayedReference ref(WithDelay(p, DelayKind::kSensing, tc));
+  const testing::DelayedFamilyReference ref(WithDelay(p, DelayKind::kSensing, tc));
   const Eigen::MatrixXcd m = ref.Characteristic({0.0, wc});
   EXPECT_LT(testing::SmallestSingularValue(m) / m.norm(), 1e-8);
   // |T_N(j w_c)| grows like 1 / |tau - tau_c| as the delay approaches tau_c from either side:

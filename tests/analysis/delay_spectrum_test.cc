@@ -1,7 +1,7 @@
 // Chebyshev collocation of the delay equation's generator (analysis/delay_spectrum.h) against
 // closed forms of scalar delay equations and against the characteristic equation
 // det(s I - sum_k A_k e^{-s tau_k}) = 0 of a delayed platoon whose A_k the test builds from the
-// equations of issue 24 (tests/support/delayed_reference.h).
+// equations of issue 24 (tests/delay_reference.h).
 
 #include "platoon/analysis/delay_spectrum.h"
 
@@ -10,7 +10,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "support/delayed_reference.h"
+#include "delay_reference.h"
 #include "test_util.h"
 
 namespace platoon {
@@ -112,7 +112,7 @@ TEST(DelaySpectrumTest, PlatoonRootsSolveTheCharacteristicEquation) {
     SCOPED_TRACE(c.name);
     const CollocationRoots roots = FamilyRightmostRoots(c.p);
     ASSERT_EQ(roots.rightmost.size(), 6u) << roots.reason;
-    const testing::DelayedReference ref(c.p);
+    const testing::DelayedFamilyReference ref(c.p);
     for (const Complex& z : roots.rightmost) {
       const Eigen::MatrixXcd m = ref.Characteristic(z);
       const double norm = m.norm();

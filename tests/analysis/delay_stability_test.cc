@@ -1,7 +1,7 @@
 // The argument principle's count of a delayed platoon's characteristic roots in the closed
 // right half plane (analysis/delay_stability.h) against the Chebyshev collocation of the
 // generator (analysis/delay_spectrum.h), whose roots are checked on the characteristic equation
-// built by the test from issue 24's equations (tests/support/delayed_reference.h), and against
+// built by the test from issue 24's equations (tests/delay_reference.h), and against
 // the delay-free verdict.
 
 #include "platoon/analysis/delay_stability.h"
@@ -12,7 +12,7 @@
 
 #include "platoon/analysis/delay_spectrum.h"
 #include "platoon/analysis/family_stability.h"
-#include "support/delayed_reference.h"
+#include "delay_reference.h"
 #include "test_util.h"
 
 namespace platoon {
@@ -52,7 +52,7 @@ TEST(DelayStabilityTest, CountAgreesWithTheCollocation) {
     const CollocationRoots roots = FamilyRightmostRoots(p, co);
     if (roots.unstable < 0) continue;  // not converged: no truth here
     // The collocation's rightmost roots solve the independent characteristic equation.
-    const testing::DelayedReference ref(p);
+    const testing::DelayedFamilyReference ref(p);
     bool near_axis = false;
     for (const std::complex<double>& z : roots.rightmost) {
       const Eigen::MatrixXcd m = ref.Characteristic(z);

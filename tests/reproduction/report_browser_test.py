@@ -185,8 +185,9 @@ def main():
         rows("runtimes-table", "run-times", len(report["figures"]))
         figure_sections = [sid for sid in {t["section"] for t in dom.tables.values()}
                            if sid.startswith("fig-")]
-        # The paper's eight figures and the three beyond it (hinfScaling, bodeOpt, spreadMC).
-        check(len(figure_sections) == 12, f"{len(figure_sections)} figure sections with tables")
+        # The paper's eight figures and the six beyond it (hinfScaling, bodeOpt, spreadMC,
+        # presetsBraking, delayCritical, delayHeadway).
+        check(len(figure_sections) == 14, f"{len(figure_sections)} figure sections with tables")
         for name in report["figures"]:
             section = next((t["section"] for tid, t in dom.tables.items()
                             if tid == "params-" + name), None)
@@ -201,12 +202,12 @@ def main():
                 rows("checks-" + name, section, own)
             else:
                 check("checks-" + name not in dom.tables, f"empty checks table for {name}")
-        check(len(dom.tables) == 3 + 12 + sum(1 for n in report["figures"]
+        check(len(dom.tables) == 3 + 14 + sum(1 for n in report["figures"]
                                              if any(c["figure"] == n for c in report["checks"])),
               f"unexpected tables: {sorted(dom.tables)}")
 
         # Every figure embedded and decoded.
-        check(len(dom.images) == 14, f"{len(dom.images)} images, expected 14")
+        check(len(dom.images) == 16, f"{len(dom.images)} images, expected 16")
         for img in dom.images:
             check(img.get("src", "").startswith("data:image/png;base64,"),
                   f"image {img.get('alt')!r} is not embedded")

@@ -52,11 +52,11 @@ testing::CliRun* ReproduceTest::run_ = nullptr;
 
 TEST_F(ReproduceTest, WritesEveryFigureAsValidPngAndSvg) {
   ASSERT_EQ(run_->exit_code, 0) << run_->err;
-  for (int k = 1; k <= 12; ++k) EXPECT_THAT(run_->err, HasSubstr(fmt::format("[{}/12]", k)));
+  for (int k = 1; k <= 14; ++k) EXPECT_THAT(run_->err, HasSubstr(fmt::format("[{}/14]", k)));
   for (const char* name :
        {"pathCircResp_a", "pathCircResp_b", "sigVel", "responseOpt", "relative_erros_comp",
         "strategies_comp", "scaling", "sensitivityToFric", "sensToRho", "hinfScaling", "bodeOpt",
-        "spreadMC", "presetsBraking", "presetsHinf"}) {
+        "spreadMC", "presetsBraking", "presetsHinf", "delayCritical", "delayHeadway"}) {
     const std::string png = testing::Slurp(Out(fmt::format("{}.png", name)).string());
     ASSERT_GT(png.size(), 1000u) << name;
     EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << name;
@@ -173,7 +173,7 @@ TEST_F(ReproduceTest, FiguresDrawEnhancedText) {
     }
     EXPECT_EQ(terminals, 2) << entry.path();
   }
-  EXPECT_EQ(scripts, 14);
+  EXPECT_EQ(scripts, 16);
   EXPECT_THAT(testing::Slurp(Out("hinfScaling.svg").string()), Not(HasSubstr("T_{0,N}")));
 }
 
@@ -239,7 +239,7 @@ TEST_F(ReproduceTest, SecondRunReusesFiguresUnlessForced) {
   ASSERT_EQ(run_->exit_code, 0) << run_->err;
   const auto again = testing::RunCli({"reproduce", "--quick", "--out", dir_->file("r")});
   ASSERT_EQ(again.exit_code, 0) << again.err;
-  EXPECT_EQ(std::count(again.err.begin(), again.err.end(), '\n'), 12) << again.err;
+  EXPECT_EQ(std::count(again.err.begin(), again.err.end(), '\n'), 14) << again.err;
   EXPECT_THAT(again.err, HasSubstr("sigVel ... reused"));
   const auto report = nlohmann::json::parse(testing::Slurp(Out("report.json").string()));
   for (const auto& [name, info] : report["figures"].items())
@@ -277,7 +277,7 @@ TEST_F(ReproduceTest, FiguresWhoseDataChangedAreComputedAgain) {
   EXPECT_THAT(again.err,
               HasSubstr("spreadMC ... done, computed again: spreadMC.csv changed since it was "
                         "written"));
-  EXPECT_EQ(std::count(again.err.begin(), again.err.end(), '\n'), 12) << again.err;
+  EXPECT_EQ(std::count(again.err.begin(), again.err.end(), '\n'), 14) << again.err;
   int done = 0;
   for (std::size_t p = again.err.find("... done"); p != std::string::npos;
        p = again.err.find("... done", p + 1)) {
@@ -288,7 +288,7 @@ TEST_F(ReproduceTest, FiguresWhoseDataChangedAreComputedAgain) {
        {"spreadMC.csv", "spreadMC_identical.csv", "spreadMC_distribution.csv", "responseOpt.csv"}) {
     EXPECT_EQ(in_copy(f), testing::Slurp(Out(f).string())) << f;
   }
-  EXPECT_THAT(again.out, HasSubstr("22 of 22 checks pass"));
+  EXPECT_THAT(again.out, HasSubstr("27 of 27 checks pass"));
   const auto report = nlohmann::json::parse(in_copy("report.json"));
   for (const auto& [name, info] : report["figures"].items()) {
     EXPECT_EQ(info["reused"].get<bool>(), name != "responseOpt" && name != "spreadMC") << name;
@@ -299,7 +299,7 @@ TEST_F(ReproduceTest, FiguresWhoseDataChangedAreComputedAgain) {
 TEST_F(ReproduceTest, ChecksThatRunUnderQuickPassAndTheOthersAreLabelled) {
   ASSERT_EQ(run_->exit_code, 0) << run_->err;
   const auto report = nlohmann::json::parse(testing::Slurp(Out("report.json").string()));
-  ASSERT_EQ(report["checks"].size(), 28u);
+  ASSERT_EQ(report["checks"].size(), 33u);
   EXPECT_TRUE(report["quick"].get<bool>());
   std::set<std::string> not_checked;
   int passed = 0;
@@ -316,7 +316,7 @@ TEST_F(ReproduceTest, ChecksThatRunUnderQuickPassAndTheOthersAreLabelled) {
       EXPECT_THAT(c["reason"].get<std::string>(), HasSubstr("paper's")) << c["what"];
     }
   }
-  EXPECT_EQ(passed, 22);
+  EXPECT_EQ(passed, 27);
   EXPECT_EQ(not_checked,
             (std::set<std::string>{
                 "friction of min E(a): E turns up at low friction (a < 1.514 flock unstable)",
@@ -327,10 +327,10 @@ TEST_F(ReproduceTest, ChecksThatRunUnderQuickPassAndTheOthersAreLabelled) {
                 "||T_0N||_inf for rho = (0.5, 0.4) at the largest N: levels off (measured 2.683 "
                 "at N = 10^5)"}));
   EXPECT_EQ(report["summary"],
-            (nlohmann::json{{"total", 28}, {"passed", 22}, {"failed", 0}, {"not_checked", 6}}));
-  EXPECT_THAT(run_->out, HasSubstr("22 of 22 checks pass, 6 not checked"));
+            (nlohmann::json{{"total", 33}, {"passed", 27}, {"failed", 0}, {"not_checked", 6}}));
+  EXPECT_THAT(run_->out, HasSubstr("27 of 27 checks pass, 6 not checked"));
   const std::string md = testing::Slurp(Out("report.md").string());
-  EXPECT_THAT(md, HasSubstr("**✔ 22 of 22 checks pass**; 6 more not checked"));
+  EXPECT_THAT(md, HasSubstr("**✔ 27 of 27 checks pass**; 6 more not checked"));
   // Each not-checked row says so, with its reason, in the overview and in its figure.
   std::size_t rows = 0;
   for (std::size_t p = md.find("– not checked: "); p != std::string::npos;
@@ -339,7 +339,7 @@ TEST_F(ReproduceTest, ChecksThatRunUnderQuickPassAndTheOthersAreLabelled) {
   }
   EXPECT_EQ(rows, 12u);
   const std::string html = testing::Slurp(Out("report.html").string());
-  EXPECT_THAT(html, HasSubstr("<p id=\"summary\" class=\"summary pass\"><strong>✔ 22 of 22 "
+  EXPECT_THAT(html, HasSubstr("<p id=\"summary\" class=\"summary pass\"><strong>✔ 27 of 27 "
                               "checks pass</strong>"));
 }
 
@@ -463,20 +463,20 @@ TEST_F(ReproduceTest, MarkdownReportReadsIntoTheSameTablesAsTheHtml) {
   const GfmDocument md = ParseGfm(testing::Slurp(Out("report.md").string()));
   const std::string html = testing::Slurp(Out("report.html").string());
   const auto tables = HtmlTables(html);
-  // Checks, predictions, a parameter table per figure (the paper's eight and the four beyond
-  // it), checks of eight figures, run times.
-  ASSERT_EQ(tables.size(), 1u + 1u + 12u + 8u + 1u);
+  // Checks, predictions, a parameter table per figure (the paper's eight and the six beyond
+  // it), checks of ten figures, run times.
+  ASSERT_EQ(tables.size(), 1u + 1u + 14u + 10u + 1u);
   EXPECT_EQ(md.tables, tables);
-  EXPECT_EQ(tables[0], std::make_pair(29, 7));  // header and the 28 checks
+  EXPECT_EQ(tables[0], std::make_pair(34, 7));  // header and the 33 checks
   const testing::Csv rel = testing::ReadCsv(Out("relative_erros_comp.csv").string());
   EXPECT_EQ(tables[1].first, static_cast<int>(rel.rows.size()) + 1);
-  EXPECT_EQ(md.images, 14);
+  EXPECT_EQ(md.images, 16);
   int images = 0;
   for (std::size_t p = html.find("<img src=\"data:image/png;base64,iVBORw0KGgo");
        p != std::string::npos; p = html.find("<img src=\"data:image/png;base64,", p + 1)) {
     ++images;
   }
-  EXPECT_EQ(images, 14);
+  EXPECT_EQ(images, 16);
   // Neither page shows Markdown syntax as text.
   for (const std::string& text : {VisibleText(md.html), VisibleText(html)}) {
     for (const char* raw : {"|---", "## ", "**", "![", "](", "\\_", "\\*"}) {
