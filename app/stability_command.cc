@@ -53,6 +53,12 @@ int RunStability(const StabilityArgs& args) {
   std::cout << fmt::format("stable: {} (by {})\n",
                            report.stable ? (*report.stable ? "yes" : "no") : "undecided",
                            report.stable_basis);
+  const StabilityVerdict& here = report.ring_verdict ? *report.ring_verdict : poles;
+  std::cout << fmt::format(
+      "stable for every N: {}; stable at this N: {} (the Theorem decides every N at once; the "
+      "poles decide this platoon alone, which can be stable while longer ones are not)\n",
+      report.conditions ? (report.conditions->stable ? "yes" : "no") : "not decided (theorem n/a)",
+      here.stable ? (*here.stable ? "yes" : "no") : "undecided");
   if (report.conditions) {
     const StabilityConditions& c = *report.conditions;
     std::cout << "verdict: " << c.verdict << "\n\n";
@@ -167,13 +173,14 @@ Runner AddStabilityCommand(CLI::App& app) {
   const auto own = [](const OptionInfo& o) { return o.group.empty(); };
   args->options.Register(*cmd, commands::StabilityOptions(), model);
   cmd->add_flag("--json", args->json,
-                "print stable, stable_basis, conditions {I, II, III}, margin, critical_friction, "
-                "rho_v_range [, theorem_reason], circular_max_real [, circular_reason], "
-                "path_stable, path_unstable_poles, path_max_real [, path_skipped] [, ring_stable, "
-                "ring_unstable_poles, ring_stability_method (topology circular)] [, flock] [, "
-                "delay_stable, unstable_roots, unstable_roots_method, rightmost_roots, "
-                "rightmost_roots_method (delayed members)] [, critical_delay, "
-                "crossing_frequency (--critical-delay)] as JSON");
+                "print stable, stable_basis, stable_every_n, stable_this_n, conditions {I, II, "
+                "III}, margin, critical_friction, rho_v_range [, theorem_reason], "
+                "circular_max_real [, circular_reason], path_stable, path_unstable_poles, "
+                "path_max_real [, path_skipped] [, ring_stable, ring_unstable_poles, "
+                "ring_stability_method (topology circular)] [, flock] [, delay_stable, "
+                "unstable_roots, unstable_roots_method, rightmost_roots, rightmost_roots_method "
+                "(delayed members)] [, critical_delay, crossing_frequency (--critical-delay)] "
+                "as JSON");
   args->options.Register(*cmd, commands::StabilityOptions(), own);
   cmd->footer(std::string(help.footer));
   return [args]() { return RunStability(*args); };

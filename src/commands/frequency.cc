@@ -301,6 +301,20 @@ FrequencyRun RunFrequency(const FrequencyRequest& request, bool bode, const Draw
   if (!model.paper_member() || request.output == "gamma" || request.min_headway) {
     return detail::RunFamilyFrequency(request, options, bode, draw, stop);
   }
+  // The dense spectrum is refused up front above its cap, rather than leaving the verdict and
+  // the norms undecided with exit 0.
+  if (options.stability == StabilityMethod::kDense) {
+    std::int64_t largest = request.n_list.empty() ? model.n : 0;
+    if (!request.n_list.empty()) {
+      for (const std::int64_t n : detail::Sizes(request)) largest = std::max(largest, n);
+    }
+    if (largest > options.dense_cap) {
+      ThrowInvalid("stability", "\"dense\"",
+                   fmt::format("the dense spectrum is computed for N <= {} (here N = {}); use "
+                               "auto or argument",
+                               options.dense_cap, largest));
+    }
+  }
   run.input = FrequencyInput::Parse("input", request.input);
   run.output = ParseFrequencyOutput("output", request.output);
   if (!request.n_list.empty()) {

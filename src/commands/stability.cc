@@ -222,6 +222,11 @@ nlohmann::json ToJson(const StabilityReport& r) {
   nlohmann::json j;
   j["stable"] = r.stable ? nlohmann::json(*r.stable) : nlohmann::json(nullptr);
   j["stable_basis"] = r.stable_basis;
+  // The two questions under their own names: every N (the Theorem, where it applies) and this
+  // N (the poles of this platoon: the ring's on the ring, else the path's).
+  j["stable_every_n"] = r.conditions ? nlohmann::json(r.conditions->stable) : nlohmann::json(nullptr);
+  const StabilityVerdict& here = r.ring_verdict ? *r.ring_verdict : r.path_verdict;
+  j["stable_this_n"] = here.stable ? nlohmann::json(*here.stable) : nlohmann::json(nullptr);
   if (r.conditions) {
     const StabilityConditions& c = *r.conditions;
     j["conditions"] = {{"I", c.condition_i}, {"II", c.condition_ii}, {"III", c.condition_iii}};

@@ -917,7 +917,7 @@ FigureDefinition SpreadMonteCarlo(const Sizes& sizes, bool quick) {
     file.Commit();
     return out;
   };
-  f.checks = [name = f.name, quick, seeds](const FigureTables& tables) {
+  f.checks = [name = f.name, quick, seeds, n = sizes.mc_n](const FigureTables& tables) {
     Judge judge(name, quick);
     const CsvTable& mc = TableOf(tables, "spreadMC.csv");
     const CsvTable& one = TableOf(tables, "spreadMC_identical.csv");
@@ -927,13 +927,18 @@ FigureDefinition SpreadMonteCarlo(const Sizes& sizes, bool quick) {
     judge.Add("seeds whose E and T were measured (none diverged)", std::to_string(seeds),
               static_cast<double>(std::min(e.count, t.count)), "all", 0,
               e.count == seeds && t.count == seeds);
-    judge.Add("median E over the seeds / E for identical vehicles (N = 250, 200 seeds: 1.0015)", "1",
+    // The values measured at the paper's sizes, beside this run's sizes.
+    const auto label = [&](std::string_view what, std::string_view measured) {
+      return fmt::format("{} (this run: N = {}, {} seeds; at N = 250, 200 seeds: {})", what, n,
+                         seeds, measured);
+    };
+    judge.Add(label("median E over the seeds / E for identical vehicles", "1.0015"), "1",
               e.median / e0, "+-0.02", 0.02, std::abs(e.median / e0 - 1) <= 0.02);
     const double e_worst = std::max(e.max / e0 - 1, 1 - e.min / e0);
-    judge.Add("largest |E / E_identical - 1| over the seeds (N = 250, 200 seeds: 0.012)", "0", e_worst,
+    judge.Add(label("largest |E / E_identical - 1| over the seeds", "0.012"), "0", e_worst,
               "< 0.05", 0.05, e_worst < 0.05);
     const double t_worst = std::max(t.max / t0 - 1, 1 - t.min / t0);
-    judge.Add("largest |T / T_identical - 1| over the seeds (N = 250, 200 seeds: 0.009)", "0", t_worst,
+    judge.Add(label("largest |T / T_identical - 1| over the seeds", "0.009"), "0", t_worst,
               "< 0.03", 0.03, t_worst < 0.03);
     return judge.Take();
   };

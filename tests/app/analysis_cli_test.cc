@@ -31,9 +31,13 @@ TEST(AnalysisCliTest, StabilityJsonHasExactlyTheDocumentedKeys) {
             (std::set<std::string>{"stable", "stable_basis", "conditions", "margin",
                                    "critical_friction", "rho_v_range", "circular_max_real",
                                    "path_stable", "path_unstable_poles", "path_stability_method",
-                                   "path_max_real", "flock", "parameters"}));
+                                   "path_max_real", "flock", "parameters", "stable_every_n",
+                                   "stable_this_n"}));
   EXPECT_TRUE(j["stable"].is_boolean());
   EXPECT_FALSE(j["stable"].get<bool>());  // III fails for rho_v = 0.33 at a = 2
+  // Not stable for every N (the Theorem), while this N = 30 is decided by its own poles.
+  EXPECT_FALSE(j["stable_every_n"].get<bool>());
+  EXPECT_EQ(j["stable_this_n"], j["path_stable"]);
   EXPECT_EQ(JsonKeys(j["conditions"]), (std::set<std::string>{"I", "II", "III"}));
   EXPECT_TRUE(j["conditions"]["I"].get<bool>());
   EXPECT_TRUE(j["conditions"]["II"].get<bool>());

@@ -64,6 +64,20 @@ TEST(FrequencyCliTest, UnstablePlatoonHasNullNormWithReason) {
   EXPECT_THAT(j["reason"].get<std::string>(), HasSubstr("right half plane"));
 }
 
+// Above the dense spectrum's cap the request is refused (exit 2), not answered "undecided".
+TEST(FrequencyCliTest, DenseStabilityAboveItsCapIsRefused) {
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"frequency", "--n", "401", "--stability", "dense"},
+        std::vector<std::string>{"frequency", "--n-list", "10,401", "--stability", "dense"}}) {
+    const auto run = RunCli(args);
+    EXPECT_EQ(run.exit_code, 2) << run.err;
+    EXPECT_THAT(run.err, HasSubstr("stability = \"dense\" is invalid: the dense spectrum is "
+                                   "computed for N <= 400 (here N = 401)"));
+  }
+  const auto small = RunCli({"frequency", "--n", "20", "--stability", "dense", "--json"});
+  EXPECT_EQ(small.exit_code, 0) << small.err;
+}
+
 TEST(FrequencyCliTest, NListGivesPointsAndGrowth) {
   const auto run =
       RunCli({"frequency", "--rho-x", "0.5", "--rho-v", "0.5", "--n-list", "50,100,200", "--json"});

@@ -84,9 +84,10 @@ struct StabilityReport {
 StabilityReport RunStability(const StabilityRequest& request, bool cap_is_error,
                              const Stop& stop = {}, const PlatoonOfSize& platoon_of_size = {});
 
-// stable, stable_basis, conditions {I, II, III}, margin, critical_friction, rho_v_range (null,
-// with theorem_reason, where the theorem does not apply), circular_max_real (null with
-// circular_reason), path_stable, path_unstable_poles, path_stability_reason, path_max_real
+// stable, stable_basis, stable_every_n (the Theorem; null where it does not apply),
+// stable_this_n (the poles of this N), conditions {I, II, III}, margin, critical_friction,
+// rho_v_range (null, with theorem_reason, where the theorem does not apply), circular_max_real
+// (null with circular_reason), path_stable, path_unstable_poles, path_stability_reason, path_max_real
 // [, path_skipped] [, ring_stable, ring_unstable_poles, ring_stability_method
 // [, ring_stability_reason] (topology circular)] [, flock {n, max_error, growth,
 // exponential_rate, power_exponent}, or flock_reason] [, delay_stable, unstable_roots,
