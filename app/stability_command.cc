@@ -135,8 +135,12 @@ int RunStability(const StabilityArgs& args) {
     if (c.delay) {
       std::cout << fmt::format(
           "critical {}: {} s, crossing frequency {} rad/s (roots with Re >= 0: {} just below, "
-          "{} just above)\n",
-          field, Num(*c.delay), Num(*c.frequency), c.unstable_below, c.unstable_above);
+          "{} just above){}\n",
+          field, Num(*c.delay), Num(*c.frequency), c.unstable_below, c.unstable_above,
+          c.refined ? ""
+                    : fmt::format("; not refined: the middle of the bracket [{}, {}] s, the "
+                                  "frequency where |det P(j w)| is least",
+                                  Num(c.bracket_low), Num(c.bracket_high)));
     } else {
       std::cout << fmt::format("critical {}: none ({})\n", field, c.reason);
     }
@@ -179,7 +183,8 @@ Runner AddStabilityCommand(CLI::App& app) {
                 "path_max_real [, path_skipped] [, ring_stable, ring_unstable_poles, "
                 "ring_stability_method (topology circular)] [, flock] [, delay_stable, "
                 "unstable_roots, unstable_roots_method, rightmost_roots, rightmost_roots_method "
-                "(delayed members)] [, critical_delay, crossing_frequency (--critical-delay)] "
+                "(delayed members)] [, critical_delay, crossing_frequency, critical_delay_refined, "
+                "critical_delay_bracket (--critical-delay)] "
                 "as JSON");
   args->options.Register(*cmd, commands::StabilityOptions(), own);
   cmd->footer(std::string(help.footer));

@@ -38,7 +38,8 @@ Eigen::VectorXd SymmetricEigenvalues(const Eigen::MatrixXd& m) {
 }
 
 double SmallestSingularValue(const Eigen::MatrixXcd& m) {
-  return Eigen::JacobiSVD<Eigen::MatrixXcd>(m).singularValues().minCoeff();
+  // Divide and conquer (singular values only): a few tenths of a second at size 600.
+  return Eigen::BDCSVD<Eigen::MatrixXcd>(m).singularValues().minCoeff();
 }
 
 Eigen::MatrixXd ReferenceSystemMatrix(const PlatoonParams& p) {

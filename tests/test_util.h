@@ -44,7 +44,7 @@ Eigen::MatrixXd ExpOf(const Eigen::MatrixXd& m, double t);
 std::vector<std::complex<double>> Eigenvalues(const Eigen::MatrixXd& m);   // EigenSolver
 std::vector<std::complex<double>> Eigenvalues(const Eigen::MatrixXcd& m);  // ComplexEigenSolver
 Eigen::VectorXd SymmetricEigenvalues(const Eigen::MatrixXd& m);            // SelfAdjointEigenSolver
-double SmallestSingularValue(const Eigen::MatrixXcd& m);                   // JacobiSVD
+double SmallestSingularValue(const Eigen::MatrixXcd& m);                   // BDCSVD
 
 // The ring's unstable poles from the dense eigenvalues of ReferenceSystemMatrix (topology
 // circular): those with Re > 0, the mean motion's double eigenvalue at 0 left out. -1 where

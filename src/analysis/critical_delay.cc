@@ -13,6 +13,7 @@
 #include "platoon/analysis/delay_stability.h"
 #include "platoon/analysis/family_transfer.h"
 #include "platoon/common/validation.h"
+#include "platoon/model/family.h"
 
 namespace platoon {
 namespace {
@@ -103,58 +104,51 @@ class Search {
     return 0.5 * (a + b);
   }
 
-  // The characteristic root near s by Newton's method on det P(s; tau) (the ratio
-  // det P(s + h) / det P(s) from the logarithms, no overflow), to a relative 1e-14; absent when
-  // it does not converge in 30 steps.
-  std::optional<Complex> Root(double tau, Complex s) {
-    const FamilyTransfer tf(WithDelay(params_, options_.kind, tau));
-    for (int it = 0; it < 30; ++it) {
-      const double h = 1e-7 * std::max(1.0, std::abs(s));
-      out_.evaluations += 2;
-      const std::optional<FamilyTransfer::Determinant> f = tf.DeterminantAt(s);
-      if (!f) return s;
-      const std::optional<FamilyTransfer::Determinant> g = tf.DeterminantAt(s + h);
-      if (!g) return s + h;
-      const Complex ratio = std::polar(std::exp(std::clamp(g->log_abs - f->log_abs, -700.0, 700.0)),
-                                       g->arg - f->arg);
-      if (ratio == 1.0) return std::nullopt;
-      const Complex step = -h / (ratio - 1.0);
-      s += step;
-      if (!std::isfinite(s.real()) || !std::isfinite(s.imag())) return std::nullopt;
-      if (std::abs(step) <= 1e-14 * std::max(1.0, std::abs(s))) return s;
-    }
-    return std::nullopt;
-  }
-
-  // The delay in [lo, hi] where the root followed from j w crosses the axis: the root at both
-  // ends (Newton's method in s), then the secant method (safeguarded by bisection) on
-  // Re lambda(tau) = 0, each root continued from the last. (tau_c, w_c), or absent when the
-  // roots at the ends do not lie on either side of the axis or it does not converge.
-  std::optional<std::pair<double, double>> Crossing(double lo, double hi, double w0, double w1) {
-    // The unstable end's root with Re >= 0 from starts across [w0, w1], then the same root at
-    // the stable end.
-    std::optional<Complex> b;
-    for (int k = 0; k <= 16 && !b; ++k) {
-      const std::optional<Complex> r = Root(hi, {0.0, w0 + (w1 - w0) * k / 16.0});
-      if (r && r->real() >= 0.0 && r->imag() > 0.0) b = r;
-    }
-    if (!b) return std::nullopt;
-    std::optional<Complex> a = Root(lo, *b);
-    if (!a || !(a->real() < 0.0) || std::abs(*a - *b) > 0.1 * std::abs(*b)) return std::nullopt;
+  // A crossing (w_c, tau_c) in [lo, hi]: det P(j w; tau) = 0 is one complex equation in the
+  // two real unknowns, solved by Newton's method from (w, tau) with a forward-difference
+  // Jacobian of the ratios det P(j (w + dw); tau) / det P(j w; tau) - 1 and likewise in tau (no
+  // overflow, and exact however small det P is next to the crossing), steps limited to the
+  // bracket's width in tau and to `w_span` in w, the path kept within 4 widths of the bracket.
+  // The solutions are the pairs' crossings, isolated points. Absent when the solution lies
+  // outside [lo, hi] or Newton's method does not converge in 60 steps.
+  std::optional<std::pair<double, double>> CrossingFrom(double lo, double hi, double tau, double w,
+                                                        double w_span) {
+    const auto ratio = [&](double t1, double w1, const FamilyTransfer::Determinant& f0)
+        -> std::optional<Complex> {
+      const FamilyTransfer tf(WithDelay(params_, options_.kind, t1));
+      ++out_.evaluations;
+      const std::optional<FamilyTransfer::Determinant> f = tf.DeterminantAt({0.0, w1});
+      if (!f) return std::nullopt;
+      return std::polar(std::exp(std::clamp(f->log_abs - f0.log_abs, -700.0, 700.0)),
+                        f->arg - f0.arg) -
+             1.0;
+    };
     for (int it = 0; it < 60; ++it) {
-      double t = lo - a->real() * (hi - lo) / (b->real() - a->real());
-      if (!(t > lo && t < hi) || it % 4 == 3) t = 0.5 * (lo + hi);
-      const std::optional<Complex> c = Root(t, a->real() > -b->real() ? *a : *b);
-      if (!c) return std::nullopt;
-      if (std::abs(c->real()) <= 1e-13 * std::abs(*c) || hi - lo <= options_.tolerance * t) {
-        return std::pair{t, std::abs(c->imag())};
+      const FamilyTransfer tf(WithDelay(params_, options_.kind, tau));
+      ++out_.evaluations;
+      const std::optional<FamilyTransfer::Determinant> f0 = tf.DeterminantAt({0.0, w});
+      if (!f0) return std::pair{tau, w};  // a zero pivot: on the root
+      const double dw = 1e-8 * w, dt = 1e-8 * tau;
+      const std::optional<Complex> rw = ratio(tau, w + dw, *f0), rt = ratio(tau + dt, w, *f0);
+      if (!rw || !rt) return std::nullopt;
+      // (rw / dw) step_w + (rt / dt) step_t = -1, real and imaginary parts.
+      const Complex jw = *rw / dw, jt = *rt / dt;
+      const double det = jw.real() * jt.imag() - jt.real() * jw.imag();
+      if (!(std::abs(det) > 0.0) || !std::isfinite(det)) return std::nullopt;
+      double step_w = -jt.imag() / det, step_t = jw.imag() / det;
+      const double limit = std::max(std::abs(step_w) / w_span, std::abs(step_t) / (hi - lo));
+      if (limit > 1.0) {
+        step_w /= limit;
+        step_t /= limit;
       }
-      if (c->real() < 0.0) {
-        lo = t;
-        a = c;
-      } else {
-        hi = t;
-        b = c;
+      w += step_w;
+      tau += step_t;
+      // Newton's path may leave the bracket on its way; the solution may not.
+      const double width = hi - lo;
+      if (!(w > 0.0) || tau < lo - 4.0 * width || tau > hi + 4.0 * width) return std::nullopt;
+      if (std::abs(step_t) <= options_.tolerance * tau && std::abs(step_w) <= 1e-12 * w) {
+        if (tau < lo * (1.0 - 1e-12) || tau > hi * (1.0 + 1e-12)) return std::nullopt;
+        return std::pair{tau, w};
       }
     }
     return std::nullopt;
@@ -183,6 +177,27 @@ std::optional<std::pair<double, double>> PartingInterval(
     if (phase - (p0 + t * (p1 - p0)) < -kPi) return std::pair{unstable[i - 1].first, w};
   }
   return std::nullopt;
+}
+
+// Whether det P(s) does not depend on the delay of `kind`: no term of a row reads a vehicle
+// behind it (predecessor following, rho = 0), so P is lower triangular (the feedforward reads
+// the one ahead), and no diagonal entry carries that delay (a vehicle's own terms are delayed
+// by its actuation alone). Then det P = prod_i P_ii is the same at every such delay and the
+// roots do not move. O(N).
+bool LeavesTheRootsAlone(const PlatoonParams& params, DelayKind kind) {
+  const FamilyModel none(WithDelay(params, kind, 0.0)), some(WithDelay(params, kind, 1.0));
+  for (std::int64_t i = 1; i <= params.n; ++i) {
+    const FamilyRow a = none.Row(i), b = some.Row(i);
+    for (int t = 0; t < a.count; ++t) {
+      const StencilTerm& k = a.terms[static_cast<std::size_t>(t)];
+      if (k.j > i && (k.z != 0.0 || k.v != 0.0 || k.a != 0.0)) return false;
+      if (k.j == i && FamilyModel::LaplaceTermDelay(a, i, k) !=
+                          FamilyModel::LaplaceTermDelay(b, i, b.terms[static_cast<std::size_t>(t)])) {
+        return false;
+      }
+    }
+  }
+  return true;
 }
 
 std::string CountWords(const Sample& s) {
@@ -271,6 +286,14 @@ CriticalDelay FindCriticalDelay(const PlatoonParams& params, const CriticalDelay
     out.reason = fmt::format("unstable at {} = 0 ({})", field, CountWords(lo));
     return out;
   }
+  if (LeavesTheRootsAlone(params, options.kind)) {
+    out.reason = fmt::format(
+        "stable for every {0}: the {0} does not move the characteristic roots (no vehicle reads "
+        "one behind it, so P(s) is lower triangular, and its diagonal, whose product is det P, "
+        "carries no {0})",
+        field);
+    return out;
+  }
   std::vector<double> scan;
   for (int k = 10; k >= 5; --k) scan.push_back(options.cap * std::ldexp(1.0, -k));
   for (int k = 1; k <= 16; ++k) scan.push_back(options.cap * k / 16.0);
@@ -292,20 +315,38 @@ CriticalDelay FindCriticalDelay(const PlatoonParams& params, const CriticalDelay
                              field, options.cap, scan.size());
     return out;
   }
-  // Bisection to a relative width of 1e-2 and the root's crossing; failing that, bisection to
-  // `bracket` and the crossing again.
+  // Bisection to a relative width of 1e-2, and on while the unstable end counts more than one
+  // pair (a long platoon's pairs cross within 1e-5 of each other); then rounds of: the
+  // crossing by Newton's method in the bracket; a crossing with no root in the closed right
+  // half plane just below it (tau* (1 - 1e-8)) is the first; one with roots there gives the
+  // bracket its new unstable end; no crossing, one bisection more. Down to a width of
+  // `bracket`, at most 64 rounds.
   std::optional<std::pair<double, double>> root;
   std::optional<double> w;
-  for (const double width : {std::max(1e-2, options.bracket), options.bracket}) {
-    while (hi->tau - lo.tau > width * hi->tau) {
-      Sample mid = search.At(0.5 * (lo.tau + hi->tau), true);
-      if (!mid.count.unstable && !mid.count.axis_frequency) {
-        out.reason = fmt::format("the count at {} = {:.9g} s is undecided: {}", field, mid.tau,
-                                 mid.count.reason);
-        return out;
-      }
-      (mid.unstable() ? *hi : lo) = std::move(mid);
+  std::string undecided;
+  const auto bisect = [&] {
+    Sample mid = search.At(0.5 * (lo.tau + hi->tau), true);
+    if (!mid.count.unstable && !mid.count.axis_frequency) {
+      undecided = fmt::format("the count at {} = {:.9g} s is undecided: {}", field, mid.tau,
+                              mid.count.reason);
+      return false;
     }
+    (mid.unstable() ? *hi : lo) = std::move(mid);
+    return true;
+  };
+  const auto wide = [&](double width) { return hi->tau - lo.tau > width * hi->tau; };
+  const auto pairs = [](const Sample& s) { return s.count.unstable.value_or(2); };
+  const auto narrow = [&](double width) {
+    while (wide(width) || (pairs(*hi) > 2 && wide(1e-12))) {
+      if (!bisect()) return false;
+    }
+    return true;
+  };
+  if (!narrow(std::max(1e-2, options.bracket))) {
+    out.reason = undecided;
+    return out;
+  }
+  for (int round = 0; round < 64 && !root; ++round) {
     w = hi->count.axis_frequency;
     std::pair<double, double> part{0.0, 0.0};
     if (w) {
@@ -314,8 +355,40 @@ CriticalDelay FindCriticalDelay(const PlatoonParams& params, const CriticalDelay
       part = *found;
       w = search.Dip(hi->tau, part.first, part.second);
     }
-    if (w) root = search.Crossing(lo.tau, hi->tau, part.first, part.second);
-    if (root) break;
+    std::optional<std::pair<double, double>> candidate;
+    if (w) {
+      // Starts at the dip and across the parting interval, at both ends of the bracket and in
+      // its middle.
+      const double span = std::max(part.second - part.first, 1e-6 * *w);
+      for (const double t : {hi->tau, 0.5 * (lo.tau + hi->tau), lo.tau}) {
+        for (const double w0 : {*w, part.first, 0.5 * (part.first + part.second), part.second}) {
+          if (!candidate) candidate = search.CrossingFrom(lo.tau, hi->tau, t, w0, span);
+        }
+      }
+    }
+    if (candidate) {
+      Sample below = search.At(candidate->first * (1.0 - 1e-8), true);
+      if (!below.count.unstable && !below.count.axis_frequency) {
+        out.reason = fmt::format("the count at {} = {:.12g} s is undecided: {}", field,
+                                 below.tau, below.count.reason);
+        return out;
+      }
+      if (!below.unstable()) {
+        root = candidate;
+        break;
+      }
+      hi = std::move(below);
+      if (!narrow(1.0)) {
+        out.reason = undecided;
+        return out;
+      }
+      continue;
+    }
+    if (!wide(options.bracket)) break;
+    if (!bisect() || !narrow(1.0)) {
+      out.reason = undecided;
+      return out;
+    }
   }
   out.bracket_low = lo.tau;
   out.bracket_high = hi->tau;
@@ -335,8 +408,11 @@ CriticalDelay FindCriticalDelay(const PlatoonParams& params, const CriticalDelay
   }
   // Confirmed by counts with two agreeing passes: at tau_c (1 -+ check), or at the bracket's
   // ends where the crossing was not found.
-  const double below_tau = root ? *out.delay * (1.0 - options.check) : lo.tau;
-  const double above_tau = root ? *out.delay * (1.0 + options.check) : hi->tau;
+  // Within the bracket, so that where it holds one pair the counts differ by that pair.
+  const double below_tau =
+      root ? std::max(*out.delay * (1.0 - options.check), 0.5 * (lo.tau + *out.delay)) : lo.tau;
+  const double above_tau =
+      root ? std::min(*out.delay * (1.0 + options.check), 0.5 * (hi->tau + *out.delay)) : hi->tau;
   const Sample below = search.At(below_tau, false, true);
   const Sample above = search.At(above_tau, false, true);
   out.unstable_below = below.count.unstable.value_or(-1);

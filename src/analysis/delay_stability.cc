@@ -77,7 +77,7 @@ Pass FollowPhase(const FamilyTransfer& tf, double omega, double h_max, double tu
     out.reason = "a characteristic root at s = 0 (det P(0) = 0)";
     return out;
   }
-  double w = 0.0, phase = 0.0, h = 1e-6 * h_max;
+  double w = 0.0, phase = 0.0, h = 1e-6 * h_max, rate = 0.0;
   if (track) track->assign(1, {0.0, 0.0});
   while (w < omega) {
     const double step = std::min(h, omega - w);
@@ -88,7 +88,11 @@ Pass FollowPhase(const FamilyTransfer& tf, double omega, double h_max, double tu
     double increment = 0.0;
     if (next) {
       increment = std::remainder(next->arg - last->arg, 2.0 * kPi);
-      accepted = std::abs(increment) <= 2.0 * turn;
+      // Within 2 turn, and within 3/2 turn of the last step's rate: a root next to the axis,
+      // straddled, adds about pi to a smooth change, and with a smooth change of its sign the
+      // sum could pass pi and wrap into range; against the prediction it is off by about pi.
+      accepted = std::abs(increment) <= 2.0 * turn &&
+                 std::abs(increment - rate * step) <= 1.5 * turn;
     }
     if (accepted) {
       phase += increment;
@@ -96,8 +100,8 @@ Pass FollowPhase(const FamilyTransfer& tf, double omega, double h_max, double tu
       last = next;
       if (track) track->push_back({w, phase});
       h = std::min(h_max, 1.5 * step);
-      const double rate = std::abs(increment) / step;
-      if (rate * h > turn) h = turn / rate;
+      rate = increment / step;
+      if (std::abs(rate) * h > turn) h = turn / std::abs(rate);
       continue;
     }
     h = 0.5 * step;

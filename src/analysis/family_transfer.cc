@@ -138,17 +138,21 @@ std::optional<FamilyTransfer::Determinant> FamilyTransfer::DeterminantAt(Complex
   BandedSystem<Complex> a(n, model_.params().look_ahead, 1);
   Assemble(s, a);
   if (!a.Factor()) return std::nullopt;
-  // The pivots' product as m 2^e (frexp on the larger part after every pivot, so no overflow):
-  // one arg and one log at the end instead of one per pivot.
+  // The pivots' product as m 2^e. A factor whose larger part leaves [2^-400, 2^400] (the
+  // running product, or a pivot) is first rescaled by a power of 2 (exact), so the product of
+  // two factors neither overflows nor leaves the normal range: one arg and one log at the end
+  // instead of one per pivot, and a frexp only where the magnitudes call for it.
   Complex m = a.swaps() % 2 == 0 ? 1.0 : -1.0;
   long e = 0;
-  for (std::int64_t k = 0; k < n; ++k) {
-    m *= a.at(k, k);
+  const auto normal = [&e](Complex z) {
+    const double big = std::max(std::abs(z.real()), std::abs(z.imag()));
+    if (big <= 0x1p400 && big >= 0x1p-400) return z;
     int ex = 0;
-    std::frexp(std::max(std::abs(m.real()), std::abs(m.imag())), &ex);
-    m = {std::ldexp(m.real(), -ex), std::ldexp(m.imag(), -ex)};
+    std::frexp(big, &ex);
     e += ex;
-  }
+    return Complex(std::ldexp(z.real(), -ex), std::ldexp(z.imag(), -ex));
+  };
+  for (std::int64_t k = 0; k < n; ++k) m = normal(m * normal(a.at(k, k)));
   Determinant d;
   d.arg = std::arg(m);
   d.log_abs = std::log(std::abs(m)) + static_cast<double>(e) * std::numbers::ln2;

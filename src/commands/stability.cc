@@ -299,6 +299,11 @@ nlohmann::json ToJson(const StabilityReport& r) {
     j["critical_delay_kind"] = std::string(DelayKindName(r.critical_kind));
     if (!c.delay) j["critical_delay_reason"] = c.reason;
     j["critical_delay_counts"] = {{"below", c.unstable_below}, {"above", c.unstable_above}};
+    if (c.delay) {
+      // Refined: the crossing to `tolerance`; else the bracket's middle, tau_c within it.
+      j["critical_delay_refined"] = c.refined;
+      j["critical_delay_bracket"] = {c.bracket_low, c.bracket_high};
+    }
   }
   j["parameters"] = ModelJson(r.params, r.variation);
   return j;

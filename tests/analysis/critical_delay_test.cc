@@ -11,6 +11,7 @@
 #include <numbers>
 
 #include "platoon/analysis/family_transfer.h"
+#include "platoon/model/presets.h"
 #include "delay_reference.h"
 #include "test_util.h"
 
@@ -58,7 +59,39 @@ TEST(CriticalDelayTest, SensingDelayOfOneFollowerNeverDestabilizes) {
   o.cap = 2.0;
   const CriticalDelay c = FindCriticalDelay(p, o);
   EXPECT_FALSE(c.delay.has_value());
-  EXPECT_NE(c.reason.find("up to the cap"), std::string::npos) << c.reason;
+  EXPECT_NE(c.reason.find("does not move the characteristic roots"), std::string::npos)
+      << c.reason;
+}
+
+// Predecessor following (ploeg-cacc): no vehicle reads one behind it, so the sensing and the
+// communication delays leave det P alone and there is no critical delay of either kind. The
+// test's own characteristic matrix has the same determinant at 0 and 0.7 s, to 1e-10, at points
+// in the right half plane and on the axis; the actuation delay moves the diagonal and is
+// searched.
+TEST(CriticalDelayTest, PredecessorFollowingLeavesTheRootsAlone) {
+  PlatoonParams p;
+  ApplyPreset(Preset::kPloegCacc, p);
+  p.n = 4;
+  for (const DelayKind kind : {DelayKind::kSensing, DelayKind::kComm}) {
+    CriticalDelayOptions o;
+    o.kind = kind;
+    const CriticalDelay c = FindCriticalDelay(p, o);
+    EXPECT_FALSE(c.delay.has_value());
+    EXPECT_NE(c.reason.find("does not move the characteristic roots"), std::string::npos)
+        << c.reason;
+    EXPECT_EQ(c.counts, 1);  // the count at delay 0 alone
+    for (const Complex s : {Complex(0.0, 0.7), Complex(0.3, 2.0), Complex(0.05, 9.0)}) {
+      const Complex d0 = testing::DelayedFamilyReference(WithDelay(p, kind, 0.0))
+                             .Characteristic(s).determinant();
+      const Complex d1 = testing::DelayedFamilyReference(WithDelay(p, kind, 0.7))
+                             .Characteristic(s).determinant();
+      EXPECT_LT(std::abs(d1 - d0), 1e-10 * std::abs(d0)) << s;
+    }
+  }
+  CriticalDelayOptions actuation;
+  actuation.kind = DelayKind::kActuation;
+  const CriticalDelay a = FindCriticalDelay(p, actuation);
+  EXPECT_GT(a.counts, 1) << a.reason;
 }
 
 PlatoonParams Bidirectional() {
@@ -104,6 +137,25 @@ TEST(CriticalDelayTest, TransferIsUnboundedAtTheCrossing) {
     }
   }
   EXPECT_GT(previous, 1e4);
+}
+
+// A long platoon's pairs cross within 1e-5 of each other (N = 200: tau_c = 0.14501 s, the
+// bracket [0.14496, 0.14503] held three pairs): the crossing found is the first one, with no
+// unstable root just below it and one pair just above, and it is a root of the test's own
+// characteristic matrix (sigma_min / norm < 1e-8).
+TEST(CriticalDelayTest, FirstOfTheClusteredCrossingsOfALongPlatoon) {
+  PlatoonParams p;  // the paper's optimized platoon
+  p.n = 200;
+  const CriticalDelay c = FindCriticalDelay(p, CriticalDelayOptions{});
+  ASSERT_TRUE(c.delay.has_value()) << c.reason;
+  EXPECT_TRUE(c.refined);
+  EXPECT_EQ(c.unstable_below, 0);
+  EXPECT_EQ(c.unstable_above, 2);
+  EXPECT_GT(*c.delay, 0.1449);
+  EXPECT_LT(*c.delay, 0.1451);
+  const testing::DelayedFamilyReference ref(WithDelay(p, DelayKind::kSensing, *c.delay));
+  const Eigen::MatrixXcd m = ref.Characteristic({0.0, *c.frequency});
+  EXPECT_LT(testing::SmallestSingularValue(m) / m.norm(), 1e-8);
 }
 
 TEST(CriticalDelayTest, RefusesWhatItCannotDefine) {

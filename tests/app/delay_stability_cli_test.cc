@@ -67,6 +67,11 @@ TEST(DelayStabilityCliTest, CriticalDelayInJsonAndText) {
   EXPECT_EQ(j["critical_delay_counts"]["above"].get<int>() -
                 j["critical_delay_counts"]["below"].get<int>(),
             2);
+  EXPECT_TRUE(j["critical_delay_refined"].get<bool>());
+  const auto bracket = j["critical_delay_bracket"].get<std::vector<double>>();
+  ASSERT_EQ(bracket.size(), 2u);
+  EXPECT_LE(bracket[0], j["critical_delay"].get<double>());
+  EXPECT_GE(bracket[1], j["critical_delay"].get<double>());
   const auto text = RunCli(With({"stability", "--actuation-delay", "0.02", "--critical-delay",
                                  "sensing"},
                                 kSmall));
@@ -83,7 +88,9 @@ TEST(DelayStabilityCliTest, NoCriticalDelayIsNullWithTheReason) {
   const nlohmann::json j = nlohmann::json::parse(run.out);
   EXPECT_TRUE(j["critical_delay"].is_null());
   EXPECT_TRUE(j["crossing_frequency"].is_null());
-  EXPECT_THAT(j["critical_delay_reason"].get<std::string>(), HasSubstr("up to the cap"));
+  // One follower: its own terms are not delayed, and the leader is the input.
+  EXPECT_THAT(j["critical_delay_reason"].get<std::string>(),
+              HasSubstr("does not move the characteristic roots"));
 }
 
 TEST(DelayStabilityCliTest, RefusesBadInput) {

@@ -9,17 +9,21 @@
 // 2^-k for k = 10..5 and cap k / 16 for k = 1..16, up to the first delay with a positive count
 // (or a root on the axis); none: stable up to the cap. These counts take one pass of the phase
 // (DelayCountOptions::confirm false). The bracket [stable, unstable] is bisected on the count to
-// a relative width of 1e-2; the difference of the two ends' phase paths arg det P(j w) drops by
-// 2 pi at the crossing (one root of the pair moves through the axis), which places w_c between
-// two samples (w_0, w_1). Newton's method on det P(s) at the unstable end from 17 starts across
-// j [w_0, w_1] finds the root with Re >= 0, and from it the same root at the stable end (Re < 0);
-// it is followed in tau by the secant method on
-// Re lambda(tau) = 0, safeguarded by bisection, to |Re lambda| <= 1e-13 |lambda| or a bracket of
-// `tolerance` (relative): tau_c, and w_c = Im lambda. Failing that, the bracket is bisected on
-// to `bracket` and the crossing sought again; failing again,
-// the bracket's middle is reported (refined false, tolerance `bracket`) with w_c where |det P(j w)|
-// is least on [w_0, w_1] at the unstable end (golden sections). The result is confirmed by counts with two agreeing passes at tau_c (1 -+ check), or at
-// the bracket's ends when not refined (`unstable_below`, `unstable_above`).
+// a relative width of 1e-2, and on until its unstable end counts one pair (2 roots): a long
+// platoon's pairs cross within 1e-5 of each other (the paper's platoon at N = 1000), and the
+// crossing sought is the first. The difference of the two ends' phase paths arg det P(j w)
+// drops by 2 pi at the crossing, which places w_c between two samples (w_0, w_1). The crossing
+// is the solution (w_c, tau_c) of det P(j w; tau) = 0, one complex equation in two real
+// unknowns, by Newton's method (forward-difference Jacobian of the ratios of det P, so exact
+// however small det P is) from starts at the least |det P| on [w_0, w_1] and across it, at the
+// bracket's ends and middle, to a relative `tolerance` in tau and 1e-12 in w; the pairs'
+// crossings are isolated points and the bracket holds one, so a solution inside it is the
+// first. Failing that, the bracket is bisected on to `bracket` and the crossing sought again;
+// failing again, the bracket's middle is reported (refined false, tolerance `bracket`) with w_c
+// where |det P(j w)| is least on [w_0, w_1] at the unstable end (golden sections). The result is
+// confirmed by counts with two agreeing passes at tau_c (1 -+ check), or nearer (halfway to
+// the bracket's end) where the bracket is narrower, or at the bracket's ends when not refined
+// (`unstable_below`, `unstable_above`: 0 and 2 where the bracket holds one pair).
 
 #include <cstdint>
 #include <optional>

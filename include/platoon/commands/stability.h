@@ -94,7 +94,8 @@ StabilityReport RunStability(const StabilityRequest& request, bool cap_is_error,
 // unstable_roots_method ("argument principle"), rightmost_roots ([re, im] pairs, the 6 with
 // the largest real part, or null), rightmost_roots_method ("Chebyshev collocation (M nodes)"
 // or null), rightmost_roots_reason (when null) (delayed members)] [, critical_delay,
-// crossing_frequency (null with critical_delay_reason), critical_delay_kind,
+// crossing_frequency (null with critical_delay_reason), critical_delay_refined and
+// critical_delay_bracket [low, high] (with a delay), critical_delay_kind,
 // critical_delay_counts {below, above} (--critical-delay)], parameters (ModelJson: the model
 // as used).
 nlohmann::json ToJson(const StabilityReport& report);

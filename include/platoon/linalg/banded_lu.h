@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstdint>
 #include <vector>
 
@@ -51,7 +52,7 @@ class BandedSystem {
       const std::int64_t last_row = std::min<std::int64_t>(n_ - 1, k + kl_);
       std::int64_t p = k;
       for (std::int64_t i = k + 1; i <= last_row && pivoting; ++i) {
-        if (abs(at(i, k)) > abs(at(p, k))) p = i;
+        if (Larger(at(i, k), at(p, k))) p = i;
       }
       const std::int64_t last_col = std::min<std::int64_t>(n_ - 1, k + ku_ + kl_);
       if (p != k) {
@@ -61,8 +62,9 @@ class BandedSystem {
       }
       const T pivot = at(k, k);
       if (pivot == T(0)) return false;
+      const T inverse = Inverse(pivot);
       for (std::int64_t i = k + 1; i <= last_row; ++i) {
-        const T l = at(i, k) / pivot;
+        const T l = at(i, k) * inverse;
         if (l == T(0)) continue;
         at(i, k) = T(0);
         for (std::int64_t j = k + 1; j <= last_col; ++j) at(i, j) -= l * at(k, j);
@@ -74,6 +76,25 @@ class BandedSystem {
   std::int64_t swaps() const { return swaps_; }
 
  private:
+  // |a| > |b|. For complex entries by the squared moduli (no hypot, the pivot search's cost in a
+  // frequency sweep), by the moduli where a square overflows.
+  static bool Larger(const T& a, const T& b) {
+    using std::abs;
+    if constexpr (requires { std::norm(a); }) {
+      const double na = std::norm(a), nb = std::norm(b);
+      if (std::isfinite(na) && std::isfinite(nb)) return na > nb;
+    }
+    return abs(a) > abs(b);
+  }
+  // 1 / p. For complex p as conj(p) / |p|^2, one real division (the library's complex division
+  // scales every operand, a quarter of a frequency sweep's time), where |p|^2 is normal.
+  static T Inverse(const T& p) {
+    if constexpr (requires { std::conj(p).real(); }) {
+      const double q = std::norm(p);
+      if (std::isnormal(q)) return std::conj(p) / q;
+    }
+    return T(1) / p;
+  }
   std::size_t Index(std::int64_t i, std::int64_t j) const {
     return static_cast<std::size_t>(i * width_ + (j - i + kl_));
   }
