@@ -27,8 +27,9 @@ const CommandHelp& StabilityHelp() {
       "and flock probe for the path. The verdict `stable` follows the topology: with --topology "
       "circular it is this ring's poles (ring_stable; per-vehicle rings by the argument "
       "principle), on the path the theorem where it applies, else this path platoon's poles. "
-      "With N above --path-cap and no --no-path, text mode exits 2; --json reports "
-      "path_max_real = null and a path_skipped reason."};
+      "The dense path spectrum (path_max_real) is computed up to N = 250 by default, and up to "
+      "--path-cap with --dense-spectrum; above --path-cap, without --no-path, text mode exits "
+      "2 and --json reports path_max_real = null with a path_skipped reason."};
   return help;
 }
 
@@ -60,6 +61,12 @@ const OptionTable<StabilityRequest>& StabilityOptions() {
                [](StabilityRequest& r) -> std::int64_t& { return r.path_cap; });
     AddFlag(t, "no_path", "skip the dense path spectrum",
             [](StabilityRequest& r) -> bool& { return r.no_path; });
+    AddFlag(t, "dense_spectrum",
+            fmt::format("the dense path spectrum (path_max_real) at every N up to --path-cap; "
+                        "without it, up to N = {} (about 1 s; about 10 s at N = 500 and a "
+                        "minute at N = 1000); the verdict is the argument principle's at every N",
+                        StabilityRequest::kAutoDense),
+            [](StabilityRequest& r) -> bool& { return r.dense_spectrum; });
     t.Add({"critical_delay", "",
            "sensing, comm or actuation: the smallest delay of that kind (one value for every "
            "follower, the other delays as given) at which the platoon loses stability, and the "
@@ -166,6 +173,11 @@ StabilityReport RunAnalyses(const StabilityRequest& request, bool cap_is_error, 
   } else if (p.n > request.path_cap) {
     if (cap_is_error) ComputePathSpectrum(p, request.path_cap);  // throws the cap's error
     report.path_skipped = fmt::format("n = {} exceeds --path-cap {}", p.n, request.path_cap);
+  } else if (!request.dense_spectrum && p.n > StabilityRequest::kAutoDense) {
+    report.path_skipped = fmt::format(
+        "n = {} is above {}, the largest N of the dense path spectrum by default (its cost "
+        "grows like (3N)^3); --dense-spectrum computes it up to --path-cap {}",
+        p.n, StabilityRequest::kAutoDense, request.path_cap);
   }
   // The probe checks its ladder before simulating, so a bad flock_n fails before the dense
   // path solve.

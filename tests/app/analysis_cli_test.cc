@@ -76,6 +76,25 @@ TEST(AnalysisCliTest, StabilityAboveThePathCap) {
   EXPECT_THAT(skipped.out, HasSubstr("path spectrum: skipped"));
 }
 
+// Above N = 250 the dense path spectrum is opt-in: the verdict is the argument principle's, and
+// the text mode exits 0 with the reason; --dense-spectrum computes it.
+TEST(AnalysisCliTest, StabilityDenseSpectrumIsOptInAboveItsDefaultLimit) {
+  const auto json = RunCli({"stability", "--json", "--n", "260"});
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  const nlohmann::json j = nlohmann::json::parse(json.out);
+  EXPECT_TRUE(j["path_max_real"].is_null());
+  EXPECT_THAT(j["path_skipped"].get<std::string>(), HasSubstr("--dense-spectrum"));
+  EXPECT_TRUE(j["path_stable"].get<bool>());
+  const auto text = RunCli({"stability", "--n", "260"});
+  EXPECT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_THAT(text.out, HasSubstr("path spectrum: skipped"));
+  const auto dense = RunCli({"stability", "--json", "--n", "260", "--dense-spectrum"});
+  ASSERT_EQ(dense.exit_code, 0) << dense.err;
+  const nlohmann::json d = nlohmann::json::parse(dense.out);
+  ASSERT_TRUE(d["path_max_real"].is_number());
+  EXPECT_LT(d["path_max_real"].get<double>(), 0.0);
+}
+
 TEST(AnalysisCliTest, StabilityTextVerdictExitsZeroEvenWhenUnstable) {
   const auto run = RunCli({"stability", "--friction", "1.7", "--rho-v", "0.33", "--n", "20"});
   EXPECT_EQ(run.exit_code, 0) << run.err;

@@ -188,7 +188,7 @@ TEST(HostileInputTest, InterruptAtAnyMomentLeavesNoFile) {
   const std::string out = dir.file("out.csv");
   const std::vector<std::vector<std::string>> runs = {
       {"simulate", "--n", "20000", "--t-end", "100000", "--dt", "100", "--out", out},
-      {"stability", "--n", "3000", "--path-cap", "3000"},
+      {"stability", "--n", "3000", "--path-cap", "3000", "--dense-spectrum"},
       {"transient", "--n", "4000", "--out", out}};
   for (const auto& args : runs) {
     for (const int delay : {0, 2, 10, 40, 150}) {

@@ -24,6 +24,11 @@ struct StabilityRequest {
   std::vector<std::int64_t> flock_n;  // the probe's ladder; given, it implies `flock`
   std::int64_t path_cap = 2000;       // largest N for the dense path spectrum
   bool no_path = false;
+  // The dense path spectrum above kAutoDense (up to path_cap); by default it is computed up to
+  // kAutoDense only, where it costs about a second, and the verdict is the argument
+  // principle's, O(N), at every N.
+  bool dense_spectrum = false;
+  static constexpr std::int64_t kAutoDense = 250;
   // --critical-delay sensing|comm|actuation: the smallest delay of that kind at which the
   // platoon loses stability (analysis/critical_delay.h), searched up to delay_cap [s].
   std::optional<DelayKind> critical_delay;
