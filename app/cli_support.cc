@@ -1,4 +1,5 @@
 #include "cli_support.h"
+#include "spelling.h"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -73,8 +74,10 @@ std::string UnexpectedArgumentsMessage(const CLI::App& app, const CLI::ExtrasErr
     } else {
       value = "(given)";
     }
-    return fmt::format("{} = {} is invalid: `platoon {}` has no option {} (see platoon {} --help)",
-                       field, value, name, option, name);
+    const std::optional<std::string> nearest = NearestOption(*command, option);
+    return fmt::format(
+        "{} = {} is invalid: `platoon {}` has no option {} ({}see platoon {} --help)", field,
+        value, name, option, nearest ? fmt::format("did you mean {}? ", *nearest) : "", name);
   }
   // No unknown option: arguments the command takes none of (a second positional, a value of a
   // flag), listed as given.

@@ -8,10 +8,14 @@
 #include <iostream>
 #include <map>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "cli_support.h"
+#include "spelling.h"
 #include "commands.h"
 #include "platoon/common/validation.h"
+#include "platoon/common/version.h"
 
 namespace {
 
@@ -42,6 +46,8 @@ int main(int argc, char** argv) {
       "platoon: simulate, analyse and design vehicular platoons with different position and "
       "velocity asymmetries (Herman, Martinec, Veerman, Systems & Control Letters 2016).\n"
       "Units: time [s], position [m], velocity [m/s]."};
+  app.set_version_flag("--version", std::string(platoon::Version()),
+                       "print the version (CMake's project version) and exit");
   app.require_subcommand(1, 1);
   std::map<std::string, Runner> runners;
   runners["simulate"] = AddSimulateCommand(app);
@@ -52,9 +58,16 @@ int main(int argc, char** argv) {
   runners["optimize"] = AddOptimizeCommand(app);
   runners["sweep"] = AddSweepCommand(app);
   runners["reproduce"] = AddReproduceCommand(app);
+  // The Python spelling of an option (--rho_v) is taken for the CLI's (--rho-v).
+  std::vector<std::string> arguments = HyphenatedArguments(argc, argv);
+  std::vector<char*> hyphenated;
+  for (std::string& a : arguments) hyphenated.push_back(a.data());
+  argv = hyphenated.data();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
+    return HelpExit(app, e);
+  } catch (const CLI::CallForVersion& e) {
     return HelpExit(app, e);
   } catch (const CLI::CallForAllHelp& e) {
     return HelpExit(app, e);

@@ -37,6 +37,7 @@
 #include "platoon/commands/waves.h"
 #include "platoon/common/input_file.h"
 #include "platoon/common/validation.h"
+#include "platoon/common/version.h"
 
 namespace py = pybind11;
 
@@ -616,6 +617,7 @@ PYBIND11_MODULE(_core, m) {
       "platoon: simulate, analyse and design vehicular platoons with different position and "
       "velocity asymmetries (Herman, Martinec, Veerman, Systems & Control Letters 2016). Every "
       "command of the `platoon` command line is a function here.";
+  m.attr("__version__") = std::string(Version());
 
   ImportNumpy();
 

@@ -1,5 +1,8 @@
 # The library, one target per layer; each line names the layers below it that it may use.
 platoon_layer(common PUBLIC_LIBS fmt::fmt)
+# The version in one place: CMake's project version (platoon/common/version.h).
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/common/version.cc PROPERTIES
+                            COMPILE_DEFINITIONS PLATOON_VERSION="${PROJECT_VERSION}")
 platoon_layer(model LAYERS common PUBLIC_LIBS Eigen3::Eigen)
 platoon_layer(linalg LAYERS common)
 platoon_layer(simulation LAYERS common model linalg PRIVATE_LIBS Boost::headers)

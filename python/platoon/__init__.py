@@ -22,6 +22,9 @@ from . import _core
 
 __all__ = list(_core._options)
 
+#: The version, CMake's project version (as ``platoon --version`` prints it).
+__version__ = _core.__version__
+
 
 def _default(kind, text):
     """The option's default as a Python value (None where the command has none)."""
