@@ -42,14 +42,16 @@ class DelayHistory {
     steps_.clear();
     peak_ = 0;
   }
-  // A buffer for the next step's coefficients (recycled from pruned steps).
-  HistoryStep TakeBuffer() {
+  // A buffer for the next step's coefficients: recycled from a pruned step, else a copy of
+  // `blank` (5 size values; the stepper writes only its active window into it).
+  HistoryStep TakeBuffer(const std::vector<double>& blank) {
     HistoryStep s;
     if (!spare_.empty()) {
       s = std::move(spare_.back());
       spare_.pop_back();
+    } else {
+      s.c = blank;
     }
-    s.c.resize(5 * size_);
     return s;
   }
   // Appends an accepted step and drops the steps that end before t1 - keep.

@@ -34,9 +34,9 @@ struct DiagonalBlock {
   std::size_t common_first = 0, common_end = 0;
 };
 
-// An entry of a row that no diagonal holds.
+// An entry of a row that no diagonal holds; `vehicle`: the row's index within its block.
 struct RestEntry {
-  std::size_t row = 0;
+  std::size_t row = 0, vehicle = 0;
   SourceEntry entry;
 };
 
@@ -51,6 +51,7 @@ class DelayRows {
     rest_.clear();
     rows_ = row_start.size() - 1;
     const std::size_t m = block_rows;
+    block_rows_ = m;
     for (std::size_t first = 0; first < rows_; first += m) {
       const std::size_t end = std::min(rows_, first + m);
       std::vector<std::pair<std::int64_t, std::size_t>> offsets;  // offset, rows reading it
@@ -110,25 +111,35 @@ class DelayRows {
           const bool on_diagonal =
               e.index < diagonal_end && std::binary_search(chosen.begin(), chosen.end(),
                                                            e.index - static_cast<std::int64_t>(r));
-          if (!on_diagonal) rest_.push_back({r, e});
+          if (!on_diagonal) rest_.push_back({r, r - first, e});
         }
       }
     }
   }
 
-  // out[r] = sum over row r's entries of value * src[index].
-  void Apply(const double* __restrict src, double* __restrict out) const {
-    std::fill(out, out + rows_, 0.0);
-    for (const DiagonalBlock& b : blocks_) RunBlock(b, src, out);
-    for (const RestEntry& e : rest_) out[e.row] += e.entry.value * src[e.entry.index];
+  // out[r] = sum over row r's entries of value * src[index], for the rows of the first
+  // `vehicles` rows of every block (the active window, delay_stepper.cc); the other rows of out
+  // are left as they are. Each row's sum runs in the same order whatever `vehicles` is.
+  void Apply(const double* __restrict src, double* __restrict out, std::size_t vehicles) const {
+    for (std::size_t first = 0; first < rows_; first += block_rows_) {
+      std::fill(out + first, out + std::min(rows_, first + std::min(vehicles, block_rows_)), 0.0);
+    }
+    for (std::size_t k = 0; k < blocks_.size(); ++k) {
+      RunBlock(blocks_[k], src, out, k * block_rows_ + vehicles);
+    }
+    for (const RestEntry& e : rest_) {
+      if (e.vehicle < vehicles) out[e.row] += e.entry.value * src[e.entry.index];
+    }
   }
 
  private:
+  // The rows of block b below `end`.
   static void RunBlock(const DiagonalBlock& b, const double* __restrict src,
-                       double* __restrict out) {
-    const std::size_t lo = b.common_first, hi = b.common_end;
+                       double* __restrict out, std::size_t end) {
+    const std::size_t lo = b.common_first, hi = std::max(lo, std::min(b.common_end, end));
     for (const Diagonal& g : b.diagonals) {
-      for (std::size_t r = g.first; r <= g.last; ++r) {
+      const std::size_t last = std::min(g.last + 1, end);
+      for (std::size_t r = g.first; r < last; ++r) {
         if (r >= lo && r < hi) {
           r = hi - 1;
           continue;
@@ -163,7 +174,7 @@ class DelayRows {
       for (std::size_t r = 0; r < count; ++r) o[r] += v[r] * x[r];
     }
   }
-  std::size_t rows_ = 0;
+  std::size_t rows_ = 0, block_rows_ = 1;
   std::vector<DiagonalBlock> blocks_;
   std::vector<RestEntry> rest_;
 };

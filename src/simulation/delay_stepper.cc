@@ -6,6 +6,16 @@
 // per component that delay reaches, in contiguous runs) and applies the rows, stored as the
 // diagonals of each block of the state (delay_rows.h): O(nonzeros), in loops over contiguous
 // memory.
+//
+// The active window: a vehicle whose state, history and right-hand side are those of the
+// start, and whose sources are too, keeps them bitwise (its rows sum the same operands in the
+// same order to the same 0). The run holds the support, the vehicles 0..support-1 that have
+// moved (or that the leader, a disturbance or a history that is not at rest reaches), and
+// integrates the first w = support + margin vehicles of every block, margin = spread (the
+// farthest predecessor a row reads) times the evaluations of one step attempt, so that nothing
+// past w can move within a step: every operation on the vehicles below w is the full run's, and
+// the result is bitwise that of the full run. A platoon that starts in uniform motion (the
+// profile) has a history that is not at rest: the window is then the whole platoon.
 
 #include <algorithm>
 #include <cmath>
@@ -59,9 +69,33 @@ struct Entry {
 // Overlapping steps: the sweeps stop once no stage derivative moves by more than kSweepTol of
 // the error control's scale (h |k_s^(j) - k_s^(j-1)|_i <= kSweepTol (atol + rtol max(|y_i(t)|,
 // |y_i(t + h)|)) for every stage s and component i); a step whose sweeps have not settled after
-// kMaxSweeps is rejected and retried at half its length.
+// kMaxSweeps is rejected and retried at half its length. The second sweep settles the stages
+// without a third when the contraction (the third sweep's change over the second's, measured
+// every kRemeasure overlapping steps and whenever the step grows kRemeasureGrowth past the
+// step it was measured at) times its change, doubled for safety, is within kSweepTol: the
+// third sweep would have moved the stages by about that much (on the leader step of
+// bench_delays the contraction is about 1e-3, so most steps take two sweeps). The sweeps after
+// the first recompute only the stages whose delayed argument passes the step's start.
 constexpr double kSweepTol = 1e-2;
 constexpr int kMaxSweeps = 4;
+constexpr int kRemeasure = 16;
+constexpr double kRemeasureGrowth = 0.1;
+
+// max(init, f(lo), ..., f(hi - 1)) in four independent chains (one chain waits on every
+// comparison); like std::max it passes over NaN values of f.
+template <class F>
+double MaxOver(std::size_t lo, std::size_t hi, double init, F&& f) {
+  double m0 = init, m1 = init, m2 = init, m3 = init;
+  std::size_t i = lo;
+  for (; i + 4 <= hi; i += 4) {
+    m0 = std::max(m0, f(i));
+    m1 = std::max(m1, f(i + 1));
+    m2 = std::max(m2, f(i + 2));
+    m3 = std::max(m3, f(i + 3));
+  }
+  for (; i < hi; ++i) m0 = std::max(m0, f(i));
+  return std::max(std::max(m0, m1), std::max(m2, m3));
+}
 
 // Where a delayed argument s past `from` (the current step's start) is read: the coefficients
 // `c` at theta = (s - origin) / span (the current step's own extension, or the last finished
@@ -123,6 +157,7 @@ class DelayStepper final : public Stepper {
         y_(scenario.InitialState(params)),
         dense_(m_, params.blocks()) {
     ValidateDelayHistory(params);
+    w_ = static_cast<std::size_t>(m_);
     Assemble();
     y0_ = y_;
     // Before 0: z_i(s) = z_i(0) + v_i(0) s, v_i(0), and zero acceleration and U.
@@ -141,11 +176,15 @@ class DelayStepper final : public Stepper {
     history_.Reset(size_, delays_.back());
     for (auto* k : {&k_[0], &k_[1], &k_[2], &k_[3], &k_[4], &k_[5], &k_[6]}) k->assign(size_, 0.0);
     for (auto& p : previous_) p.assign(size_, 0.0);
-    stage_.assign(size_, 0.0);
-    y_new_.assign(size_, 0.0);
+    // Past the window these hold the start's values throughout.
+    stage_ = y_;
+    y_new_ = y_;
+    blank_.assign(5 * size_, 0.0);
+    std::copy(y_.begin(), y_.end(), blank_.begin());
     BuildStart();
     leader_.resize(delays_.size());
     top_ = (params.order - 1) * m_;
+    StartWindow();
   }
 
   const std::vector<double>& state() const override { return y_; }
@@ -163,7 +202,11 @@ class DelayStepper final : public Stepper {
   }
 
   void Jump(const std::vector<StateJump>& jumps) override {
-    for (const StateJump& jump : jumps) y_[static_cast<std::size_t>(jump.index)] += jump.delta;
+    for (const StateJump& jump : jumps) {
+      y_[static_cast<std::size_t>(jump.index)] += jump.delta;
+      support_ = std::max(support_, static_cast<std::size_t>(jump.index % m_) + 1);
+    }
+    w_ = std::min(static_cast<std::size_t>(m_), std::max(w_, support_ + margin_));
   }
 
   // Without overlap (h <= tau_min, or the capped method) one sweep of the stages: every delayed
@@ -172,7 +215,7 @@ class DelayStepper final : public Stepper {
   // extrapolated, every later one from the extension the previous sweep built, until the stages
   // settle (kSweepTol) or kMaxSweeps pass (the step is rejected, retried at h / 2).
   Trial TryStep(double t, double h, double t_new) override {
-    if (pending_.c.empty()) pending_ = history_.TakeBuffer();
+    if (pending_.c.empty()) pending_ = history_.TakeBuffer(blank_);
     const bool overlap = overlap_ && t_new - delays_[1] > t;
     Inside inside;
     if (overlap) {
@@ -183,15 +226,32 @@ class DelayStepper final : public Stepper {
         inside = {t, last.c.data(), last.t0, last.t1 - last.t0};
       }
     }
+    // The stages before `first` read finished steps only: the later sweeps keep them.
+    int first = 1;
+    while (overlap && first < 6 && t + kC[first] * h - delays_[1] <= t) ++first;
+    // The sweep after the last one would move the stages by about contraction_ times the last
+    // change: with a contraction measured at this step size or above (a third sweep every
+    // kRemeasure overlapping steps), the second sweep settles the stages once that is within
+    // kSweepTol.
+    const bool measure = overlap && (++since_measure_ >= kRemeasure || h > contraction_h_);
+    double last_change = 0.0;
     for (int sweep = 1;; ++sweep) {
       if (sweep > 1) {
-        for (int s = 1; s < 7; ++s) k_[s].swap(previous_[s]);
+        for (int s = first; s < 7; ++s) k_[s].swap(previous_[s]);
       }
-      Stages(t, h, t_new, inside);
+      Stages(t, h, t_new, inside, sweep == 1 ? 1 : first);
       if (!overlap) break;
       if (sweep > 1) {
         ++sweeps_;
-        if (Change(h) <= kSweepTol) break;
+        const double change = Change(h, first);
+        if (sweep == 3 && measure && last_change > 0) {
+          contraction_ = change / last_change;
+          contraction_h_ = h * (1 + kRemeasureGrowth);
+          since_measure_ = 0;
+        }
+        if (change <= kSweepTol) break;
+        if (sweep == 2 && !measure && 2 * contraction_ * change <= kSweepTol) break;
+        last_change = change;
         if (sweep == kMaxSweeps) {
           ++unsettled_;
           return {false, 0.5 * h};
@@ -201,18 +261,18 @@ class DelayStepper final : public Stepper {
       inside = {t, pending_.c.data(), t, h};
     }
     double err = 0.0;
-    {
+    for (std::size_t lo = 0; lo < size_; lo += static_cast<std::size_t>(m_)) {
       const double* __restrict k[7];
       for (int j = 0; j < 7; ++j) k[j] = k_[j].data();
       const double* __restrict y = y_.data();
       const double* __restrict y1 = y_new_.data();
-      for (std::size_t i = 0; i < size_; ++i) {
+      err = MaxOver(lo, lo + w_, err, [&](std::size_t i) {
         double e = 0.0;
         for (int j = 0; j < 7; ++j) e += kE[j] * k[j][i];
         const double scale =
             options_.atol + options_.rtol * std::max(std::abs(y[i]), std::abs(y1[i]));
-        err = std::max(err, std::abs(h * e) / scale);
-      }
+        return std::abs(h * e) / scale;
+      });
     }
     if (!(err <= 1.0)) {
       // Non-finite errors shrink the step as far as the driver allows.
@@ -233,6 +293,8 @@ class DelayStepper final : public Stepper {
     y_.swap(y_new_);
     k_[0].swap(k_[6]);
     history_.Push(std::move(pending_));
+    window_rows_ += static_cast<std::int64_t>(w_);
+    GrowWindow();
   }
 
   void Report(SolverStats& stats) const override {
@@ -240,12 +302,14 @@ class DelayStepper final : public Stepper {
     stats.rhs_evaluations = evaluations_;
     stats.history_bytes = history_.peak_bytes();
     stats.history_steps = history_.peak_steps();
+    stats.window_vehicles = static_cast<std::int64_t>(w_);
+    stats.window_rows = window_rows_;
   }
 
  private:
   // The six stages of Dormand-Prince from y_ and k_[0]: k_[1..6] and y_new_.
-  void Stages(double t, double h, double t_new, const Inside& inside) {
-    for (int s = 1; s < 7; ++s) {
+  void Stages(double t, double h, double t_new, const Inside& inside, int first) {
+    for (int s = first; s < 7; ++s) {
       switch (s) {
         case 1:
           Combine<1>(h);
@@ -283,22 +347,26 @@ class DelayStepper final : public Stepper {
     for (int j = 0; j < S; ++j) k[j] = k_[j].data();
     const double* __restrict y = y_.data();
     double* __restrict out = stage_.data();
-    for (std::size_t i = 0; i < size_; ++i) {
-      double sum = 0.0;
-      for (int j = 0; j < S; ++j) sum += kA[S][j] * k[j][i];
-      out[i] = y[i] + h * sum;
+    for (std::size_t lo = 0; lo < size_; lo += static_cast<std::size_t>(m_)) {
+      for (std::size_t i = lo; i < lo + w_; ++i) {
+        double sum = 0.0;
+        for (int j = 0; j < S; ++j) sum += kA[S][j] * k[j][i];
+        out[i] = y[i] + h * sum;
+      }
     }
   }
 
   // The sweep's change: max over stages and components of h |k_s - previous_s| / scale.
-  double Change(double h) const {
+  double Change(double h, int first) const {
     double worst = 0.0;
-    for (std::size_t k = 0; k < size_; ++k) {
-      double d = 0.0;
-      for (int s = 1; s < 7; ++s) d = std::max(d, std::abs(k_[s][k] - previous_[s][k]));
-      const double scale =
-          options_.atol + options_.rtol * std::max(std::abs(y_[k]), std::abs(y_new_[k]));
-      worst = std::max(worst, h * d / scale);
+    for (std::size_t lo = 0; lo < size_; lo += static_cast<std::size_t>(m_)) {
+      worst = MaxOver(lo, lo + w_, worst, [&](std::size_t k) {
+        double d = 0.0;
+        for (int s = first; s < 7; ++s) d = std::max(d, std::abs(k_[s][k] - previous_[s][k]));
+        const double scale =
+            options_.atol + options_.rtol * std::max(std::abs(y_[k]), std::abs(y_new_[k]));
+        return h * d / scale;
+      });
     }
     return worst;
   }
@@ -309,18 +377,25 @@ class DelayStepper final : public Stepper {
     for (int j = 0; j < 7; ++j) k[j] = k_[j].data();
     const double* __restrict y = y_.data();
     const double* __restrict y1 = y_new_.data();
-    double* __restrict c = pending_.c.data();
     const std::size_t n = size_;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double r2 = y1[i] - y[i];
-      const double r3 = h * k[0][i] - r2;
-      double d = 0.0;
-      for (int j = 0; j < 7; ++j) d += kD[j] * k[j][i];
-      c[i] = y[i];
-      c[n + i] = r2;
-      c[2 * n + i] = r3;
-      c[3 * n + i] = r2 - h * k[6][i] - r3;
-      c[4 * n + i] = h * d;
+    // Five pointers, so that the compiler sees the streams apart and vectorizes.
+    double* __restrict c0 = pending_.c.data();
+    double* __restrict c1 = c0 + n;
+    double* __restrict c2 = c0 + 2 * n;
+    double* __restrict c3 = c0 + 3 * n;
+    double* __restrict c4 = c0 + 4 * n;
+    for (std::size_t lo = 0; lo < n; lo += static_cast<std::size_t>(m_)) {
+      for (std::size_t i = lo; i < lo + w_; ++i) {
+        const double r2 = y1[i] - y[i];
+        const double r3 = h * k[0][i] - r2;
+        double d = 0.0;
+        for (int j = 0; j < 7; ++j) d += kD[j] * k[j][i];
+        c0[i] = y[i];
+        c1[i] = r2;
+        c2[i] = r3;
+        c3[i] = r2 - h * k[6][i] - r3;
+        c4[i] = h * d;
+      }
     }
   }
 
@@ -340,9 +415,13 @@ class DelayStepper final : public Stepper {
     model.VisitDelayed(
         [&](std::int64_t r, std::int64_t c, double v, double tau) {
           rows[static_cast<std::size_t>(at(r))].push_back({at(c), v, id(tau)});
+          const std::int64_t row = at(r) % m_, col = at(c) % m_;
+          spread_ = std::max<std::int64_t>(spread_, row - col);
+          ahead_ = std::max<std::int64_t>(ahead_, col - row);
         },
         [&](std::int64_t r, int which, double v, double tau) {
           rows[static_cast<std::size_t>(at(r))].push_back({-1 - which, v, id(tau)});
+          leader_reach_ = std::max<std::int64_t>(leader_reach_, at(r) % m_ + 1);
           leader_used_.resize(delays_.size(), false);
           leader_used_[static_cast<std::size_t>(id(tau))] = true;
         });
@@ -376,7 +455,7 @@ class DelayStepper final : public Stepper {
       for (std::size_t k = 0; k < size_; ++k) {
         if (!needed[d][k]) continue;
         const auto i = static_cast<std::int64_t>(k);
-        if (!needed_[d].empty() && needed_[d].back().second == i) {
+        if (!needed_[d].empty() && needed_[d].back().second == i && i % m_ != 0) {
           ++needed_[d].back().second;
         } else {
           needed_[d].push_back({i, i + 1});
@@ -412,11 +491,67 @@ class DelayStepper final : public Stepper {
     }
   }
 
+  // The support at the start: the vehicles that read the leader, the disturbed ones, and every
+  // vehicle below the last one that is not at rest (a right-hand side that is not 0 at the
+  // start, or a history before 0 that is not its state at 0). The window then keeps the margin.
+  void StartWindow() {
+    const auto m = static_cast<std::size_t>(m_);
+    if (!options_.active_window) return;  // w_ = m: every vehicle throughout
+    margin_ = static_cast<std::size_t>(spread_) * static_cast<std::size_t>(6 * kMaxSweeps + 2);
+    std::vector<double> rate(size_, 0.0);
+    Evaluate(y_, rate, 0.0, false, Inside{});
+    --evaluations_;
+    support_ = static_cast<std::size_t>(leader_reach_);
+    for (const Disturbance& d : scenario_.disturbances) {
+      support_ = std::max(support_, static_cast<std::size_t>(d.vehicle) + 1);
+    }
+    for (std::size_t i = m; i-- > support_;) {
+      if (!AtRest(i, rate)) {
+        support_ = i + 1;
+        break;
+      }
+    }
+    w_ = std::min(m, support_ + margin_);
+  }
+
+  bool AtRest(std::size_t i, const std::vector<double>& rate) const {
+    for (std::size_t k = i; k < size_; k += static_cast<std::size_t>(m_)) {
+      if (rate[k] != 0.0 || before_[k] != y_[k] || before_[size_ + k] != 0.0) return false;
+    }
+    return true;
+  }
+
+  // After a step: the last vehicle below w_ whose state, rate or last history step is not the
+  // start's extends the support.
+  void GrowWindow() {
+    const auto m = static_cast<std::size_t>(m_);
+    if (w_ == m) return;
+    const std::vector<double>& c = history_.back().c;
+    for (std::size_t i = w_; i-- > support_;) {
+      bool moved = false;
+      for (std::size_t k = i; k < size_ && !moved; k += m) {
+        moved = y_[k] != blank_[k] || k_[0][k] != 0.0 || c[size_ + k] != 0.0 ||
+                c[2 * size_ + k] != 0.0 || c[3 * size_ + k] != 0.0 || c[4 * size_ + k] != 0.0;
+      }
+      if (moved) {
+        support_ = i + 1;
+        break;
+      }
+    }
+    w_ = std::min(m, support_ + margin_);
+  }
+
   void Evaluate(const std::vector<double>& y, std::vector<double>& dydt, double t, bool left,
                 const Inside& inside) {
     ++evaluations_;
     double* __restrict src = source_.data();
-    std::copy(y.begin(), y.end(), src);
+    // The rows below w_ read the sources below w_ + ahead_.
+    const auto m = static_cast<std::size_t>(m_);
+    const std::size_t reach = std::min(m, w_ + static_cast<std::size_t>(ahead_));
+    for (std::size_t lo = 0; lo < size_; lo += m) {
+      std::copy(y.begin() + static_cast<std::ptrdiff_t>(lo),
+                y.begin() + static_cast<std::ptrdiff_t>(lo + reach), src + lo);
+    }
     for (std::size_t d = 0; d < delays_.size(); ++d) {
       const double s = t - delays_[d];
       if (d == 0 || leader_used_[d]) {
@@ -442,11 +577,12 @@ class DelayStepper final : public Stepper {
       const double* __restrict c = p.c;
       const double theta = p.theta;
       for (const auto& [begin, end] : needed_[d]) {
-        delay_detail::InterpolateRun(c, size_, theta, static_cast<std::size_t>(begin),
-                                     static_cast<std::size_t>(end), to);
+        const auto b = static_cast<std::size_t>(begin);
+        const std::size_t e = std::min(static_cast<std::size_t>(end), b - b % m + reach);
+        if (b < e) delay_detail::InterpolateRun(c, size_, theta, b, e, to);
       }
     }
-    rows_.Apply(src, dydt.data());
+    rows_.Apply(src, dydt.data(), w_);
     // The leader's entries follow the scenario (they are read from it, not from the state).
     dydt[0] = leader_[0].v;
     dydt[static_cast<std::size_t>(m_)] = leader_[0].a;
@@ -475,6 +611,10 @@ class DelayStepper final : public Stepper {
   DelayRows rows_;                   // the rows of entries_ as diagonals
   std::vector<double> previous_[7];  // the previous sweep's stage derivatives
   std::int64_t sweeps_ = 0, unsettled_ = 0;
+  // The sweeps' contraction: the third sweep's change over the second's, measured at steps up
+  // to contraction_h_ (1 and 0: not yet measured), kRemeasure overlapping steps ago at most.
+  double contraction_ = 1.0, contraction_h_ = 0.0;
+  int since_measure_ = 0;
   std::vector<double> before_, initial_;  // BuildStart()
   std::vector<LeaderState> leader_;
   std::vector<bool> leader_used_;  // by delay id: some entry reads the leader at t - tau
@@ -484,6 +624,12 @@ class DelayStepper final : public Stepper {
   double segment_ = -1.0;
   double feed_jump_ = 0.0, feed_jump_time_ = 0.0;
   std::int64_t evaluations_ = 0;
+  // The active window (see the top): rows read sources up to spread_ vehicles before them and
+  // ahead_ after; the rows below leader_reach_ read the leader.
+  std::int64_t spread_ = 0, ahead_ = 0, leader_reach_ = 1;
+  std::size_t support_ = 0, margin_ = 0, w_ = 0;
+  std::int64_t window_rows_ = 0;  // sum over accepted steps of w_
+  std::vector<double> blank_;  // the history coefficients of a vehicle at rest at the start
 };
 
 }  // namespace

@@ -272,11 +272,12 @@ INSTANTIATE_TEST_SUITE_P(
                       DelayCase{"acc_actuation_step", Preset::kAcc, 0, 0, 0.05, false}),
     [](const auto& info) { return std::string(info.param.name); });
 
-// A small sensing delay (2 ms) under overlapping steps: the steps pass the delay (the longest
-// is over 20 tau, the run takes under a quarter of the capped run's steps), and the samples
-// agree with the capped method of steps to 1e-6 (rtol = atol = 1e-10; both match the RK4 reference
-// above).
+// A small sensing delay (2 ms) under overlapping steps (the default): the steps pass the delay
+// (the longest is over 20 tau, the run takes under a quarter of the capped run's steps), and
+// the samples agree with the capped method of steps to 1e-6 (rtol = atol = 1e-10; both match
+// the RK4 reference above).
 TEST(DelayIntegratorTest, OverlappingStepsPassTheSmallestDelay) {
+  EXPECT_TRUE(SolverOptions{}.delay_overlap);
   PlatoonParams p;
   p.n = 5;
   p.sensing_delay = 0.002;
@@ -321,6 +322,97 @@ TEST(DelayIntegratorTest, OverlappingStepsPassTheSmallestDelay) {
     worst = std::max(worst, std::abs(overlap.z[k] - capped.z[k]));
   }
   EXPECT_LT(worst, 1e-6);
+}
+
+// The default (overlapping steps, two sweeps where the measured contraction allows) against
+// the capped method of steps where most steps pass the delay: the paper's leader step with
+// theta_s = 0.1 s at N = 30 over 300 s at the default tolerances (1e-8); the steps reach over
+// 2 theta_s and the positions and velocities of every follower agree to 1e-6 at every second.
+TEST(DelayIntegratorTest, DefaultMatchesTheCappedMethodWhereStepsOverlap) {
+  PlatoonParams p;
+  p.n = 30;
+  p.sensing_delay = 0.1;
+  const Scenario sc;
+  const double t_end = 300.0;
+  const auto run = [&](bool capped, double* longest) {
+    std::vector<double> out;
+    SolverOptions options;
+    if (capped) options.delay_overlap = false;
+    Sampler sampler(p, sc, SampleTimes(t_end, 1.0), [&](const StateView& v) {
+      for (std::int64_t i = 1; i <= p.n; ++i) {
+        out.push_back(v.z(i));
+        out.push_back(v.v(i));
+      }
+    });
+    struct Longest : StepObserver {
+      StepObserver* inner = nullptr;
+      double* longest = nullptr;
+      void OnStart(const std::vector<double>& y0) override { inner->OnStart(y0); }
+      void OnStep(const DenseStep& step) override {
+        *longest = std::max(*longest, step.t1() - step.t0());
+        inner->OnStep(step);
+      }
+    } observer;
+    observer.inner = &sampler;
+    observer.longest = longest;
+    EXPECT_EQ(Simulate(p, sc, t_end, options, observer).status, SimulationStatus::kCompleted);
+    return out;
+  };
+  double longest_default = 0.0, longest_capped = 0.0;
+  const std::vector<double> overlap = run(false, &longest_default);
+  const std::vector<double> capped = run(true, &longest_capped);
+  EXPECT_GT(longest_default, 2 * p.sensing_delay);
+  EXPECT_LE(longest_capped, p.sensing_delay * (1 + 1e-12));
+  ASSERT_EQ(overlap.size(), capped.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < overlap.size(); ++k) {
+    worst = std::max(worst, std::abs(overlap[k] - capped[k]));
+  }
+  EXPECT_LT(worst, 1e-6);
+}
+
+// The active window of a delayed run that starts at rest (the leader step) is bitwise the run
+// over every vehicle: N = 300 over 40 s (the motion reaches about a third of it), each
+// delay kind and the two step modes, every follower's z, v, a at every second; the window's
+// average is below N.
+TEST(DelayIntegratorTest, ActiveWindowIsBitwiseTheFullRun) {
+  struct Case {
+    Preset preset;
+    double sensing, comm, actuation;
+  };
+  for (const Case& c : {Case{Preset::kPaper, 0.1, 0.0, 0.05}, Case{Preset::kPloegCacc, 0.1, 0.2, 0.05}}) {
+    for (const bool overlap : {true, false}) {
+      PlatoonParams p;
+      ApplyPreset(c.preset, p);
+      p.n = 300;
+      p.sensing_delay = c.sensing;
+      p.comm_delay = c.comm;
+      p.actuation_delay = c.actuation;
+      const Scenario sc;
+      const double t_end = 40.0;
+      const auto run = [&](bool window, SimulationResult* result) {
+        std::vector<double> out;
+        SolverOptions options;
+        options.delay_overlap = overlap;
+        options.active_window = window;
+        Sampler sampler(p, sc, SampleTimes(t_end, 1.0), [&](const StateView& v) {
+          for (std::int64_t i = 1; i <= p.n; ++i) {
+            out.push_back(v.z(i));
+            out.push_back(v.v(i));
+            out.push_back(v.a(i));
+          }
+        });
+        *result = Simulate(p, sc, t_end, options, sampler);
+        return out;
+      };
+      SimulationResult windowed, full;
+      const std::vector<double> a = run(true, &windowed), b = run(false, &full);
+      ASSERT_EQ(windowed.status, SimulationStatus::kCompleted);
+      EXPECT_EQ(a, b) << PresetName(c.preset) << (overlap ? " overlapping" : " capped");
+      EXPECT_EQ(windowed.stats.steps, full.stats.steps);
+      EXPECT_LT(windowed.stats.window_rows, full.stats.window_rows * 3 / 4);
+    }
+  }
 }
 
 // Zero delays given explicitly take the delay-free path: bitwise the same samples.

@@ -6,14 +6,15 @@
 // runge_kutta_dopri5, written out in delay_stepper.cc because every stage reads the history)
 // with its continuous extension (Hairer, Norsett and Wanner, Solving ODEs I, II.6, order 4).
 //
-// - Step cap: no step is longer than the smallest positive delay tau_min, so a stage at
-//   t + c h reads x(t + c h - tau) with t + c h - tau <= t: every delayed value comes from a
-//   finished step (or the history before 0), and no iteration is needed. With
-//   SolverOptions::delay_overlap steps may pass tau_min: the arguments past the step's start
-//   read the step's own continuous extension by fixed-point sweeps over the stages (Hairer,
-//   Norsett and Wanner I, II.17), stopped once h |k_s^(j) - k_s^(j-1)| <= 0.01 of the error
-//   control's scale in every stage and component, the step rejected (h / 2) after 4 sweeps
-//   unsettled; docs/delays.md says why it is not the default.
+// - Overlapping steps (SolverOptions::delay_overlap, the default): steps may pass the smallest
+//   positive delay tau_min; the arguments past the step's start read the step's own continuous
+//   extension by fixed-point sweeps over the stages (Hairer, Norsett and Wanner I, II.17), the
+//   first from the last step's extension extrapolated, stopped once h |k_s^(j) - k_s^(j-1)| <=
+//   0.01 of the error control's scale in every stage and component (or once the measured
+//   contraction says the next sweep would move them less than that), the step rejected (h / 2)
+//   after 4 sweeps unsettled. Step cap (delay_overlap false): no step is longer than tau_min,
+//   so a stage at t + c h reads x(t + c h - tau) with t + c h - tau <= t: every delayed value
+//   comes from a finished step (or the history before 0), and no iteration is needed.
 // - History: before t = 0 the platoon is in the scenario's initial equilibrium, the motion
 //   z_i(s) = z_i(0) + v_i(0) s, z_i' = v_i(0), z_i'' = U_i = 0 (uniform motion at v(0) with gaps
 //   d + h v(0) for the profile, at rest for the leader step; the initial scenario's placement at
@@ -37,9 +38,11 @@
 //   delayed value; measured against an independent RK4 method of steps in
 //   tests/simulation/delay_integrator_test.cc.
 // - The rational method refuses delays; auto and dopri5 take this integrator. The active window
-//   is off: with a sensing delay a platoon in uniform motion is not at rest in the moving frame
-//   (the measured gap is short by v theta_s), so the far field the window rests on does not
-//   hold; every vehicle is integrated.
+//   (SolverOptions::active_window) integrates only the vehicles the motion has reached while
+//   the rest are exactly at rest (delay_stepper.cc, bitwise the full run): a platoon that
+//   starts at rest (the leader step). With a sensing delay a platoon in uniform motion is not at
+//   rest in the moving frame (the measured gap is short by v theta_s), so for the profile every
+//   vehicle is integrated.
 
 #include <cstdint>
 #include <vector>

@@ -49,12 +49,11 @@ struct SolverOptions {
   // (ErrorDynamics::SolvePath); false runs them as separate passes, bitwise the same: the
   // reference that bench_large compares against. Not a user option.
   bool fuse_passes = true;
-  // Delayed runs (delay_integrator.h): true lets steps pass the smallest delay, the delayed
-  // values inside the step read from its own continuous extension by fixed-point sweeps; false
-  // (the default) caps every step at the smallest delay (the plain method of steps, no
-  // iteration). The sweeps pay only where the delay is far below the step the error control
-  // takes (their steps stay near 1 / |lambda_max|, see docs/delays.md). Not a user option.
-  bool delay_overlap = false;
+  // Delayed runs (delay_integrator.h): true (the default) lets steps pass the smallest delay,
+  // the delayed values inside the step read from its own continuous extension by fixed-point
+  // sweeps; false caps every step at the smallest delay (the plain method of steps, no
+  // iteration), the reference the sweeps are tested against. Not a user option.
+  bool delay_overlap = true;
 
   void Validate() const;
   double EffectiveBound(const PlatoonParams& params) const;
