@@ -28,10 +28,13 @@ struct Diagonal {
 };
 
 // The diagonals of one block of the state, and the rows [common_first, common_end) that every
-// one of them spans: there they run four at a time (one pass over the output per four).
+// one of them spans: there they run four at a time (one pass over the output per four), those
+// whose value is one number over these rows (`uniform`, the identical vehicles of a uniform
+// platoon) first, with that number in place of a stream of values.
 struct DiagonalBlock {
   std::vector<Diagonal> diagonals;
   std::size_t common_first = 0, common_end = 0;
+  std::vector<std::size_t> uniform, varying;  // indices into diagonals
 };
 
 // An entry of a row that no diagonal holds; `vehicle`: the row's index within its block.
@@ -104,6 +107,13 @@ class DelayRows {
         block.diagonals.push_back(std::move(diagonal));
       }
       if (block.common_end < block.common_first) block.common_end = block.common_first;
+      for (std::size_t j = 0; j < block.diagonals.size(); ++j) {
+        const Diagonal& g = block.diagonals[j];
+        const auto lo = g.value.begin() + static_cast<std::ptrdiff_t>(block.common_first - g.first);
+        const auto hi = g.value.begin() + static_cast<std::ptrdiff_t>(block.common_end - g.first);
+        const bool one = std::all_of(lo, hi, [&](double v) { return v == *lo; });
+        (one ? block.uniform : block.varying).push_back(j);
+      }
       blocks_.push_back(std::move(block));
       for (std::size_t r = first; r < end; ++r) {
         for (std::size_t k = row_start[r]; k < row_start[r + 1]; ++k) {
@@ -153,24 +163,46 @@ class DelayRows {
     const auto values = [&](const Diagonal& g) { return g.value.data() + (lo - g.first); };
     const std::size_t count = hi - lo;
     double* __restrict o = out + lo;
+    if (count == 0) return;
+    const std::vector<std::size_t>& u = b.uniform;
     std::size_t j = 0;
-    const std::size_t n = b.diagonals.size();
-    for (; j + 4 <= n; j += 4) {
-      const double* __restrict v0 = values(b.diagonals[j]);
-      const double* __restrict v1 = values(b.diagonals[j + 1]);
-      const double* __restrict v2 = values(b.diagonals[j + 2]);
-      const double* __restrict v3 = values(b.diagonals[j + 3]);
-      const double* __restrict x0 = at(b.diagonals[j]);
-      const double* __restrict x1 = at(b.diagonals[j + 1]);
-      const double* __restrict x2 = at(b.diagonals[j + 2]);
-      const double* __restrict x3 = at(b.diagonals[j + 3]);
+    for (; j + 4 <= u.size(); j += 4) {
+      const Diagonal& g0 = b.diagonals[u[j]];
+      const Diagonal& g1 = b.diagonals[u[j + 1]];
+      const Diagonal& g2 = b.diagonals[u[j + 2]];
+      const Diagonal& g3 = b.diagonals[u[j + 3]];
+      const double v0 = *values(g0), v1 = *values(g1), v2 = *values(g2), v3 = *values(g3);
+      const double* __restrict x0 = at(g0);
+      const double* __restrict x1 = at(g1);
+      const double* __restrict x2 = at(g2);
+      const double* __restrict x3 = at(g3);
+      for (std::size_t r = 0; r < count; ++r) {
+        o[r] += v0 * x0[r] + v1 * x1[r] + v2 * x2[r] + v3 * x3[r];
+      }
+    }
+    for (; j < u.size(); ++j) {
+      const double v = *values(b.diagonals[u[j]]);
+      const double* __restrict x = at(b.diagonals[u[j]]);
+      for (std::size_t r = 0; r < count; ++r) o[r] += v * x[r];
+    }
+    const std::vector<std::size_t>& w = b.varying;
+    j = 0;
+    for (; j + 4 <= w.size(); j += 4) {
+      const double* __restrict v0 = values(b.diagonals[w[j]]);
+      const double* __restrict v1 = values(b.diagonals[w[j + 1]]);
+      const double* __restrict v2 = values(b.diagonals[w[j + 2]]);
+      const double* __restrict v3 = values(b.diagonals[w[j + 3]]);
+      const double* __restrict x0 = at(b.diagonals[w[j]]);
+      const double* __restrict x1 = at(b.diagonals[w[j + 1]]);
+      const double* __restrict x2 = at(b.diagonals[w[j + 2]]);
+      const double* __restrict x3 = at(b.diagonals[w[j + 3]]);
       for (std::size_t r = 0; r < count; ++r) {
         o[r] += v0[r] * x0[r] + v1[r] * x1[r] + v2[r] * x2[r] + v3[r] * x3[r];
       }
     }
-    for (; j < n; ++j) {
-      const double* __restrict v = values(b.diagonals[j]);
-      const double* __restrict x = at(b.diagonals[j]);
+    for (; j < w.size(); ++j) {
+      const double* __restrict v = values(b.diagonals[w[j]]);
+      const double* __restrict x = at(b.diagonals[w[j]]);
       for (std::size_t r = 0; r < count; ++r) o[r] += v[r] * x[r];
     }
   }
