@@ -257,7 +257,7 @@ class DelayStepper final : public Stepper {
           return {false, 0.5 * h};
         }
       }
-      Extension(h);
+      Extension(h, true);
       inside = {t, pending_.c.data(), t, h};
     }
     double err = 0.0;
@@ -280,7 +280,7 @@ class DelayStepper final : public Stepper {
       return {false, h * fac};
     }
     const double fac = err == 0.0 ? 5.0 : std::clamp(0.9 * std::pow(err, -0.2), 0.2, 5.0);
-    Extension(h);
+    Extension(h, false);
     pending_.t0 = t;
     pending_.t1 = t_new;
     dense_.Set(t, t_new, &pending_, &y_new_);
@@ -372,7 +372,9 @@ class DelayStepper final : public Stepper {
   }
 
   // The continuous extension of the step from t over h into pending_.
-  void Extension(double h) {
+  // `delayed_only`: only the blocks some delay reads (the extension the next sweep reads; the
+  // accepted step's is complete, for the observers and the history).
+  void Extension(double h, bool delayed_only) {
     const double* __restrict k[7];
     for (int j = 0; j < 7; ++j) k[j] = k_[j].data();
     const double* __restrict y = y_.data();
@@ -385,6 +387,7 @@ class DelayStepper final : public Stepper {
     double* __restrict c3 = c0 + 3 * n;
     double* __restrict c4 = c0 + 4 * n;
     for (std::size_t lo = 0; lo < n; lo += static_cast<std::size_t>(m_)) {
+      if (delayed_only && !delayed_block_[lo / static_cast<std::size_t>(m_)]) continue;
       for (std::size_t i = lo; i < lo + w_; ++i) {
         const double r2 = y1[i] - y[i];
         const double r3 = h * k[0][i] - r2;
@@ -451,6 +454,7 @@ class DelayStepper final : public Stepper {
     }
     // The components each delay reaches, as runs of consecutive indices.
     needed_.assign(delays_.size(), {});
+    delayed_block_.assign(static_cast<std::size_t>(params_.blocks()), false);
     for (std::size_t d = 1; d < delays_.size(); ++d) {
       for (std::size_t k = 0; k < size_; ++k) {
         if (!needed[d][k]) continue;
@@ -460,6 +464,7 @@ class DelayStepper final : public Stepper {
         } else {
           needed_[d].push_back({i, i + 1});
         }
+        delayed_block_[k / static_cast<std::size_t>(m_)] = true;
       }
     }
     rows_.Build(row_start_, entries_, static_cast<std::size_t>(m_), leader_base_);
@@ -608,6 +613,7 @@ class DelayStepper final : public Stepper {
   std::int64_t leader_base_ = 0;
   // By delay id: the components read, as half-open runs [first, end).
   std::vector<std::vector<std::pair<std::int64_t, std::int64_t>>> needed_;
+  std::vector<bool> delayed_block_;  // by block of the state: some delay reads a component
   DelayRows rows_;                   // the rows of entries_ as diagonals
   std::vector<double> previous_[7];  // the previous sweep's stage derivatives
   std::int64_t sweeps_ = 0, unsettled_ = 0;
