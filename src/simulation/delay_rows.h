@@ -25,6 +25,7 @@ struct Diagonal {
   std::int64_t offset = 0;
   std::size_t first = 0, last = 0;
   std::vector<double> value;
+  bool in_state = false;  // reads the state (sources below state_size), Apply
 };
 
 // The diagonals of one block of the state, and the rows [common_first, common_end) that every
@@ -48,10 +49,13 @@ class DelayRows {
   // From the rows in compressed form (row r: entries[row_start[r] .. row_start[r + 1])), blocks
   // of block_rows rows; sources at or past diagonal_end (the leader's) are never diagonals.
   // Each row sums its diagonals in increasing offset (RunBlock), then its listed entries.
+  // The sources below state_size are the state, which Apply may read from its own array.
   void Build(const std::vector<std::size_t>& row_start, const std::vector<SourceEntry>& entries,
-             std::size_t block_rows, std::int64_t diagonal_end) {
+             std::size_t block_rows, std::int64_t diagonal_end, std::int64_t state_size) {
     blocks_.clear();
     rest_.clear();
+    state_size_ = state_size;
+    split_ = true;
     rows_ = row_start.size() - 1;
     const std::size_t m = block_rows;
     block_rows_ = m;
@@ -102,6 +106,10 @@ class DelayRows {
             }
           }
         }
+        const std::int64_t low = static_cast<std::int64_t>(diagonal.first) + o;
+        const std::int64_t high = static_cast<std::int64_t>(diagonal.last) + o;
+        diagonal.in_state = high < state_size;
+        if (low < state_size && high >= state_size) split_ = false;
         block.common_first = std::max(block.common_first, diagonal.first);
         block.common_end = std::min(block.common_end, diagonal.last + 1);
         block.diagonals.push_back(std::move(diagonal));
@@ -127,24 +135,33 @@ class DelayRows {
     }
   }
 
-  // out[r] = sum over row r's entries of value * src[index], for the rows of the first
+  // True when no diagonal reads both the state and the sources past it: Apply may then take
+  // the state from its own array.
+  bool split() const { return split_; }
+
+  // out[r] = sum over row r's entries of value * source[index], for the rows of the first
   // `vehicles` rows of every block (the active window, delay_stepper.cc); the other rows of out
-  // are left as they are. Each row's sum runs in the same order whatever `vehicles` is.
-  void Apply(const double* __restrict src, double* __restrict out, std::size_t vehicles) const {
+  // are left as they are. source[index] is state[index] below state_size (split() must hold
+  // unless state is src) and src[index] past it. Each row's sum runs in the same order whatever
+  // `vehicles` is.
+  void Apply(const double* state, const double* src, double* __restrict out,
+             std::size_t vehicles) const {
     for (std::size_t first = 0; first < rows_; first += block_rows_) {
       std::fill(out + first, out + std::min(rows_, first + std::min(vehicles, block_rows_)), 0.0);
     }
     for (std::size_t k = 0; k < blocks_.size(); ++k) {
-      RunBlock(blocks_[k], src, out, k * block_rows_ + vehicles);
+      RunBlock(blocks_[k], state, src, out, k * block_rows_ + vehicles);
     }
     for (const RestEntry& e : rest_) {
-      if (e.vehicle < vehicles) out[e.row] += e.entry.value * src[e.entry.index];
+      if (e.vehicle >= vehicles) continue;
+      const double x = e.entry.index < state_size_ ? state[e.entry.index] : src[e.entry.index];
+      out[e.row] += e.entry.value * x;
     }
   }
 
  private:
   // The rows of block b below `end`.
-  static void RunBlock(const DiagonalBlock& b, const double* __restrict src,
+  static void RunBlock(const DiagonalBlock& b, const double* state, const double* src,
                        double* __restrict out, std::size_t end) {
     const std::size_t lo = b.common_first, hi = std::max(lo, std::min(b.common_end, end));
     for (const Diagonal& g : b.diagonals) {
@@ -154,11 +171,12 @@ class DelayRows {
           r = hi - 1;
           continue;
         }
-        out[r] += g.value[r - g.first] * src[static_cast<std::int64_t>(r) + g.offset];
+        const double* from = g.in_state ? state : src;
+        out[r] += g.value[r - g.first] * from[static_cast<std::int64_t>(r) + g.offset];
       }
     }
     const auto at = [&](const Diagonal& g) {
-      return src + static_cast<std::int64_t>(lo) + g.offset;
+      return (g.in_state ? state : src) + static_cast<std::int64_t>(lo) + g.offset;
     };
     const auto values = [&](const Diagonal& g) { return g.value.data() + (lo - g.first); };
     const std::size_t count = hi - lo;
@@ -207,6 +225,8 @@ class DelayRows {
     }
   }
   std::size_t rows_ = 0, block_rows_ = 1;
+  std::int64_t state_size_ = 0;
+  bool split_ = true;
   std::vector<DiagonalBlock> blocks_;
   std::vector<RestEntry> rest_;
 };

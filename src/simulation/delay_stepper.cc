@@ -257,30 +257,16 @@ class DelayStepper final : public Stepper {
           return {false, 0.5 * h};
         }
       }
-      Extension(h, true);
+      DelayedExtension(h);
       inside = {t, pending_.c.data(), t, h};
     }
-    double err = 0.0;
-    for (std::size_t lo = 0; lo < size_; lo += static_cast<std::size_t>(m_)) {
-      const double* __restrict k[7];
-      for (int j = 0; j < 7; ++j) k[j] = k_[j].data();
-      const double* __restrict y = y_.data();
-      const double* __restrict y1 = y_new_.data();
-      err = MaxOver(lo, lo + w_, err, [&](std::size_t i) {
-        double e = 0.0;
-        for (int j = 0; j < 7; ++j) e += kE[j] * k[j][i];
-        const double scale =
-            options_.atol + options_.rtol * std::max(std::abs(y[i]), std::abs(y1[i]));
-        return std::abs(h * e) / scale;
-      });
-    }
+    const double err = ErrorAndExtension(h);
     if (!(err <= 1.0)) {
       // Non-finite errors shrink the step as far as the driver allows.
       const double fac = std::isfinite(err) ? std::max(0.2, 0.9 * std::pow(err, -0.2)) : 0.2;
       return {false, h * fac};
     }
     const double fac = err == 0.0 ? 5.0 : std::clamp(0.9 * std::pow(err, -0.2), 0.2, 5.0);
-    Extension(h, false);
     pending_.t0 = t;
     pending_.t1 = t_new;
     dense_.Set(t, t_new, &pending_, &y_new_);
@@ -371,10 +357,44 @@ class DelayStepper final : public Stepper {
     return worst;
   }
 
-  // The continuous extension of the step from t over h into pending_.
-  // `delayed_only`: only the blocks some delay reads (the extension the next sweep reads; the
-  // accepted step's is complete, for the observers and the history).
-  void Extension(double h, bool delayed_only) {
+  // The error estimate max_i |h sum_j e_j k_j,i| / (atol + rtol max(|y_i(t)|, |y_i(t + h)|)) and,
+  // in the same pass over the stages, the step's complete continuous extension.
+  double ErrorAndExtension(double h) {
+    const double* __restrict k[7];
+    for (int j = 0; j < 7; ++j) k[j] = k_[j].data();
+    const double* __restrict y = y_.data();
+    const double* __restrict y1 = y_new_.data();
+    const std::size_t n = size_;
+    double* __restrict c0 = pending_.c.data();
+    double* __restrict c1 = c0 + n;
+    double* __restrict c2 = c0 + 2 * n;
+    double* __restrict c3 = c0 + 3 * n;
+    double* __restrict c4 = c0 + 4 * n;
+    double err = 0.0;
+    for (std::size_t lo = 0; lo < n; lo += static_cast<std::size_t>(m_)) {
+      err = MaxOver(lo, lo + w_, err, [&](std::size_t i) {
+        double e = 0.0, d = 0.0;
+        for (int j = 0; j < 7; ++j) {
+          e += kE[j] * k[j][i];
+          d += kD[j] * k[j][i];
+        }
+        const double r2 = y1[i] - y[i];
+        const double r3 = h * k[0][i] - r2;
+        c0[i] = y[i];
+        c1[i] = r2;
+        c2[i] = r3;
+        c3[i] = r2 - h * k[6][i] - r3;
+        c4[i] = h * d;
+        const double scale = options_.atol + options_.rtol * std::max(std::abs(y[i]), std::abs(y1[i]));
+        return std::abs(h * e) / scale;
+      });
+    }
+    return err;
+  }
+
+  // The continuous extension of the blocks some delay reads, for the next sweep (the accepted
+  // step's is complete, ErrorAndExtension, for the observers and the history).
+  void DelayedExtension(double h) {
     const double* __restrict k[7];
     for (int j = 0; j < 7; ++j) k[j] = k_[j].data();
     const double* __restrict y = y_.data();
@@ -387,7 +407,7 @@ class DelayStepper final : public Stepper {
     double* __restrict c3 = c0 + 3 * n;
     double* __restrict c4 = c0 + 4 * n;
     for (std::size_t lo = 0; lo < n; lo += static_cast<std::size_t>(m_)) {
-      if (delayed_only && !delayed_block_[lo / static_cast<std::size_t>(m_)]) continue;
+      if (!delayed_block_[lo / static_cast<std::size_t>(m_)]) continue;
       for (std::size_t i = lo; i < lo + w_; ++i) {
         const double r2 = y1[i] - y[i];
         const double r3 = h * k[0][i] - r2;
@@ -467,7 +487,8 @@ class DelayStepper final : public Stepper {
         delayed_block_[k / static_cast<std::size_t>(m_)] = true;
       }
     }
-    rows_.Build(row_start_, entries_, static_cast<std::size_t>(m_), leader_base_);
+    rows_.Build(row_start_, entries_, static_cast<std::size_t>(m_), leader_base_,
+                static_cast<std::int64_t>(size_));
   }
 
   // The leader at s; `left`: its left limit (the stages of a step that ends on a breakpoint
@@ -553,7 +574,8 @@ class DelayStepper final : public Stepper {
     // The rows below w_ read the sources below w_ + ahead_.
     const auto m = static_cast<std::size_t>(m_);
     const std::size_t reach = std::min(m, w_ + static_cast<std::size_t>(ahead_));
-    for (std::size_t lo = 0; lo < size_; lo += m) {
+    // The rows read the state from y itself unless a diagonal spans the state's end.
+    for (std::size_t lo = 0; lo < size_ && !rows_.split(); lo += m) {
       std::copy(y.begin() + static_cast<std::ptrdiff_t>(lo),
                 y.begin() + static_cast<std::ptrdiff_t>(lo + reach), src + lo);
     }
@@ -587,7 +609,7 @@ class DelayStepper final : public Stepper {
         if (b < e) delay_detail::InterpolateRun(c, size_, theta, b, e, to);
       }
     }
-    rows_.Apply(src, dydt.data(), w_);
+    rows_.Apply(rows_.split() ? y.data() : src, src, dydt.data(), w_);
     // The leader's entries follow the scenario (they are read from it, not from the state).
     dydt[0] = leader_[0].v;
     dydt[static_cast<std::size_t>(m_)] = leader_[0].a;
