@@ -46,6 +46,8 @@ struct RestEntry {
 
 class DelayRows {
  public:
+  // The most diagonals one block keeps (Build puts the others with the rest).
+  static constexpr std::size_t kMaxDiagonals = 64;
   // From the rows in compressed form (row r: entries[row_start[r] .. row_start[r + 1])), blocks
   // of block_rows rows; sources at or past diagonal_end (the leader's) are never diagonals.
   // Each row sums its diagonals in increasing offset (RunBlock), then its listed entries.
@@ -81,7 +83,7 @@ class DelayRows {
       block.common_end = end;
       std::vector<std::int64_t> chosen;
       for (const auto& [o, rows] : offsets) {
-        if (4 * rows >= end - first) chosen.push_back(o);
+        if (4 * rows >= end - first && chosen.size() < kMaxDiagonals) chosen.push_back(o);
       }
       for (const std::int64_t o : chosen) {
         Diagonal diagonal;
@@ -146,11 +148,9 @@ class DelayRows {
   // `vehicles` is.
   void Apply(const double* state, const double* src, double* __restrict out,
              std::size_t vehicles) const {
-    for (std::size_t first = 0; first < rows_; first += block_rows_) {
-      std::fill(out + first, out + std::min(rows_, first + std::min(vehicles, block_rows_)), 0.0);
-    }
     for (std::size_t k = 0; k < blocks_.size(); ++k) {
-      RunBlock(blocks_[k], state, src, out, k * block_rows_ + vehicles);
+      const std::size_t first = k * block_rows_;
+      RunBlock(blocks_[k], state, src, out, first, first + std::min(vehicles, block_rows_));
     }
     for (const RestEntry& e : rest_) {
       if (e.vehicle >= vehicles) continue;
@@ -160,10 +160,61 @@ class DelayRows {
   }
 
  private:
-  // The rows of block b below `end`.
+  // o[r] (= 0 +, or +=) sum_j v_j x_j[r] over K diagonals, v_j one number (kUniform) or a
+  // stream; the first pass over a row assigns (0 + the sum: what a zeroed row plus it gives).
+  template <int K, bool kUniform, bool kAssign>
+  static void Pass(double* __restrict o, std::size_t count, const double* const* v,
+                   const double* const* x) {
+    const double* __restrict x0 = x[0];
+    const double* __restrict x1 = x[K > 1 ? 1 : 0];
+    const double* __restrict x2 = x[K > 2 ? 2 : 0];
+    const double* __restrict x3 = x[K > 3 ? 3 : 0];
+    const double* __restrict v0 = v[0];
+    const double* __restrict v1 = v[K > 1 ? 1 : 0];
+    const double* __restrict v2 = v[K > 2 ? 2 : 0];
+    const double* __restrict v3 = v[K > 3 ? 3 : 0];
+    const double s0 = *v0, s1 = *v1, s2 = *v2, s3 = *v3;
+    for (std::size_t r = 0; r < count; ++r) {
+      double sum = (kUniform ? s0 : v0[r]) * x0[r];
+      if constexpr (K > 1) sum += (kUniform ? s1 : v1[r]) * x1[r];
+      if constexpr (K > 2) sum += (kUniform ? s2 : v2[r]) * x2[r];
+      if constexpr (K > 3) sum += (kUniform ? s3 : v3[r]) * x3[r];
+      o[r] = kAssign ? 0.0 + sum : o[r] + sum;
+    }
+  }
+
+  template <bool kUniform>
+  static void Passes(double* __restrict o, std::size_t count, const double* const* v,
+                     const double* const* x, std::size_t n, bool& assign) {
+    for (std::size_t j = 0; j < n; j += 4) {
+      const std::size_t k = std::min<std::size_t>(4, n - j);
+      const bool a = assign;
+      assign = false;
+      if (k == 4) {
+        a ? Pass<4, kUniform, true>(o, count, v + j, x + j)
+          : Pass<4, kUniform, false>(o, count, v + j, x + j);
+      } else if (k == 3) {
+        a ? Pass<3, kUniform, true>(o, count, v + j, x + j)
+          : Pass<3, kUniform, false>(o, count, v + j, x + j);
+      } else if (k == 2) {
+        a ? Pass<2, kUniform, true>(o, count, v + j, x + j)
+          : Pass<2, kUniform, false>(o, count, v + j, x + j);
+      } else {
+        a ? Pass<1, kUniform, true>(o, count, v + j, x + j)
+          : Pass<1, kUniform, false>(o, count, v + j, x + j);
+      }
+    }
+  }
+
+  // The rows [begin, end) of block b (end: the window's end in this block).
   static void RunBlock(const DiagonalBlock& b, const double* state, const double* src,
-                       double* __restrict out, std::size_t end) {
-    const std::size_t lo = b.common_first, hi = std::max(lo, std::min(b.common_end, end));
+                       double* __restrict out, std::size_t begin, std::size_t end) {
+    const std::size_t lo = std::max(begin, std::min(b.common_first, end));
+    const std::size_t hi = std::max(lo, std::min(b.common_end, end));
+    const bool any = !b.diagonals.empty();
+    // The common rows are assigned by the first pass; the others start from zero.
+    std::fill(out + begin, out + (any ? lo : end), 0.0);
+    if (any) std::fill(out + hi, out + end, 0.0);
     for (const Diagonal& g : b.diagonals) {
       const std::size_t last = std::min(g.last + 1, end);
       for (std::size_t r = g.first; r < last; ++r) {
@@ -175,54 +226,26 @@ class DelayRows {
         out[r] += g.value[r - g.first] * from[static_cast<std::int64_t>(r) + g.offset];
       }
     }
-    const auto at = [&](const Diagonal& g) {
-      return (g.in_state ? state : src) + static_cast<std::int64_t>(lo) + g.offset;
-    };
-    const auto values = [&](const Diagonal& g) { return g.value.data() + (lo - g.first); };
     const std::size_t count = hi - lo;
-    double* __restrict o = out + lo;
-    if (count == 0) return;
-    const std::vector<std::size_t>& u = b.uniform;
+    if (count == 0 || !any) return;
+    // Pointers at row lo: the uniform diagonals, then the varying ones.
+    const std::size_t n = b.diagonals.size();
+    const double* v[kMaxDiagonals];
+    const double* x[kMaxDiagonals];
     std::size_t j = 0;
-    for (; j + 4 <= u.size(); j += 4) {
-      const Diagonal& g0 = b.diagonals[u[j]];
-      const Diagonal& g1 = b.diagonals[u[j + 1]];
-      const Diagonal& g2 = b.diagonals[u[j + 2]];
-      const Diagonal& g3 = b.diagonals[u[j + 3]];
-      const double v0 = *values(g0), v1 = *values(g1), v2 = *values(g2), v3 = *values(g3);
-      const double* __restrict x0 = at(g0);
-      const double* __restrict x1 = at(g1);
-      const double* __restrict x2 = at(g2);
-      const double* __restrict x3 = at(g3);
-      for (std::size_t r = 0; r < count; ++r) {
-        o[r] += v0 * x0[r] + v1 * x1[r] + v2 * x2[r] + v3 * x3[r];
+    for (const auto* list : {&b.uniform, &b.varying}) {
+      for (const std::size_t d : *list) {
+        const Diagonal& g = b.diagonals[d];
+        v[j] = g.value.data() + (lo - g.first);
+        x[j] = (g.in_state ? state : src) + static_cast<std::int64_t>(lo) + g.offset;
+        ++j;
       }
     }
-    for (; j < u.size(); ++j) {
-      const double v = *values(b.diagonals[u[j]]);
-      const double* __restrict x = at(b.diagonals[u[j]]);
-      for (std::size_t r = 0; r < count; ++r) o[r] += v * x[r];
-    }
-    const std::vector<std::size_t>& w = b.varying;
-    j = 0;
-    for (; j + 4 <= w.size(); j += 4) {
-      const double* __restrict v0 = values(b.diagonals[w[j]]);
-      const double* __restrict v1 = values(b.diagonals[w[j + 1]]);
-      const double* __restrict v2 = values(b.diagonals[w[j + 2]]);
-      const double* __restrict v3 = values(b.diagonals[w[j + 3]]);
-      const double* __restrict x0 = at(b.diagonals[w[j]]);
-      const double* __restrict x1 = at(b.diagonals[w[j + 1]]);
-      const double* __restrict x2 = at(b.diagonals[w[j + 2]]);
-      const double* __restrict x3 = at(b.diagonals[w[j + 3]]);
-      for (std::size_t r = 0; r < count; ++r) {
-        o[r] += v0[r] * x0[r] + v1[r] * x1[r] + v2[r] * x2[r] + v3[r] * x3[r];
-      }
-    }
-    for (; j < w.size(); ++j) {
-      const double* __restrict v = values(b.diagonals[w[j]]);
-      const double* __restrict x = at(b.diagonals[w[j]]);
-      for (std::size_t r = 0; r < count; ++r) o[r] += v[r] * x[r];
-    }
+    bool assign = true;
+    double* __restrict o = out + lo;
+    Passes<true>(o, count, v, x, b.uniform.size(), assign);
+    const std::size_t u = b.uniform.size();
+    Passes<false>(o, count, v + u, x + u, n - u, assign);
   }
   std::size_t rows_ = 0, block_rows_ = 1;
   std::int64_t state_size_ = 0;

@@ -228,7 +228,7 @@ class DelayStepper final : public Stepper {
     }
     // The stages before `first` read finished steps only: the later sweeps keep them.
     int first = 1;
-    while (overlap && first < 6 && t + kC[first] * h - delays_[1] <= t) ++first;
+    while (overlap && first < 6 && StageTime(first, t, h, t_new) - delays_[1] <= t) ++first;
     // The sweep after the last one would move the stages by about contraction_ times the last
     // change: with a contraction measured at this step size or above (a third sweep every
     // kRemeasure overlapping steps), the second sweep settles the stages once that is within
@@ -293,6 +293,11 @@ class DelayStepper final : public Stepper {
   }
 
  private:
+  // The time of stage s (the last two at the step's end, t_new exactly).
+  static double StageTime(int s, double t, double h, double t_new) {
+    return s >= 5 ? t_new : t + kC[s] * h;
+  }
+
   // The six stages of Dormand-Prince from y_ and k_[0]: k_[1..6] and y_new_.
   void Stages(double t, double h, double t_new, const Inside& inside, int first) {
     for (int s = first; s < 7; ++s) {
@@ -316,7 +321,7 @@ class DelayStepper final : public Stepper {
           Combine<6>(h);
           break;
       }
-      const double ts = s >= 5 ? t_new : t + kC[s] * h;
+      const double ts = StageTime(s, t, h, t_new);
       if (s == 6) {
         y_new_.swap(stage_);
         Evaluate(y_new_, k_[6], ts, true, inside);
