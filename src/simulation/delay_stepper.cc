@@ -390,7 +390,8 @@ class DelayStepper final : public Stepper {
         c2[i] = r3;
         c3[i] = r2 - h * k[6][i] - r3;
         c4[i] = h * d;
-        const double scale = options_.atol + options_.rtol * std::max(std::abs(y[i]), std::abs(y1[i]));
+        const double scale =
+            options_.atol + options_.rtol * std::max(std::abs(y[i]), std::abs(y1[i]));
         return std::abs(h * e) / scale;
       });
     }
@@ -662,7 +663,7 @@ class DelayStepper final : public Stepper {
   std::int64_t spread_ = 0, ahead_ = 0, leader_reach_ = 1;
   std::size_t support_ = 0, margin_ = 0, w_ = 0;
   std::int64_t window_rows_ = 0;  // sum over accepted steps of w_
-  std::vector<double> blank_;  // the history coefficients of a vehicle at rest at the start
+  std::vector<double> blank_;     // the history coefficients of a vehicle at rest at the start
 };
 
 }  // namespace

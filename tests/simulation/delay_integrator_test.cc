@@ -380,7 +380,8 @@ TEST(DelayIntegratorTest, ActiveWindowIsBitwiseTheFullRun) {
     Preset preset;
     double sensing, comm, actuation;
   };
-  for (const Case& c : {Case{Preset::kPaper, 0.1, 0.0, 0.05}, Case{Preset::kPloegCacc, 0.1, 0.2, 0.05}}) {
+  for (const Case& c :
+       {Case{Preset::kPaper, 0.1, 0.0, 0.05}, Case{Preset::kPloegCacc, 0.1, 0.2, 0.05}}) {
     for (const bool overlap : {true, false}) {
       PlatoonParams p;
       ApplyPreset(c.preset, p);
