@@ -8,8 +8,8 @@
 //   build/bench/platoon_bench_delays --benchmark_filter=BM_DelayedLeaderStep
 // Measured on the shared 2-core machine (CPU time; docs/delays.md, "Time domain", "Cost and
 // limits"): delay-free 0.035 s (2022 steps); before: capped 0.563 s (15.7x, 10239 steps, 61.4k
-// evaluations), overlapping 0.836 s (23.3x, 5562 steps, 93.0k); now: capped 0.377 s (10.7x),
-// overlapping 0.330 s (9.3x, 5562 steps, 54.4k). The 5x target is not met: the delayed steps
+// evaluations), overlapping 0.836 s (23.3x, 5562 steps, 93.0k); now: capped 0.370 s (10.6x),
+// overlapping 0.319 s (9.2x, 5562 steps, 54.4k). The 5x target is not met: the delayed steps
 // are held by accuracy at 0.15-0.23 s while the delay-free run sits at its stability limit.
 
 #include <benchmark/benchmark.h>

@@ -341,7 +341,10 @@ class DelayStepper final : public Stepper {
     for (std::size_t lo = 0; lo < size_; lo += static_cast<std::size_t>(m_)) {
       for (std::size_t i = lo; i < lo + w_; ++i) {
         double sum = 0.0;
-        for (int j = 0; j < S; ++j) sum += kA[S][j] * k[j][i];
+        // The zeros of the tableau are skipped, so their stages are not read.
+        for (int j = 0; j < S; ++j) {
+          if (kA[S][j] != 0.0) sum += kA[S][j] * k[j][i];
+        }
         out[i] = y[i] + h * sum;
       }
     }
@@ -380,8 +383,8 @@ class DelayStepper final : public Stepper {
       err = MaxOver(lo, lo + w_, err, [&](std::size_t i) {
         double e = 0.0, d = 0.0;
         for (int j = 0; j < 7; ++j) {
-          e += kE[j] * k[j][i];
-          d += kD[j] * k[j][i];
+          if (kE[j] != 0.0) e += kE[j] * k[j][i];
+          if (kD[j] != 0.0) d += kD[j] * k[j][i];
         }
         const double r2 = y1[i] - y[i];
         const double r3 = h * k[0][i] - r2;
@@ -418,7 +421,9 @@ class DelayStepper final : public Stepper {
         const double r2 = y1[i] - y[i];
         const double r3 = h * k[0][i] - r2;
         double d = 0.0;
-        for (int j = 0; j < 7; ++j) d += kD[j] * k[j][i];
+        for (int j = 0; j < 7; ++j) {
+          if (kD[j] != 0.0) d += kD[j] * k[j][i];
+        }
         c0[i] = y[i];
         c1[i] = r2;
         c2[i] = r3;
