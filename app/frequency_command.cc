@@ -83,8 +83,10 @@ void PrintNorms(const commands::FrequencyRequest& request, const commands::Frequ
       std::cout << "local string stability: not evaluated: " << r.string_stability_reason << '\n';
     }
   }
-  std::cout << fmt::format("search grid: {} points in [{}, {}] rad/s\n", r.points,
-                           FormatNumber(r.omega_min), FormatNumber(r.omega_max));
+  std::cout << fmt::format(
+      "search grid: {} points in [{}, {}] rad/s{}\n", r.points, FormatNumber(r.omega_min),
+      FormatNumber(r.omega_max),
+      request.omega.empty() ? "" : " (the given grid, every interval cut to 250 per decade)");
   if (!request.out.empty()) std::cout << "wrote " << request.out << '\n';
   if (!request.plot.empty()) std::cout << "wrote " << request.plot << '\n';
 }
@@ -113,7 +115,8 @@ void PrintFamily(const commands::FrequencyRequest& request, const commands::Freq
         "= {} rad/s{})\n",
         *f.string_stable ? "yes" : "no", FormatNumber(f.worst.value), f.worst.vehicle,
         FormatNumber(f.worst.frequency),
-        f.identical_following ? "; identical predecessor following: every Gamma_i, i >= 2, is Gamma" : "");
+        f.identical_following ? "; identical predecessor following: every Gamma_i, i >= 2, is Gamma"
+                              : "");
   } else if (f.reason.empty()) {
     std::cout << "string stability: not evaluated: N = 1: no ratio Gamma_i with i >= 2\n";
   }
@@ -133,9 +136,9 @@ void PrintMinimumHeadway(const commands::FrequencyRun& run) {
   } else if (!m.attained) {
     std::cout << fmt::format("min headway: 0 s (infimum): {}\n", m.reason);
   } else {
-    std::cout << fmt::format("min headway: {} s (not string stable at {} s; relative tolerance {})\n",
-                             FormatNumber(*m.min_headway), FormatNumber(m.lower),
-                             FormatNumber(m.rtol));
+    std::cout << fmt::format(
+        "min headway: {} s (not string stable at {} s; relative tolerance {})\n",
+        FormatNumber(*m.min_headway), FormatNumber(m.lower), FormatNumber(m.rtol));
     if (m.at_minimum && m.at_minimum->string_stable) {
       const FamilyFrequency& f = *m.at_minimum;
       std::cout << fmt::format("at it: sup |Gamma_i| = {} at vehicle {}, omega = {} rad/s\n",

@@ -14,6 +14,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "platoon/common/output_file.h"
 #include "platoon/common/validation.h"
 
 extern char** environ;
@@ -99,11 +100,9 @@ void RenderFigure(const std::filesystem::path& dir, const std::string& name,
   std::string error;
   const int status = RunGnuplot(dir, script, "", name + ".log", error);
   if (!Succeeded(status)) {
-    throw std::runtime_error(
-        fmt::format("gnuplot failed on {} ({}; is gnuplot-nox installed?)",
-                    (dir / script).string(),
-                    status < 0 ? "cannot run gnuplot: " + error
-                               : "see " + (dir / name).string() + ".log"));
+    throw std::runtime_error(fmt::format(
+        "gnuplot failed on {} ({}; is gnuplot-nox installed?)", (dir / script).string(),
+        status < 0 ? "cannot run gnuplot: " + error : "see " + (dir / name).string() + ".log"));
   }
   std::filesystem::remove(dir / (name + ".log"));
   // Images appear only when complete, like every other output.
@@ -117,7 +116,9 @@ void RenderBode(const std::string& path, const std::string& title,
   const std::string terminal = commands::PlotExtension(path) == ".png"
                                    ? "pngcairo size 900,700 noenhanced"
                                    : "svg size 900,700 dynamic noenhanced";
-  const std::string temp_image = fmt::format("{}.tmp-{}", path, ::getpid());
+  // Written through a symbolic link, like every output (OutputTarget).
+  const std::string target = OutputTarget(path, "plot");
+  const std::string temp_image = fmt::format("{}.tmp-{}", target, ::getpid());
   const std::string script_path = temp_image + ".gp";
   const std::size_t columns = table.vehicles.size();
   {
@@ -177,7 +178,7 @@ void RenderBode(const std::string& path, const std::string& title,
     throw std::runtime_error(
         fmt::format("gnuplot failed on the Bode plot (is gnuplot-nox installed?): {}", log));
   }
-  std::filesystem::rename(temp_image, path);
+  std::filesystem::rename(temp_image, target);
 }
 
 }  // namespace platoon::cli

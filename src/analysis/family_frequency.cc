@@ -219,10 +219,11 @@ FamilyFrequency ComputeFamilyFrequency(const PlatoonParams& params,
 
 HinfGrowth ComputeFamilyHinfGrowth(const PlatoonParams& params, const std::vector<std::int64_t>& ns,
                                    const FamilyFrequencyOptions& options,
-                                   const std::function<bool()>& stop) {
+                                   const std::function<bool()>& stop,
+                                   const PlatoonOfSize& platoon_of_size) {
   options.Validate();
   return ComputeGrowth(ns, [&](std::int64_t n) -> std::optional<GrowthPoint> {
-    PlatoonParams p = params;
+    PlatoonParams p = platoon_of_size ? platoon_of_size(n) : params;
     p.n = n;
     const FamilyFrequency f = ComputeFamilyFrequency(p, options);
     GrowthPoint point;

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -37,13 +39,19 @@ FrequencyInput FrequencyInput::Parse(std::string_view field, std::string_view te
   if (text == "leader") return {};
   constexpr std::string_view prefix = "disturbance:";
   if (text.substr(0, prefix.size()) == prefix) {
-    const std::string_view number = text.substr(prefix.size());
-    const double j = ParseNumber(field, number);
-    if (!(j == std::floor(j)) || !std::isfinite(j) || j < 0 || j > 1e15) {
+    // J is a vehicle index, written as an integer: "3.0" or "3e0" is refused like any other
+    // float where an integer is meant.
+    std::string_view number = text.substr(prefix.size());
+    number.remove_prefix(std::min(number.find_first_not_of(" \t"), number.size()));
+    number.remove_suffix(number.size() - (number.find_last_not_of(" \t") + 1));
+    std::int64_t j = -1;
+    const auto [ptr, ec] = std::from_chars(number.data(), number.data() + number.size(), j);
+    if (number.empty() || ec != std::errc() || ptr != number.data() + number.size() || j < 0) {
       ThrowInvalid(field, fmt::format("\"{}\"", text),
-                   "the disturbance vehicle J in disturbance:J must be a whole number");
+                   "the disturbance vehicle J in disturbance:J must be an integer >= 0 (a "
+                   "vehicle index)");
     }
-    return {Kind::kDisturbance, static_cast<std::int64_t>(j)};
+    return {Kind::kDisturbance, j};
   }
   ThrowInvalid(field, fmt::format("\"{}\"", text),
                "must be \"leader\" or \"disturbance:J\" (the force on vehicle J)");

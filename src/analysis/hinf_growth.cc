@@ -21,10 +21,11 @@ namespace platoon {
 
 HinfGrowth ComputeHinfGrowth(const PlatoonParams& params, const FrequencyInput& input,
                              FrequencyOutput output, const std::vector<std::int64_t>& ns,
-                             const FrequencyOptions& options, const std::function<bool()>& stop) {
+                             const FrequencyOptions& options, const std::function<bool()>& stop,
+                             const PlatoonOfSize& platoon_of_size) {
   options.Validate();
   return ComputeGrowth(ns, [&](std::int64_t n) -> std::optional<GrowthPoint> {
-    PlatoonParams p = params;
+    PlatoonParams p = platoon_of_size ? platoon_of_size(n) : params;
     p.n = n;
     const HinfResult r = ComputeHinf(p, input, output, {n}, options, stop);
     if (r.stopped) return std::nullopt;

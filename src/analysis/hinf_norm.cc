@@ -60,6 +60,29 @@ std::vector<double> FrequencyGrid(const TransferFunction& tf, const FrequencyOpt
 
 namespace {
 
+// The automatic grid's density, which resolves the peaks that matter (frequency.h).
+constexpr double kSearchPointsPerDecade = 250.0;
+
+// `grid` with every interval cut into log-spaced pieces no wider than the automatic grid's
+// (kSearchPointsPerDecade), its own points kept. A given grid is the Bode table's and may be
+// coarse, but Brent's method refines a local maximum only inside its two grid intervals, and a
+// coarse interval holds many local maxima (the path's modes lie about 1 / N apart): searched on
+// the given points alone, `--omega 1e-3:1e3:7` reports 2.386 for N = 250, whose norm is 2.645.
+std::vector<double> Subdivided(const std::vector<double>& grid) {
+  std::vector<double> fine;
+  fine.reserve(grid.size());
+  for (std::size_t j = 0; j + 1 < grid.size(); ++j) {
+    const double a = grid[j], ratio = grid[j + 1] / grid[j];
+    // The tolerance keeps an interval that is already one step wide (up to rounding) whole.
+    const double pieces =
+        std::max(1.0, std::ceil(kSearchPointsPerDecade * std::log10(ratio) - 1e-6));
+    fine.push_back(a);
+    for (double k = 1.0; k < pieces; k += 1.0) fine.push_back(a * std::pow(ratio, k / pieces));
+  }
+  if (!grid.empty()) fine.push_back(grid.back());
+  return fine;
+}
+
 // The largest of the sampled ln|h| (values g on grid) after refining every local maximum
 // inside its two grid intervals; `log_at(omegas, values)` evaluates ln|h| at a batch of
 // frequencies. Local maxima within rounding noise of both neighbours (1e-12 in ln) are plateaus
@@ -232,10 +255,8 @@ VehicleNorm NormOf(const TransferFunction& tf, std::int64_t vehicle,
                       !tf.rows().leader_coupled;
   // In chunks of about 4e6 vehicle-frequencies (milliseconds), `stop` polled before each; a
   // chunk is a multiple of 4 frequencies (whole lane groups), so the values do not change.
-  const std::int64_t chunk =
-      std::max<std::int64_t>(4, static_cast<std::int64_t>(4e6 / static_cast<double>(
-                                                                    tf.last_vehicle())) /
-                                    4 * 4);
+  const std::int64_t chunk = std::max<std::int64_t>(
+      4, static_cast<std::int64_t>(4e6 / static_cast<double>(tf.last_vehicle())) / 4 * 4);
   const auto exact = [&](const std::vector<double>& w, std::vector<double>& out) {
     const auto count = static_cast<std::int64_t>(w.size());
     for (std::int64_t first = 0; first < count; first += chunk) {
@@ -353,6 +374,7 @@ HinfResult ComputeHinf(const PlatoonParams& params, const FrequencyInput& input,
         static_cast<std::int64_t>(std::ceil(250.0 * std::log10(grid.back() / (0.01 * turn)))) + 1;
     grid = FrequencyGrid(tf, extended);
   }
+  if (options.points != 0) grid = Subdivided(grid);
   result.omega_min = grid.front();
   result.omega_max = grid.back();
   result.points = static_cast<std::int64_t>(grid.size());

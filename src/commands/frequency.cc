@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -13,6 +14,7 @@
 #include "platoon/common/output_file.h"
 #include "platoon/common/validation.h"
 #include "platoon/io/params_json.h"
+#include "platoon/model/vehicle_params.h"
 #include "platoon/study/sweep.h"
 
 namespace platoon::commands {
@@ -96,13 +98,20 @@ std::vector<std::int64_t> ParseVehicleList(const std::string& text, std::int64_t
     return list;
   }
   std::stringstream ss(text);
+  // Vehicle indices are integers as written: "3.0" is refused, as a float where an integer is
+  // meant.
   for (std::string item; std::getline(ss, item, ',');) {
-    const double v = ParseNumber("vehicles", item);
-    if (!(v == std::floor(v)) || v < static_cast<double>(first) || v > static_cast<double>(last)) {
+    const std::size_t begin = std::min(item.find_first_not_of(" \t"), item.size());
+    const std::size_t end = item.find_last_not_of(" \t") + 1;
+    const std::string_view digits = std::string_view(item).substr(begin, end - begin);
+    std::int64_t v = 0;
+    const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+    if (digits.empty() || ec != std::errc() || ptr != digits.data() + digits.size() ||
+        v < first || v > last) {
       ThrowInvalid("vehicles", fmt::format("\"{}\"", text),
-                   fmt::format("every vehicle must be a whole number in {}..{}", first, last));
+                   fmt::format("every vehicle must be an integer in {}..{}", first, last));
     }
-    list.push_back(static_cast<std::int64_t>(v));
+    list.push_back(v);
   }
   if (list.empty()) ThrowInvalid("vehicles", "\"\"", "must list at least one vehicle");
   return list;
@@ -114,6 +123,19 @@ std::vector<std::int64_t> Sizes(const FrequencyRequest& request) {
     ns.push_back(static_cast<std::int64_t>(n));
   }
   return ns;
+}
+
+PlatoonOfSize ModelOfSize(const FrequencyRequest& request) {
+  return [&spec = request.spec](std::int64_t n) {
+    PlatoonParams member = spec.model;
+    member.n = n;
+    return ResolveVehicles(member, spec.variation);
+  };
+}
+
+PlatoonParams RunModel(const FrequencyRequest& request) {
+  if (request.n_list.empty()) return request.spec.ResolvedModel();
+  return ModelOfSize(request)(Sizes(request).front());
 }
 
 nlohmann::json NumberOrNull(const std::optional<double>& v) {
@@ -290,7 +312,7 @@ std::string BodeTitle(const FrequencyRun& run) {
 FrequencyRun RunFrequency(const FrequencyRequest& request, bool bode, const DrawBode& draw,
                           const Stop& stop) {
   FrequencyRun run;
-  run.params = request.spec.ResolvedModel();
+  run.params = detail::RunModel(request);
   const PlatoonParams& model = run.params;
   model.Validate();
   FrequencyOptions options = ParseOmega(request.omega);
@@ -329,16 +351,15 @@ FrequencyRun RunFrequency(const FrequencyRequest& request, bool bode, const Draw
     }
     // Valid for every N: what depends on N (per-vehicle arrays of one length, a disturbance
     // vehicle J <= N) holds for all sizes when it holds for the smallest and the largest.
+    const PlatoonOfSize of_size = detail::ModelOfSize(request);
     for (const std::int64_t n :
          {*std::min_element(ns.begin(), ns.end()), *std::max_element(ns.begin(), ns.end())}) {
-      PlatoonParams p = model;
-      p.n = n;
-      const TransferFunction check(p, run.input, run.output);
+      const TransferFunction check(of_size(n), run.input, run.output);
       (void)check;
     }
     std::optional<OutputFile> file;
     if (!request.out.empty()) file.emplace(request.out);
-    run.growth = ComputeHinfGrowth(model, run.input, run.output, ns, options, stop);
+    run.growth = ComputeHinfGrowth(model, run.input, run.output, ns, options, stop, of_size);
     if (run.growth.stopped) {
       run.stopped = true;
       return run;

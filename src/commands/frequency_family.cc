@@ -156,7 +156,7 @@ FrequencyRun RunMinimumHeadway(const FrequencyRequest& request, const FamilyFreq
 FrequencyRun RunFamilyFrequency(const FrequencyRequest& request, const FrequencyOptions& grid,
                                 bool bode, const DrawBode& draw, const Stop& stop) {
   FrequencyRun run;
-  run.params = request.spec.ResolvedModel();
+  run.params = RunModel(request);
   const PlatoonParams& model = run.params;
   RequireApplies(FamilyFrequencyApplies(model), kRoute);
   if (request.input != "leader") {
@@ -193,14 +193,11 @@ FrequencyRun RunFamilyFrequency(const FrequencyRequest& request, const Frequency
     }
     if (run.gamma) Refuse("output", request.output, "reports ||T_{0,N}||_inf with n_list: output position");
     const std::vector<std::int64_t> ns = Sizes(request);
-    for (const std::int64_t n : ns) {
-      PlatoonParams p = model;
-      p.n = n;
-      p.Validate();
-    }
+    const PlatoonOfSize of_size = ModelOfSize(request);
+    for (const std::int64_t n : ns) of_size(n).Validate();
     std::optional<OutputFile> file;
     if (!request.out.empty()) file.emplace(request.out);
-    run.growth = ComputeFamilyHinfGrowth(model, ns, options, stop);
+    run.growth = ComputeFamilyHinfGrowth(model, ns, options, stop, of_size);
     if (run.growth.stopped) {
       run.stopped = true;
       return run;

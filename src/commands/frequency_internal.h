@@ -22,6 +22,13 @@ std::vector<std::int64_t> ParseVehicleList(const std::string& text, std::int64_t
                                            std::int64_t last);
 // The sizes of request.n_list.
 std::vector<std::int64_t> Sizes(const FrequencyRequest& request);
+// The platoon of size N as the request gives it: its model with n = N, then its vehicle table
+// and spread resolved for that N (the seed's streams draw vehicles 1..N of any size alike), so
+// that a message names what was given, never the arrays of the unused default n. Refers to
+// `request`, which must outlive it.
+PlatoonOfSize ModelOfSize(const FrequencyRequest& request);
+// The model of the run: request.spec.ResolvedModel(), or with n_list that of its first size.
+PlatoonParams RunModel(const FrequencyRequest& request);
 nlohmann::json NumberOrNull(const std::optional<double>& v);
 // "n,hinf_norm,log_hinf_norm,peak_frequency", one row per size (empty cells without a norm).
 void WriteGrowthCsv(std::ostream& os, const HinfGrowth& growth);

@@ -84,6 +84,19 @@ void Untrack(int& slot) {
 
 }  // namespace
 
+std::string OutputTarget(const std::string& path, std::string_view field) {
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) != 0 || !S_ISLNK(st.st_mode)) return path;
+  std::error_code ec;
+  const std::filesystem::path resolved = std::filesystem::canonical(path, ec);
+  if (!ec) return resolved.string();
+  const std::filesystem::path link = std::filesystem::read_symlink(path, ec);
+  throw std::invalid_argument(EscapeControl(
+      fmt::format("{} = \"{}\" is invalid: it is a symbolic link to \"{}\", which leads to no "
+                  "file; create the target, remove the link or write to another file",
+                  field, path, link.string())));
+}
+
 void RemovePendingOutputFiles() noexcept {
   for (PendingSlot& slot : g_pending) {
     if (slot.state.load(std::memory_order_acquire) == 2) ::unlink(slot.path);
@@ -163,7 +176,7 @@ class OutputFile::Buffer : public std::streambuf {
 };
 
 OutputFile::OutputFile(std::string path, std::string field)
-    : path_(std::move(path)), stream_(nullptr) {
+    : path_(std::move(path)), target_(OutputTarget(path_, field)), stream_(nullptr) {
   // The rename of Commit() would put a regular file in place of whatever is there: a device
   // (/dev/full, /dev/null), a FIFO or a directory must stay what it is.
   struct stat st {};
@@ -183,7 +196,7 @@ OutputFile::OutputFile(std::string path, std::string field)
   }
   int fd = -1;
   for (int attempt = 0; attempt < kAttempts && fd < 0; ++attempt) {
-    temp_path_ = TempName(path_, RandomSuffix());
+    temp_path_ = TempName(target_, RandomSuffix());
     fd = ::open(temp_path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd < 0 && errno != EEXIST) break;
   }
@@ -221,7 +234,7 @@ void OutputFile::Commit() {
                                                        std::strerror(error != 0 ? error : EIO))));
   }
   if (commit_hook) commit_hook(path_);
-  if (std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
+  if (std::rename(temp_path_.c_str(), target_.c_str()) != 0) {
     throw std::runtime_error(EscapeControl(fmt::format("renaming \"{}\" to \"{}\" failed: {}",
                                                        temp_path_, path_, std::strerror(errno))));
   }

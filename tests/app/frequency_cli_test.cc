@@ -184,6 +184,110 @@ TEST(FrequencyCliTest, BadInputExitsTwoNamingFieldValueAndRuleWithoutOutput) {
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
 }
 
+// Issue 28: with n_list the vehicles are resolved for each size: --spread draws vehicles 1..N of
+// every N (the same seed's streams), and a message names what was given ("gx = [3 values]", n
+// from the list), never the 250 values of the unused default n. Each size's norm is the one of
+// that platoon on its own, to the bit (the same search).
+TEST(FrequencyCliTest, NListResolvesTheVehiclesForEachSize) {
+  for (const std::vector<std::string>& model :
+       {std::vector<std::string>{"--spread", "gx=0.1", "--seed", "7"},
+        std::vector<std::string>{"--preset", "ploeg-cacc", "--headway", "0.2", "--spread",
+                                 "friction=0.3", "--seed", "7"}}) {
+    std::vector<std::string> args = {"frequency", "--n-list", "4,8,16", "--json"};
+    args.insert(args.end(), model.begin(), model.end());
+    const auto growth = RunCli(args);
+    ASSERT_EQ(growth.exit_code, 0) << model[1] << ": " << growth.err;
+    const nlohmann::json points = nlohmann::json::parse(growth.out)["points"];
+    ASSERT_EQ(points.size(), 3u);
+    for (const nlohmann::json& point : points) {
+      std::vector<std::string> one = {"frequency", "--n", std::to_string(point["n"].get<int>()),
+                                      "--json"};
+      one.insert(one.end(), model.begin(), model.end());
+      const auto single = RunCli(one);
+      ASSERT_EQ(single.exit_code, 0) << single.err;
+      EXPECT_EQ(point["hinf_norm"].get<double>(),
+                nlohmann::json::parse(single.out)["hinf_norm"].get<double>())
+          << model[1] << " N = " << point["n"];
+    }
+  }
+  for (const std::vector<std::string>& model :
+       {std::vector<std::string>{"--gx", "1,2,3"},
+        std::vector<std::string>{"--gx", "1,2,3", "--spread", "gv=0.1"},
+        std::vector<std::string>{"--preset", "ploeg-cacc", "--gx", "1,2,3"}}) {
+    std::vector<std::string> args = {"frequency", "--n-list", "4,8"};
+    args.insert(args.end(), model.begin(), model.end());
+    const auto run = RunCli(args);
+    EXPECT_EQ(run.exit_code, 2) << run.err;
+    EXPECT_THAT(run.err,
+                HasSubstr("gx = [3 values] is invalid: must hold one value per follower, n = 4"));
+    EXPECT_THAT(run.err, ::testing::Not(HasSubstr("250")));
+  }
+}
+
+// Issue 28: a coarse --omega grid stepped over the peak (1e-3:1e3:7 gave 2.386 for N = 250,
+// whose norm is 2.645): the norm's search cuts every given interval to the automatic grid's
+// width, so the norm agrees with that of a grid of 2e5 points to 1e-9 relative (Brent's method
+// fixes each peak to 1e-10), for the closed form (identical vehicles, the last one), the
+// per-vehicle sweeps (--spread) and the banded screen of many vehicles (--vehicles all). The
+// Bode table keeps the given grid.
+TEST(FrequencyCliTest, CoarseGridFindsThePeakOfAFineOne) {
+  const TempDir dir;
+  for (const std::vector<std::string>& model :
+       {std::vector<std::string>{"--n", "250"},
+        std::vector<std::string>{"--n", "60", "--spread", "gx=0.2", "--seed", "3"},
+        std::vector<std::string>{"--n", "30", "--vehicles", "all", "--output", "gap"}}) {
+    const auto norms = [&](const std::string& omega, const std::string& out) {
+      std::vector<std::string> args = {"frequency", "--omega", omega, "--json", "--out", out};
+      args.insert(args.end(), model.begin(), model.end());
+      const auto run = RunCli(args);
+      EXPECT_EQ(run.exit_code, 0) << run.err;
+      std::vector<double> values;
+      for (const nlohmann::json& v : nlohmann::json::parse(run.out)["per_vehicle"]) {
+        values.push_back(v["hinf_norm"].get<double>());
+      }
+      return values;
+    };
+    const std::vector<double> coarse = norms("1e-3:1e3:7", dir.file("coarse.csv"));
+    const std::vector<double> fine = norms("1e-3:1e3:200000", dir.file("fine.csv"));
+    ASSERT_EQ(coarse.size(), fine.size());
+    for (std::size_t k = 0; k < fine.size(); ++k) {
+      EXPECT_NEAR(coarse[k], fine[k], 1e-9 * fine[k]) << model[1] << " column " << k;
+    }
+    EXPECT_EQ(testing::ReadCsv(dir.file("coarse.csv")).rows.size(), 7u);
+  }
+  const auto text = RunCli({"frequency", "--omega", "1e-3:1e3:7"});
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_THAT(text.out, HasSubstr("||G||_inf = 2.6448518"));
+  EXPECT_THAT(text.out, HasSubstr("search grid: 1501 points in [0.001, 1000] rad/s (the given "
+                                  "grid, every interval cut to 250 per decade)"));
+}
+
+// Issue 28: a vehicle index written as a float (disturbance:3.0, --vehicles 3.0) was taken as
+// the integer; it is refused like every float where an integer is meant.
+TEST(FrequencyCliTest, VehicleIndicesMustBeIntegers) {
+  for (const auto& [args, message] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"--input", "disturbance:3.0"},
+            "input = \"disturbance:3.0\" is invalid: the disturbance vehicle J in disturbance:J "
+            "must be an integer >= 0"},
+           {{"--input", "disturbance:3e0"}, "input = \"disturbance:3e0\" is invalid"},
+           {{"--input", "disturbance:-1"}, "input = \"disturbance:-1\" is invalid"},
+           {{"--input", "disturbance:"}, "input = \"disturbance:\" is invalid"},
+           {{"--vehicles", "3.0"},
+            "vehicles = \"3.0\" is invalid: every vehicle must be an integer"},
+           {{"--vehicles", "1,2e0"}, "vehicles = \"1,2e0\" is invalid"},
+       }) {
+    std::vector<std::string> full = {"frequency", "--n", "10"};
+    full.insert(full.end(), args.begin(), args.end());
+    const auto run = RunCli(full);
+    EXPECT_EQ(run.exit_code, 2) << args[1] << ": " << run.err;
+    EXPECT_THAT(run.err, HasSubstr(message)) << args[1];
+  }
+  const auto spaced =
+      RunCli({"frequency", "--n", "10", "--input", "disturbance: 3", "--vehicles", "1, 10"});
+  EXPECT_EQ(spaced.exit_code, 0) << spaced.err;
+  EXPECT_THAT(spaced.out, HasSubstr("input disturbance:3,"));
+}
+
 // The model family's route: the Bode CSV of T_i (output position) against the dense state space
 // of the reference built from the family's equations, and of Gamma_i (output gamma) against the
 // ACC closed form K / ((1 + h s) K + s^2 (tau s + 1)), both to 1e-10 relative in magnitude and
@@ -228,8 +332,8 @@ TEST(FrequencyCliTest, ModelFamilyBodeGrowthAndVerdicts) {
       EXPECT_NEAR(row[c + 1], std::arg(want) * 180.0 / std::numbers::pi, 1e-8) << csv.header[c];
     }
   }
-  const auto growth = RunCli({"frequency", "--preset", "ploeg-cacc", "--n-list", "10,20,40,80",
-                              "--out", out, "--json"});
+  const auto growth = RunCli(
+      {"frequency", "--preset", "ploeg-cacc", "--n-list", "10,20,40,80", "--out", out, "--json"});
   ASSERT_EQ(growth.exit_code, 0) << growth.err;
   const nlohmann::json g = nlohmann::json::parse(growth.out);
   EXPECT_EQ(g["growth"]["class"], "bounded");
@@ -251,7 +355,8 @@ TEST(FrequencyCliTest, ModelFamilyRefusesWhatItDoesNotDefine) {
       {{"--vehicles", "9"}, "vehicles = \"9\" is invalid"},
   };
   for (const auto& [extra, message] : cases) {
-    std::vector<std::string> args = {"frequency", "--preset", "ploeg-cacc", "--n", "8", "--out", out};
+    std::vector<std::string> args = {"frequency", "--preset", "ploeg-cacc", "--n",
+                                     "8",         "--out",    out};
     args.insert(args.end(), extra.begin(), extra.end());
     const auto run = RunCli(args);
     EXPECT_EQ(run.exit_code, 2) << extra[0];

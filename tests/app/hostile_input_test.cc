@@ -8,12 +8,14 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "test_util.h"
@@ -65,7 +67,8 @@ TEST(HostileInputTest, LenientNumbersAreRefused) {
   };
   const std::string out = dir.file("out.csv");
   for (const RefusedCase& c : std::vector<RefusedCase>{
-           {{"simulate", "--gx", "0x10", "--out", out}, "gx = \"0x10\" is invalid: must be a decimal number"},
+           {{"simulate", "--gx", "0x10", "--out", out},
+            "gx = \"0x10\" is invalid: must be a decimal number"},
            {{"simulate", "--spread", "gx=0x1p-3", "--out", out}, "must be a decimal number"},
            {{"simulate", toml("a.toml", "n = \"3\"\n"), "--out", out},
             "n = \"3\" is invalid: a number is written without quotes in TOML"},
@@ -161,8 +164,7 @@ TEST(HostileInputTest, OutputNamingADeviceOrADirectoryIsRefusedAndLeftAlone) {
 TEST(HostileInputTest, LostStandardOutputExitsNonZero) {
   for (const std::string& args :
        {std::string("simulate --n 5 --t-end 10"), std::string("stability --n 5 --json"),
-        std::string("waves --n 5 --json"), std::string("--help"),
-        std::string("simulate --help")}) {
+        std::string("waves --n 5 --json"), std::string("--help"), std::string("simulate --help")}) {
     const std::string command =
         fmt::format("'{}' {} > /dev/full 2>/dev/null", PLATOON_CLI_PATH, args);
     const int status = std::system(command.c_str());
@@ -257,9 +259,9 @@ TEST(HostileInputTest, EveryOutputIsCheckedBeforeTheRun) {
 // temporary one.
 TEST(HostileInputTest, SignalsStopTheNormsOfEveryVehiclePromptly) {
   TempDir dir;
-  const std::vector<std::string> args = {"frequency", "--n",   "20000", "--vehicles",
-                                         "all",       "--omega", "0.01:1:100000",
-                                         "--out",     dir.file("f.csv")};
+  const std::vector<std::string> args = {"frequency",     "--n",   "20000",
+                                         "--vehicles",    "all",   "--omega",
+                                         "0.01:1:100000", "--out", dir.file("f.csv")};
   for (const int signal : {SIGINT, SIGTERM}) {
     for (const int delay : {300, 1500}) {
       const auto start = std::chrono::steady_clock::now();
@@ -340,6 +342,58 @@ TEST(HostileInputTest, DanglingLinkAsOutputDirectoryIsNamed) {
     EXPECT_THAT(run.err, ::testing::Not(HasSubstr("File exists")));
   }
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+// Issue 28: a plain --out (or --plot) that is a symbolic link to nothing was silently replaced
+// by a regular file. One rule for every output (OutputTarget): a link to nothing is refused
+// with exit 2 naming the path and where it points, and nothing is written; a link to a file
+// is written through, the link kept.
+TEST(HostileInputTest, OutputThroughASymbolicLink) {
+  TempDir dir;
+  const std::string dangling = dir.file("dangling.csv");
+  std::filesystem::create_symlink(dir.file("gone.csv"), dangling);
+  const std::string dangling_plot = dir.file("dangling.png");
+  std::filesystem::create_symlink(dir.file("gone.png"), dangling_plot);
+  const auto names = [&] {
+    std::vector<std::string> list;
+    for (const auto& e : std::filesystem::directory_iterator(dir.path())) {
+      list.push_back(e.path().filename().string());
+    }
+    std::sort(list.begin(), list.end());
+    return list;
+  };
+  const std::vector<std::string> before = names();
+  for (const auto& [args, field, link, target] :
+       std::vector<std::tuple<std::vector<std::string>, std::string, std::string, std::string>>{
+           {{"simulate", "--n", "3", "--t-end", "2", "--out", dangling},
+            "out",
+            dangling,
+            "gone.csv"},
+           {{"transient", "--n", "4", "--out", dangling}, "out", dangling, "gone.csv"},
+           {{"frequency", "--n", "4", "--out", dangling}, "out", dangling, "gone.csv"},
+           {{"frequency", "--n", "4", "--plot", dangling_plot}, "plot", dangling_plot, "gone.png"},
+           {{"sweep", "--param", "gv", "--values", "5,6", "--metrics", "stable", "--out", dangling},
+            "out",
+            dangling,
+            "gone.csv"},
+           {{"waves", "--n", "4", "--out", dangling}, "out", dangling, "gone.csv"},
+       }) {
+    const auto run = RunCli(args);
+    EXPECT_EQ(run.exit_code, 2) << args[0] << ": " << run.err;
+    EXPECT_THAT(run.err, HasSubstr(fmt::format("{} = \"{}\" is invalid: it is a symbolic link to "
+                                               "\"{}\", which leads to no file",
+                                               field, link, dir.file(target))))
+        << args[0];
+    EXPECT_EQ(names(), before) << args[0];
+    EXPECT_TRUE(std::filesystem::is_symlink(link)) << args[0];
+  }
+  std::ofstream(dir.file("real.csv")) << "old\n";
+  const std::string live = dir.file("live.csv");
+  std::filesystem::create_symlink(dir.file("real.csv"), live);
+  const auto run = RunCli({"simulate", "--n", "3", "--t-end", "2", "--out", live});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_TRUE(std::filesystem::is_symlink(live));
+  EXPECT_EQ(testing::Slurp(dir.file("real.csv")).rfind("t,e_0,e_1,e_2,e_3\n", 0), 0u);
 }
 
 // Issue 28: sweeping n, the base's unused n = 250 was named ("must hold one value per

@@ -312,6 +312,37 @@ TEST(OutputFileTest, DoesNotFollowALinkAtThePredictableName) {
   EXPECT_TRUE(fs::is_symlink(planted));
 }
 
+// A target that is a symbolic link is written through (the file it resolves to is replaced,
+// the link stays); one to nothing is refused naming the field, the path and the link's text,
+// and nothing is created.
+TEST(OutputFileTest, WritesThroughALinkAndRefusesOneToNothing) {
+  testing::TempDir dir;
+  std::ofstream(dir.file("real.txt")) << "old\n";
+  fs::create_symlink("real.txt", dir.file("link.txt"));
+  {
+    OutputFile f(dir.file("link.txt"));
+    f.stream() << "new\n";
+    f.Commit();
+  }
+  EXPECT_TRUE(fs::is_symlink(dir.file("link.txt")));
+  EXPECT_EQ(testing::Slurp(dir.file("real.txt")), "new\n");
+  EXPECT_EQ(OutputTarget(dir.file("link.txt"), "out"), fs::canonical(dir.file("real.txt")));
+  EXPECT_EQ(OutputTarget(dir.file("new.txt"), "out"), dir.file("new.txt"));
+  fs::create_symlink("nowhere/x.txt", dir.file("dangling.txt"));
+  fs::create_symlink("loop_b", dir.file("loop_a"));
+  fs::create_symlink("loop_a", dir.file("loop_b"));
+  for (const char* name : {"dangling.txt", "loop_a"}) {
+    const std::string path = dir.file(name);
+    EXPECT_THAT([&] { OutputFile f(path, "table"); },
+                ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr(fmt::format(
+                    "table = \"{}\" is invalid: it is a symbolic link to \"{}\", which leads to "
+                    "no file",
+                    path, fs::read_symlink(path).string()))));
+  }
+  EXPECT_EQ(Names(dir.path()),
+            (std::vector<std::string>{"dangling.txt", "link.txt", "loop_a", "loop_b", "real.txt"}));
+}
+
 TEST(OutputFileTest, GetsTheUsualPermissionsAndNamesTheFieldOnFailure) {
   testing::TempDir dir;
   const mode_t mask = ::umask(022);

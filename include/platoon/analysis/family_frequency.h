@@ -107,9 +107,11 @@ FamilyFrequency ComputeFamilyFrequency(const PlatoonParams& params,
 using FamilyStabilityDecider = std::function<FamilyStability(const PlatoonParams&)>;
 
 // ||T_{0,N}||_inf for each N of `ns` (the other parameters from `params`) and its growth class
-// by the rule of ComputeHinfGrowth (frequency.h); `stop` is polled before each size.
+// by the rule of ComputeHinfGrowth (frequency.h); `stop` is polled before each size;
+// `platoon_of_size` (may be empty) gives the platoon of size N, as there.
 HinfGrowth ComputeFamilyHinfGrowth(const PlatoonParams& params, const std::vector<std::int64_t>& ns,
                                    const FamilyFrequencyOptions& options = {},
-                                   const std::function<bool()>& stop = {});
+                                   const std::function<bool()>& stop = {},
+                                   const PlatoonOfSize& platoon_of_size = {});
 
 }  // namespace platoon

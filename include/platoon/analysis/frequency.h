@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "platoon/analysis/applicability.h"
+#include "platoon/analysis/stability.h"
 #include "platoon/analysis/stability_basis.h"
 #include "platoon/model/coupling.h"
 #include "platoon/model/platoon_params.h"
@@ -218,10 +219,13 @@ struct StabilityVerdict {
 };
 
 struct FrequencyOptions {
-  // Search grid of the H-infinity norm: `points` log-spaced frequencies in [omega_min,
-  // omega_max] [rad/s]. 0 (default) takes the automatic grid: omega_min = 0.01 omega_1 with
-  // omega_1 = (pi / 2N) sqrt(min gx / max a) (order 3; sqrt(min gx) for order 2), the lowest
-  // mode's frequency of the path, omega_max = 4 R (PoleBound), and 250 points per decade.
+  // The frequency grid: `points` log-spaced frequencies in [omega_min, omega_max] [rad/s]. 0
+  // (default) takes the automatic grid: omega_min = 0.01 omega_1 with omega_1 = (pi / 2N)
+  // sqrt(min gx / max a) (order 3; sqrt(min gx) for order 2), the lowest mode's frequency of
+  // the path, omega_max = 4 R (PoleBound), and 250 points per decade. The H-infinity norm
+  // searches [omega_min, omega_max] on this grid with every interval cut to at most the
+  // automatic grid's width (the given points kept), so that a coarse grid sets the range of the
+  // search, not how well it resolves the peak (ComputeHinf).
   double omega_min = 0.0;
   double omega_max = 0.0;
   std::int64_t points = 0;
@@ -304,7 +308,8 @@ struct HinfResult {
 };
 
 // H-infinity norms sup_{omega >= 0} |G_i(j omega)| of the vehicles `vehicles` (empty: the last
-// one). Method: |G| on the log-spaced search grid, plus omega = 0 and the limit omega -> inf;
+// one). Method: |G| on the log-spaced search grid (a given grid subdivided to 250 points per
+// decade, FrequencyOptions), plus omega = 0 and the limit omega -> inf;
 // the automatic grid is extended down to 0.01 StabilityVerdict::first_turn where that lies
 // below ten times its start (poles slower than the path's lowest mode at rho_x = 1/2).
 // Every local maximum of the sampled curve (above rounding noise, and not so far below the
@@ -382,11 +387,14 @@ struct HinfGrowth {
 //  - "polynomial" otherwise.
 // A size whose norm is absent (unstable, undecided) leaves the class absent with its reason.
 // `stop` (may be empty) is polled before each size; when it says stop, the sizes done so far
-// are returned with `stopped`.
+// are returned with `stopped`. `platoon_of_size` (may be empty) gives the platoon of size N
+// (e.g. the same --spread and seed drawn for every N, stability.h); empty, it is `params` with
+// n = N, whose per-vehicle arrays then describe one size only.
 HinfGrowth ComputeHinfGrowth(const PlatoonParams& params, const FrequencyInput& input,
                              FrequencyOutput output, const std::vector<std::int64_t>& ns,
                              const FrequencyOptions& options = {},
-                             const std::function<bool()>& stop = {});
+                             const std::function<bool()>& stop = {},
+                             const PlatoonOfSize& platoon_of_size = {});
 
 // The growth class of norms given by `norm_at(n)` for each N of `ns` (a point whose reason is
 // set has no norm; none: stopped within that size), by the decision rule of ComputeHinfGrowth;

@@ -7,16 +7,26 @@
 #include <memory>
 #include <ostream>
 #include <string>
+#include <string_view>
 
 namespace platoon {
 
+// The file that an output named `path` replaces. One rule for every output: a symbolic link is
+// written through, so the file it resolves to (fs::canonical) is replaced and the link stays a
+// link, as the shell's `>` would have it; a link that resolves to nothing (dangling, or a loop)
+// is refused, for the data would go nowhere the user can name: std::invalid_argument
+// `<field> = "<path>" is invalid: it is a symbolic link to "<target>", which leads to no file;
+// create the target, remove the link or write to another file`. Anything else is `path` itself.
+std::string OutputTarget(const std::string& path, std::string_view field);
+
 class OutputFile {
  public:
-  // Creates a new temporary file "<path>.tmp-<random>" beside the target, exclusively
-  // (O_CREAT | O_EXCL, retried under another name if taken), so several OutputFiles for the
-  // same target, in one process or in several, each write their own. Throws
-  // std::invalid_argument naming `field` when the directory cannot be written or the target
-  // exists and is not a regular file (a directory, a device, a FIFO).
+  // Creates a new temporary file "<target>.tmp-<random>" beside the target (OutputTarget:
+  // `path`, or the file a symbolic link there resolves to), exclusively (O_CREAT | O_EXCL,
+  // retried under another name if taken), so several OutputFiles for the same target, in one
+  // process or in several, each write their own. Throws std::invalid_argument naming `field`
+  // when the directory cannot be written, the target exists and is not a regular file (a
+  // directory, a device, a FIFO) or `path` is a symbolic link to nothing.
   explicit OutputFile(std::string path, std::string field = "out");
   OutputFile(const OutputFile&) = delete;
   OutputFile& operator=(const OutputFile&) = delete;
@@ -39,7 +49,8 @@ class OutputFile {
  private:
   class Buffer;  // the stream's buffer, writing to the temporary file's descriptor
 
-  std::string path_;
+  std::string path_;    // as given, for messages
+  std::string target_;  // OutputTarget(path_): what Commit() renames onto
   std::string temp_path_;
   std::unique_ptr<Buffer> buffer_;
   std::ostream stream_;
