@@ -652,9 +652,10 @@ PYBIND11_MODULE(_core, m) {
         Docstring(commands::FrequencyHelp(), commands::FrequencyOptionsTable(),
                   "the dict of `platoon frequency --json` (n, input, output, stable, "
                   "hinf_norm, peak_frequency, per_vehicle, local_string_stable for output gap, "
-                  "reason when there is no norm, omega_min, omega_max, points, out, plot) and "
-                  "the Bode data as numpy arrays: omega (points,) [rad/s], vehicles (the "
-                  "vehicle of each column), mag |G_i(j omega)| and phase [deg] (points, "
+                  "reason when there is no norm, omega_min, omega_max and points of the "
+                  "norm's search grid, out, plot) and the Bode data as numpy arrays: omega "
+                  "(rows,) [rad/s] (the grid of omega, else the automatic one), vehicles (the "
+                  "vehicle of each column), mag |G_i(j omega)| and phase [deg] (rows, "
                   "vehicles), the values of the CSV of `out`. With n_list the dict of "
                   "{points, growth} only.")
             .c_str());

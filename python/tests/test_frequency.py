@@ -37,7 +37,11 @@ def test_arrays_equal_the_cli_csv_bit_for_bit(cli, tmp_path, options):
     vehicles = list(r["vehicles"])
     assert header == ["omega"] + [f"{q}_{v}" for v in vehicles for q in ("mag", "phase")]
     rows = len(r["omega"])
-    assert r["omega"].shape == (rows,) and rows == r["points"]
+    # A given grid is the Bode table's; the norm's search (points) cuts it to 250 per decade.
+    given = options.get("omega")
+    assert r["omega"].shape == (rows,)
+    assert rows == (int(given.split(":")[2]) if given else r["points"])
+    assert r["points"] >= rows
     assert r["mag"].shape == (rows, len(vehicles)) == r["phase"].shape
     assert np.array_equal(r["omega"], table[:, 0])
     assert np.array_equal(r["mag"], table[:, 1::2])

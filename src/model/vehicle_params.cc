@@ -8,6 +8,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "platoon/common/input_file.h"
 #include "platoon/common/validation.h"
@@ -162,6 +163,7 @@ VehicleTable ParseVehicleTable(std::string source, std::string_view text) {
   std::int64_t number = 0;
   bool header = false;
   std::size_t cells_per_row = 0;
+  std::unordered_map<std::int64_t, std::int64_t> line_of;
   while (std::getline(in, line)) {
     ++number;
     if (Trim(line).empty()) continue;
@@ -206,12 +208,12 @@ VehicleTable ParseVehicleTable(std::string source, std::string_view text) {
                      "must be a follower's index, an integer >= 1");
       }
     }
-    for (const VehicleTable::Row& other : table.rows) {
-      if (other.vehicle == row.vehicle) {
-        ThrowInvalid(
-            where(number, "vehicle"), fmt::format("{}", row.vehicle),
-            fmt::format("vehicle {} is listed twice (also on line {})", row.vehicle, other.line));
-      }
+    // The line of each vehicle seen, so that a repeat is found in O(1) (a scan of the rows
+    // before made 2e5 rows take 9 s).
+    if (const auto [seen, fresh] = line_of.emplace(row.vehicle, number); !fresh) {
+      ThrowInvalid(
+          where(number, "vehicle"), fmt::format("{}", row.vehicle),
+          fmt::format("vehicle {} is listed twice (also on line {})", row.vehicle, seen->second));
     }
     for (std::size_t c = 1; c < cells.size(); ++c) {
       const VehicleParam p = table.columns[c - 1];

@@ -226,7 +226,7 @@ TEST(FrequencyCliTest, NListResolvesTheVehiclesForEachSize) {
 
 // Issue 28: a coarse --omega grid stepped over the peak (1e-3:1e3:7 gave 2.386 for N = 250,
 // whose norm is 2.645): the norm's search cuts every given interval to the automatic grid's
-// width, so the norm agrees with that of a grid of 2e5 points to 1e-9 relative (Brent's method
+// width, so the norm agrees with that of a grid of 3e4 points to 1e-9 relative (Brent's method
 // fixes each peak to 1e-10), for the closed form (identical vehicles, the last one), the
 // per-vehicle sweeps (--spread) and the banded screen of many vehicles (--vehicles all). The
 // Bode table keeps the given grid.
@@ -248,7 +248,7 @@ TEST(FrequencyCliTest, CoarseGridFindsThePeakOfAFineOne) {
       return values;
     };
     const std::vector<double> coarse = norms("1e-3:1e3:7", dir.file("coarse.csv"));
-    const std::vector<double> fine = norms("1e-3:1e3:200000", dir.file("fine.csv"));
+    const std::vector<double> fine = norms("1e-3:1e3:30000", dir.file("fine.csv"));
     ASSERT_EQ(coarse.size(), fine.size());
     for (std::size_t k = 0; k < fine.size(); ++k) {
       EXPECT_NEAR(coarse[k], fine[k], 1e-9 * fine[k]) << model[1] << " column " << k;

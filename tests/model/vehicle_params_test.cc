@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -207,6 +208,28 @@ TEST(VehicleTableTest, BomAndCrlfAreReadAndControlCharactersShownEscaped) {
   EXPECT_EQ(msg,
             "vehicle_params (n.csv, line 2, column gx) = \"7\\x00junk\" is invalid: must be a "
             "number");
+}
+
+// Issue 28: every row was compared with every row before it (a repeated vehicle), so 2e5 rows
+// took 9 s and 1e5 rows 2.3 s. Linear now, 2e5 rows in about 0.1 s; the bound of 3 s leaves
+// room for a loaded machine and the sanitizers, and quadratic parsing cannot meet it. A repeat
+// far down the table is still named with both lines.
+TEST(VehicleTableTest, ManyRowsParseInLinearTime) {
+  std::string text = "vehicle,gx,gv\n";
+  constexpr int kRows = 200000;
+  for (int i = 1; i <= kRows; ++i)
+    text += std::to_string(i) + ",6." + std::to_string(i % 10) + ",9\n";
+  const auto start = std::chrono::steady_clock::now();
+  const VehicleTable t = ParseVehicleTable("big.csv", text);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_EQ(t.rows.size(), static_cast<std::size_t>(kRows));
+  EXPECT_EQ(t.rows.back().vehicle, kRows);
+  EXPECT_LT(seconds, 3.0);
+  text += "17,1,1\n";
+  EXPECT_EQ(Rejection([&] { ParseVehicleTable("big.csv", text); }),
+            "vehicle_params (big.csv, line 200002, column vehicle) = 17 is invalid: vehicle 17 "
+            "is listed twice (also on line 18)");
 }
 
 }  // namespace
