@@ -742,6 +742,18 @@ void AddField(SimulationSpec& spec, std::string_view key, std::string_view text)
 void SimulationSpec::Validate() const {
   const PlatoonParams used = ResolvedModel();
   used.Validate();
+  // Only scenario profile reads the points; given with another scenario they would be ignored
+  // without a word.
+  if (scenario.kind != ScenarioKind::kProfile && !scenario.profile.empty()) {
+    std::vector<std::string> points;
+    for (const ProfilePoint& p : scenario.profile) {
+      points.push_back(fmt::format("{}:{}", FormatNumber(p.t), FormatNumber(p.v)));
+    }
+    ThrowInvalid("profile", Quoted(fmt::format("{}", fmt::join(points, ","))),
+                 fmt::format("is the leader of scenario \"profile\" only (here scenario = "
+                             "\"{}\"): give scenario profile, or no profile",
+                             ScenarioName(scenario.kind)));
+  }
   scenario.Validate(used);
   solver.Validate();
   ValidateDelayHistory(used);

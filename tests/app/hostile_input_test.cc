@@ -396,6 +396,28 @@ TEST(HostileInputTest, OutputThroughASymbolicLink) {
   EXPECT_EQ(testing::Slurp(dir.file("real.csv")).rfind("t,e_0,e_1,e_2,e_3\n", 0), 0u);
 }
 
+// Found re-checking issue 28: --profile with the default scenario leader-step (or initial) was
+// ignored without a word, and the run followed a leader step instead.
+TEST(HostileInputTest, ProfileNeedsScenarioProfile) {
+  TempDir dir;
+  const std::string out = dir.file("out.csv");
+  ExpectRefused({{"simulate", "--profile", "0:1,5:0", "--n", "5", "--out", out},
+                 "profile = \"0:1,5:0\" is invalid: is the leader of scenario \"profile\" only "
+                 "(here scenario = \"leader-step\")"},
+                dir);
+  ExpectRefused(
+      {{"simulate", "--scenario", "initial", "--profile", "0:1", "--n", "5", "--out", out},
+       "(here scenario = \"initial\")"},
+      dir);
+  const TempDir scenarios;
+  const std::string toml = scenarios.file("s.toml");
+  std::ofstream(toml) << "n = 5\nprofile = [[0, 1], [5, 0.5]]\n";
+  ExpectRefused({{"simulate", toml, "--out", out}, "profile = \"0:1,5:0.5\" is invalid"}, dir);
+  const auto run = RunCli({"simulate", "--scenario", "profile", "--profile", "0:1,5:0", "--n", "5",
+                           "--t-end", "10", "--out", out});
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+}
+
 // Issue 28: sweeping n, the base's unused n = 250 was named ("must hold one value per
 // follower, n = 250"); it is the grid point's n.
 TEST(HostileInputTest, SweepingNNamesThePointsN) {
