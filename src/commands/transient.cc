@@ -67,18 +67,25 @@ const OptionTable<TransientRequest>& TransientOptionsTable() {
 
 TransientRun RunTransient(const TransientRequest& request, const Stop& stop,
                           const TransientCallbacks& callbacks) {
-  request.spec.ResolvedModel().Validate();
-  RequireApplies(TransientApplies(request.spec.ResolvedModel()), "the leader-step transient");
+  // The vehicles are resolved for each N (the table and the spread laid over that size), and
+  // every N is checked before any run: a message names what was given and the N of the list,
+  // never the arrays of the unused default n.
+  const std::vector<std::int64_t> ns = Sizes(request);
+  std::vector<PlatoonParams> platoons;
+  for (std::int64_t n : ns) {
+    SimulationSpec spec = request.spec;
+    spec.model.n = n;
+    platoons.push_back(spec.ResolvedModel());
+    platoons.back().Validate();
+    RequireApplies(TransientApplies(platoons.back()), "the leader-step transient");
+  }
   TransientOptions options = request.options;
   options.solver.integrator = request.spec.solver.integrator;
   options.solver.active_window = request.spec.solver.active_window;
   options.disturbances = request.spec.scenario.disturbances;
   options.Validate();
-  RequireTractableRun(request.spec.ResolvedModel(), options.disturbances, options.solver);
-  const std::vector<std::int64_t> ns = Sizes(request);
-  for (std::int64_t n : ns) {  // every N before any output
-    PlatoonParams params = request.spec.model;
-    params.n = n;
+  for (const PlatoonParams& params : platoons) {
+    RequireTractableRun(params, options.disturbances, options.solver);
     Scenario disturbed;
     disturbed.disturbances = options.disturbances;
     disturbed.Validate(params);
@@ -86,12 +93,9 @@ TransientRun RunTransient(const TransientRequest& request, const Stop& stop,
   std::optional<OutputFile> file;
   if (!request.out.empty()) file.emplace(request.out);
   TransientRun run;
-  for (std::int64_t n : ns) {
-    // The vehicles are resolved for each N (a table row beyond this N is rejected here).
-    SimulationSpec spec = request.spec;
-    spec.model.n = n;
-    const PlatoonParams params = spec.ResolvedModel();
-    params.Validate();
+  for (std::size_t k = 0; k < ns.size(); ++k) {
+    const std::int64_t n = ns[k];
+    const PlatoonParams& params = platoons[k];
     if (callbacks.start) callbacks.start(n, ns.size());
     TransientReport report = AnalyzeTransient(params, options, stop);
     if (stop && stop()) {

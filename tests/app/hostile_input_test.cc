@@ -431,6 +431,18 @@ TEST(HostileInputTest, SweepingNNamesThePointsN) {
   EXPECT_EQ(run.exit_code, 0) << run.err;
 }
 
+// Found re-checking issue 28: transient --n-list named the unused default ("must hold one value
+// per follower, n = 250"), as sweep did; it is the first size of the list that the value does
+// not fit, and nothing is written.
+TEST(HostileInputTest, TransientNListNamesTheListsN) {
+  TempDir dir;
+  ExpectRefused({{"transient", "--n-list", "3,4", "--gx", "1,2,3", "--out", dir.file("t.csv")},
+                 "gx = [3 values] is invalid: must hold one value per follower, n = 4"},
+                dir);
+  const auto run = RunCli({"transient", "--n-list", "3", "--gx", "6,6.2,6.4"});
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+}
+
 // Issue 28: a grid value listed twice was computed again on every resume, and a seed
 // 2^53 + 1 silently became 2^53.
 TEST(HostileInputTest, SweepGridsAreExact) {
