@@ -120,8 +120,10 @@ void PrintFamily(const commands::FrequencyRequest& request, const commands::Freq
   } else if (f.reason.empty()) {
     std::cout << "string stability: not evaluated: N = 1: no ratio Gamma_i with i >= 2\n";
   }
-  std::cout << fmt::format("search grid: {} points in [{}, {}] rad/s\n", f.points,
-                           FormatNumber(f.omega_min), FormatNumber(f.omega_max));
+  std::cout << fmt::format(
+      "search grid: {} points in [{}, {}] rad/s{}\n", f.points, FormatNumber(f.omega_min),
+      FormatNumber(f.omega_max),
+      request.omega.empty() ? "" : " (the given grid, every interval cut to 250 per decade)");
   if (!request.out.empty()) std::cout << "wrote " << request.out << '\n';
   if (!request.plot.empty()) std::cout << "wrote " << request.plot << '\n';
 }

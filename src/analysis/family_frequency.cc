@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string_view>
 #include <utility>
 
@@ -91,6 +92,30 @@ std::vector<double> FamilyFrequencyGrid(const FamilyFrequencyOptions& options,
   return grid;
 }
 
+std::vector<double> FamilySearchGrid(const FamilyFrequencyOptions& options,
+                                     const PlatoonParams& params) {
+  std::vector<double> grid = FamilyFrequencyGrid(options, params);
+  if (options.points == 0) return grid;
+  const double ratio = std::pow(10.0, 1.0 / 250.0);
+  const double tau = FamilyDelaySpan(params);
+  const auto cut = [&](double step, std::vector<double>& fine) {
+    fine.clear();
+    for (std::size_t k = 0; k + 1 < grid.size(); ++k) {
+      const double end = grid[k + 1] * (1.0 - 1e-12);
+      for (double w = grid[k]; w < end; w = std::min(w * ratio, w + step)) {
+        fine.push_back(w);
+        if (fine.size() > static_cast<std::size_t>(kMaxDelayGridPoints)) return false;
+      }
+    }
+    fine.push_back(grid.back());
+    return true;
+  };
+  std::vector<double> fine;
+  if (tau > 0.0 && cut(M_PI / (8.0 * tau), fine)) return fine;
+  cut(std::numeric_limits<double>::infinity(), fine);
+  return fine;
+}
+
 bool IdenticalPredecessorFollowing(const PlatoonParams& params) {
   return params.topology == Topology::kPath && params.identical() && params.rho_x == 0.0 &&
          params.rho_v == 0.0 && params.look_ahead == 1 && params.leader_coupling == 0.0;
@@ -107,7 +132,7 @@ FamilyFrequency ComputeFamilyFrequency(const PlatoonParams& params,
                                        const FamilyFrequencyOptions& options,
                                        const FamilyStability& verdict) {
   FamilyFrequency out;
-  const std::vector<double> grid = FamilyFrequencyGrid(options, params);
+  const std::vector<double> grid = FamilySearchGrid(options, params);
   const bool automatic = options.points == 0;
   out.omega_min = automatic ? 1e-4 : options.omega_min;
   out.omega_max = automatic ? 1e3 : options.omega_max;

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "delay_reference.h"
@@ -144,7 +145,9 @@ TEST(FamilyDelayFrequencyTest, GammaIsTheDelayedClosedForm) {
                                          : g * k * sense / (1.0 + hs * g * k * act);
       std::vector<Complex> t;
       ASSERT_TRUE(tf.EvaluateAll(s, t));
-      if (!p.feedforward) { EXPECT_LE(std::abs(t[0] - want), 1e-10 * std::abs(want)) << w; }
+      if (!p.feedforward) {
+        EXPECT_LE(std::abs(t[0] - want), 1e-10 * std::abs(want)) << w;
+      }
       for (std::int64_t i = 2; i <= p.n; ++i) {
         EXPECT_LE(std::abs(t[i - 1] / t[i - 2] - want), 1e-10 * std::abs(want))
             << PresetName(preset) << " w = " << w << " vehicle " << i;
@@ -160,7 +163,8 @@ TEST(FamilyDelayFrequencyTest, ZeroDelaysAreTheDelayFreeRunBitwise) {
     PlatoonParams zero = c.params;
     zero.sensing_delay = zero.actuation_delay = zero.comm_delay = 0.0;
     zero.per_vehicle.sensing_delay.assign(static_cast<std::size_t>(zero.n), 0.0);
-    if (zero.order == 3) zero.per_vehicle.actuation_delay.assign(static_cast<std::size_t>(zero.n), 0.0);
+    if (zero.order == 3)
+      zero.per_vehicle.actuation_delay.assign(static_cast<std::size_t>(zero.n), 0.0);
     if (zero.feedforward) zero.per_vehicle.comm_delay.assign(static_cast<std::size_t>(zero.n), 0.0);
     const FamilyTransfer a(c.params), b(zero);
     for (const Complex s : {Complex(0, 0.2), Complex(0, 3.0), Complex(0.1, 1.0)}) {
@@ -209,7 +213,8 @@ TEST(FamilyDelayFrequencyTest, StringStabilityOfADelayedPlatoonNeedsAStableVerdi
   EXPECT_EQ(library.worst.value, f.worst.value);
   PlatoonParams unstable = p;
   unstable.gv = 0.01;  // kd < tau kp: every vehicle unstable, no norm
-  const FamilyFrequency none = ComputeFamilyFrequency(unstable, {}, DelayFreeVehicleVerdict(unstable));
+  const FamilyFrequency none =
+      ComputeFamilyFrequency(unstable, {}, DelayFreeVehicleVerdict(unstable));
   EXPECT_FALSE(none.hinf_norm);
   EXPECT_FALSE(none.string_stable);
   EXPECT_FALSE(none.reason.empty());
@@ -251,6 +256,27 @@ TEST(FamilyDelayFrequencyTest, DelayedGridResolvesTheRipple) {
   given.omega_max = 10;
   given.points = 50;
   EXPECT_EQ(FamilyFrequencyGrid(given, p).size(), 50u);
+  // The search cuts the given grid by the automatic rule (the factor, and delayed the steps of
+  // pi / (8 tau)) and keeps its points.
+  const std::vector<double> coarse = FamilyFrequencyGrid(given, p);
+  for (const bool delayed : {true, false}) {
+    PlatoonParams q = p;
+    if (!delayed) q.comm_delay = q.sensing_delay = 0.0;
+    const std::vector<double> search = FamilySearchGrid(given, q);
+    ASSERT_GT(search.size(), coarse.size());
+    EXPECT_EQ(search.front(), coarse.front());
+    EXPECT_EQ(search.back(), coarse.back());
+    for (std::size_t k = 1; k < search.size(); ++k) {
+      ASSERT_GT(search[k], search[k - 1]);
+      EXPECT_LE(search[k] / search[k - 1], log_step * (1 + 1e-12)) << k;
+      const double limit = delayed ? M_PI / (8 * 0.25) : 10.0;
+      EXPECT_LE(search[k] - search[k - 1], limit * (1 + 1e-12)) << k;
+    }
+    for (const double w : coarse) {
+      EXPECT_TRUE(std::binary_search(search.begin(), search.end(), w)) << w;
+    }
+  }
+  EXPECT_EQ(FamilySearchGrid({}, p), FamilyFrequencyGrid({}, p));
   p.comm_delay = 5000.0;
   EXPECT_THAT(testing::ErrorOf([&] { FamilyFrequencyGrid({}, p); }),
               ::testing::HasSubstr("comm_delay"));

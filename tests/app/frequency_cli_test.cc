@@ -255,6 +255,26 @@ TEST(FrequencyCliTest, CoarseGridFindsThePeakOfAFineOne) {
     }
     EXPECT_EQ(testing::ReadCsv(dir.file("coarse.csv")).rows.size(), 7u);
   }
+  // The model family's route, its norm and its worst sup |Gamma_i| (the 7 given points alone
+  // gave 1 for 1.0044 and 1.184 for 1.2517).
+  for (const std::vector<std::string>& model :
+       {std::vector<std::string>{"--preset", "ploeg-cacc", "--n", "100", "--headway", "0.05"},
+        std::vector<std::string>{"--preset", "acc", "--n", "50", "--rho-x", "0.3", "--rho-v", "0.3",
+                                 "--headway", "0.5"}}) {
+    const auto family = [&](const std::string& omega) {
+      std::vector<std::string> args = {"frequency", "--omega", omega, "--json"};
+      args.insert(args.end(), model.begin(), model.end());
+      const auto run = RunCli(args);
+      EXPECT_EQ(run.exit_code, 0) << run.err;
+      const nlohmann::json j = nlohmann::json::parse(run.out);
+      return std::pair{j["hinf_norm"].get<double>(),
+                       j["string_stability"]["worst_value"].get<double>()};
+    };
+    const auto [coarse_norm, coarse_gamma] = family("1e-3:1e3:7");
+    const auto [fine_norm, fine_gamma] = family("1e-3:1e3:30000");
+    EXPECT_NEAR(coarse_norm, fine_norm, 1e-9 * fine_norm) << model[1];
+    EXPECT_NEAR(coarse_gamma, fine_gamma, 1e-9 * fine_gamma) << model[1];
+  }
   const auto text = RunCli({"frequency", "--omega", "1e-3:1e3:7"});
   ASSERT_EQ(text.exit_code, 0) << text.err;
   EXPECT_THAT(text.out, HasSubstr("||G||_inf = 2.6448518"));

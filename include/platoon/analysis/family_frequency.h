@@ -57,6 +57,14 @@ std::vector<double> FamilyFrequencyGrid(const FamilyFrequencyOptions& options,
                                         const PlatoonParams& params);
 std::vector<double> FamilyFrequencyGrid(const FamilyFrequencyOptions& options);
 inline constexpr std::int64_t kMaxDelayGridPoints = 2'000'000;
+// The grid that ComputeFamilyFrequency searches: the automatic grid as it is; a given grid
+// (the Bode table's, which may be coarse) with every interval cut by the automatic grid's rule,
+// steps of at most a factor 10^(1/250) and, delayed, of at most pi / (8 tau) rad/s, the given
+// points kept, so that a coarse grid sets the range of the search, not how well it resolves
+// a peak. Where the delay steps would take more than kMaxDelayGridPoints (a given grid is the
+// way out of that cap), only the factor applies.
+std::vector<double> FamilySearchGrid(const FamilyFrequencyOptions& options,
+                                     const PlatoonParams& params);
 // max over followers of theta_s + theta_c + phi [s]; 0 without delays.
 double FamilyDelaySpan(const PlatoonParams& params);
 
@@ -77,7 +85,8 @@ struct FamilyFrequency {
   FamilyStability stability;
   std::string reason;  // why the norms are absent
   // ||T_{0,N}||_inf and where it is reached (grid, then refined).
-  // The sup is taken over the grid, each grid maximum refined, and w = 0.
+  // The sup is taken over the search grid (FamilySearchGrid), its largest sample refined, and
+  // w = 0.
   std::optional<double> hinf_norm;
   double peak_frequency = 0.0;
   // String stability: sup |Gamma_i| <= 1 + 1e-9 for every i >= 2 (the tolerance covers the
@@ -88,7 +97,7 @@ struct FamilyFrequency {
   // IdenticalPredecessorFollowing: every Gamma_i (i >= 2) is Gamma, so worst is sup |Gamma|.
   bool identical_following = false;
   double omega_min = 0.0, omega_max = 0.0;
-  std::int64_t points = 0;
+  std::int64_t points = 0;  // of the search grid
   std::int64_t evaluations = 0;  // banded solves
 };
 
