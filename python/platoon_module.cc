@@ -552,7 +552,8 @@ std::string Docstring(const commands::CommandHelp& help, const OptionTable<Reque
   std::string doc =
       fmt::format("{}(**options) -> {}\n\n{}\n", help.name,
                   help.name == "transient" ? "dict | list[dict]" : "dict", help.summary);
-  if (!help.footer.empty()) doc += fmt::format("\n{}\n", help.footer);
+  const std::string_view footer = help.python_footer.empty() ? help.footer : help.python_footer;
+  if (!footer.empty()) doc += fmt::format("\n{}\n", footer);
   doc += fmt::format("\nReturns {}\n", returns);
   doc += fmt::format(
       "\nKeyword arguments are the options of `platoon {} --help` with '_' for '-'; lists are "

@@ -65,3 +65,12 @@ def test_help_function_shows_the_options(capsys):
     help(platoon.transient)
     shown = capsys.readouterr().out
     assert "error_rtol" in shown and "(default: 1e-06)" in shown
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_docstrings_speak_of_python_not_of_the_command_line(command):
+    """What only the CLI does (stdout, text mode, exit codes) is not in the module's docs."""
+    doc = getattr(platoon, command).__doc__
+    head = doc.split("Keyword arguments are")[0]
+    for cli_only in ["goes to stdout", "text mode exits", "Without --out"]:
+        assert cli_only not in head, (command, cli_only)

@@ -59,7 +59,10 @@ const CommandHelp& SimulateHelp() {
       "Simulate a platoon scenario with adaptive error control and write sampled trajectories "
       "as CSV.",
       "Without --out the CSV goes to stdout. CSV columns: t [s], then for each vehicle i the "
-      "chosen quantities e_<i> (z_0 - z_i [m]), x_<i> [m], v_<i> [m/s]."};
+      "chosen quantities e_<i> (z_0 - z_i [m]), x_<i> [m], v_<i> [m/s].",
+      "The result holds the samples: t and, per chosen quantity, an array of one column per "
+      "chosen vehicle (the vehicles array names them), e (z_0 - z_i [m]), x [m], v [m/s]; with "
+      "out= the CSV is also written to that file."};
   return help;
 }
 

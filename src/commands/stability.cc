@@ -29,7 +29,14 @@ const CommandHelp& StabilityHelp() {
       "principle), on the path the theorem where it applies, else this path platoon's poles. "
       "The dense path spectrum (path_max_real) is computed up to N = 250 by default, and up to "
       "--path-cap with --dense-spectrum; above --path-cap, without --no-path, text mode exits "
-      "2 and --json reports path_max_real = null with a path_skipped reason."};
+      "2 and --json reports path_max_real = null with a path_skipped reason.",
+      "The theorem and circular spectrum are for the ring, the path's poles, path spectrum "
+      "and flock probe for the path. The verdict `stable` follows the topology: with topology "
+      "circular it is this ring's poles (ring_stable; per-vehicle rings by the argument "
+      "principle), on the path the theorem where it applies, else this path platoon's poles. "
+      "The dense path spectrum (path_max_real) is computed up to N = 250 by default, and up to "
+      "path_cap with dense_spectrum=True; otherwise path_max_real is None with a path_skipped "
+      "reason."};
   return help;
 }
 

@@ -31,6 +31,9 @@ struct CommandHelp {
   std::string_view name;
   std::string_view summary;  // what the command does
   std::string_view footer;   // more detail (may be empty)
+  // The footer of the Python docstring, where the CLI's speaks of what only the CLI does
+  // (stdout, exit codes); empty: the footer.
+  std::string_view python_footer = {};
 };
 
 // Throws "<field> = <value> is invalid: `platoon <command>` covers the paper's member of the
