@@ -43,3 +43,21 @@ target_link_libraries(platoon_bench_delay PRIVATE platoon::platoon benchmark::be
 add_executable(platoon_bench_delays bench_delays.cc)
 target_link_libraries(platoon_bench_delays PRIVATE platoon::platoon benchmark::benchmark
                                                    benchmark::benchmark_main platoon_warnings)
+
+# Work-precision pairs against CVODE (SUNDIALS 6, Debian's libsundials-dev), built only where it
+# is found.
+find_path(SUNDIALS_INCLUDE_DIR cvode/cvode.h)
+find_library(SUNDIALS_CVODE_LIBRARY sundials_cvode)
+find_library(SUNDIALS_NVECSERIAL_LIBRARY sundials_nvecserial)
+find_library(SUNDIALS_SUNMATRIXBAND_LIBRARY sundials_sunmatrixband)
+find_library(SUNDIALS_SUNLINSOLBAND_LIBRARY sundials_sunlinsolband)
+if(SUNDIALS_INCLUDE_DIR AND SUNDIALS_CVODE_LIBRARY AND SUNDIALS_NVECSERIAL_LIBRARY
+   AND SUNDIALS_SUNMATRIXBAND_LIBRARY AND SUNDIALS_SUNLINSOLBAND_LIBRARY)
+  add_executable(platoon_compare_cvode compare_cvode.cc)
+  target_include_directories(platoon_compare_cvode SYSTEM PRIVATE ${SUNDIALS_INCLUDE_DIR})
+  target_link_libraries(platoon_compare_cvode PRIVATE platoon::platoon platoon_warnings
+                        ${SUNDIALS_CVODE_LIBRARY} ${SUNDIALS_SUNLINSOLBAND_LIBRARY}
+                        ${SUNDIALS_SUNMATRIXBAND_LIBRARY} ${SUNDIALS_NVECSERIAL_LIBRARY})
+else()
+  message(STATUS "SUNDIALS (CVODE) not found: platoon_compare_cvode is not built")
+endif()

@@ -10,6 +10,7 @@ packages=(
   libopenmpi-dev openmpi-bin
   libcmark-gfm-dev libcmark-gfm-extensions-dev chromium
   clang libclang-rt-14-dev
+  libsundials-dev
 )
 missing=()
 for p in "${packages[@]}"; do
