@@ -119,7 +119,9 @@ class InterleavedRhs {
         f_(y_.size(), 0.0) {}
 
   std::int64_t size() const { return blocks_ * n_; }
-  std::int64_t lower() const { return blocks_ * std::max(rhs_.params().look_ahead, 1) + blocks_ - 1; }
+  std::int64_t lower() const {
+    return blocks_ * std::max(rhs_.params().look_ahead, 1) + blocks_ - 1;
+  }
   std::int64_t upper() const { return 2 * blocks_ - 1; }
 
   void Evaluate(double t, const double* u, double* dudt) {
@@ -161,7 +163,8 @@ class InterleavedRhs {
     std::vector<double> u(static_cast<std::size_t>(size), 0.0), f0(u.size()), f1(u.size());
     Evaluate(0.0, u.data(), f0.data());
     const std::int64_t middle = blocks_ * (n_ / 2);
-    for (std::int64_t j : {std::int64_t{0}, middle, middle + blocks_ - 1, size - blocks_, size - 1}) {
+    for (std::int64_t j :
+         {std::int64_t{0}, middle, middle + blocks_ - 1, size - blocks_, size - 1}) {
       if (j < 0 || j >= size) continue;
       u[j] = 1.0;
       Evaluate(0.0, u.data(), f1.data());
@@ -169,8 +172,8 @@ class InterleavedRhs {
       for (std::int64_t i = 0; i < size; ++i) {
         if (f1[i] == f0[i] || (i >= j - upper() && i <= j + lower())) continue;
         why = "d f_" + std::to_string(i) + " / d u_" + std::to_string(j) + " = " +
-              std::to_string(f1[i] - f0[i]) + " lies outside the band (" +
-              std::to_string(lower()) + " below, " + std::to_string(upper()) + " above)";
+              std::to_string(f1[i] - f0[i]) + " lies outside the band (" + std::to_string(lower()) +
+              " below, " + std::to_string(upper()) + " above)";
         return false;
       }
     }
@@ -191,7 +194,8 @@ int CvodeRhs(sunrealtype t, N_Vector u, N_Vector dudt, void* data) {
 }
 
 void Check(int flag, const char* call) {
-  if (flag < 0) throw std::runtime_error(std::string(call) + " failed with flag " + std::to_string(flag));
+  if (flag < 0)
+    throw std::runtime_error(std::string(call) + " failed with flag " + std::to_string(flag));
 }
 
 // CVODE's settings beyond its defaults. BDF of order 3..5 is not A-stable: on this problem's
@@ -262,7 +266,8 @@ double MaxError(const platoon::PlatoonParams& params, const std::vector<double>&
   const std::int64_t m = params.vehicles();
   double err = 0.0;
   for (int b = 0; b < params.blocks(); ++b)
-    for (std::int64_t i = 1; i < m; ++i) err = std::max(err, std::abs(y[b * m + i] - ref[b * m + i]));
+    for (std::int64_t i = 1; i < m; ++i)
+      err = std::max(err, std::abs(y[b * m + i] - ref[b * m + i]));
   return err;
 }
 
@@ -305,6 +310,10 @@ Args Parse(int argc, char** argv) {
       (flag == "--skip-large" ? args.skip_large : args.large_sld) = true;
       continue;
     }
+    constexpr std::string_view kValued[] = {"--out",    "--large-n", "--large-t-end",
+                                            "--repeat", "--only",    "--cvode-max-order"};
+    if (std::find(std::begin(kValued), std::end(kValued), flag) == std::end(kValued))
+      Usage("unknown option " + std::string(flag));
     if (k + 1 >= argc) Usage(std::string(flag) + " needs a value");
     const std::string value = argv[++k];
     char* end = nullptr;
@@ -380,8 +389,8 @@ platoon::SolverOptions ReferenceOptions(double tol) {
 
 void PrintRow(const Job& job, const char* tol, const Run& r, const std::string& error,
               const std::string& ratio) {
-  std::printf("%-22s %6g %6s %-19s %9.3f %8lld %10lld %11s %9s\n", job.name.c_str(), job.t_end,
-              tol, r.method.c_str(), r.wall, static_cast<long long>(r.steps),
+  std::printf("%-22s %6g %6s %-19s %9.3f %8lld %10lld %11s %9s\n", job.name.c_str(), job.t_end, tol,
+              r.method.c_str(), r.wall, static_cast<long long>(r.steps),
               static_cast<long long>(r.rhs_evaluations), error.c_str(), ratio.c_str());
 }
 
@@ -402,12 +411,13 @@ int main(int argc, char** argv) {
     csv << "job,n,t_end,tol,method,wall_s,steps,rhs_evaluations,max_abs_error,reference_floor,"
            "time_over_platoon_same_tol,time_over_platoon_equal_accuracy\n";
   }
-  std::printf("rtol = atol = tol; error = max over followers and states (z, z', z''[, U]) of "
-              "|y(t_end) - y_ref(t_end)|, y_ref: platoon dopri5 at rtol = atol = 1e-12 without "
-              "the active window (ref); floor: |y_ref - dopri5 at 1e-13|; ratio: CVODE wall / "
-              "platoon wall at the same tol; equal-acc: CVODE wall / wall of the fastest platoon "
-              "run at least as accurate (errors under 2 floor equal; ref counted with the floor "
-              "as its error)\n");
+  std::printf(
+      "rtol = atol = tol; error = max over followers and states (z, z', z''[, U]) of "
+      "|y(t_end) - y_ref(t_end)|, y_ref: platoon dopri5 at rtol = atol = 1e-12 without "
+      "the active window (ref); floor: |y_ref - dopri5 at 1e-13|; ratio: CVODE wall / "
+      "platoon wall at the same tol; equal-acc: CVODE wall / wall of the fastest platoon "
+      "run at least as accurate (errors under 2 floor equal; ref counted with the floor "
+      "as its error)\n");
   std::printf("%-22s %6s %6s %-19s %9s %8s %10s %11s %9s\n", "job", "t_end", "tol", "method",
               "wall[s]", "steps", "rhs_evals", "max_err", "ratio");
   try {
@@ -458,16 +468,18 @@ int main(int argc, char** argv) {
           if (resolved(pl.error) <= resolved(cv.error) &&
               (match == nullptr || pl.run.wall < match->run.wall))
             match = &pl;
-        const double same = cv.run.wall /
-            std::find_if(platoon_rows.begin(), platoon_rows.end(),
-                         [&](const Row& pl) { return pl.tol == cv.tol; })->run.wall;
+        const double same =
+            cv.run.wall /
+            std::find_if(platoon_rows.begin(), platoon_rows.end(), [&](const Row& pl) {
+              return pl.tol == cv.tol;
+            })->run.wall;
         const double equal = match ? cv.run.wall / match->run.wall : NAN;
-        std::printf("  equal-acc %-19s tol %.0e err %.2e: %s\n", cv.run.method.c_str(), cv.tol,
-                    cv.error,
-                    match ? (Format("%.1fx", equal) + " " + match->run.method + " at tol " +
-                             Format("%.0e", match->tol) + " (err " + Format("%.2e", match->error) +
-                             ")").c_str()
-                          : "no platoon run as accurate");
+        std::printf(
+            "  equal-acc %-19s tol %.0e err %.2e: %s\n", cv.run.method.c_str(), cv.tol, cv.error,
+            match ? (Format("%.1fx", equal) + " " + match->run.method + " at tol " +
+                     Format("%.0e", match->tol) + " (err " + Format("%.2e", match->error) + ")")
+                        .c_str()
+                  : "no platoon run as accurate");
         if (csv)
           csv << '"' << job.name << "\"," << job.params.n << ',' << job.t_end << ',' << cv.tol
               << ',' << cv.run.method << ',' << cv.run.wall << ',' << cv.run.steps << ','
