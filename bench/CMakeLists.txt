@@ -58,6 +58,10 @@ if(SUNDIALS_INCLUDE_DIR AND SUNDIALS_CVODE_LIBRARY AND SUNDIALS_NVECSERIAL_LIBRA
   target_link_libraries(platoon_compare_cvode PRIVATE platoon::platoon platoon_warnings
                         ${SUNDIALS_CVODE_LIBRARY} ${SUNDIALS_SUNLINSOLBAND_LIBRARY}
                         ${SUNDIALS_SUNMATRIXBAND_LIBRARY} ${SUNDIALS_NVECSERIAL_LIBRARY})
+  # Smoke test (no timing): each job's Jacobian lies in the band CVODE is given.
+  if(PLATOON_BUILD_TESTS)
+    add_test(NAME CompareCvodeTest.BandHolds COMMAND platoon_compare_cvode --check-bands)
+  endif()
 else()
   message(STATUS "SUNDIALS (CVODE) not found: platoon_compare_cvode is not built")
 endif()

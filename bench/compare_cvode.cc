@@ -25,7 +25,7 @@
 //
 //   build/bench/platoon_compare_cvode [--out results.csv] [--large-n 100000]
 //       [--large-t-end 100] [--skip-large] [--large-sld] [--repeat K] [--only TEXT]
-//       [--cvode-max-order Q]
+//       [--cvode-max-order Q] [--check-bands]
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -288,7 +288,8 @@ struct Args {
   std::int64_t large_n = 100'000;
   double large_t_end = 100.0;
   bool skip_large = false;
-  bool large_sld = false;  // also run the stability-limit variant on the large job
+  bool large_sld = false;    // also run the stability-limit variant on the large job
+  bool check_bands = false;  // only check each job's band (the smoke test) and stop
   int repeat = 0;
   std::string only;  // run only the jobs whose name contains this
   int max_order = 5;
@@ -297,7 +298,8 @@ struct Args {
 [[noreturn]] void Usage(const std::string& message) {
   std::fprintf(stderr,
                "%s\nusage: platoon_compare_cvode [--out FILE.csv] [--large-n N] [--large-t-end T]"
-               " [--skip-large] [--large-sld] [--repeat K] [--only TEXT] [--cvode-max-order Q]\n",
+               " [--skip-large] [--large-sld] [--repeat K] [--only TEXT] [--cvode-max-order Q]"
+               " [--check-bands]\n",
                message.c_str());
   std::exit(2);
 }
@@ -306,8 +308,10 @@ Args Parse(int argc, char** argv) {
   Args args;
   for (int k = 1; k < argc; ++k) {
     const std::string_view flag = argv[k];
-    if (flag == "--skip-large" || flag == "--large-sld") {
-      (flag == "--skip-large" ? args.skip_large : args.large_sld) = true;
+    if (flag == "--skip-large" || flag == "--large-sld" || flag == "--check-bands") {
+      (flag == "--skip-large"  ? args.skip_large
+       : flag == "--large-sld" ? args.large_sld
+                               : args.check_bands) = true;
       continue;
     }
     constexpr std::string_view kValued[] = {"--out",    "--large-n", "--large-t-end",
@@ -411,20 +415,27 @@ int main(int argc, char** argv) {
     csv << "job,n,t_end,tol,method,wall_s,steps,rhs_evaluations,max_abs_error,reference_floor,"
            "time_over_platoon_same_tol,time_over_platoon_equal_accuracy\n";
   }
-  std::printf(
-      "rtol = atol = tol; error = max over followers and states (z, z', z''[, U]) of "
-      "|y(t_end) - y_ref(t_end)|, y_ref: platoon dopri5 at rtol = atol = 1e-12 without "
-      "the active window (ref); floor: |y_ref - dopri5 at 1e-13|; ratio: CVODE wall / "
-      "platoon wall at the same tol; equal-acc: CVODE wall / wall of the fastest platoon "
-      "run at least as accurate (errors under 2 floor equal; ref counted with the floor "
-      "as its error)\n");
-  std::printf("%-22s %6s %6s %-19s %9s %8s %10s %11s %9s\n", "job", "t_end", "tol", "method",
-              "wall[s]", "steps", "rhs_evals", "max_err", "ratio");
+  if (!args.check_bands) {
+    std::printf(
+        "rtol = atol = tol; error = max over followers and states (z, z', z''[, U]) of "
+        "|y(t_end) - y_ref(t_end)|, y_ref: platoon dopri5 at rtol = atol = 1e-12 without "
+        "the active window (ref); floor: |y_ref - dopri5 at 1e-13|; ratio: CVODE wall / "
+        "platoon wall at the same tol; equal-acc: CVODE wall / wall of the fastest platoon "
+        "run at least as accurate (errors under 2 floor equal; ref counted with the floor "
+        "as its error)\n");
+    std::printf("%-22s %6s %6s %-19s %9s %8s %10s %11s %9s\n", "job", "t_end", "tol", "method",
+                "wall[s]", "steps", "rhs_evals", "max_err", "ratio");
+  }
   try {
     for (const Job& job : Jobs(args)) {
       std::string why;
       InterleavedRhs probe(job.params, platoon::Scenario{});
       if (!probe.BandHolds(why)) throw std::runtime_error(job.name + ": " + why);
+      if (args.check_bands) {
+        std::printf("%s: the band holds (%lld below, %lld above)\n", job.name.c_str(),
+                    static_cast<long long>(probe.lower()), static_cast<long long>(probe.upper()));
+        continue;
+      }
       const bool large = job.params.n > 10'000;
       const Run ref = RunPlatoon(job, ReferenceOptions(kRefTol));
       PrintRow(job, "1e-12", ref, "-", "ref");
