@@ -55,11 +55,15 @@ class Search {
   Search(const PlatoonParams& params, const CriticalDelayOptions& options, CriticalDelay& out)
       : params_(params), options_(options), out_(out) {}
 
-  Sample At(double tau, bool keep_track, bool confirm = false) {
+  // The count at tau: one pass at density `density` (DelayCountOptions::first_density), or
+  // passes until two agree (`confirm`).
+  Sample At(double tau, bool keep_track, bool confirm = false, int density = 1) {
     const FamilyTransfer tf(WithDelay(params_, options_.kind, tau));
     DelayCountOptions count;
     count.keep_track = keep_track;
     count.confirm = confirm;
+    count.first_density = density;
+    count.max_density = std::max(count.max_density, density);
     Sample s{tau, CountDelayedRoots(tf, count)};
     ++out_.counts;
     out_.evaluations += s.count.evaluations;
@@ -413,10 +417,17 @@ CriticalDelay FindCriticalDelay(const PlatoonParams& params, const CriticalDelay
       root ? std::max(*out.delay * (1.0 - options.check), 0.5 * (lo.tau + *out.delay)) : lo.tau;
   const double above_tau =
       root ? std::min(*out.delay * (1.0 + options.check), 0.5 * (hi->tau + *out.delay)) : hi->tau;
-  const Sample below = search.At(below_tau, false, true);
-  const Sample above = search.At(above_tau, false, true);
-  out.unstable_below = below.count.unstable.value_or(-1);
-  out.unstable_above = above.count.unstable.value_or(-1);
+  // At the bracket's ends the first pass (m = 1) is the bisection's own: the second pass alone
+  // (m = 2) confirms it, or the count starts over.
+  const auto confirmed = [&](double tau, const Sample* known) {
+    if (known && known->count.unstable) {
+      const Sample second = search.At(tau, false, false, 2);
+      if (second.count.unstable == known->count.unstable) return *second.count.unstable;
+    }
+    return search.At(tau, false, true).count.unstable.value_or(-1);
+  };
+  out.unstable_below = confirmed(below_tau, root ? nullptr : &lo);
+  out.unstable_above = confirmed(above_tau, root ? nullptr : &*hi);
   return out;
 }
 
