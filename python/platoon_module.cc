@@ -149,8 +149,15 @@ std::string NumericArrayText(const py::array& array) {
   return ArrayItemsText<double>(array, [](double v) { return FormatNumber(v); });
 }
 
-// A list, tuple or array: items joined by ',' (an item that is itself a pair, a profile point,
-// by ':').
+// A list, tuple, range or numpy array of at least one dimension: the sequences an option takes.
+bool IsSequence(const py::handle& value) {
+  return py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value) ||
+         PyRange_Check(value.ptr()) ||
+         (py::isinstance<py::array>(value) && py::reinterpret_borrow<py::array>(value).ndim() > 0);
+}
+
+// A list, tuple, range or array: items joined by ',' (an item that is itself a pair, a profile
+// point, by ':').
 std::string SequenceText(const py::handle& value) {
   if (py::isinstance<py::array>(value)) {
     const auto array = py::reinterpret_borrow<py::array>(value);
@@ -190,10 +197,7 @@ std::string ScalarText(const py::handle& raw) {
   if (py::hasattr(value, "__fspath__")) {
     return py::module_::import("os").attr("fspath")(value).cast<std::string>();
   }
-  if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value) ||
-      py::isinstance<py::array>(value)) {
-    return SequenceText(value);
-  }
+  if (IsSequence(value) || py::isinstance<py::array>(value)) return SequenceText(value);
   throw py::type_error(
       fmt::format("cannot use a value of type {} as an option",
                   py::str(py::type::handle_of(value).attr("__name__")).cast<std::string>()));
@@ -203,7 +207,8 @@ std::string ScalarText(const py::handle& raw) {
 // strings or of lists is one item per element.
 std::vector<std::string> RepeatedTexts(const py::handle& value) {
   const bool sequence = !py::isinstance<py::str>(value) &&
-                        (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value));
+                        (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value) ||
+                         PyRange_Check(value.ptr()));
   if (sequence) {
     bool each = true;
     for (const py::handle item : value) {
@@ -264,9 +269,7 @@ Request BuildRequest(const char* command, const OptionTable<Request>& table,
     for (const auto& [entry, value] : given) {
       if ((entry->info.kind == OptionKind::kPositional) != positional) continue;
       // An empty list would read as "not given", silently the default.
-      const bool sequence = py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value) ||
-                            (py::isinstance<py::array>(value) &&
-                             py::reinterpret_borrow<py::array>(value).ndim() > 0);
+      const bool sequence = IsSequence(value);
       if (sequence && py::len(value) == 0) {
         throw py::value_error(fmt::format("{} = [] is invalid: must list at least one value",
                                           entry->info.name));
@@ -556,8 +559,8 @@ std::string Docstring(const commands::CommandHelp& help, const OptionTable<Reque
   if (!footer.empty()) doc += fmt::format("\n{}\n", footer);
   doc += fmt::format("\nReturns {}\n", returns);
   doc += fmt::format(
-      "\nKeyword arguments are the options of `platoon {} --help` with '_' for '-'; lists are "
-      "accepted where the command line takes a comma list, numpy arrays included. A bad value "
+      "\nKeyword arguments are the options of `platoon {} --help` with '_' for '-'; a list, "
+      "tuple, range or numpy array is accepted where the command line takes a comma list. A bad value "
       "raises ValueError with the command line's message, an unknown keyword TypeError; "
       "Ctrl-C raises KeyboardInterrupt.\n",
       help.name);

@@ -122,3 +122,19 @@ def test_plot_names_inject_no_command(tmp_path, monkeypatch, name):
     platoon.frequency(n=10, plot=plot)
     assert plot.stat().st_size > 1000
     assert not (tmp_path / "pwned").exists()
+
+
+def test_ranges_tuples_and_arrays_are_lists():
+    """Every sequence option takes a list, a tuple, a range or a numpy array alike."""
+    ref = platoon.frequency(n_list=[25, 50, 75, 100])
+    for given in (range(25, 101, 25), (25, 50, 75, 100), np.arange(25, 101, 25)):
+        r = platoon.frequency(n_list=given)
+        assert r["growth"] == ref["growth"], type(given)
+    base = platoon.simulate(n=5, t_end=3, vehicles=[1, 2, 3])
+    for given in (range(1, 4), (1, 2, 3), np.array([1, 2, 3])):
+        r = platoon.simulate(n=5, t_end=3, vehicles=given)
+        assert (r["e"] == base["e"]).all() and list(r["vehicles"]) == [1, 2, 3]
+    with pytest.raises(ValueError, match=r"vehicles = \[\] is invalid"):
+        platoon.simulate(n=5, vehicles=range(0))
+    with pytest.raises(ValueError, match="must be one integer, not a list"):
+        platoon.simulate(n=range(3))
