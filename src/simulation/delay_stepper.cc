@@ -365,6 +365,18 @@ class DelayStepper final : public Stepper {
     return worst;
   }
 
+  // Dormand-Prince's continuous extension of one component over the step [t, t + h]: y(t),
+  // y(t + h) - y(t), h k_1 - (y(t + h) - y(t)), that minus h k_7 and the previous term, and
+  // h sum_j d_j k_j (`d`), the coefficients the dense output evaluates.
+  struct Extension {
+    double c0, c1, c2, c3, c4;
+  };
+  static Extension ExtensionOf(double h, double y, double y1, double k0, double k6, double d) {
+    const double r2 = y1 - y;
+    const double r3 = h * k0 - r2;
+    return {y, r2, r3, r2 - h * k6 - r3, h * d};
+  }
+
   // The error estimate max_i |h sum_j e_j k_j,i| / (atol + rtol max(|y_i(t)|, |y_i(t + h)|)) and,
   // in the same pass over the stages, the step's complete continuous extension.
   double ErrorAndExtension(double h) {
@@ -386,13 +398,12 @@ class DelayStepper final : public Stepper {
           if (kE[j] != 0.0) e += kE[j] * k[j][i];
           if (kD[j] != 0.0) d += kD[j] * k[j][i];
         }
-        const double r2 = y1[i] - y[i];
-        const double r3 = h * k[0][i] - r2;
-        c0[i] = y[i];
-        c1[i] = r2;
-        c2[i] = r3;
-        c3[i] = r2 - h * k[6][i] - r3;
-        c4[i] = h * d;
+        const Extension x = ExtensionOf(h, y[i], y1[i], k[0][i], k[6][i], d);
+        c0[i] = x.c0;
+        c1[i] = x.c1;
+        c2[i] = x.c2;
+        c3[i] = x.c3;
+        c4[i] = x.c4;
         const double scale =
             options_.atol + options_.rtol * std::max(std::abs(y[i]), std::abs(y1[i]));
         return std::abs(h * e) / scale;
@@ -418,17 +429,16 @@ class DelayStepper final : public Stepper {
     for (std::size_t lo = 0; lo < n; lo += static_cast<std::size_t>(m_)) {
       if (!delayed_block_[lo / static_cast<std::size_t>(m_)]) continue;
       for (std::size_t i = lo; i < lo + w_; ++i) {
-        const double r2 = y1[i] - y[i];
-        const double r3 = h * k[0][i] - r2;
         double d = 0.0;
         for (int j = 0; j < 7; ++j) {
           if (kD[j] != 0.0) d += kD[j] * k[j][i];
         }
-        c0[i] = y[i];
-        c1[i] = r2;
-        c2[i] = r3;
-        c3[i] = r2 - h * k[6][i] - r3;
-        c4[i] = h * d;
+        const Extension x = ExtensionOf(h, y[i], y1[i], k[0][i], k[6][i], d);
+        c0[i] = x.c0;
+        c1[i] = x.c1;
+        c2[i] = x.c2;
+        c3[i] = x.c3;
+        c4[i] = x.c4;
       }
     }
   }

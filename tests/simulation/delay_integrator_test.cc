@@ -276,6 +276,18 @@ INSTANTIATE_TEST_SUITE_P(
 // (the longest is over 20 tau, the run takes under a quarter of the capped run's steps), and
 // the samples agree with the capped method of steps to 1e-6 (rtol = atol = 1e-10; both match
 // the RK4 reference above).
+// Passes every step on to `inner` and keeps the longest step taken.
+struct LongestStep : StepObserver {
+  LongestStep(StepObserver& inner, double& longest) : inner(inner), longest(longest) {}
+  void OnStart(const std::vector<double>& y0) override { inner.OnStart(y0); }
+  void OnStep(const DenseStep& step) override {
+    longest = std::max(longest, step.t1() - step.t0());
+    inner.OnStep(step);
+  }
+  StepObserver& inner;
+  double& longest;
+};
+
 TEST(DelayIntegratorTest, OverlappingStepsPassTheSmallestDelay) {
   EXPECT_TRUE(SolverOptions{}.delay_overlap);
   PlatoonParams p;
@@ -296,17 +308,7 @@ TEST(DelayIntegratorTest, OverlappingStepsPassTheSmallestDelay) {
     Sampler sampler(p, sc, SampleTimes(t_end, 0.5), [&](const StateView& v) {
       for (std::int64_t i = 1; i <= p.n; ++i) out.z.push_back(v.z(i));
     });
-    struct Longest : StepObserver {
-      StepObserver* inner = nullptr;
-      double* longest = nullptr;
-      void OnStart(const std::vector<double>& y0) override { inner->OnStart(y0); }
-      void OnStep(const DenseStep& step) override {
-        *longest = std::max(*longest, step.t1() - step.t0());
-        inner->OnStep(step);
-      }
-    } observer;
-    observer.inner = &sampler;
-    observer.longest = &out.longest;
+    LongestStep observer(sampler, out.longest);
     out.result = Simulate(p, sc, t_end, options, observer);
     return out;
   };
@@ -344,17 +346,7 @@ TEST(DelayIntegratorTest, DefaultMatchesTheCappedMethodWhereStepsOverlap) {
         out.push_back(v.v(i));
       }
     });
-    struct Longest : StepObserver {
-      StepObserver* inner = nullptr;
-      double* longest = nullptr;
-      void OnStart(const std::vector<double>& y0) override { inner->OnStart(y0); }
-      void OnStep(const DenseStep& step) override {
-        *longest = std::max(*longest, step.t1() - step.t0());
-        inner->OnStep(step);
-      }
-    } observer;
-    observer.inner = &sampler;
-    observer.longest = longest;
+    LongestStep observer(sampler, *longest);
     EXPECT_EQ(Simulate(p, sc, t_end, options, observer).status, SimulationStatus::kCompleted);
     return out;
   };
