@@ -11,6 +11,8 @@ packages=(
   libcmark-gfm-dev libcmark-gfm-extensions-dev chromium
   clang libclang-rt-14-dev
   libsundials-dev
+  libcpp-httplib-dev
+  python3-pandas python3-xarray python3-tqdm python3-nbclient python3-ipykernel
 )
 missing=()
 for p in "${packages[@]}"; do
