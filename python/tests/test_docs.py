@@ -5,6 +5,8 @@ import re
 
 import pytest
 
+from conftest import SOURCE_DIR
+
 import platoon
 
 COMMANDS = ["simulate", "stability", "waves", "frequency", "transient", "optimize", "sweep",
@@ -74,3 +76,16 @@ def test_docstrings_speak_of_python_not_of_the_command_line(command):
     head = doc.split("Keyword arguments are")[0]
     for cli_only in ["goes to stdout", "text mode exits", "Without --out"]:
         assert cli_only not in head, (command, cli_only)
+
+
+def test_every_relative_link_of_the_readme_and_the_guides_names_a_file():
+    pages = [SOURCE_DIR / "README.md", *sorted((SOURCE_DIR / "docs").glob("*.md"))]
+    broken = []
+    for page in pages:
+        for target in re.findall(r"\]\(([^)\s]+)\)", page.read_text(encoding="utf-8")):
+            if re.match(r"^[a-z]+:", target) or target.startswith("#"):
+                continue
+            path = (page.parent / target.split("#", 1)[0]).resolve()
+            if not path.exists():
+                broken.append(f"{page.name}: {target}")
+    assert not broken, broken

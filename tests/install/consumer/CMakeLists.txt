@@ -11,6 +11,9 @@ target_link_libraries(consumer_simulation_only PRIVATE platoon::simulation)
 # The C++ example of the docs (examples/cpp), built against the installed package as a user would.
 add_executable(example_cacc ${EXAMPLES_DIR}/cpp/cacc.cc)
 target_link_libraries(example_cacc PRIVATE platoon::platoon)
+# The C++ quickstart of docs/cpp.md.
+add_executable(example_quickstart ${EXAMPLES_DIR}/cpp/quickstart.cc)
+target_link_libraries(example_quickstart PRIVATE platoon::platoon)
 # The file formats' layer alone: it brings its own packages (toml++, nlohmann_json).
 add_executable(consumer_io_only io_only.cc)
 target_link_libraries(consumer_io_only PRIVATE platoon::io)
