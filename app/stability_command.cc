@@ -93,6 +93,21 @@ int RunStability(const StabilityArgs& args) {
       poles.stable ? (*poles.stable ? "all in the open left half plane" : "NOT all stable")
                    : "undecided",
       poles.reason.empty() ? "" : " (" + poles.reason + ")");
+  if (report.path_rightmost) {
+    const RightmostRoot& m = *report.path_rightmost;
+    if (m.root) {
+      std::cout << fmt::format(
+          "rightmost path pole (O(N): argument principle on shifted lines, Newton): {} {} {}j "
+          "(none with Re >= {:.9g})\n",
+          Num(m.root->real()), m.root->imag() < 0 ? "-" : "+", Num(std::abs(m.root->imag())),
+          *m.upper);
+    } else if (m.real_part) {
+      std::cout << fmt::format("rightmost path pole: Re in [{}, {}] (the pole itself not refined)\n",
+                               Num(*m.lower), Num(*m.upper));
+    } else {
+      std::cout << "rightmost path pole: not estimated (" << m.reason << ")\n";
+    }
+  }
   if (report.ring_verdict) {
     const StabilityVerdict& ring = *report.ring_verdict;
     std::cout << fmt::format(
@@ -180,6 +195,8 @@ Runner AddStabilityCommand(CLI::App& app) {
                 "print stable, stable_basis, stable_every_n, stable_this_n, conditions {I, II, "
                 "III}, margin, critical_friction, rho_v_range [, theorem_reason], "
                 "circular_max_real [, circular_reason], path_stable, path_unstable_poles, "
+                "path_rightmost_root, path_spectral_abscissa, path_spectral_abscissa_bracket, "
+                "path_rightmost_method [, path_rightmost_reason] (the paper's member), "
                 "path_max_real [, path_skipped] [, ring_stable, ring_unstable_poles, "
                 "ring_stability_method (topology circular)] [, flock] [, delay_stable, "
                 "unstable_roots, unstable_roots_method, rightmost_roots, rightmost_roots_method "

@@ -113,8 +113,11 @@ class PhaseTracker {
         }
       }
     }
-    // Beyond omega_end, arg(det P(j w) / (j w)^degree) stays within pi / 16 of zero.
-    const double final_phase = phase - Principal(phase - degree * kPi / 2.0);
+    // Beyond omega_end, arg(det P(s) / s^degree) stays within pi / 16 of zero on the line, and
+    // arg s^degree = degree atan2(omega_end, shift) there; the rest of the turn of s^degree to
+    // degree pi / 2 is added exactly.
+    const double target = degree * std::atan2(omega_end, problem_.shift);
+    const double final_phase = phase - Principal(phase - target) + (degree * kPi / 2.0 - target);
     const double count = (degree - 2.0 * (final_phase - phase0) / kPi) / 2.0;
     v.evaluations = evaluations_;
     const double rounded = std::round(count);
@@ -137,11 +140,12 @@ class PhaseTracker {
   }
 
  private:
-  // Local maxima of the phase rate |d arg det P / d omega| above 1e3 / omega: near-axis poles.
+  // Local maxima of the phase rate |d arg det P / d omega| above turn_threshold / omega:
+  // near-axis poles.
   void NoteRate(double a, double b, double increment, StabilityVerdict* v) {
     const double rate = std::abs(increment) / (b - a);
     const double mid = 0.5 * (a + b);
-    if (rising_ && rate < last_rate_ && last_rate_ * last_mid_ > 1e3 &&
+    if (rising_ && rate < last_rate_ && last_rate_ * last_mid_ > problem_.turn_threshold &&
         v->near_axis_poles.size() < 100000) {
       v->near_axis_poles.push_back({last_mid_, 1.0 / last_rate_});
     }
@@ -167,7 +171,7 @@ class PhaseTracker {
     ++evaluations_;
     PhasePoint p;
     p.omega = omega;
-    const cd s(0.0, omega);
+    const cd s(problem_.shift, omega);
     const TransferFunction::Rows& rows = tf_->rows();
     const RowAt in = RowOf(rows, order_, 0, s);
     const RowAt last = RowOf(rows, order_, static_cast<std::size_t>(n_ - 1), s);

@@ -27,6 +27,11 @@ const CommandHelp& StabilityHelp() {
       "and flock probe for the path. The verdict `stable` follows the topology: with --topology "
       "circular it is this ring's poles (ring_stable; per-vehicle rings by the argument "
       "principle), on the path the theorem where it applies, else this path platoon's poles. "
+      "The rightmost path pole (path_rightmost_root, path_spectral_abscissa) comes in O(N) "
+      "from the argument principle on shifted lines Re s = sigma, bisected, and Newton's "
+      "method on det P, certified by a count just right of it (per-vehicle parameters up to "
+      "order N^2 = 1.2e5); the dense spectrum is the reference, ill-conditioned where the "
+      "Laplacians are asymmetric. "
       "The dense path spectrum (path_max_real) is computed up to N = 250 by default, and up to "
       "--path-cap with --dense-spectrum; above --path-cap, without --no-path, text mode exits "
       "2 and --json reports path_max_real = null with a path_skipped reason.",
@@ -34,6 +39,11 @@ const CommandHelp& StabilityHelp() {
       "and flock probe for the path. The verdict `stable` follows the topology: with topology "
       "circular it is this ring's poles (ring_stable; per-vehicle rings by the argument "
       "principle), on the path the theorem where it applies, else this path platoon's poles. "
+      "The rightmost path pole (path_rightmost_root, path_spectral_abscissa) comes in O(N) "
+      "from the argument principle on shifted lines Re s = sigma, bisected, and Newton's "
+      "method on det P, certified by a count just right of it (per-vehicle parameters up to "
+      "order N^2 = 1.2e5); the dense spectrum is the reference, ill-conditioned where the "
+      "Laplacians are asymmetric. "
       "The dense path spectrum (path_max_real) is computed up to N = 250 by default, and up to "
       "path_cap with dense_spectrum=True; otherwise path_max_real is None with a path_skipped "
       "reason."};
@@ -217,6 +227,7 @@ StabilityReport RunAnalyses(const StabilityRequest& request, bool cap_is_error, 
   PlatoonParams path = p;
   path.topology = Topology::kPath;
   report.path_verdict = DecideFrequencyStability(path, FrequencyInput{}, FrequencyOutput::kError);
+  report.path_rightmost = EstimateRightmostRoot(path);
   if (!report.path_skipped) report.path = ComputePathSpectrum(p, request.path_cap);
   if (p.topology == Topology::kCircular) {
     // The ring asked for: its own poles decide, for this N (the path's say nothing about it).
@@ -267,6 +278,18 @@ nlohmann::json ToJson(const StabilityReport& r) {
       v.unstable_poles >= 0 ? nlohmann::json(v.unstable_poles) : nlohmann::json(nullptr);
   j["path_stability_method"] = std::string(StabilityBasisName(v.method));
   if (!v.reason.empty()) j["path_stability_reason"] = v.reason;
+  if (r.path_rightmost) {
+    const RightmostRoot& m = *r.path_rightmost;
+    j["path_rightmost_root"] = m.root ? nlohmann::json::array({m.root->real(), m.root->imag()})
+                                      : nlohmann::json(nullptr);
+    j["path_spectral_abscissa"] = Nullable(m.real_part);
+    j["path_spectral_abscissa_bracket"] =
+        m.lower ? nlohmann::json::array({*m.lower, *m.upper}) : nlohmann::json(nullptr);
+    j["path_rightmost_method"] = fmt::format(
+        "argument principle on the lines Re s = sigma ({} counts), Newton's method on det P",
+        m.counts);
+    if (!m.reason.empty()) j["path_rightmost_reason"] = m.reason;
+  }
   j["path_max_real"] = r.path ? nlohmann::json(r.path->max_real) : nlohmann::json(nullptr);
   if (r.ring_verdict) {
     const StabilityVerdict& ring = *r.ring_verdict;
@@ -283,7 +306,9 @@ nlohmann::json ToJson(const StabilityReport& r) {
                   {"max_error", f.max_error},
                   {"growth", std::string(FlockGrowthName(f.growth))},
                   {"exponential_rate", f.exponential_rate},
-                  {"power_exponent", f.power_exponent}};
+                  {"power_exponent", f.power_exponent},
+                  {"horizon", f.horizon},
+                  {"wall_seconds", f.wall_seconds}};
   } else if (!r.flock_reason.empty()) {
     j["flock"] = nullptr;
     j["flock_reason"] = r.flock_reason;

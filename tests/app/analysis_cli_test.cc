@@ -32,7 +32,9 @@ TEST(AnalysisCliTest, StabilityJsonHasExactlyTheDocumentedKeys) {
                                    "critical_friction", "rho_v_range", "circular_max_real",
                                    "path_stable", "path_unstable_poles", "path_stability_method",
                                    "path_max_real", "flock", "parameters", "stable_every_n",
-                                   "stable_this_n"}));
+                                   "stable_this_n", "path_rightmost_root",
+                                   "path_spectral_abscissa", "path_spectral_abscissa_bracket",
+                                   "path_rightmost_method"}));
   EXPECT_TRUE(j["stable"].is_boolean());
   EXPECT_FALSE(j["stable"].get<bool>());  // III fails for rho_v = 0.33 at a = 2
   // Not stable for every N (the Theorem), while this N = 30 is decided by its own poles.
@@ -54,9 +56,14 @@ TEST(AnalysisCliTest, StabilityJsonHasExactlyTheDocumentedKeys) {
   EXPECT_EQ(j["rho_v_range"][1].get<double>(), c.rho_v_range->second);
   EXPECT_EQ(j["circular_max_real"].get<double>(), CircularMaxReal(p));
   EXPECT_TRUE(j["path_max_real"].is_number());
+  // The O(N) rightmost pole against the dense spectrum of this small, mildly non-normal path.
+  EXPECT_NEAR(j["path_spectral_abscissa"].get<double>(), j["path_max_real"].get<double>(),
+              1e-9);
+  EXPECT_EQ(j["path_rightmost_root"][0], j["path_spectral_abscissa"]);
   const nlohmann::json& f = j["flock"];
   EXPECT_EQ(JsonKeys(f), (std::set<std::string>{"n", "max_error", "growth", "exponential_rate",
-                                                "power_exponent"}));
+                                                "power_exponent", "horizon", "wall_seconds"}));
+  EXPECT_GT(f["wall_seconds"].get<double>(), 0.0);
   EXPECT_EQ(f["n"], nlohmann::json::array({10, 20, 40}));
   EXPECT_EQ(f["max_error"].size(), 3u);
   EXPECT_TRUE(f["growth"].is_string());

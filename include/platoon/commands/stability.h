@@ -12,6 +12,7 @@
 #include "platoon/analysis/critical_delay.h"
 #include "platoon/analysis/delay_spectrum.h"
 #include "platoon/analysis/frequency.h"
+#include "platoon/analysis/rightmost_root.h"
 #include "platoon/analysis/stability.h"
 #include "platoon/commands/options.h"
 #include "platoon/simulation/simulation_spec.h"
@@ -52,6 +53,9 @@ struct StabilityReport {
   // The poles of this path platoon, counted by the argument principle
   // (DecideFrequencyStability, reliable where the dense eigenvalues are not).
   StabilityVerdict path_verdict;
+  // The rightmost pole of this path platoon in O(N) (EstimateRightmostRoot: the argument
+  // principle on shifted lines, then Newton's method on det P); the paper's member only.
+  std::optional<RightmostRoot> path_rightmost;
   // Topology circular: the poles of this ring (DecideRingStability: the circular modes, or the
   // argument principle for per-vehicle rings); absent on the path.
   std::optional<StabilityVerdict> ring_verdict;
@@ -92,10 +96,13 @@ StabilityReport RunStability(const StabilityRequest& request, bool cap_is_error,
 // stable, stable_basis, stable_every_n (the Theorem; null where it does not apply),
 // stable_this_n (the poles of this N), conditions {I, II, III}, margin, critical_friction,
 // rho_v_range (null, with theorem_reason, where the theorem does not apply), circular_max_real
-// (null with circular_reason), path_stable, path_unstable_poles, path_stability_reason, path_max_real
-// [, path_skipped] [, ring_stable, ring_unstable_poles, ring_stability_method
+// (null with circular_reason), path_stable, path_unstable_poles, path_stability_reason,
+// path_rightmost_root ([re, im] or null), path_spectral_abscissa (its real part, or the
+// bracket's midpoint), path_spectral_abscissa_bracket [lower, upper], path_rightmost_method
+// [, path_rightmost_reason (when null)], path_max_real [, path_skipped] [, ring_stable, ring_unstable_poles, ring_stability_method
 // [, ring_stability_reason] (topology circular)] [, flock {n, max_error, growth,
-// exponential_rate, power_exponent}, or flock_reason] [, delay_stable, unstable_roots,
+// exponential_rate, power_exponent, horizon (simulated time per N [s]), wall_seconds (the
+// probe's cost)}, or flock_reason] [, delay_stable, unstable_roots,
 // unstable_roots_method ("argument principle"), rightmost_roots ([re, im] pairs, the 6 with
 // the largest real part, or null), rightmost_roots_method ("Chebyshev collocation (M nodes)"
 // or null), rightmost_roots_reason (when null) (delayed members)] [, critical_delay,
