@@ -21,7 +21,15 @@ constexpr double kPi = std::numbers::pi;
 // E_{i-1} = s^2 (s + p) / q by w^2 (w + |p|) / q, over |D_i(j w)| >= w^{d_i} / lc_i.
 class RowBounds {
  public:
-  explicit RowBounds(const FamilyModel& model) : model_(model) {}
+  // The line Re s = sigma: on it |e^{-s tau}| = e^{-sigma tau} <= growth for every delay tau
+  // of the model (the sum of a row's three delays bounds any product of its factors).
+  RowBounds(const FamilyModel& model, double sigma) : model_(model), sigma_(sigma) {
+    double longest = 0.0;
+    for (const FamilyRow& r : model.rows()) {
+      longest = std::max(longest, r.sensing + r.comm + r.actuation);
+    }
+    growth_ = sigma < 0.0 ? std::exp(-sigma * longest) : 1.0;
+  }
 
   double Max(double w) const {
     const std::int64_t n = model_.n();
@@ -29,6 +37,7 @@ class RowBounds {
     const bool ff = model_.feedforward();
     const int order = model_.params().order;
     const double h = model_.headway();
+    const double m = std::hypot(sigma_, w);  // |s| on the line
     double worst = 0.0;
     for (std::int64_t i = 1; i <= n; ++i) {
       const FamilyRow& r = rows[static_cast<std::size_t>(i - 1)];
@@ -36,23 +45,25 @@ class RowBounds {
       for (int t = 0; t < r.count; ++t) {
         const StencilTerm& k = r.terms[static_cast<std::size_t>(t)];
         if (k.j == 0) continue;  // the leader's terms are the input, not entries of P
-        sum += std::abs(k.z) + w * (std::abs(k.v) + w * std::abs(k.a));
+        sum += std::abs(k.z) + m * (std::abs(k.v) + m * std::abs(k.a));
       }
       if (ff && i >= 2) {
         const FamilyRow& prev = rows[static_cast<std::size_t>(i - 2)];
-        sum += w * w * (w + std::abs(prev.p)) / prev.q;
+        sum += m * m * (m + std::abs(prev.p)) / prev.q;
       }
-      // |D_i(j w)| >= w^2 |j w + p| / q |1 + j h w| >= w^3 / q (h w), or w^2 for order 2.
+      // |D_i(s)| >= w^2 |s + p| / q |1 + h s| >= w^3 / q (h w), or w^2 for order 2 (|s| >= w,
+      // |s + p| >= w and |1 + h s| >= h w on the line).
       double d = w * w;
       if (order == 3) d *= w / r.q;
       if (ff) d *= h * w;
-      worst = std::max(worst, sum / d);
+      worst = std::max(worst, growth_ * sum / d);
     }
     return worst;
   }
 
  private:
   const FamilyModel& model_;
+  double sigma_ = 0.0, growth_ = 1.0;
 };
 
 // One pass of the phase of det P(j w) from 0 to omega: steps of at most h_max, starting at
@@ -67,14 +78,14 @@ struct Pass {
   std::string reason;
 };
 
-Pass FollowPhase(const FamilyTransfer& tf, double omega, double h_max, double turn,
+Pass FollowPhase(const FamilyTransfer& tf, double sigma, double omega, double h_max, double turn,
                  std::int64_t& evaluations, std::vector<std::pair<double, double>>* track) {
   Pass out;
   ++evaluations;
-  std::optional<FamilyTransfer::Determinant> last = tf.DeterminantAt({0.0, 0.0});
+  std::optional<FamilyTransfer::Determinant> last = tf.DeterminantAt({sigma, 0.0});
   if (!last) {
     out.axis = 0.0;
-    out.reason = "a characteristic root at s = 0 (det P(0) = 0)";
+    out.reason = fmt::format("a characteristic root at s = {:.9g} (det P = 0 there)", sigma);
     return out;
   }
   double w = 0.0, phase = 0.0, h = 1e-6 * h_max, rate = 0.0;
@@ -83,7 +94,7 @@ Pass FollowPhase(const FamilyTransfer& tf, double omega, double h_max, double tu
     const double step = std::min(h, omega - w);
     const double next_w = w + step >= omega ? omega : w + step;
     ++evaluations;
-    const std::optional<FamilyTransfer::Determinant> next = tf.DeterminantAt({0.0, next_w});
+    const std::optional<FamilyTransfer::Determinant> next = tf.DeterminantAt({sigma, next_w});
     bool accepted = false;
     double increment = 0.0;
     if (next) {
@@ -140,6 +151,7 @@ void DelayCountOptions::Validate() const {
   if (max_density < first_density || max_density > 4096) {
     ThrowInvalid("max_density", max_density, "must be in first_density..4096");
   }
+  if (!(std::abs(shift) <= 1e3)) ThrowInvalid("shift", shift, "must be finite, |shift| <= 1e3");
 }
 
 DelayRootCount CountDelayedRoots(const FamilyTransfer& tf, const DelayCountOptions& options) {
@@ -159,12 +171,13 @@ DelayRootCount CountDelayedRoots(const FamilyTransfer& tf, const DelayCountOptio
       }
     }
   }
-  const RowBounds bounds(model);
+  const double sigma = options.shift;
+  const RowBounds bounds(model, sigma);
   const double omega = HighFrequencyStart(bounds);
   out.omega = omega;
   // The exact part beyond Omega: the pivots' ratios u_k in the disc |u_k - 1| <= 1/2.
   std::vector<Complex> ratios;
-  if (!tf.UnpivotedRatios({0.0, omega}, ratios)) {
+  if (!tf.UnpivotedRatios({sigma, omega}, ratios)) {
     out.reason = fmt::format("a zero pivot of P(j Omega) at Omega = {:.6g} rad/s", omega);
     return out;
   }
@@ -179,18 +192,26 @@ DelayRootCount CountDelayedRoots(const FamilyTransfer& tf, const DelayCountOptio
     tail += std::arg(u);
   }
   out.tail_phase = tail;
-  // The diagonals' phase from Omega to infinity: pi/2 - atan(Omega / p_i) [+ pi/2 - atan(h Omega)].
+  // The diagonals' phase from s = sigma + j Omega to sigma + j infinity: arg s^2 turns by
+  // 2 (pi/2 - atan2(Omega, sigma)), arg (s + p_i) by pi/2 - atan2(Omega, sigma + p_i), arg
+  // (1 + h s) by pi/2 - atan2(h Omega, 1 + h sigma) (on the axis: 0, atan(p_i / Omega),
+  // atan(1 / (h Omega))).
   double diagonals = 0.0;
+  const double square = 2.0 * (0.5 * kPi - std::atan2(omega, sigma));
   for (std::int64_t i = 1; i <= n; ++i) {
     const FamilyRow& r = model.rows()[static_cast<std::size_t>(i - 1)];
-    if (model.params().order == 3) diagonals += std::atan2(r.p, omega);
-    if (model.feedforward()) diagonals += std::atan2(1.0, model.headway() * omega);
+    diagonals += square;
+    if (model.params().order == 3) diagonals += 0.5 * kPi - std::atan2(omega, sigma + r.p);
+    if (model.feedforward()) {
+      const double h = model.headway();
+      diagonals += 0.5 * kPi - std::atan2(h * omega, 1.0 + h * sigma);
+    }
   }
   const auto deg = static_cast<double>(tf.degree());
   std::int64_t previous = -1;  // the last pass's count, -1: none
   for (int m = options.first_density; m <= options.max_density; m *= 2) {
     std::vector<std::pair<double, double>> track;
-    const Pass pass = FollowPhase(tf, omega, omega / (m * deg), kPi / (3.0 * m), out.evaluations,
+    const Pass pass = FollowPhase(tf, sigma, omega, omega / (m * deg), kPi / (3.0 * m), out.evaluations,
                                   options.keep_track ? &track : nullptr);
     if (!pass.change) {
       out.axis_frequency = pass.axis;

@@ -75,6 +75,56 @@ TEST(DelayStabilityTest, CountAgreesWithTheCollocation) {
   EXPECT_LE(unstable, checked - 3);  // and stable ones
 }
 
+// The count on a line Re s = sigma left of the axis: between two of the collocation's rightmost
+// roots (checked on the test's characteristic equation as above), the roots right of sigma are
+// exactly the collocation's roots there.
+TEST(DelayStabilityTest, ShiftedCountAgreesWithTheCollocation) {
+  const unsigned offset = testing::SeedOffset();
+  int checked = 0;
+  for (unsigned k = 0; k < 24; ++k) {
+    std::mt19937_64 rng(515100u + offset + k);
+    const auto uniform = [&](double lo, double hi) {
+      return std::uniform_real_distribution<double>(lo, hi)(rng);
+    };
+    PlatoonParams p;
+    p.n = 2 + static_cast<std::int64_t>(rng() % 3);
+    p.plant = rng() % 2 == 0 ? Plant::kPaper : Plant::kLag;
+    p.gx = uniform(0.5, 2.0);
+    p.gv = uniform(1.0, 3.0);
+    p.friction = uniform(0.5, 2.0);
+    p.tau = uniform(0.1, 0.3);
+    p.headway = uniform(0.3, 1.0);
+    p.feedforward = p.plant == Plant::kLag && rng() % 2 == 0;
+    p.sensing_delay = uniform(0.05, 0.4);
+    p.actuation_delay = rng() % 2 == 0 ? 0.0 : uniform(0.0, 0.3);
+    if (p.feedforward) p.comm_delay = uniform(0.0, 0.4);
+    SCOPED_TRACE(::testing::Message() << "draw " << k);
+    CollocationOptions co;
+    co.max_size = 2000;
+    co.convergence_margin = 0.5;
+    const CollocationRoots roots = FamilyRightmostRoots(p, co);
+    if (roots.unstable < 0 || roots.rightmost.size() < 4) continue;
+    const testing::DelayedFamilyReference ref(p);
+    for (const std::complex<double>& z : roots.rightmost) {
+      const Eigen::MatrixXcd m = ref.Characteristic(z);
+      ASSERT_LT(testing::SmallestSingularValue(m) / m.norm(), 1e-6) << z;
+    }
+    // Every gap between consecutive distinct real parts of the known roots.
+    const std::vector<std::complex<double>>& r = roots.rightmost;
+    for (std::size_t j = 0; j + 1 < r.size(); ++j) {
+      const double gap = r[j].real() - r[j + 1].real();
+      if (gap < 1e-3 * (1.0 + std::abs(r[j].real()))) continue;
+      DelayCountOptions o;
+      o.shift = 0.5 * (r[j].real() + r[j + 1].real());
+      const DelayRootCount count = CountDelayedRoots(FamilyTransfer(p), o);
+      ASSERT_TRUE(count.unstable.has_value()) << count.reason << " shift " << o.shift;
+      EXPECT_EQ(*count.unstable, static_cast<std::int64_t>(j + 1)) << "shift " << o.shift;
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 20);
+}
+
 TEST(DelayStabilityTest, EveryDelayAtZeroGivesTheDelayFreeVerdict) {
   for (const testing::FamilyCase& c : testing::FamilyCases()) {
     if (c.params.order != 3) continue;

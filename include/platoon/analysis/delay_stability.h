@@ -50,12 +50,18 @@ struct DelayCountOptions {
   // False: the first pass's whole count is taken without a second pass to confirm it (the
   // critical delay's scan and bisection, whose result is confirmed at its end).
   bool confirm = true;
-  // Throws std::invalid_argument naming the field: 1 <= first_density <= max_density <= 4096.
+  // The line Re s = shift along which the phase is followed: the roots counted are those with
+  // Re s >= shift (0: the closed right half plane). On the line |e^{-s tau}| = e^{-shift tau},
+  // which the high-frequency bound carries, and arg D_i turns from the line's Omega on as
+  // the diagonals' factors s^2, s + p_i and 1 + h s do there.
+  double shift = 0.0;
+  // Throws std::invalid_argument naming the field: 1 <= first_density <= max_density <= 4096,
+  // |shift| <= 1e3.
   void Validate() const;
 };
 
 struct DelayRootCount {
-  std::optional<std::int64_t> unstable;  // roots with Re >= 0; absent with the reason
+  std::optional<std::int64_t> unstable;  // roots with Re >= shift; absent with the reason
   std::optional<double> axis_frequency;  // a root on (or within rounding of) the axis at j w
   std::string reason;                    // why absent; empty with a count
   double omega = 0.0;                    // Omega of the exact high-frequency part
