@@ -5,11 +5,14 @@ different Laplacians*, Systems & Control Letters (2016).
 
 Every command of the ``platoon`` command line is a function of this module, with the command's
 options as keyword arguments ('_' for '-') and the dict that ``platoon <command> --json`` prints
-as its result, array data included as numpy arrays::
+as its result, array data included as numpy arrays, in a Result (platoon.results: a dict
+with attribute access, to_pandas() and to_xarray())::
 
     import platoon
     r = platoon.simulate(n=20, t_end=40, rho_v=0.42, vehicles=[1, 20], quantities="e,x")
     r["status"], r["t"].shape, r["e"].shape      # 'completed', (41,), (41, 2)
+    r.status, r.vehicles, r.vehicle(20)["e"]     # column of vehicle 20, by its index
+    r.to_pandas()                                # columns time, vehicle, e, x
 
 Per-vehicle parameters (friction, gx, gv, rho_x, rho_v) take an array of one value per
 follower, e.g. ``gx=np.array([6.0, 6.2, 6.4])`` with ``n=3``.
@@ -19,8 +22,10 @@ import inspect as _inspect
 import textwrap as _textwrap
 
 from . import _core
+from .results import Record, Result, ResultList
+from .results import wrap as _result
 
-__all__ = list(_core._options)
+__all__ = list(_core._options) + ["Result", "ResultList", "Record"]
 
 #: The version, CMake's project version (as ``platoon --version`` prints it).
 __version__ = _core.__version__
@@ -56,7 +61,7 @@ def _command(name):
     options = _core._options[name]
 
     def command(**options):
-        return implementation(**options)
+        return _result(name, implementation(**options))
 
     command.__name__ = command.__qualname__ = name
     command.__module__ = __name__
@@ -72,6 +77,7 @@ def _command(name):
     return command
 
 
-for _name in __all__:
+for _name in _core._options:
     globals()[_name] = _command(_name)
 del _name
+
