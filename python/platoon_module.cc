@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "gnuplot.h"
+#include "platoon/commands/export.h"
 #include "platoon/commands/frequency.h"
 #include "platoon/commands/optimize.h"
 #include "platoon/commands/reproduce.h"
@@ -546,6 +547,35 @@ py::dict Reproduce(const py::kwargs& kwargs) {
   return out;
 }
 
+// The state space (model/state_space.h): the names of `platoon export --json` and each matrix
+// as (shape, rows, cols, values) triplet arrays, which platoon.state_space makes scipy.sparse.
+py::dict StateSpaceCall(const py::kwargs& kwargs) {
+  const CallScope scope;
+  const commands::ExportRequest request =
+      BuildRequest("state_space", commands::ExportOptions(), kwargs);
+  // With `out` the files of `platoon export` are written too (format npz or mtx).
+  if (!request.out.empty()) commands::ValidateExportFiles(request);
+  std::vector<std::string> files;
+  StateSpace ss = Released([&](const Stop&) {
+    StateSpace s = commands::RunExport(request);
+    if (!request.out.empty()) files = commands::WriteExport(request, s);
+    return s;
+  });
+  py::dict out = ToDict(commands::ToJson(request, ss));
+  out["files"] = files;
+  const auto put = [&out](const char* name, SparseTriplets& m) {
+    const auto nnz = static_cast<py::ssize_t>(m.nonzeros());
+    out[name] = py::make_tuple(py::make_tuple(m.rows, m.cols), OwnedArray(std::move(m.row), {nnz}),
+                               OwnedArray(std::move(m.col), {nnz}),
+                               OwnedArray(std::move(m.value), {nnz}));
+  };
+  put("A", ss.a);
+  put("B", ss.b);
+  put("C", ss.c);
+  put("D", ss.d);
+  return out;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Docstrings and option listings, from the option tables.
 
@@ -690,6 +720,14 @@ PYBIND11_MODULE(_core, m) {
                   "status, figures with their run times, total_seconds, quick, summary), and "
                   "out, the directory that holds the figures and report.md / report.html.")
             .c_str());
+
+  m.def("state_space", &python::StateSpaceCall,
+        Docstring(commands::ExportHelp(), commands::ExportOptions(),
+                  "the dict of `platoon export --json` (n, states, inputs, outputs, "
+                  "output_vehicles, nonzeros), files (those written: with out) and A, B, C, D "
+                  "as (shape, rows, cols, values).")
+            .c_str());
+  m.attr("_state_space_options") = OptionList(commands::ExportOptions());
 
   py::dict tables;
   tables["simulate"] = OptionList(commands::SimulateOptions());

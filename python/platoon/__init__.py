@@ -81,3 +81,24 @@ for _name in _core._options:
     globals()[_name] = _command(_name)
 del _name
 
+
+def _state_space_command():
+    from . import state_space as _module
+    implementation = _core.state_space
+
+    def state_space(**options):
+        return _module.make(implementation(**options))
+
+    state_space.__doc__ = _module.__doc__ + "\n" + _wrap(implementation.__doc__.split("\n", 2)[2])
+    state_space.__signature__ = _inspect.Signature(
+        [
+            _inspect.Parameter(option, _inspect.Parameter.KEYWORD_ONLY,
+                               default=_default(kind, default))
+            for option, _group, _help, kind, default in _core._state_space_options
+        ]
+    )
+    return state_space
+
+
+state_space = _state_space_command()
+__all__.append("state_space")
