@@ -9,6 +9,9 @@ Rounds alternate C++ and Python so that both see the same machine load; each sid
 warm (the C++ program's second call in its process). The figures are the fastest run of each
 side (the least disturbed) and, for reference, the medians, by the wall clock and by the CPU
 time of the calling thread (which the library runs in; less sensitive to other load).
+
+Then the Result wrapper alone (platoon.X against platoon._core.X, which returns the plain dict)
+and Result.to_pandas() / to_xarray() of the simulate result (5001 samples x 1201 vehicles).
 """
 
 import argparse
@@ -57,6 +60,31 @@ def main():
                   f"{100 * (min(p) / min(c) - 1):+.1f}% (medians {statistics.median(c) * 1e3:.1f}"
                   f" / {statistics.median(p) * 1e3:.1f} ms: "
                   f"{100 * (statistics.median(p) / statistics.median(c) - 1):+.1f}%)")
+    raw = {"transient": lambda: platoon._core.transient(n=args.n),
+           "simulate": lambda: platoon._core.simulate(n=args.n, t_end=args.t_end)}
+    for name, (_cpp_args, python_call) in cases.items():
+        wrapped, plain = [], []
+        for _ in range(args.repeats):
+            for call, times in ((python_call, wrapped), (raw[name], plain)):
+                start = time.thread_time()
+                result = call()
+                times.append(time.thread_time() - start)
+                del result
+        print(f"{name}: Result wrapper (CPU time): platoon {min(wrapped) * 1e3:.1f} ms, _core "
+              f"{min(plain) * 1e3:.1f} ms: {100 * (min(wrapped) / min(plain) - 1):+.1f}%")
+    r = cases["simulate"][1]()
+    raw_result = raw["simulate"]()
+    wrap = min(timed(lambda: platoon.Result("simulate", raw_result)) for _ in range(args.repeats))
+    print(f"Result('simulate', dict) alone: {wrap * 1e6:.0f} us")
+    for method in ("to_pandas", "to_xarray"):
+        best = min(timed(getattr(r, method)) for _ in range(5))
+        print(f"simulate result {tuple(r.e.shape)}: {method}() {best * 1e3:.1f} ms (wall, best of 5)")
+
+
+def timed(call):
+    start = time.perf_counter()
+    call()
+    return time.perf_counter() - start
 
 
 if __name__ == "__main__":

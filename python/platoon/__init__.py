@@ -56,6 +56,12 @@ def _wrap(doc, width=96):
     return "\n".join(lines)
 
 
+_RESULT_DOC = (
+    "\nThe dict is a platoon.Result: its keys are attributes too (r.status), vehicle(k) reads "
+    "vehicle k's columns through the vehicles array (leader 0, followers 1..N), to_pandas() "
+    "gives a tidy DataFrame and to_xarray() a Dataset with units (docs/python.md).\n")
+
+
 def _command(name):
     implementation = getattr(_core, name)
     options = _core._options[name]
@@ -66,7 +72,7 @@ def _command(name):
     command.__name__ = command.__qualname__ = name
     command.__module__ = __name__
     # The first line, "name(**options) -> ...", is the signature, which help() shows anyway.
-    command.__doc__ = _wrap(implementation.__doc__.split("\n", 2)[2])
+    command.__doc__ = _wrap(implementation.__doc__.split("\n", 2)[2] + _RESULT_DOC)
     command.__signature__ = _inspect.Signature(
         [
             _inspect.Parameter(option, _inspect.Parameter.KEYWORD_ONLY,

@@ -20,20 +20,20 @@ import numpy as _np
 
 # The unit of every array quantity, by key (attrs["units"] in to_xarray).
 UNITS = {
-    "t": "s", "time": "s", "e": "m", "x": "m", "v": "m/s",
+    "t": "s", "time": "s", "e": "m", "x": "m", "v": "m/s", "g": "m", "a": "m/s^2",
     "omega": "rad/s", "mag": "1", "phase": "deg", "phi": "rad",
     "velocity": "vehicles/s", "damping": "1/s",
 }
 # What each array quantity is (attrs["long_name"] in to_xarray).
 LONG_NAMES = {
     "e": "spacing error z_0 - z_i", "x": "position", "v": "velocity", "t": "time",
+    "g": "gap error x_{i-1} - x_i - d - h v_i", "a": "acceleration",
     "omega": "angular frequency", "mag": "|G_i(j omega)|", "phase": "arg G_i(j omega)",
     "m": "mode index", "phi": "mode phase 2 pi m / (N + 1)",
     "velocity": "phase velocity -Im(nu) / phi", "damping": "damping Re(nu)",
 }
-# Keys of the time series (simulate) and the Bode table (frequency), one column per vehicle.
-TIME_SERIES = ("e", "x", "v")
-BODE = ("mag", "phase")
+# The axis of the per-vehicle arrays: simulate's time series, frequency's Bode table.
+AXES = {"time": "t", "frequency": "omega"}
 
 
 def _pandas():
@@ -90,10 +90,41 @@ def _scalar_items(mapping, prefix=""):
             yield name, value
 
 
+def _n_first(frame):
+    """The column n (the size of each row's platoon) first."""
+    if "n" in frame:
+        frame = frame[["n"] + [c for c in frame.columns if c != "n"]]
+    return frame
+
+
 def _short(value):
     if isinstance(value, float):
         return f"{value:.6g}"
     return repr(value)
+
+
+def _columns(records):
+    """The scalar values of a list of dicts as one numpy array per key (float with NaN where a
+    value is None, as the sweep's columns; nested dicts as Records of arrays)."""
+    keys = []
+    for record in records:
+        keys += [k for k in record if k not in keys]
+    columns = {}
+    for key in keys:
+        values = [record.get(key) for record in records]
+        if all(isinstance(v, dict) for v in values):
+            columns[key] = Record(_columns(values))
+        elif all(v is None or isinstance(v, (bool, int, float, _np.number)) for v in values) and \
+                any(v is not None for v in values):
+            if all(isinstance(v, (int, _np.integer)) and not isinstance(v, bool) for v in values):
+                columns[key] = _np.array(values, dtype=_np.int64)
+            elif all(isinstance(v, bool) for v in values):
+                columns[key] = _np.array(values, dtype=bool)
+            else:
+                columns[key] = _np.array([_np.nan if v is None else v for v in values], float)
+        elif all(v is None or isinstance(v, str) for v in values):
+            columns[key] = _np.array(values, dtype=object)
+    return columns
 
 
 class Result(Record):
@@ -104,6 +135,14 @@ class Result(Record):
     def __init__(self, command, data):
         super().__init__(data)
         self._command = command
+        # With n_list the sizes' values come as a list of dicts (points), and as arrays like a
+        # sweep's columns: r.n, r.hinf_norm, ... (one entry per N, NaN where there is none).
+        points = self.get("points")
+        if command == "frequency" and isinstance(points, list) and "vehicles" not in self:
+            for key, column in _columns(points).items():
+                # Numbers only: a point's reason stays in points (the top level has its own).
+                if key not in self and isinstance(column, _np.ndarray) and column.dtype != object:
+                    dict.__setitem__(self, key, column)
 
     @property
     def command(self):
@@ -124,7 +163,7 @@ class Result(Record):
             return "modes"
         if self._command == "sweep" and "total" in self:
             return "sweep"
-        if "points" in self and isinstance(self["points"], list):
+        if isinstance(self.get("points"), list):
             return "n_list"
         return "scalars"
 
@@ -163,11 +202,19 @@ class Result(Record):
         return int(hits[0])
 
     def vehicle(self, vehicle):
-        """The 1-D series of `vehicle` (leader 0, followers 1..N): a dict of e/x/v (simulate)
-        or mag/phase (frequency) over r.t or r.omega."""
+        """The 1-D series of `vehicle` (leader 0, followers 1..N): a dict of e/x/v/g/a
+        (simulate) or mag/phase (frequency) over r.t or r.omega."""
         c = self.column(vehicle)
-        keys = TIME_SERIES if self._kind() == "time" else BODE
-        return {k: self[k][:, c] for k in keys if k in self}
+        return {k: self[k][:, c] for k in self._per_vehicle()}
+
+    def _per_vehicle(self):
+        """The keys of the (rows, vehicles) arrays, rows along r.t or r.omega."""
+        axis = AXES.get(self._kind())
+        if axis is None:
+            return []
+        shape = (len(self[axis]), len(self["vehicles"]))
+        return [k for k, v in self.items() if isinstance(v, _np.ndarray) and v.shape == shape
+                and v.ndim == 2]
 
     # -- pandas and xarray -------------------------------------------------------------------
 
@@ -175,7 +222,7 @@ class Result(Record):
         """A tidy DataFrame:
 
         * simulate: one row per (time, vehicle), columns time, vehicle and each quantity
-          (e, x, v);
+          asked (e, x, v, g, a);
         * frequency: one row per (omega, vehicle), columns omega, vehicle, mag, phase; with
           n_list one row per N (n, hinf_norm, log_hinf_norm, peak_frequency[, reason]);
         * waves: one row per (mode, root), columns m, phi, root, velocity, damping;
@@ -186,15 +233,14 @@ class Result(Record):
         pd = _pandas()
         kind = self._kind()
         if kind == "time" or kind == "frequency":
-            axis, keys = ("t", TIME_SERIES) if kind == "time" else ("omega", BODE)
+            axis, keys = AXES[kind], self._per_vehicle()
             first = self[axis]
             vehicles = _np.asarray(self["vehicles"])
             rows, columns = len(first), len(vehicles)
             data = {"time" if kind == "time" else "omega": _np.repeat(first, columns),
                     "vehicle": _np.tile(vehicles, rows)}
             for k in keys:
-                if k in self:
-                    data[k] = _np.asarray(self[k]).reshape(-1)
+                data[k] = _np.asarray(self[k]).reshape(-1)
             return pd.DataFrame(data, copy=False)
         if kind == "modes":
             modes, roots = self["velocity"].shape
@@ -207,7 +253,7 @@ class Result(Record):
             total = self["total"]
             return pd.DataFrame({k: v for k, v in self._arrays().items() if len(v) == total})
         if kind == "n_list":
-            return pd.DataFrame([dict(_scalar_items(p)) for p in self["points"]])
+            return _n_first(pd.DataFrame([dict(_scalar_items(p)) for p in self["points"]]))
         return pd.DataFrame([dict(_scalar_items(self))])
 
     def _attrs(self):
@@ -221,7 +267,7 @@ class Result(Record):
         return attrs
 
     def to_xarray(self):
-        """A Dataset: simulate's e/x/v over (time, vehicle), frequency's mag/phase over
+        """A Dataset: simulate's e/x/v/g/a over (time, vehicle), frequency's mag/phase over
         (omega, vehicle), waves' velocity/damping over (mode, root), a sweep's columns over
         point; the coordinates and variables carry units (attrs["units"]) and the scalar
         values of the result are the Dataset's attrs (nested keys joined by '.', booleans as 0/1,
@@ -230,16 +276,16 @@ class Result(Record):
         kind = self._kind()
         attrs = self._attrs()
         if kind in ("time", "frequency"):
-            axis, dim, keys = (("t", "time", TIME_SERIES) if kind == "time"
-                               else ("omega", "omega", BODE))
+            axis, keys = AXES[kind], self._per_vehicle()
+            dim = "time" if kind == "time" else "omega"
             coords = {
                 dim: (dim, self[axis], {"units": UNITS[axis], "long_name": LONG_NAMES[axis]}),
                 "vehicle": ("vehicle", _np.asarray(self["vehicles"]),
                             {"long_name": "vehicle index (leader 0, followers 1..N)"}),
             }
             data = {k: ((dim, "vehicle"), self[k],
-                        {"units": UNITS[k], "long_name": LONG_NAMES[k]})
-                    for k in keys if k in self}
+                        {"units": UNITS.get(k, ""), "long_name": LONG_NAMES.get(k, k)})
+                    for k in keys}
             return xr.Dataset(data, coords=coords, attrs=attrs)
         if kind == "modes":
             coords = {"mode": ("mode", _np.arange(len(self["m"]))),
@@ -263,11 +309,20 @@ class Result(Record):
 
 class ResultList(list):
     """The results of a command with n_list that returns one result per N (transient): a list
-    of Results, with ``to_pandas()`` one row per N and ``to_xarray()`` over n."""
+    of Results, with ``to_pandas()`` one row per N and ``to_xarray()`` over n. Its attributes
+    are the results' values as arrays, one entry per N, as a sweep's columns:
+    ``r.n``, ``r.predicted.half_period``."""
 
     def __init__(self, command, items):
         super().__init__(Result(command, item) for item in items)
         self._command = command
+
+    def __getattr__(self, name):
+        columns = _columns(self)
+        if name in columns:
+            return columns[name]
+        raise AttributeError(f"ResultList has no values {name!r}; they are "
+                             f"{', '.join(columns)}")
 
     def __repr__(self):
         ns = [r.get("n") for r in self]
@@ -275,7 +330,7 @@ class ResultList(list):
 
     def to_pandas(self):
         pd = _pandas()
-        return pd.DataFrame([dict(_scalar_items(r)) for r in self])
+        return _n_first(pd.DataFrame([dict(_scalar_items(r)) for r in self]))
 
     def to_xarray(self):
         frame = self.to_pandas()

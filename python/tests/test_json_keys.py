@@ -13,7 +13,9 @@ import platoon
 EXTRA = {
     "simulate": {"t", "vehicles", "e", "x", "v"},
     "waves": {"m", "phi", "velocity", "damping"},
-    "frequency": {"vehicles", "omega", "mag", "phase"},
+    "frequency": {"vehicles", "omega", "mag", "phase",
+                  # with n_list: the points' values as arrays (platoon.results)
+                  "n", "hinf_norm", "log_hinf_norm", "peak_frequency"},
 }
 # Values that differ between two runs (timings) or by design (Python samples into memory).
 VOLATILE = {"wall_seconds", "seconds_per_point", "samples", "out"}

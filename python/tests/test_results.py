@@ -61,6 +61,15 @@ def test_simulate_to_pandas_is_tidy():
     assert row.e == r.e[3, k] and row.x == r.x[3, k] and row.v == r.v[3, k]
 
 
+def test_every_quantity_is_a_column():
+    r = platoon.simulate(n=4, t_end=3, quantities="e,g,a")
+    df = r.to_pandas()
+    assert list(df.columns) == ["time", "vehicle", "e", "g", "a"]
+    ds = r.to_xarray()
+    assert ds.g.attrs["units"] == "m" and ds.a.attrs["units"] == "m/s^2"
+    assert set(r.vehicle(2)) == {"e", "g", "a"}
+
+
 def test_simulate_to_xarray_has_coordinates_and_units():
     r = platoon.simulate(n=5, t_end=4, vehicles=[2, 5], quantities="e,v")
     ds = r.to_xarray()
@@ -88,11 +97,17 @@ def test_n_list_results_are_one_row_per_n():
     df = g.to_pandas()
     assert list(df.n) == [10, 20, 40] and "hinf_norm" in df
     assert g.to_xarray().hinf_norm.dims == ("n",)
+    # The same values as arrays, as a sweep gives them.
+    assert g.n.dtype.kind == "i" and list(g.n) == [10, 20, 40]
+    np.testing.assert_array_equal(g.hinf_norm, [p["hinf_norm"] for p in g.points])
     t = platoon.transient(n_list=[10, 20])
     assert isinstance(t, list) and isinstance(t, platoon.ResultList) and t[0].n == 10
     tdf = t.to_pandas()
     assert list(tdf.n) == [10, 20] and "predicted.half_period" in tdf
     assert list(t.to_xarray().n.values) == [10, 20]
+    assert list(t.n) == [10, 20]
+    np.testing.assert_array_equal(t.predicted.half_period,
+                                  [r["predicted"]["half_period"] for r in t])
 
 
 def test_sweep_to_pandas_is_one_row_per_point():
@@ -115,12 +130,10 @@ def test_waves_and_scalar_results():
 
 
 def test_to_pandas_of_1200_vehicles_by_5000_samples():
-    """The size of docs/performance.md's timing: here the shape only."""
-    n, samples = 1200, 5000
-    fake = platoon.Result("simulate", {
-        "status": "completed", "t": np.arange(samples, dtype=float),
-        "vehicles": np.arange(n + 1), "e": np.zeros((samples, n + 1)),
-        "x": np.zeros((samples, n + 1)), "v": np.zeros((samples, n + 1))})
-    df = fake.to_pandas()
-    assert df.shape == (samples * (n + 1), 5)
-    assert df.vehicle.iloc[n + 1] == 0 and df.time.iloc[n + 1] == 1.0
+    """The size of docs/performance.md's timing (N = 1200, 5000 samples): here the shape only."""
+    r = platoon.simulate(n=1200, t_end=4999)
+    assert r.e.shape == (5000, 1201)
+    df = r.to_pandas()
+    assert df.shape == (5000 * 1201, 3)
+    assert df.vehicle.iloc[1201] == 0 and df.time.iloc[1201] == 1.0
+    assert df.e.iloc[1201 + 7] == r.e[1, 7]
