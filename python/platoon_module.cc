@@ -553,8 +553,15 @@ py::dict StateSpaceCall(const py::kwargs& kwargs) {
   const CallScope scope;
   const commands::ExportRequest request =
       BuildRequest("state_space", commands::ExportOptions(), kwargs);
-  // With `out` the files of `platoon export` are written too (format npz or mtx).
-  if (!request.out.empty()) commands::ValidateExportFiles(request);
+  // With `out` the files of `platoon export` are written too (format npz or mtx); a format
+  // without a file to write would be silently ignored.
+  if (!request.out.empty()) {
+    commands::ValidateExportFiles(request);
+  } else if (kwargs.contains("format") && !kwargs["format"].is_none()) {
+    throw py::value_error(fmt::format("format = {} is invalid: it applies only with out, the file "
+                                      "to write",
+                                      py::str(py::repr(kwargs["format"])).cast<std::string>()));
+  }
   std::vector<std::string> files;
   StateSpace ss = Released([&](const Stop&) {
     StateSpace s = commands::RunExport(request);

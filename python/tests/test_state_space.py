@@ -121,6 +121,7 @@ def test_matrices_are_sparse_and_named():
     (dict(vehicles=[0]), "vehicles = 0 is invalid"),
     (dict(preset="acc", inputs="disturbance:2"), "paper's vehicle"),
     (dict(format="csv", out="x"), "format = \"csv\" is invalid"),
+    (dict(format="mtx"), "format = 'mtx' is invalid: it applies only with out"),
 ])
 def test_bad_input_is_a_value_error(options, match):
     with pytest.raises(ValueError, match=match):
