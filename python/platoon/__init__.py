@@ -24,8 +24,9 @@ import textwrap as _textwrap
 from . import _core
 from .results import Record, Result, ResultList
 from .results import wrap as _result
+from ._state_space import StateSpace
 
-__all__ = list(_core._options) + ["Result", "ResultList", "Record"]
+__all__ = list(_core._options) + ["Result", "ResultList", "Record", "StateSpace"]
 
 #: The version, CMake's project version (as ``platoon --version`` prints it).
 __version__ = _core.__version__
@@ -89,13 +90,19 @@ del _name
 
 
 def _state_space_command():
-    from . import state_space as _module
+    from . import _state_space as _module
     implementation = _core.state_space
 
     def state_space(**options):
         return _module.make(implementation(**options))
 
-    state_space.__doc__ = _module.__doc__ + "\n" + _wrap(implementation.__doc__.split("\n", 2)[2])
+    state_space.__module__ = __name__
+
+    # The core's "Returns" paragraph describes its raw dict; this function returns its matrices.
+    body = implementation.__doc__.split("\n", 2)[2]
+    head, _, rest = body.partition("\nReturns ")
+    body = head + "\nReturns " + _module.RETURNS + "\n\n" + rest.partition("\n\n")[2]
+    state_space.__doc__ = _module.__doc__ + "\n" + _wrap(body)
     state_space.__signature__ = _inspect.Signature(
         [
             _inspect.Parameter(option, _inspect.Parameter.KEYWORD_ONLY,

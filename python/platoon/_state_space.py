@@ -1,4 +1,4 @@
-"""platoon.state_space: the platoon as scipy.sparse matrices (A, B, C, D).
+"""platoon.state_space(**model): the platoon as scipy.sparse matrices (A, B, C, D).
 
     x' = A x + B u,   y = C x + D u
 
@@ -13,6 +13,11 @@ for chosen inputs and outputs (model/state_space.h): for example ::
 The transfer function C (sI - A)^-1 B + D equals ``platoon.frequency``'s G_i for the same model,
 input and output. Delayed members are refused (ValueError): a delay has no finite state space.
 """
+
+# The "Returns" paragraph of platoon.state_space's docstring.
+RETURNS = ("a platoon.StateSpace: the tuple (A, B, C, D) of scipy.sparse CSR matrices, with "
+           "states, inputs, outputs (their names), output_vehicles (the follower of each output "
+           "row) and info (n, nonzeros, files: those written, with out).")
 
 
 class StateSpace(tuple):
