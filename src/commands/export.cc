@@ -89,9 +89,9 @@ std::vector<std::string> WriteExport(const ExportRequest& request, const StateSp
     file.Commit();
     return {request.out};
   }
-  const std::string names = fmt::format(
-      "states {}; inputs {}; outputs {}", fmt::join(ss.states, ","), fmt::join(ss.inputs, ","),
-      fmt::join(ss.outputs, ","));
+  const std::string names =
+      fmt::format("states {}; inputs {}; outputs {}", fmt::join(ss.states, ","),
+                  fmt::join(ss.inputs, ","), fmt::join(ss.outputs, ","));
   const std::pair<const char*, const SparseTriplets*> matrices[] = {
       {"A", &ss.a}, {"B", &ss.b}, {"C", &ss.c}, {"D", &ss.d}};
   std::vector<std::unique_ptr<OutputFile>> files;

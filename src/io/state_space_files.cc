@@ -161,7 +161,8 @@ std::string NpyUnicode(const std::vector<std::string>& values) {
   // unit per byte.
   std::size_t width = 1;
   for (const std::string& v : values) width = std::max(width, v.size());
-  std::string out = NpyHeader(fmt::format("<U{}", width), {static_cast<std::int64_t>(values.size())});
+  std::string out =
+      NpyHeader(fmt::format("<U{}", width), {static_cast<std::int64_t>(values.size())});
   for (const std::string& v : values) {
     for (std::size_t k = 0; k < width; ++k) {
       Put32(out, k < v.size() ? static_cast<unsigned char>(v[k]) : 0u);

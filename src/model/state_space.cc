@@ -194,20 +194,20 @@ StateSpace AssembleStateSpace(const PlatoonParams& params, const StateSpaceReque
   for (auto& per : e) {
     for (auto& column : per) column.assign(static_cast<std::size_t>(size), 0.0);
   }
-  const auto leader_column = static_cast<std::size_t>(
-      leader ? std::distance(request.inputs.data(), leader) : 0);
+  const auto leader_column =
+      static_cast<std::size_t>(leader ? std::distance(request.inputs.data(), leader) : 0);
 
   TripletBuilder a{size, size, {}};
-  family.VisitLinear([&](std::int64_t r, std::int64_t c, double v) { a.Add(r, c, v); },
-                     [&](std::int64_t r, int which, double v) {
-                       if (!leader) return;  // the leader rests at z_0 = 0
-                       if (which < m) {
-                         a.Add(r, followers + which, v);
-                       } else {
-                         e[leader_column][static_cast<std::size_t>(which - m)]
-                          [static_cast<std::size_t>(r)] += v;
-                       }
-                     });
+  family.VisitLinear(
+      [&](std::int64_t r, std::int64_t c, double v) { a.Add(r, c, v); },
+      [&](std::int64_t r, int which, double v) {
+        if (!leader) return;  // the leader rests at z_0 = 0
+        if (which < m) {
+          a.Add(r, followers + which, v);
+        } else {
+          e[leader_column][static_cast<std::size_t>(which - m)][static_cast<std::size_t>(r)] += v;
+        }
+      });
   for (int k = 0; k + 1 < m; ++k) a.Add(followers + k, followers + k + 1, 1.0);
   if (m > 0) e[leader_column][0][static_cast<std::size_t>(followers + m - 1)] = 1.0;
   for (std::size_t q = 0; q < request.inputs.size(); ++q) {
@@ -216,8 +216,8 @@ StateSpace AssembleStateSpace(const PlatoonParams& params, const StateSpaceReque
     // eq. vehmod: d_k is added to the acceleration; in the state (z, z', z'') of order 3 the
     // integral controller makes it z''' += d_k' (model/disturbance.h), at order 2 z'' += d_k.
     const int derivative = order == 3 ? 1 : 0;
-    e[q][static_cast<std::size_t>(derivative)][static_cast<std::size_t>(at(order - 1, in.vehicle))] =
-        1.0;
+    e[q][static_cast<std::size_t>(derivative)]
+     [static_cast<std::size_t>(at(order - 1, in.vehicle))] = 1.0;
   }
 
   StateSpace ss;

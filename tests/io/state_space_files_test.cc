@@ -21,11 +21,11 @@ std::uint32_t Read32(const std::string& s, std::size_t at) {
 TEST(StateSpaceFilesTest, NpyHeaderIsAlignedAndDescribesTheArray) {
   const std::string f = NpyFloat64({1.0, -2.5});
   ASSERT_EQ(f.substr(0, 8), std::string("\x93NUMPY\x01\x00", 8));
-  const std::size_t header = static_cast<unsigned char>(f[8]) | (static_cast<unsigned char>(f[9]) << 8);
+  const std::size_t header =
+      static_cast<unsigned char>(f[8]) | (static_cast<unsigned char>(f[9]) << 8);
   EXPECT_EQ((10 + header) % 64, 0u);
   EXPECT_EQ(f[10 + header - 1], '\n');
-  EXPECT_NE(f.find("{'descr': '<f8', 'fortran_order': False, 'shape': (2,), }"),
-            std::string::npos);
+  EXPECT_NE(f.find("{'descr': '<f8', 'fortran_order': False, 'shape': (2,), }"), std::string::npos);
   EXPECT_EQ(f.size(), 10 + header + 16);
   double second = 0.0;
   std::memcpy(&second, f.data() + 10 + header + 8, 8);

@@ -159,8 +159,9 @@ TEST(StateSpaceTest, RefusesWhatHasNoStateSpace) {
     return std::string("no error");
   };
   const StateSpaceRequest plain = Request("leader", StateSpaceOutput::kError);
-  EXPECT_NE(message(delayed, plain).find("delays = 0.1 is invalid: a delayed platoon has no "
-                                         "finite state space"),
+  EXPECT_NE(message(delayed, plain)
+                .find("delays = 0.1 is invalid: a delayed platoon has no "
+                      "finite state space"),
             std::string::npos)
       << message(delayed, plain);
   PlatoonParams ring;

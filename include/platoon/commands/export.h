@@ -14,12 +14,12 @@
 namespace platoon::commands {
 
 struct ExportRequest {
-  SimulationSpec spec;                // the model fields
-  std::string inputs = "leader";      // a comma list of StateSpaceInput::Parse
-  std::string outputs = "error";      // a comma list of ParseStateSpaceOutput
-  std::string vehicles;               // a comma list of followers; empty: 1..N
-  std::string format = "npz";         // npz or mtx (io/state_space_files.h)
-  std::string out;                    // npz: the file; mtx: the prefix of OUT_A.mtx .. OUT_D.mtx
+  SimulationSpec spec;            // the model fields
+  std::string inputs = "leader";  // a comma list of StateSpaceInput::Parse
+  std::string outputs = "error";  // a comma list of ParseStateSpaceOutput
+  std::string vehicles;           // a comma list of followers; empty: 1..N
+  std::string format = "npz";     // npz or mtx (io/state_space_files.h)
+  std::string out;                // npz: the file; mtx: the prefix of OUT_A.mtx .. OUT_D.mtx
 };
 
 const CommandHelp& ExportHelp();
