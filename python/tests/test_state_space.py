@@ -21,6 +21,9 @@ MEMBERS = {
     "look_ahead": dict(n=8, look_ahead=2, rho_x=0.3, rho_v=0.3),
     "ploeg_cacc": dict(n=8, preset="ploeg-cacc"),
     "leader_coupling": dict(n=8, leader_coupling=0.3),
+    "per_vehicle": dict(n=4, gx=[6.0, 6.2, 6.4, 6.1], friction=[2.0, 1.8, 2.2, 2.1],
+                        rho_v=[0.4, 0.3, 0.5, 0.4]),
+    "cacc_per_vehicle_tau": dict(n=4, preset="ploeg-cacc", tau=[0.1, 0.2, 0.3, 0.15]),
 }
 OMEGA = "0.05:3:7"  # 7 log-spaced frequencies [rad/s]
 
@@ -77,7 +80,7 @@ def test_disturbance_input_is_the_frequency_command():
 
 
 @pytest.mark.parametrize("name", ["paper_order3", "order2", "actuator_lag", "headway",
-                                  "look_ahead"])
+                                  "look_ahead", "per_vehicle"])
 def test_step_response_is_simulate(name):
     """The leader's velocity step (simulate's leader-step scenario) as the input
     leader_velocity = 1 from the zero state: y(t) = C x(t), x(t) by the matrix exponential of
@@ -94,6 +97,29 @@ def test_step_response_is_simulate(name):
         x = scipy.linalg.expm(augmented * t)[:size, size]
         e = C @ x + D[:, 0]
         np.testing.assert_allclose(e, r.e[k, 1:], atol=1e-6, err_msg=f"t = {t}")
+
+
+@pytest.mark.parametrize("name", ["paper_order3", "actuator_lag", "ploeg_cacc",
+                                  "cacc_per_vehicle_tau"])
+def test_acceleration_input_is_simulate_with_a_profile(name):
+    """The leader's velocity profile 0:0, 5:1, 12:1 (simulate's piecewise-linear leader) is the
+    input leader_acceleration = 0.2 m/s^2 on [0, 5), then 0; Ploeg's feedforward reads it
+    directly. x(t) by the matrix exponential, segment by segment; e_i to 1e-6 m."""
+    model = MEMBERS[name]
+    ss = platoon.state_space(**model, inputs="leader_acceleration", outputs="error")
+    A, B, C, D = ss.to_dense()
+    r = platoon.simulate(**model, scenario="profile", profile="0:0,5:1,12:1", t_end=12, dt=1,
+                         rtol=1e-10, atol=1e-10, vehicles="all", integrator="dopri5")
+    size = A.shape[0]
+    augmented = np.zeros((size + 1, size + 1))
+    augmented[:size, :size], augmented[:size, size] = A, 0.2 * B[:, 0]
+    at_five = scipy.linalg.expm(augmented * 5.0)[:size, size]
+    for k, t in enumerate(r.t):
+        if t <= 5.0:
+            x = scipy.linalg.expm(augmented * t)[:size, size]
+        else:
+            x = scipy.linalg.expm(A * (t - 5.0)) @ at_five
+        np.testing.assert_allclose(C @ x, r.e[k, 1:], atol=1e-6, err_msg=f"t = {t}")
 
 
 def test_matrices_are_sparse_and_named():
