@@ -79,6 +79,18 @@ def test_disturbance_input_is_the_frequency_command():
         assert_close(response(ss, f.omega)[:, :, 0], f.mag * np.exp(1j * np.deg2rad(f.phase)))
 
 
+def test_ring_disturbance_is_the_frequency_command():
+    """The ring (vehicles 0..N, no leader): a force on vehicle 3, outputs position and
+    error, against the frequency command's modal transfer functions."""
+    ring = dict(topology="circular", n=12, friction=3, gx=2, gv=3, rho_x=0.33, rho_v=0.33)
+    for output in ("position", "error"):
+        f = platoon.frequency(**ring, input="disturbance:3", output=output, vehicles="all",
+                              omega=OMEGA)
+        ss = platoon.state_space(**ring, inputs="disturbance:3", outputs=output)
+        assert list(f.vehicles) == ss.output_vehicles == list(range(13))
+        assert_close(response(ss, f.omega)[:, :, 0], f.mag * np.exp(1j * np.deg2rad(f.phase)))
+
+
 @pytest.mark.parametrize("name", ["paper_order3", "order2", "actuator_lag", "headway",
                                   "look_ahead", "per_vehicle"])
 def test_step_response_is_simulate(name):
@@ -139,7 +151,8 @@ def test_matrices_are_sparse_and_named():
 
 @pytest.mark.parametrize("options, match", [
     (dict(preset="ploeg-cacc", comm_delay=0.1), "delays = 0.1 is invalid: a delayed platoon"),
-    (dict(topology="circular"), "topology"),
+    (dict(topology="circular"), "the ring has no driven leader"),
+    (dict(topology="circular", inputs="disturbance:0", headway=0.5), "paper's member"),
     (dict(inputs="leader,leader_velocity"), "one leader input"),
     (dict(inputs="disturbance:9"), "1..N = 1..5"),
     (dict(inputs="wind"), "inputs = \"wind\" is invalid"),

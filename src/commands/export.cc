@@ -34,8 +34,10 @@ const CommandHelp& ExportHelp() {
   static const CommandHelp help{
       "export",
       "The platoon as a sparse linear state-space system x' = A x + B u, y = C x + D u for "
-      "chosen inputs and outputs (delay-free members of the model family on the path).",
-      "The state is the followers' (z_i, z_i'[, z_i''][, U_i]), block by block, then the "
+      "chosen inputs and outputs (every delay-free member of the model family; on the ring the "
+      "paper's).",
+      "The state is the followers' (z_i, z_i'[, z_i''][, U_i]) (on the ring every vehicle's), "
+      "block by block, then the "
       "leader's z_0 (and z_0') where the input is the leader's velocity (acceleration); where "
       "an input's derivative enters the dynamics (the leader's position, a force on the "
       "order-3 vehicle) the state is shifted by a multiple of the input, so that "
@@ -51,15 +53,17 @@ const OptionTable<ExportRequest>& ExportOptions() {
     AddText(t, "inputs",
             "the inputs u, a list of: leader (the leader's position z_0 [m]), leader_velocity "
             "(z_0' [m/s]), leader_acceleration (z_0'' [m/s^2]), disturbance:K (a force d_K "
-            "[m/s^2] on follower K); at most one leader input",
+            "[m/s^2] on vehicle K; the ring's only input); at most one leader input",
             [](R& r) -> std::string& { return r.inputs; });
     AddText(t, "outputs",
             "the output quantities, a list of: error (e_i = z_0 - z_i [m]), position (z_i "
             "[m]), velocity (z_i' [m/s]), each for every chosen vehicle",
             [](R& r) -> std::string& { return r.outputs; });
-    AddText(t, "vehicles",
-            "the followers whose outputs y holds, a list such as 1,10,20 (default: all of 1..N)",
-            [](R& r) -> std::string& { return r.vehicles; });
+    AddText(
+        t, "vehicles",
+        "the vehicles whose outputs y holds, a list such as 1,10,20 (default: all of 1..N; on the "
+        "ring 0..N)",
+        [](R& r) -> std::string& { return r.vehicles; });
     AddText(t, "format",
             "npz (one zip of .npy arrays: A_row, A_col, A_data, A_shape, ... and the names) or "
             "mtx (MatrixMarket, one file per matrix)",
@@ -125,7 +129,7 @@ StateSpace RunExport(const ExportRequest& request) {
     const auto [ptr, ec] = std::from_chars(item.data(), item.data() + item.size(), v);
     if (item.empty() || ec != std::errc() || ptr != item.data() + item.size()) {
       ThrowInvalid("vehicles", fmt::format("\"{}\"", request.vehicles),
-                   "every vehicle must be an integer, a follower 1..N");
+                   "every vehicle must be an integer");
     }
     ss.vehicles.push_back(v);
   }

@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "platoon/common/validation.h"
+#include "platoon/model/coupling.h"
 #include "platoon/model/family.h"
 
 namespace platoon {
@@ -130,12 +131,15 @@ void ValidateRequest(const PlatoonParams& params, const StateSpaceRequest& reque
                  "a delayed platoon has no finite state space (a delay is infinite-dimensional): "
                  "set the delays to 0, or use the frequency command, which takes delays exactly");
   }
-  if (params.topology != Topology::kPath) {
-    ThrowInvalid("topology", "\"circular\"",
-                 "the state space is exported for the path, whose leader is its input");
-  }
   if (request.inputs.empty()) ThrowInvalid("inputs", "\"\"", "must list at least one input");
   if (request.outputs.empty()) ThrowInvalid("outputs", "\"\"", "must list at least one output");
+  // The vehicles with dynamics: the followers 1..N on the path, every member 0..N on the ring.
+  const bool ring = params.topology == Topology::kCircular;
+  const std::int64_t first = ring ? 0 : 1;
+  if (ring && !params.paper_member()) {
+    ThrowInvalid("topology", "\"circular\"",
+                 "the ring takes the paper's member of the model family alone (model/family.h)");
+  }
   int leaders = 0;
   std::set<std::string> seen;
   for (const StateSpaceInput& in : request.inputs) {
@@ -144,6 +148,10 @@ void ValidateRequest(const PlatoonParams& params, const StateSpaceRequest& reque
       ThrowInvalid("inputs", fmt::format("\"{}\"", name), "lists the same input twice");
     }
     if (in.kind != StateSpaceInput::Kind::kDisturbance) {
+      if (ring) {
+        ThrowInvalid("inputs", fmt::format("\"{}\"", name),
+                     "the ring has no driven leader: its inputs are disturbance:K, K in 0..N");
+      }
       if (++leaders > 1) {
         ThrowInvalid("inputs", fmt::format("\"{}\"", name),
                      "takes one leader input (position, velocity or acceleration): each is the "
@@ -151,9 +159,10 @@ void ValidateRequest(const PlatoonParams& params, const StateSpaceRequest& reque
       }
       continue;
     }
-    if (in.vehicle < 1 || in.vehicle > params.n) {
+    if (in.vehicle < first || in.vehicle > params.n) {
       ThrowInvalid("inputs", fmt::format("\"{}\"", name),
-                   fmt::format("the disturbed vehicle must be a follower 1..N = 1..{}", params.n));
+                   fmt::format("the disturbed vehicle must be {} {}..N = {}..{}",
+                               ring ? "a member" : "a follower", first, first, params.n));
     }
     if (!params.paper_member()) {
       ThrowInvalid("inputs", fmt::format("\"{}\"", name),
@@ -162,10 +171,33 @@ void ValidateRequest(const PlatoonParams& params, const StateSpaceRequest& reque
     }
   }
   for (std::int64_t i : request.vehicles) {
-    if (i < 1 || i > params.n) {
+    if (i < first || i > params.n) {
       ThrowInvalid("vehicles", static_cast<double>(i),
-                   fmt::format("must be a follower 1..N = 1..{}", params.n));
+                   fmt::format("must be {} {}..N = {}..{}", ring ? "a member" : "a follower", first,
+                               first, params.n));
     }
+  }
+}
+
+// The ring (the paper's member alone, model/coupling.h): every vehicle 0..N has dynamics, its
+// rows those of Coupling, wrapping around, in the blocks (z, z'[, z'']) of N+1 (SystemMatrix's
+// layout and entries).
+void AddRingRows(const PlatoonParams& params, TripletBuilder& a) {
+  const Coupling coupling(params);
+  const std::int64_t m = params.vehicles();
+  const std::int64_t last = (params.order - 1) * m;  // the block row of the coupling
+  for (std::int64_t i = 0; i < m; ++i) {
+    a.Add(i, m + i, 1.0);
+    if (params.order == 3) a.Add(m + i, 2 * m + i, 1.0);
+    const CouplingRow r = coupling.row(i);
+    if (params.order == 3) a.Add(last + i, 2 * m + i, -r.friction);
+    const std::int64_t left = (i + m - 1) % m, right = (i + 1) % m;
+    a.Add(last + i, i, -r.gx * r.x.diag);
+    a.Add(last + i, m + i, -r.gv * r.v.diag);
+    a.Add(last + i, left, r.gx * r.x.left);
+    a.Add(last + i, m + left, r.gv * r.v.left);
+    a.Add(last + i, right, r.gx * r.x.right);
+    a.Add(last + i, m + right, r.gv * r.v.right);
   }
 }
 
@@ -174,10 +206,12 @@ void ValidateRequest(const PlatoonParams& params, const StateSpaceRequest& reque
 StateSpace AssembleStateSpace(const PlatoonParams& params, const StateSpaceRequest& request) {
   params.Validate();
   ValidateRequest(params, request);
-  const FamilyModel family(params);
   const std::int64_t n = params.n;
   const int order = params.order;
-  const std::int64_t followers = params.blocks() * n;  // VisitLinear's states
+  const bool ring = params.topology == Topology::kCircular;
+  const std::int64_t first = ring ? 0 : 1;
+  const std::int64_t members = n + 1 - first;                // the vehicles with dynamics
+  const std::int64_t followers = params.blocks() * members;  // their states
 
   // The leader input, if any, and its derivative order m: z_0 .. z_0^(m-1) become states.
   const StateSpaceInput* leader = nullptr;
@@ -187,7 +221,10 @@ StateSpace AssembleStateSpace(const PlatoonParams& params, const StateSpaceReque
   const int m = leader ? LeaderOrder(leader->kind) : 0;
   const std::int64_t size = followers + m;
   const auto inputs = static_cast<std::int64_t>(request.inputs.size());
-  const auto at = [n](int block, std::int64_t i) { return block * n + i - 1; };
+  // Block b of vehicle i (VisitLinear's order on the path).
+  const auto at = [members, first](int block, std::int64_t i) {
+    return block * members + i - first;
+  };
 
   // E_j of every input (see the header), dense over the state: E[input][j][state].
   std::vector<std::array<std::vector<double>, 3>> e(request.inputs.size());
@@ -198,16 +235,20 @@ StateSpace AssembleStateSpace(const PlatoonParams& params, const StateSpaceReque
       static_cast<std::size_t>(leader ? std::distance(request.inputs.data(), leader) : 0);
 
   TripletBuilder a{size, size, {}};
-  family.VisitLinear(
-      [&](std::int64_t r, std::int64_t c, double v) { a.Add(r, c, v); },
-      [&](std::int64_t r, int which, double v) {
-        if (!leader) return;  // the leader rests at z_0 = 0
-        if (which < m) {
-          a.Add(r, followers + which, v);
-        } else {
-          e[leader_column][static_cast<std::size_t>(which - m)][static_cast<std::size_t>(r)] += v;
-        }
-      });
+  if (ring) {
+    AddRingRows(params, a);
+  } else {
+    FamilyModel(params).VisitLinear(
+        [&](std::int64_t r, std::int64_t c, double v) { a.Add(r, c, v); },
+        [&](std::int64_t r, int which, double v) {
+          if (!leader) return;  // the leader rests at z_0 = 0
+          if (which < m) {
+            a.Add(r, followers + which, v);
+          } else {
+            e[leader_column][static_cast<std::size_t>(which - m)][static_cast<std::size_t>(r)] += v;
+          }
+        });
+  }
   for (int k = 0; k + 1 < m; ++k) a.Add(followers + k, followers + k + 1, 1.0);
   if (m > 0) e[leader_column][0][static_cast<std::size_t>(followers + m - 1)] = 1.0;
   for (std::size_t q = 0; q < request.inputs.size(); ++q) {
@@ -226,8 +267,8 @@ StateSpace AssembleStateSpace(const PlatoonParams& params, const StateSpaceReque
   // Outputs: one row per (quantity, follower); C on x and the direct part of D.
   std::vector<std::int64_t> vehicles = request.vehicles;
   if (vehicles.empty()) {
-    vehicles.resize(static_cast<std::size_t>(n));
-    std::iota(vehicles.begin(), vehicles.end(), 1);
+    vehicles.resize(static_cast<std::size_t>(members));
+    std::iota(vehicles.begin(), vehicles.end(), first);
   }
   const auto outputs = static_cast<std::int64_t>(request.outputs.size() * vehicles.size());
   TripletBuilder c{outputs, size, {}}, b{size, inputs, {}}, d{outputs, inputs, {}};
@@ -244,7 +285,9 @@ StateSpace AssembleStateSpace(const PlatoonParams& params, const StateSpaceReque
       } else {
         const double sign = out == StateSpaceOutput::kError ? -1.0 : 1.0;
         c.Add(row, at(0, i), sign);
-        if (out == StateSpaceOutput::kError && leader) {
+        if (out == StateSpaceOutput::kError && ring) {
+          c.Add(row, at(0, 0), 1.0);  // e_i = z_0 - z_i with vehicle 0 a member of the ring
+        } else if (out == StateSpaceOutput::kError && leader) {
           // e_i = z_0 - z_i: z_0 is the input itself (m = 0) or the leader's first state.
           if (m == 0) {
             d.Add(row, static_cast<std::int64_t>(leader_column), 1.0);
@@ -284,7 +327,9 @@ StateSpace AssembleStateSpace(const PlatoonParams& params, const StateSpaceReque
   const char* blocks[] = {"z", "v", "a", "U"};
   for (int block = 0; block < params.blocks(); ++block) {
     const char* symbol = block < order ? blocks[block] : blocks[3];
-    for (std::int64_t i = 1; i <= n; ++i) ss.states.push_back(fmt::format("{}_{}", symbol, i));
+    for (std::int64_t i = first; i <= n; ++i) {
+      ss.states.push_back(fmt::format("{}_{}", symbol, i));
+    }
   }
   for (int k = 0; k < m; ++k) ss.states.push_back(k == 0 ? "z_0" : "v_0");
   for (const StateSpaceInput& in : request.inputs) ss.inputs.push_back(in.Name());

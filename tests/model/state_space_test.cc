@@ -128,6 +128,43 @@ TEST(StateSpaceTest, DisturbanceMatchesTheTransferFunction) {
   }
 }
 
+// The ring: A is the system matrix (blocks of N+1, vehicles 0..N) entry for entry, and a force
+// on vehicle 0 gives the frequency command's modal G_i (analysis/frequency.h: a mode sum) to
+// 1e-9, outputs position and error, orders 3 and 2.
+TEST(StateSpaceTest, RingIsTheSystemMatrixAndTheModalTransferFunction) {
+  for (int order : {3, 2}) {
+    PlatoonParams p;
+    p.n = 8;
+    p.order = order;
+    p.topology = Topology::kCircular;
+    p.rho_x = p.rho_v = 0.33;
+    p.friction = 3.0, p.gx = 2.0, p.gv = 3.0;
+    if (order == 2) p.gx = 1.0, p.gv = 2.0;
+    StateSpaceRequest r = Request("disturbance:0", StateSpaceOutput::kPosition);
+    r.outputs = {StateSpaceOutput::kPosition, StateSpaceOutput::kError};
+    const StateSpace ss = AssembleStateSpace(p, r);
+    EXPECT_EQ(Dense(ss.a), SystemMatrix(p)) << order;
+    EXPECT_EQ(ss.states.front(), "z_0");
+    EXPECT_EQ(ss.output_vehicles.front(), 0);
+    FrequencyInput in;
+    in.kind = FrequencyInput::Kind::kDisturbance;
+    in.vehicle = 0;
+    const TransferFunction position(p, in, FrequencyOutput::kPosition);
+    const TransferFunction error(p, in, FrequencyOutput::kError);
+    for (const Complex s : kPoints) {
+      std::vector<Complex> g, e;
+      ASSERT_TRUE(position.EvaluateAll(s, g));
+      ASSERT_TRUE(error.EvaluateAll(s, e));
+      const Eigen::MatrixXcd y = Response(ss, s);
+      for (std::int64_t i = 0; i <= p.n; ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        EXPECT_LT(std::abs(y(i, 0) - g[k]), 1e-9 * std::max(1.0, std::abs(g[k]))) << i;
+        EXPECT_LT(std::abs(y(p.n + 1 + i, 0) - e[k]), 1e-9 * std::max(1.0, std::abs(e[k]))) << i;
+      }
+    }
+  }
+}
+
 // O(N) nonzeros: at N = 1000 the look-ahead-3 CACC member's matrices hold at most 30 entries
 // per vehicle, and the eigenvalues of a small member's A are the system matrix's.
 TEST(StateSpaceTest, NonzerosGrowLinearly) {
@@ -167,7 +204,7 @@ TEST(StateSpaceTest, RefusesWhatHasNoStateSpace) {
   PlatoonParams ring;
   ring.n = 5;
   ring.topology = Topology::kCircular;
-  EXPECT_NE(message(ring, plain).find("topology"), std::string::npos);
+  EXPECT_NE(message(ring, plain).find("the ring has no driven leader"), std::string::npos);
   PlatoonParams p;
   p.n = 5;
   StateSpaceRequest two = plain;

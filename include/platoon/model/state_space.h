@@ -23,8 +23,12 @@
 // states, which no output reads, so no u' reaches y. Each column of B and D has O(N) nonzeros
 // (A has O(N r)), and the transfer function C (sI - A)^-1 B + D is the frequency command's G_i.
 //
-// Delayed members have no finite state space (a delay is infinite-dimensional): refused. The
-// ring is refused (the family is defined on the path; its ring has no driven leader).
+// The ring (topology circular, the paper's member alone): every vehicle 0..N has dynamics, the
+// state is (z, z'[, z'']) of vehicles 0..N in blocks of N+1 (SystemMatrix's layout), its rows
+// those of Coupling (model/coupling.h); it has no driven leader, so its inputs are forces
+// d_K, K in 0..N, and e_i = z_0 - z_i reads vehicle 0's state.
+//
+// Delayed members have no finite state space (a delay is infinite-dimensional): refused.
 
 #include <cstdint>
 #include <string>
@@ -39,10 +43,10 @@ namespace platoon {
 struct StateSpaceInput {
   enum class Kind { kLeaderPosition, kLeaderVelocity, kLeaderAcceleration, kDisturbance };
   Kind kind = Kind::kLeaderPosition;
-  std::int64_t vehicle = 0;  // the disturbed follower k (kDisturbance), 1..N
+  std::int64_t vehicle = 0;  // the disturbed vehicle k (kDisturbance): 1..N, on the ring 0..N
 
   // "leader" (z_0), "leader_velocity" (z_0'), "leader_acceleration" (z_0''), or
-  // "disturbance:K" (the force d_K [m/s^2] on follower K's acceleration, eq. vehmod).
+  // "disturbance:K" (the force d_K [m/s^2] on vehicle K's acceleration, eq. vehmod).
   static StateSpaceInput Parse(std::string_view field, std::string_view text);
   std::string Name() const;  // the text Parse reads
 };
@@ -62,7 +66,7 @@ struct StateSpaceRequest {
   // leader stays at z_0 = 0.
   std::vector<StateSpaceInput> inputs = {StateSpaceInput{}};
   std::vector<StateSpaceOutput> outputs = {StateSpaceOutput::kError};
-  // The followers whose outputs y holds (1..N); empty: every follower 1..N.
+  // The vehicles whose outputs y holds (path: followers 1..N; ring: 0..N); empty: all of them.
   std::vector<std::int64_t> vehicles;
 };
 
@@ -80,14 +84,15 @@ struct StateSpace {
   // What each state, input and output is: "z_3", "v_3", "a_3", "U_3", "z_0", "v_0", the
   // inputs' Name(), "e_3", "z_3", "v_3" (the output quantity and the follower).
   std::vector<std::string> states, inputs, outputs;
-  // The follower of each output row (the one vehicle indexing of the results: its index in the
+  // The vehicle of each output row (the one vehicle indexing of the results: its index in the
   // platoon, leader 0, followers 1..N).
   std::vector<std::int64_t> output_vehicles;
 };
 
 // Validates `params` and `request` (std::invalid_argument "<field> = <value> is invalid:
-// <rule>": the delays, the topology, a second leader input, a disturbance on a member that
-// takes none, a vehicle outside 1..N) and assembles (A, B, C, D): O(N r) time and nonzeros.
+// <rule>": the delays, a family member on the ring, a leader input on the ring, a second leader
+// input, a disturbance on a member that takes none, a vehicle outside 1..N (ring: 0..N)) and
+// assembles (A, B, C, D): O(N r) time and nonzeros.
 StateSpace AssembleStateSpace(const PlatoonParams& params, const StateSpaceRequest& request);
 
 }  // namespace platoon
