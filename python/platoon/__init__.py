@@ -5,11 +5,14 @@ different Laplacians*, Systems & Control Letters (2016).
 
 Every command of the ``platoon`` command line is a function of this module, with the command's
 options as keyword arguments ('_' for '-') and the dict that ``platoon <command> --json`` prints
-as its result, array data included as numpy arrays::
+as its result, array data included as numpy arrays, in a Result (platoon.results: a dict
+with attribute access, to_pandas() and to_xarray())::
 
     import platoon
     r = platoon.simulate(n=20, t_end=40, rho_v=0.42, vehicles=[1, 20], quantities="e,x")
     r["status"], r["t"].shape, r["e"].shape      # 'completed', (41,), (41, 2)
+    r.status, r.vehicles, r.vehicle(20)["e"]     # column of vehicle 20, by its index
+    r.to_pandas()                                # columns time, vehicle, e, x
 
 Per-vehicle parameters (friction, gx, gv, rho_x, rho_v) take an array of one value per
 follower, e.g. ``gx=np.array([6.0, 6.2, 6.4])`` with ``n=3``.
@@ -19,8 +22,11 @@ import inspect as _inspect
 import textwrap as _textwrap
 
 from . import _core
+from .results import Record, Result, ResultList
+from .results import wrap as _result
+from ._state_space import StateSpace
 
-__all__ = list(_core._options)
+__all__ = list(_core._options) + ["Result", "ResultList", "Record", "StateSpace"]
 
 #: The version, CMake's project version (as ``platoon --version`` prints it).
 __version__ = _core.__version__
@@ -51,17 +57,23 @@ def _wrap(doc, width=96):
     return "\n".join(lines)
 
 
+_RESULT_DOC = (
+    "\nThe dict is a platoon.Result: its keys are attributes too (r.status), vehicle(k) reads "
+    "vehicle k's columns through the vehicles array (leader 0, followers 1..N), to_pandas() "
+    "gives a tidy DataFrame and to_xarray() a Dataset with units (docs/python.md).\n")
+
+
 def _command(name):
     implementation = getattr(_core, name)
     options = _core._options[name]
 
     def command(**options):
-        return implementation(**options)
+        return _result(name, implementation(**options))
 
     command.__name__ = command.__qualname__ = name
     command.__module__ = __name__
     # The first line, "name(**options) -> ...", is the signature, which help() shows anyway.
-    command.__doc__ = _wrap(implementation.__doc__.split("\n", 2)[2])
+    command.__doc__ = _wrap(implementation.__doc__.split("\n", 2)[2] + _RESULT_DOC)
     command.__signature__ = _inspect.Signature(
         [
             _inspect.Parameter(option, _inspect.Parameter.KEYWORD_ONLY,
@@ -72,6 +84,34 @@ def _command(name):
     return command
 
 
-for _name in __all__:
+for _name in _core._options:
     globals()[_name] = _command(_name)
 del _name
+
+
+def _state_space_command():
+    from . import _state_space as _module
+    implementation = _core.state_space
+
+    def state_space(**options):
+        return _module.make(implementation(**options))
+
+    state_space.__module__ = __name__
+
+    # The core's "Returns" paragraph describes its raw dict; this function returns its matrices.
+    body = implementation.__doc__.split("\n", 2)[2]
+    head, _, rest = body.partition("\nReturns ")
+    body = head + "\nReturns " + _module.RETURNS + "\n\n" + rest.partition("\n\n")[2]
+    state_space.__doc__ = _module.__doc__ + "\n" + _wrap(body)
+    state_space.__signature__ = _inspect.Signature(
+        [
+            _inspect.Parameter(option, _inspect.Parameter.KEYWORD_ONLY,
+                               default=_default(kind, default))
+            for option, _group, _help, kind, default in _core._state_space_options
+        ]
+    )
+    return state_space
+
+
+state_space = _state_space_command()
+__all__.append("state_space")
