@@ -224,6 +224,36 @@ std::vector<std::string> RepeatedTexts(const py::handle& value) {
   return {ScalarText(value)};
 }
 
+// A pair (t, y) of equal-length 1-D sequences of numbers, such as two numpy arrays: the
+// samples "t:y,t:y,..." of a sampled leader; nullopt for any other value.
+std::optional<std::string> SamplePairsText(const std::string& name, const py::handle& value) {
+  const bool pair = (py::isinstance<py::tuple>(value) || py::isinstance<py::list>(value)) &&
+                    py::len(value) == 2;
+  if (!pair) return std::nullopt;
+  const py::sequence items = py::reinterpret_borrow<py::sequence>(value);
+  for (const py::handle item : items) {
+    if (py::isinstance<py::str>(item) || !IsSequence(item)) return std::nullopt;
+  }
+  using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  const Doubles t = Doubles::ensure(items[0]), y = Doubles::ensure(items[1]);
+  if (!t || !y || t.ndim() != 1 || y.ndim() != 1) {
+    PyErr_Clear();
+    throw py::value_error(fmt::format(
+        "{} = (t, y) is invalid: t and y must be 1-D sequences of numbers", name));
+  }
+  if (t.shape(0) != y.shape(0)) {
+    throw py::value_error(fmt::format(
+        "{} = (t, y) is invalid: t and y must have the same length (here {} and {})", name,
+        t.shape(0), y.shape(0)));
+  }
+  std::string text;
+  for (py::ssize_t k = 0; k < t.shape(0); ++k) {
+    if (k > 0) text += ',';
+    text += FormatNumber(t.data()[k]) + ":" + FormatNumber(y.data()[k]);
+  }
+  return text;
+}
+
 // The files a call reads are its inputs (common/input_file.h), which no output may overwrite;
 // they are forgotten when a call starts while no other call runs. One per call, first.
 class CallScope {
@@ -253,8 +283,24 @@ Request BuildRequest(const char* command, const OptionTable<Request>& table,
   Request request;
   using Entry = typename OptionTable<Request>::Entry;
   std::vector<std::pair<const Entry*, py::handle>> given;
+  // Sampled leaders, set before the other options: leader_velocity=(t, v) is scenario
+  // "profile" through the points (t_k, v_k), leader=(t, x) scenario "positions".
+  std::vector<std::pair<const Entry*, std::string>> samples;
   for (const auto& [key, value] : kwargs) {
     const std::string name = py::cast<std::string>(key);
+    if ((name == "leader_velocity" || name == "leader") && table.Find("leader_positions")) {
+      if (const auto text = SamplePairsText(name, value)) {
+        const bool velocity = name == "leader_velocity";
+        samples.emplace_back(table.Find("scenario"), velocity ? "profile" : "positions");
+        samples.emplace_back(table.Find(velocity ? "profile" : "leader_positions"), *text);
+        continue;
+      }
+      if (name == "leader") {
+        throw py::value_error(
+            "leader = ... is invalid: must be a pair (t, x) of equal-length sequences of sample "
+            "times [s] and leader positions [m]");
+      }
+    }
     const Entry* entry = name.find('-') == std::string::npos ? table.Find(name) : nullptr;
     if (!entry) {
       std::vector<std::string> names;
@@ -266,6 +312,9 @@ Request BuildRequest(const char* command, const OptionTable<Request>& table,
     if (!value.is_none()) given.emplace_back(entry, value);
   }
   for (bool positional : {true, false}) {
+    if (!positional) {
+      for (const auto& [entry, text] : samples) entry->set(request, text);
+    }
     for (const auto& [entry, value] : given) {
       if ((entry->info.kind == OptionKind::kPositional) != positional) continue;
       // An empty list would read as "not given", silently the default.

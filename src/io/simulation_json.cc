@@ -15,6 +15,11 @@ nlohmann::json ToJson(const SimulationSpec& spec) {
   nlohmann::json profile = nlohmann::json::array();
   for (const ProfilePoint& p : s.profile) profile.push_back({p.t, p.v});
   j["profile"] = profile;
+  if (s.kind == ScenarioKind::kPositions) {
+    nlohmann::json positions = nlohmann::json::array();
+    for (const PositionSample& p : s.positions.samples()) positions.push_back({p.t, p.x});
+    j["leader_positions"] = positions;
+  }
   j["spacing"] = s.spacing;
   j["disturbances"] = ToJson(s.disturbances);
   j["t_end"] = spec.t_end;

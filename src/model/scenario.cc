@@ -18,6 +18,8 @@ std::string_view ScenarioName(ScenarioKind kind) {
       return "initial";
     case ScenarioKind::kProfile:
       return "profile";
+    case ScenarioKind::kPositions:
+      return "positions";
   }
   return "leader-step";
 }
@@ -26,8 +28,9 @@ ScenarioKind ParseScenario(std::string_view field, std::string_view text) {
   if (text == "leader-step") return ScenarioKind::kLeaderStep;
   if (text == "initial") return ScenarioKind::kInitial;
   if (text == "profile") return ScenarioKind::kProfile;
+  if (text == "positions") return ScenarioKind::kPositions;
   ThrowInvalid(field, fmt::format("\"{}\"", text),
-               "must be \"leader-step\", \"initial\" or \"profile\"");
+               "must be \"leader-step\", \"initial\", \"profile\" or \"positions\"");
 }
 
 void Scenario::Validate(const PlatoonParams& params) const {
@@ -50,8 +53,8 @@ void Scenario::Validate(const PlatoonParams& params) const {
     }
     if (params.topology != Topology::kPath || kind == ScenarioKind::kInitial) {
       ThrowInvalid("leader_sine", text,
-                   "needs a driven path leader (topology \"path\", scenario \"leader-step\" or "
-                   "\"profile\")");
+                   "needs a driven path leader (topology \"path\", scenario \"leader-step\", "
+                   "\"profile\" or \"positions\")");
     }
   }
   for (const Disturbance& d : disturbances) d.Validate(params);
@@ -98,6 +101,39 @@ void Scenario::Validate(const PlatoonParams& params) const {
         }
       }
       break;
+    case ScenarioKind::kPositions: {
+      if (params.topology != Topology::kPath) {
+        ThrowInvalid("scenario", "\"positions\"",
+                     "needs topology \"path\" (a circular platoon has no driven leader)");
+      }
+      const std::vector<PositionSample>& samples = positions.samples();
+      if (samples.size() < 2) {
+        ThrowInvalid("leader_positions", fmt::format("{} samples", samples.size()),
+                     "must hold at least 2 (t, x) samples");
+      }
+      for (std::size_t i = 0; i < samples.size(); ++i) {
+        const std::string field_t = fmt::format("leader_positions[{}].t", i);
+        RequireFinite(field_t, samples[i].t);
+        RequireFinite(fmt::format("leader_positions[{}].x", i), samples[i].x);
+        if (samples[i].t < 0) ThrowInvalid(field_t, samples[i].t, "must be >= 0");
+        if (i > 0 && !(samples[i].t > samples[i - 1].t)) {
+          ThrowInvalid(field_t, samples[i].t,
+                       fmt::format("times must increase strictly (previous {})",
+                                   FormatNumber(samples[i - 1].t)));
+        }
+      }
+      // The fit divides by the intervals and by the pivots: a sample set too close or too
+      // large for doubles shows as a non-finite motion at a sample.
+      for (const PositionSample& p : samples) {
+        const SplineState s = positions.At(p.t);
+        if (!(std::isfinite(s.x) && std::isfinite(s.v) && std::isfinite(s.a))) {
+          ThrowInvalid("leader_positions", fmt::format("t = {}", FormatNumber(p.t)),
+                       "the spline's position, velocity or acceleration there is not a finite "
+                       "number: the samples are too close or too large");
+        }
+      }
+      break;
+    }
   }
 }
 
@@ -121,6 +157,10 @@ LeaderState Scenario::BaseLeader(double t) const {
       return {vehicle == 0 ? delta : 0.0, 0.0, 0.0};
     case ScenarioKind::kProfile:
       break;
+    case ScenarioKind::kPositions: {
+      const SplineState s = positions.At(t);
+      return {s.x - positions.At(0.0).x - positions_drift * t, s.v - positions_drift, s.a};
+    }
   }
   // Piecewise-linear velocity, integrated exactly; at a profile time the acceleration of
   // the segment that starts there is reported (the integrator restarts at these times).
@@ -145,6 +185,11 @@ std::vector<double> Scenario::Breakpoints(double t_end) const {
   std::vector<double> out;
   if (kind == ScenarioKind::kProfile) {
     for (const ProfilePoint& p : profile) {
+      if (p.t > 0 && p.t < t_end) out.push_back(p.t);
+    }
+  }
+  if (kind == ScenarioKind::kPositions) {
+    for (const PositionSample& p : positions.samples()) {
       if (p.t > 0 && p.t < t_end) out.push_back(p.t);
     }
   }
@@ -194,8 +239,10 @@ std::vector<double> Scenario::InitialState(const PlatoonParams& params) const {
     case ScenarioKind::kInitial:
       z[vehicle] = delta;
       break;
-    case ScenarioKind::kProfile: {
-      // The equilibrium of uniform motion at v(0): gaps d + h v(0), i.e. z_i = -i h v(0) (U = 0;
+    case ScenarioKind::kProfile:
+    case ScenarioKind::kPositions: {
+      // The equilibrium of uniform motion at v(0) (the spline's acceleration is 0 there when
+      // its first sample is at t >= 0): gaps d + h v(0), i.e. z_i = -i h v(0) (U = 0;
       // the paper plant's c_i = a_i v(0) is acc_i = 0).
       const double v0 = BaseLeader(0.0).v;
       std::fill(v, v + m, v0);

@@ -86,7 +86,9 @@ ActiveWindow::Ranges ActiveWindow::outside() const {
 
 FarField ScenarioFarField(const Scenario& scenario) {
   FarField far;
-  if (scenario.kind == ScenarioKind::kProfile) far.velocity = scenario.BaseLeader(0.0).v;
+  if (scenario.kind == ScenarioKind::kProfile || scenario.kind == ScenarioKind::kPositions) {
+    far.velocity = scenario.BaseLeader(0.0).v;
+  }
   return far;
 }
 
@@ -95,6 +97,7 @@ Scenario RelativeScenario(const Scenario& scenario) {
   const double v = ScenarioFarField(scenario).velocity;
   if (v != 0.0) {
     for (ProfilePoint& p : relative.profile) p.v -= v;
+    if (relative.kind == ScenarioKind::kPositions) relative.positions_drift += v;
   }
   return relative;
 }
@@ -111,6 +114,8 @@ bool LeaderDrives(const Scenario& relative) {
         if (p.v != 0.0) return true;
       }
       return false;
+    case ScenarioKind::kPositions:
+      return true;  // the spline, less its initial velocity, is not at rest unless linear
   }
   return true;
 }

@@ -184,7 +184,8 @@ class FamilyRationalStepper final : public Stepper {
       StoreRows();
     }
     hi_ = n_;
-    if (options.active_window && one_way && scenario.kind != ScenarioKind::kProfile) {
+    if (options.active_window && one_way && scenario.kind != ScenarioKind::kProfile &&
+        scenario.kind != ScenarioKind::kPositions) {
       std::int64_t support = 0;
       for (int b = 0; b < blocks_; ++b) {
         for (std::int64_t i = 1; i <= n_; ++i) {

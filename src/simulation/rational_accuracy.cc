@@ -17,8 +17,12 @@ namespace platoon {
 
 bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scenario) {
   // Its steps solve x' = A x + (the leader's piecewise-linear motion): no history for a delay
-  // equation, no sinusoidal leader.
-  if (params.delayed() || scenario.sine_amplitude != 0.0) return false;
+  // equation, no sinusoidal leader, no spline leader (its acceleration is not constant on a
+  // segment).
+  if (params.delayed() || scenario.sine_amplitude != 0.0 ||
+      scenario.kind == ScenarioKind::kPositions) {
+    return false;
+  }
   // The family's other members (path only, without disturbances): the banded solves of
   // family_rational_stepper.h, pivoted, whatever the signs of the gains.
   if (!params.paper_member()) {

@@ -463,6 +463,11 @@ class RationalStepper final : public Stepper {
 
 std::unique_ptr<Stepper> MakeRationalStepper(const PlatoonParams& params, const Scenario& scenario,
                                              const SolverOptions& options) {
+  if (scenario.kind == ScenarioKind::kPositions) {
+    ThrowInvalid("integrator", "\"rational\"",
+                 "solves segments of constant leader acceleration; the spline leader of "
+                 "scenario \"positions\" needs \"dopri5\"");
+  }
   if (!params.paper_member()) {
     // The family's other members: the full linear system in the user's frame.
     if (!RationalIntegratorApplies(params, scenario)) {

@@ -13,6 +13,7 @@
 #include <limits>
 
 #include "platoon/common/input_file.h"
+#include "platoon/common/sample_csv.h"
 #include "platoon/common/validation.h"
 #include "platoon/simulation/delay_integrator.h"
 #include "platoon/simulation/run_limits.h"
@@ -485,7 +486,7 @@ const std::vector<Field>& Fields() {
                    return std::string(s.model.feedforward ? "true" : "false");
                  }});
     f.push_back(
-        {{"scenario", G::kScenario, "leader-step, initial or profile"},
+        {{"scenario", G::kScenario, "leader-step, initial, profile or positions"},
          [](SimulationSpec& s, std::string_view t) {
            s.scenario.kind = ParseScenario("scenario", Trim(t));
          },
@@ -523,6 +524,59 @@ const std::vector<Field>& Fields() {
                    }
                    return fmt::format("{}", fmt::join(items, ","));
                  }});
+    f.push_back({{"leader_positions", G::kScenario,
+                  "positions: leader position samples t:x,t:x,... [s]:[m], at least 2, times "
+                  "increasing, through a natural cubic spline (C^2, uniform motion beyond the "
+                  "ends; docs/inputs.md)"},
+                 [](SimulationSpec& s, std::string_view text) {
+                   std::vector<PositionSample> samples;
+                   const std::string trimmed = Trim(text);
+                   if (!trimmed.empty()) {
+                     for (const std::string& item : SplitList(trimmed, ',')) {
+                       const auto parts = SplitList(item, ':');
+                       if (parts.size() != 2) {
+                         ThrowInvalid("leader_positions", Quoted(item), "each sample must be t:x");
+                       }
+                       samples.push_back({ParseNumber("leader_positions", parts[0]),
+                                          ParseNumber("leader_positions", parts[1])});
+                     }
+                   }
+                   s.scenario.positions = LeaderSpline(std::move(samples));
+                 },
+                 [](const SimulationSpec& s) {
+                   std::vector<std::string> items;
+                   for (const auto& p : s.scenario.positions.samples()) {
+                     items.push_back(FormatNumber(p.t) + ":" + FormatNumber(p.x));
+                   }
+                   return fmt::format("{}", fmt::join(items, ","));
+                 }});
+    f.push_back({{"leader_file", G::kScenario,
+                  "CSV of the leader's motion, header t,v (velocity samples: scenario profile, "
+                  "piecewise linear) or t,x (position samples: scenario positions, cubic "
+                  "spline); sets the scenario and its samples"},
+                 [](SimulationSpec& s, std::string_view text) {
+                   const std::string path = Trim(text);
+                   s.leader_file = path;
+                   if (path.empty()) return;
+                   const SampleCsv csv =
+                       ReadSampleCsv("leader_file", path, {"v", "x"},
+                                     "leader velocity or position samples");
+                   if (csv.column == "v") {
+                     s.scenario.kind = ScenarioKind::kProfile;
+                     s.scenario.profile.clear();
+                     for (std::size_t k = 0; k < csv.t.size(); ++k) {
+                       s.scenario.profile.push_back({csv.t[k], csv.value[k]});
+                     }
+                   } else {
+                     s.scenario.kind = ScenarioKind::kPositions;
+                     std::vector<PositionSample> samples;
+                     for (std::size_t k = 0; k < csv.t.size(); ++k) {
+                       samples.push_back({csv.t[k], csv.value[k]});
+                     }
+                     s.scenario.positions = LeaderSpline(std::move(samples));
+                   }
+                 },
+                 [](const SimulationSpec& s) { return s.leader_file; }});
     f.push_back({{"leader_sine", G::kScenario,
                   "A:W: the leader's position gains A sin(W t) [m] for t >= 0 (W [rad/s]), on "
                   "top of the leader-step or profile leader; A, W finite and > 0; \"none\": no "
@@ -754,6 +808,12 @@ void SimulationSpec::Validate() const {
                              "\"{}\"): give scenario profile, or no profile",
                              ScenarioName(scenario.kind)));
   }
+  if (scenario.kind != ScenarioKind::kPositions && !scenario.positions.samples().empty()) {
+    ThrowInvalid("leader_positions", Quoted(GetField(*this, "leader_positions")),
+                 fmt::format("is the leader of scenario \"positions\" only (here scenario = "
+                             "\"{}\"): give scenario positions, or no leader_positions",
+                             ScenarioName(scenario.kind)));
+  }
   scenario.Validate(used);
   solver.Validate();
   ValidateDelayHistory(used);
@@ -771,6 +831,17 @@ void SimulationSpec::Validate() const {
       ThrowInvalid("profile", FormatNumber(fastest),
                    fmt::format("the leader would travel |v| t_end = {:.3g} m, beyond 1e300 m",
                                fastest * t_end));
+    }
+  } else if (scenario.kind == ScenarioKind::kPositions) {
+    double farthest = 0.0;
+    const double x0 = scenario.positions.At(0.0).x;
+    for (const PositionSample& p : scenario.positions.samples()) {
+      const SplineState at = scenario.positions.At(p.t);
+      farthest = std::max(farthest, std::abs(at.x - x0) + std::abs(at.v) * t_end);
+    }
+    if (!(farthest <= kFar)) {
+      ThrowInvalid("leader_positions", FormatNumber(farthest),
+                   "the leader would travel beyond 1e300 m over [0, t_end]");
     }
   } else if (!(std::abs(scenario.leader_velocity) * t_end <= kFar)) {
     ThrowInvalid("leader_velocity", scenario.leader_velocity,

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "platoon/model/disturbance.h"
+#include "platoon/model/leader_spline.h"
 #include "platoon/model/platoon_params.h"
 
 namespace platoon {
@@ -22,6 +23,11 @@ enum class ScenarioKind {
   // points, constant before the first and after the last point; the platoon starts in the
   // equilibrium of uniform motion at the profile's velocity at t = 0.
   kProfile,
+  // The path leader follows position samples through the natural cubic spline of
+  // model/leader_spline.h (C^2, uniform motion before the first and after the last sample),
+  // measured from its position at t = 0 (z_0(t) = S(t) - S(0), so the leader starts at x_0 = 0
+  // as in every scenario); the platoon starts in the equilibrium of uniform motion at S'(0).
+  kPositions,
 };
 
 std::string_view ScenarioName(ScenarioKind kind);
@@ -45,6 +51,11 @@ struct Scenario {
   std::int64_t vehicle = 35;          // initial: index k of the displaced vehicle, 0..N
   double delta = 2.0;                 // initial: displacement [m]
   std::vector<ProfilePoint> profile;  // profile: times strictly increasing, >= 0
+  // positions: at least 2 samples, finite, times strictly increasing, >= 0.
+  LeaderSpline positions;
+  // positions: a velocity taken off the spline's motion, z_0 = S(t) - S(0) - drift t: the
+  // frame of the far field (simulation/active_window.h RelativeScenario); 0 for the user.
+  double positions_drift = 0.0;
   double spacing = 0.0;               // desired spacing d [m]; only shifts positions x_i
   // Forces on single vehicles (disturbance.h), with any scenario kind; each is applied
   // independently of the others (they add).

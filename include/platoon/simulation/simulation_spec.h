@@ -31,6 +31,8 @@ struct SimulationSpec {
   // applied by ResolvedModel() once every option is known (so --n may come after the file).
   VehicleVariation variation;
   Scenario scenario;
+  // The --leader-file read into the scenario, for the record; empty when none.
+  std::string leader_file;
   SolverOptions solver;
   double t_end = 1000.0;  // [s]
   double dt = 1.0;        // sample interval of the output [s]

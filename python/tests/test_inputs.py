@@ -1,0 +1,179 @@
+"""Inputs from samples (docs/inputs.md): a leader from velocity or position samples, against
+the piecewise-linear profile and an independent reference written here."""
+
+import numpy as np
+import pytest
+
+import platoon
+
+# The paper's optimized platoon (the defaults): a, gx, gv, rho_x, rho_v.
+A, GX, GV, RHO_X, RHO_V = 2.0, 6.2, 10.0, 0.5, 0.4
+
+
+def natural_spline(t, x):
+    """The natural cubic spline's moments from a dense solve (M_0 = M_K = 0), and S, S', S''
+    at any time, linear beyond the ends: the rule of docs/inputs.md, written independently."""
+    t, x = np.asarray(t, float), np.asarray(x, float)
+    k = len(t)
+    a = np.zeros((k, k))
+    b = np.zeros(k)
+    a[0, 0] = a[-1, -1] = 1.0
+    h = np.diff(t)
+    for i in range(1, k - 1):
+        a[i, i - 1], a[i, i], a[i, i + 1] = h[i - 1], 2 * (h[i - 1] + h[i]), h[i]
+        b[i] = 6 * ((x[i + 1] - x[i]) / h[i] - (x[i] - x[i - 1]) / h[i - 1])
+    m = np.linalg.solve(a, b)
+
+    def at(s):
+        i = min(max(np.searchsorted(t, s, side="right") - 1, 0), k - 2)
+        hi, u = h[i], s - t[i]
+        slope = (x[i + 1] - x[i]) / hi - hi * (2 * m[i] + m[i + 1]) / 6
+        if s < t[0]:
+            return x[0] + slope * (s - t[0]), slope, 0.0
+        if s >= t[-1]:
+            end = slope + m[i] * hi + (m[i + 1] - m[i]) * hi / 2
+            return x[-1] + end * (s - t[-1]), end, 0.0
+        j = (m[i + 1] - m[i]) / hi
+        return (x[i] + slope * u + m[i] * u**2 / 2 + j * u**3 / 6,
+                slope + m[i] * u + j * u**2 / 2, m[i] + j * u)
+
+    return at
+
+
+def rk4_reference(n, leader, breaks, t_out, h=1e-3):
+    """Classic RK4 with step h, restarted at the breakpoints, of the order-3 path
+    z_i''' = -a z_i'' - gx (Lx z)_i - gv (Lv z')_i, i = 1..N (row N: z_N - z_{N-1}), the leader
+    z_0 = S(t) - S(0) from `leader`; the platoon starts in uniform motion at S'(0)."""
+    x00, v00, _ = leader(0.0)
+
+    def rhs(t, y):
+        z, v, w = y[:n], y[n:2 * n], y[2 * n:]
+        x0, v0, _ = leader(t)
+        zl = np.concatenate(([x0 - x00], z[:-1]))
+        vl = np.concatenate(([v0], v[:-1]))
+        zr = np.concatenate((z[1:], [0.0]))
+        vr = np.concatenate((v[1:], [0.0]))
+        lx = z - (1 - RHO_X) * zl - RHO_X * zr
+        lv = v - (1 - RHO_V) * vl - RHO_V * vr
+        lx[-1] = z[-1] - zl[-1]
+        lv[-1] = v[-1] - vl[-1]
+        return np.concatenate((v, w, -A * w - GX * lx - GV * lv))
+
+    y = np.concatenate((np.zeros(n), np.full(n, v00), np.zeros(n)))
+    t = 0.0
+    out = []
+    stops = sorted(set([b for b in breaks if 0 < b < t_out[-1]] + list(t_out)))
+    for stop in stops:
+        steps = max(1, int(round((stop - t) / h)))
+        dt = (stop - t) / steps
+        for _ in range(steps):
+            k1 = rhs(t, y)
+            k2 = rhs(t + dt / 2, y + dt / 2 * k1)
+            k3 = rhs(t + dt / 2, y + dt / 2 * k2)
+            k4 = rhs(t + dt, y + dt * k3)
+            y = y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            t += dt
+        t = stop
+        if stop in t_out:
+            out.append(np.concatenate(([leader(t)[0] - x00], y[:n])))
+    return np.array(out)
+
+
+T_SAMPLES = np.array([0.0, 2.0, 5.0, 7.5, 12.0])
+X_SAMPLES = np.array([5.0, 6.5, 9.0, 9.5, 15.0])  # S(0) = 5: the leader starts at x_0 = 0
+
+
+def test_spline_leader_matches_an_independent_rk4_reference():
+    n = 4
+    r = platoon.simulate(n=n, leader=(T_SAMPLES, X_SAMPLES), t_end=15, dt=3, quantities="x",
+                         integrator="dopri5", rtol=1e-11, atol=1e-11)
+    assert r["status"] == "completed"
+    ref = rk4_reference(n, natural_spline(T_SAMPLES, X_SAMPLES), T_SAMPLES, list(r["t"]))
+    # dopri5 at 1e-11 against RK4 at h = 1e-3 (error ~ h^4): 1e-8 m.
+    assert np.max(np.abs(r["x"] - ref)) < 1e-8
+
+
+def test_spline_leader_matches_scipy_cubic_spline():
+    scipy_interpolate = pytest.importorskip("scipy.interpolate")
+    s = scipy_interpolate.CubicSpline(T_SAMPLES, X_SAMPLES, bc_type="natural")
+    r = platoon.simulate(n=2, leader=(T_SAMPLES, X_SAMPLES), t_end=12, dt=0.25,
+                         quantities="x,v", vehicles=[0])
+    assert np.allclose(r["x"][:, 0], s(r["t"]) - s(0.0), rtol=0, atol=1e-12)
+    assert np.allclose(r["v"][:, 0], s(r["t"], 1), rtol=0, atol=1e-12)
+
+
+def test_leader_velocity_samples_are_the_profile_bit_for_bit():
+    t = np.array([0.0, 10.0, 15.0, 40.0])
+    v = np.array([1.0, 1.0, 0.25, 0.5])
+    a = platoon.simulate(n=30, leader_velocity=(t, v), t_end=60, quantities="e,v")
+    b = platoon.simulate(n=30, scenario="profile", profile=list(zip(t, v)), t_end=60,
+                         quantities="e,v")
+    assert a["parameters"]["scenario"] == "profile"
+    assert np.array_equal(a["e"], b["e"]) and np.array_equal(a["v"], b["v"])
+    c = platoon.simulate(n=30, leader_velocity=(list(t), tuple(v)), t_end=60, quantities="e,v")
+    assert np.array_equal(a["e"], c["e"])
+
+
+def test_cli_leader_file_is_the_profile_and_the_spline(cli, tmp_path):
+    velocity = tmp_path / "v.csv"
+    velocity.write_text("t,v\n0,1\n10,1\n15,0.25\n")
+    by_file = cli("simulate", "--n", 20, "--t-end", 30, "--leader-file", velocity)
+    by_profile = cli("simulate", "--n", 20, "--t-end", 30, "--scenario", "profile",
+                     "--profile", "0:1,10:1,15:0.25")
+    assert by_file.returncode == 0, by_file.stderr
+    assert by_file.stdout == by_profile.stdout
+    position = tmp_path / "x.csv"
+    position.write_text("t,x\n" + "".join(f"{t!r},{x!r}\n" for t, x in zip(T_SAMPLES, X_SAMPLES)))
+    out = tmp_path / "run.csv"
+    done = cli("simulate", "--n", 5, "--t-end", 14, "--leader-file", position, "--out", out,
+               "--quantities", "x")
+    assert done.returncode == 0, done.stderr
+    r = platoon.simulate(n=5, t_end=14, leader=(T_SAMPLES, X_SAMPLES), quantities="x")
+    rows = np.array([[float(c) for c in line.split(",")]
+                     for line in out.read_text().splitlines()[1:]])
+    assert np.array_equal(rows[:, 1:], r["x"])
+
+
+def test_cli_leader_file_errors_exit_2_and_the_file_is_kept(cli, tmp_path):
+    bad = tmp_path / "bad.csv"
+    for text, rule in [("t,v\n0,1\n2,1\n1,3\n", 'line 4, column "t": times must increase'),
+                       ("t,x\n0,1\n2,nan\n", 'line 3, column "x": nan must be finite'),
+                       ("t,x\n0,1\n", "must hold at least 2 samples"),
+                       ("time,v\n0,1\n1,1\n", "the header must be t,v or t,x")]:
+        bad.write_text(text)
+        done = cli("simulate", "--n", 5, "--leader-file", bad)
+        assert done.returncode == 2
+        assert f'leader_file = "{bad}" is invalid: ' in done.stderr and rule in done.stderr
+    done = cli("simulate", "--n", 5, "--leader-file", tmp_path / "missing.csv")
+    assert done.returncode == 2 and "leader_file = " in done.stderr
+    good = tmp_path / "good.csv"
+    good.write_text("t,v\n0,1\n5,2\n")
+    done = cli("simulate", "--n", 5, "--t-end", 5, "--leader-file", good, "--out", good)
+    assert done.returncode == 2 and "leader_file" in done.stderr
+    assert good.read_text() == "t,v\n0,1\n5,2\n"
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(leader=([0.0, 2.0, 1.0], [0.0, 1.0, 2.0])), "leader_positions[2].t = 1 is invalid"),
+    (dict(leader=([0.0, np.nan], [0.0, 1.0])), "leader_positions[1].t = nan is invalid"),
+    (dict(leader=([0.0], [0.0])), "leader_positions = 1 samples is invalid"),
+    (dict(leader=([0.0, 1.0], [0.0])), "leader = (t, y) is invalid: t and y must have the same"),
+    (dict(leader=3.0), "leader = ... is invalid"),
+    (dict(leader_velocity=([0.0, 2.0, 2.0], [1.0, 1.0, 2.0])), "profile[2].t = 2 is invalid"),
+    (dict(leader_velocity=([0.0, 1.0], [1.0, np.inf])), "profile[1].v = inf is invalid"),
+])
+def test_bad_samples_are_value_errors_naming_the_field(kwargs, message):
+    with pytest.raises(ValueError) as e:
+        platoon.simulate(n=5, t_end=5, **kwargs)
+    assert message in str(e.value)
+
+
+def test_spline_leader_with_feedforward_is_smooth():
+    """CACC reads the leader's acceleration, which the spline keeps continuous: no jump of the
+    feedforward state at t = 0 or at a sample, so the motion is as smooth as the leader's."""
+    r = platoon.simulate(n=10, preset="ploeg-cacc", leader=(T_SAMPLES, X_SAMPLES), t_end=20,
+                         quantities="e,a", dt=0.05, integrator="dopri5")
+    assert r["status"] == "completed"
+    # The acceleration of every vehicle is continuous: consecutive samples 0.05 s apart differ
+    # by at most jerk * dt; the leader's jerk is below 1 m/s^3 here.
+    assert np.max(np.abs(np.diff(r["a"], axis=0))) < 0.2
