@@ -177,3 +177,95 @@ def test_spline_leader_with_feedforward_is_smooth():
     # The acceleration of every vehicle is continuous: consecutive samples 0.05 s apart differ
     # by at most jerk * dt; the leader's jerk is below 1 m/s^3 here.
     assert np.max(np.abs(np.diff(r["a"], axis=0))) < 0.2
+
+
+# ---------------------------------------------------------------------------------------------
+# Frequency vectors.
+
+def test_omega_array_equals_the_lo_hi_count_grid_on_the_same_points():
+    grid = platoon.frequency(n=40, omega="0.001:10:500", vehicles=[1, 40])
+    points = np.logspace(-3, 1, 500)
+    given = platoon.frequency(n=40, omega=points, vehicles=[1, 40])
+    # The grid's points are exp(lo + (hi - lo) k / 499); logspace's 10^(...) differ in the last
+    # bits, so the rows agree to rounding.
+    assert np.allclose(given["omega"], grid["omega"], rtol=1e-13, atol=0)
+    assert np.allclose(given["mag"], grid["mag"], rtol=1e-10, atol=0)
+    assert np.allclose(given["phase"], grid["phase"], rtol=0, atol=1e-8)
+    # Exactly the same doubles give exactly the same rows.
+    same = platoon.frequency(n=40, omega=grid["omega"], vehicles=[1, 40])
+    assert np.array_equal(same["omega"], grid["omega"])
+    assert np.array_equal(same["mag"], grid["mag"]) and np.array_equal(same["phase"], grid["phase"])
+
+
+def test_omega_lists_tuples_ranges_and_unsorted_arrays():
+    a = platoon.frequency(n=10, omega=[0.5, 0.1, 0.2, 0.2])
+    assert list(a["omega"]) == [0.1, 0.2, 0.5]  # sorted, repeats dropped
+    b = platoon.frequency(n=10, omega=(0.1, 0.2, 0.5))
+    c = platoon.frequency(n=10, omega=np.array([0.2, 0.5, 0.1]))
+    assert np.array_equal(a["mag"], b["mag"]) and np.array_equal(a["mag"], c["mag"])
+    r = platoon.frequency(n=10, omega=range(1, 4))
+    assert list(r["omega"]) == [1.0, 2.0, 3.0]
+    # The norm keeps the automatic search grid: the same as without omega.
+    assert a["hinf_norm"] == platoon.frequency(n=10)["hinf_norm"]
+
+
+def test_omega_list_on_the_model_family_route():
+    grid = platoon.frequency(n=8, preset="ploeg-cacc", omega="0.01:10:50")
+    given = platoon.frequency(n=8, preset="ploeg-cacc", omega=grid["omega"][::-1])
+    assert np.array_equal(given["omega"], grid["omega"])
+    assert np.array_equal(given["mag"], grid["mag"])
+
+
+def test_cli_omega_list_and_file_equal_the_grid(cli, tmp_path):
+    grid = tmp_path / "grid.csv"
+    done = cli("frequency", "--n", 15, "--omega", "0.1:1:5", "--out", grid)
+    assert done.returncode == 0, done.stderr
+    rows = grid.read_text().splitlines()
+    omegas = [line.split(",")[0] for line in rows[1:]]
+    listed = tmp_path / "list.csv"
+    done = cli("frequency", "--n", 15, "--omega", ",".join(reversed(omegas)), "--out", listed)
+    assert done.returncode == 0, done.stderr
+    assert listed.read_text() == grid.read_text()
+    source = tmp_path / "w.csv"
+    source.write_text("omega\n" + "\n".join(omegas) + "\n")
+    from_file = tmp_path / "file.csv"
+    done = cli("frequency", "--n", 15, "--omega-file", source, "--out", from_file)
+    assert done.returncode == 0, done.stderr
+    assert from_file.read_text() == grid.read_text()
+    # The file is an input: never overwritten.
+    done = cli("frequency", "--n", 15, "--omega-file", source, "--out", source)
+    assert done.returncode == 2
+    assert source.read_text() == "omega\n" + "\n".join(omegas) + "\n"
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--omega", "0.1,-1"], "omega[1] = -1 is invalid: every frequency must be a finite number > 0"),
+    (["--omega", "0.1,nan"], "omega[1] = nan is invalid"),
+    (["--omega", "0.1,abc"], 'omega = "abc" is invalid: must be a number'),
+    (["--omega", "0.1,0.2", "--n-list", "10,20"], "which n_list does not write"),
+])
+def test_cli_bad_omega_lists_exit_2(cli, args, message):
+    done = cli("frequency", "--n", 10, *args)
+    assert done.returncode == 2
+    assert message in done.stderr
+
+
+def test_bad_omega_files_exit_2_naming_the_line(cli, tmp_path):
+    source = tmp_path / "w.csv"
+    for text, rule in [("w\n1\n", 'line 1: the header must be omega'),
+                       ("omega\n1\nx\n", 'line 3, column "omega": "x" must be a number'),
+                       ("omega\n1\n0\n", "omega_file[1] = 0 is invalid"),
+                       ("omega\n", "must hold a header omega and at least one value")]:
+        source.write_text(text)
+        done = cli("frequency", "--n", 10, "--omega-file", source)
+        assert done.returncode == 2, text
+        assert rule in done.stderr, (text, done.stderr)
+    done = cli("frequency", "--n", 10, "--omega-file", tmp_path / "missing.csv")
+    assert done.returncode == 2 and "omega_file = " in done.stderr
+
+
+def test_python_bad_omega_is_a_value_error():
+    with pytest.raises(ValueError, match=r"omega\[0\] = 0 is invalid"):
+        platoon.frequency(n=10, omega=np.array([0.0, 1.0]))
+    with pytest.raises(ValueError, match=r"omega\[1\] = inf is invalid"):
+        platoon.frequency(n=10, omega=[1.0, np.inf])

@@ -12,6 +12,7 @@
 
 #include "frequency_internal.h"
 #include "platoon/common/output_file.h"
+#include "platoon/common/sample_csv.h"
 #include "platoon/common/validation.h"
 #include "platoon/io/params_json.h"
 #include "platoon/model/vehicle_params.h"
@@ -23,7 +24,8 @@ namespace {
 // "LO:HI:COUNT", log-spaced [rad/s].
 FrequencyOptions ParseOmega(const std::string& text) {
   FrequencyOptions o;
-  if (text.empty()) return o;
+  // A list (detail::ExplicitOmega) sets the Bode rows only: the norms keep the automatic grid.
+  if (text.empty() || text.find(':') == std::string::npos) return o;
   std::vector<std::string> parts;
   std::stringstream ss(text);
   for (std::string part; std::getline(ss, part, ':');) parts.push_back(part);
@@ -115,6 +117,45 @@ std::vector<std::int64_t> ParseVehicleList(const std::string& text, std::int64_t
   }
   if (list.empty()) ThrowInvalid("vehicles", "\"\"", "must list at least one vehicle");
   return list;
+}
+
+std::vector<double> ExplicitOmega(const FrequencyRequest& request) {
+  const bool list = !request.omega.empty() && request.omega.find(':') == std::string::npos;
+  if (!request.omega_file.empty() && !request.omega.empty()) {
+    ThrowInvalid("omega_file", fmt::format("\"{}\"", request.omega_file),
+                 "does not combine with omega (give the frequencies one way)");
+  }
+  std::vector<double> w;
+  if (!request.omega_file.empty()) {
+    w = ReadValueCsv("omega_file", request.omega_file, "omega");
+  } else if (list) {
+    std::stringstream ss(request.omega);
+    for (std::string item; std::getline(ss, item, ',');) w.push_back(ParseNumber("omega", item));
+  } else {
+    return w;
+  }
+  const std::string field = list ? "omega" : "omega_file";
+  for (std::size_t k = 0; k < w.size(); ++k) {
+    if (!(std::isfinite(w[k]) && w[k] > 0)) {
+      ThrowInvalid(fmt::format("{}[{}]", field, k), w[k],
+                   "every frequency must be a finite number > 0 [rad/s]");
+    }
+  }
+  if (w.size() > 10'000'000) {
+    ThrowInvalid(field, fmt::format("{} frequencies", w.size()), "must hold at most 1e7");
+  }
+  std::sort(w.begin(), w.end());
+  w.erase(std::unique(w.begin(), w.end()), w.end());
+  if (!request.n_list.empty()) {
+    ThrowInvalid(field, list ? fmt::format("\"{}\"", request.omega) : request.omega_file,
+                 "a list of frequencies sets the Bode rows, which n_list does not write (give "
+                 "LO:HI:COUNT for the norms' search grid)");
+  }
+  if (request.min_headway) {
+    ThrowInvalid(field, list ? fmt::format("\"{}\"", request.omega) : request.omega_file,
+                 "a list of frequencies sets the Bode rows, which min_headway does not write");
+  }
+  return w;
 }
 
 std::vector<std::int64_t> Sizes(const FrequencyRequest& request) {
@@ -266,8 +307,14 @@ const OptionTable<FrequencyRequest>& FrequencyOptionsTable() {
     AddText(t, "omega",
             "frequency grid LO:HI:COUNT [rad/s], log-spaced, COUNT in [2, 1e7]; also the search "
             "grid of the norm (default: from 0.01 of the lowest mode ~ 1/N to 4 times the pole "
-            "bound, 250 points per decade)",
+            "bound, 250 points per decade); or a list such as 0.1,0.2,0.5 [rad/s] (each finite, "
+            "> 0): the Bode rows exactly, sorted ascending, repeats dropped, while the norm "
+            "searches the automatic grid",
             [](R& r) -> std::string& { return r.omega; });
+    AddText(t, "omega_file",
+            "CSV of the Bode rows' frequencies [rad/s]: a header omega, then one value per line; "
+            "as an omega list",
+            [](R& r) -> std::string& { return r.omega_file; });
     AddText(t, "out",
             "CSV: omega, then mag_<i> and phase_<i> [deg] per vehicle (with n_list: n, "
             "hinf_norm, log_hinf_norm, peak_frequency), written atomically",
@@ -316,6 +363,7 @@ FrequencyRun RunFrequency(const FrequencyRequest& request, bool bode, const Draw
   const PlatoonParams& model = run.params;
   model.Validate();
   FrequencyOptions options = ParseOmega(request.omega);
+  const std::vector<double> explicit_omega = detail::ExplicitOmega(request);
   options.stability = ParseStability(request.stability);
   options.threads = request.threads;
   options.Validate();
@@ -386,7 +434,9 @@ FrequencyRun RunFrequency(const FrequencyRequest& request, bool bode, const Draw
     return run;
   }
   run.stopped = !detail::FinishBode(request, bode, file, draw, run, [&](BodeTable& table) {
-    return FillBode(tf, vehicles, FrequencyGrid(tf, options), stop, table);
+    return FillBode(tf, vehicles,
+                    explicit_omega.empty() ? FrequencyGrid(tf, options) : explicit_omega, stop,
+                    table);
   });
   return run;
 }

@@ -36,9 +36,11 @@ constexpr std::string_view kRoute = "the model family's frequency analysis";
 // while some Gamma_j turns by more than pi / 4 in it. The automatic grid's steps are already
 // at most pi / (8 tau) (family_frequency.h), so it needs neither in the common case.
 bool FamilyBode(const PlatoonParams& model, bool gamma, const std::vector<std::int64_t>& vehicles,
-                const FamilyFrequencyOptions& options, const Stop& stop, BodeTable& table) {
+                const FamilyFrequencyOptions& options, const std::vector<double>& explicit_omega,
+                const Stop& stop, BodeTable& table) {
   const FamilyTransfer tf(model);
-  const std::vector<double> grid = FamilyFrequencyGrid(options, model);
+  const std::vector<double> grid =
+      explicit_omega.empty() ? FamilyFrequencyGrid(options, model) : explicit_omega;
   std::vector<std::complex<double>> t;
   const auto solve = [&](double w, std::vector<std::complex<double>>& out) {
     if (!tf.EvaluateAll({0.0, w}, out)) {
@@ -180,6 +182,7 @@ FrequencyRun RunFamilyFrequency(const FrequencyRequest& request, const Frequency
   options.omega_max = grid.omega_max;
   options.points = grid.points;
   options.Validate();
+  const std::vector<double> explicit_omega = ExplicitOmega(request);
   if (request.min_headway) return RunMinimumHeadway(request, options, std::move(run));
 
   if (!request.n_list.empty()) {
@@ -219,7 +222,7 @@ FrequencyRun RunFamilyFrequency(const FrequencyRequest& request, const Frequency
     return run;
   }
   run.stopped = !FinishBode(request, bode, file, draw, run, [&](BodeTable& table) {
-    return FamilyBode(model, run.gamma, vehicles, options, stop, table);
+    return FamilyBode(model, run.gamma, vehicles, options, explicit_omega, stop, table);
   });
   return run;
 }

@@ -42,6 +42,11 @@ bool FillBodeRows(const std::vector<std::int64_t>& vehicles, std::vector<double>
                       logs_at,
                   BodeTable& table);
 
+// The frequencies of an --omega list or an --omega-file, sorted ascending with repeats dropped
+// (the Bode rows, whose continuous phase follows the grid upwards); empty for LO:HI:COUNT or
+// the automatic grid. Each finite and > 0; not both options.
+std::vector<double> ExplicitOmega(const FrequencyRequest& request);
+
 // The --json's grid (omega_min, omega_max, points) and files (out, plot; null when not given).
 void AddGridAndFiles(const FrequencyRequest& request, double omega_min, double omega_max,
                      std::int64_t points, nlohmann::json& j);

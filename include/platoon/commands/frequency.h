@@ -23,7 +23,8 @@ struct FrequencyRequest {
   std::string input = "leader";     // FrequencyInput::Parse
   std::string output = "position";  // ParseFrequencyOutput, or gamma (the model family's route)
   std::string vehicles;             // a list, or "all"; empty: N
-  std::string omega;                // LO:HI:COUNT [rad/s], log-spaced; empty: automatic
+  std::string omega;                // LO:HI:COUNT [rad/s], log-spaced, or a comma list; empty: automatic
+  std::string omega_file;           // a CSV column "omega" of frequencies [rad/s]
   std::string out;                  // CSV of the Bode data (with n_list: of the norms)
   std::string plot;                 // Bode plot, FILE.png or FILE.svg
   std::string n_list;               // sizes N: the growth of the norm
