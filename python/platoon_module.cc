@@ -206,9 +206,15 @@ std::string ScalarText(const py::handle& raw) {
 // The items of a repeated option: a string or a flat list of numbers is one item, a list of
 // strings or of lists is one item per element.
 std::vector<std::string> RepeatedTexts(const py::handle& value) {
+  // A 1-D numpy array of strings is a list of them (a numeric array is one item, as a list).
+  const bool text_array = py::isinstance<py::array>(value) &&
+                          py::reinterpret_borrow<py::array>(value).ndim() == 1 &&
+                          std::string("UO").find(
+                              py::reinterpret_borrow<py::array>(value).dtype().kind()) !=
+                              std::string::npos;
   const bool sequence = !py::isinstance<py::str>(value) &&
                         (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value) ||
-                         PyRange_Check(value.ptr()));
+                         PyRange_Check(value.ptr()) || text_array);
   if (sequence) {
     bool each = true;
     for (const py::handle item : value) {

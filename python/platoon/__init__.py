@@ -75,3 +75,24 @@ def _command(name):
 for _name in __all__:
     globals()[_name] = _command(_name)
 del _name
+
+
+def sampled_disturbance(vehicle, t, d):
+    """The disturbance option's text for a force on `vehicle` through the samples (t_k, d_k)
+    [s], [m/s^2]: piecewise linear on [t_0, t_K), 0 outside (docs/inputs.md). Any lists,
+    tuples, ranges or numpy arrays of equal length; pass it as ``disturbance=`` (a list of them
+    for several, which add)::
+
+        platoon.simulate(n=20, disturbance=platoon.sampled_disturbance(5, t, d))
+    """
+    import numpy as _np
+
+    t = _np.asarray(t, dtype=float).ravel()
+    d = _np.asarray(d, dtype=float).ravel()
+    if t.shape != d.shape:
+        raise ValueError(f"disturbance = samples is invalid: t and d must have the same length "
+                         f"(here {t.size} and {d.size})")
+    return f"samples:{int(vehicle)}:" + ",".join(f"{a!r}/{b!r}" for a, b in zip(t.tolist(), d.tolist()))
+
+
+__all__.append("sampled_disturbance")

@@ -269,3 +269,101 @@ def test_python_bad_omega_is_a_value_error():
         platoon.frequency(n=10, omega=np.array([0.0, 1.0]))
     with pytest.raises(ValueError, match=r"omega\[1\] = inf is invalid"):
         platoon.frequency(n=10, omega=[1.0, np.inf])
+
+
+# ---------------------------------------------------------------------------------------------
+# Sampled disturbances.
+
+@pytest.mark.parametrize("order", [2, 3])
+def test_sampled_disturbance_is_the_step_and_the_pulse(order):
+    base = dict(n=15, order=order, t_end=40, integrator="dopri5", quantities="e")
+    step = platoon.simulate(disturbance="step:4:0.8:3", **base)
+    held = platoon.simulate(disturbance=platoon.sampled_disturbance(4, [3, 100], [0.8, 0.8]),
+                            **base)
+    assert np.allclose(held["e"], step["e"], rtol=0, atol=1e-12)
+    pulse = platoon.simulate(disturbance="pulse:4:0.8:3:4.5", **base)
+    short = platoon.simulate(
+        disturbance=platoon.sampled_disturbance(4, np.array([3.0, 7.5]), (0.8, 0.8)), **base)
+    assert np.allclose(short["e"], pulse["e"], rtol=0, atol=1e-12)
+
+
+def test_sampled_disturbance_matches_an_independent_rk4_reference():
+    """A ramp force on vehicle 2 of the order-3 path at rest: x_2'' gains d(t), which the
+    controller-state form z''' = -a z'' - gx Lx z - gv Lv z' + d' carries as a jump of z'' at
+    the first sample and d' between samples (docs/inputs.md); here the reference integrates
+    the plant form x'' = -a x' + c + d, c' = eps with RK4, independently."""
+    n, t_s, d_s = 4, [1.0, 3.0, 6.0], [0.5, -1.0, 0.25]
+    r = platoon.simulate(n=n, leader_velocity=0.0, t_end=10, dt=1, quantities="x",
+                         disturbance=platoon.sampled_disturbance(2, t_s, d_s),
+                         rtol=1e-11, atol=1e-11)
+
+    def force(t, segment):
+        # On or off by the step's interval, which never holds a kink: the left limit at its end.
+        if segment < t_s[0] or segment >= t_s[-1]:
+            return 0.0
+        return float(np.interp(t, t_s, d_s))
+
+    def rhs(t, y, segment):
+        x, v, c = y[:n + 1], y[n + 1:2 * n + 2], y[2 * n + 2:]
+        lx = np.zeros(n + 1)
+        lv = np.zeros(n + 1)
+        for i in range(1, n):
+            lx[i] = x[i] - (1 - RHO_X) * x[i - 1] - RHO_X * x[i + 1]
+            lv[i] = v[i] - (1 - RHO_V) * v[i - 1] - RHO_V * v[i + 1]
+        lx[n] = x[n] - x[n - 1]
+        lv[n] = v[n] - v[n - 1]
+        acc = -A * v + c
+        acc[2] += force(t, segment)
+        acc[0] = 0.0
+        eps = -GX * lx - GV * lv
+        eps[0] = 0.0
+        return np.concatenate((v, acc, eps))
+
+    y = np.zeros(3 * (n + 1))
+    t, h, out = 0.0, 1e-3, [y[:n + 1].copy()]
+    for stop in range(1, 11):
+        # The force's kinks (1, 3, 6) are on the output grid: RK4 never steps over one.
+        segment = stop - 1.0
+        for _ in range(1000):
+            k1 = rhs(t, y, segment)
+            k2 = rhs(t + h / 2, y + h / 2 * k1, segment)
+            k3 = rhs(t + h / 2, y + h / 2 * k2, segment)
+            k4 = rhs(t + h, y + h * k3, segment)
+            y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            t += h
+        t = float(stop)
+        out.append(y[:n + 1].copy())
+    assert np.max(np.abs(r["x"] - np.array(out))) < 1e-8
+
+
+def test_cli_disturbance_file_equals_the_inline_samples(cli, tmp_path):
+    source = tmp_path / "d.csv"
+    source.write_text("t,d\n1,0.5\n3,-1\n6,0.25\n")
+    by_file = cli("simulate", "--n", 10, "--t-end", 20, "--disturbance-file", f"2:{source}")
+    inline = cli("simulate", "--n", 10, "--t-end", 20, "--disturbance", "samples:2:1/0.5,3/-1,6/0.25")
+    assert by_file.returncode == 0, by_file.stderr
+    assert by_file.stdout == inline.stdout
+    done = cli("simulate", "--n", 10, "--t-end", 5, "--disturbance-file", f"2:{source}",
+               "--out", source)
+    assert done.returncode == 2
+    assert source.read_text() == "t,d\n1,0.5\n3,-1\n6,0.25\n"
+    for text, rule in [("t,v\n0,1\n1,1\n", "the header must be t,d"),
+                       ("t,d\n0,1\n0,2\n", 'line 3, column "t": times must increase strictly')]:
+        source.write_text(text)
+        done = cli("simulate", "--n", 10, "--disturbance-file", f"2:{source}")
+        assert done.returncode == 2 and rule in done.stderr, done.stderr
+    done = cli("simulate", "--n", 10, "--disturbance-file", str(source))
+    assert done.returncode == 2 and "disturbance_file = " in done.stderr
+
+
+@pytest.mark.parametrize("text, message", [
+    ("samples:3:0/1", "must hold at least 2 samples"),
+    ("samples:3:0/1,2/1,1/0", "sample 2: times must increase strictly"),
+    ("samples:3:0/nan,1/1", "sample 0: the force nan must be a finite number"),
+])
+def test_bad_sampled_disturbance_is_a_value_error(text, message):
+    with pytest.raises(ValueError, match="disturbance = ") as e:
+        platoon.simulate(n=5, t_end=5, disturbance=text)
+    assert message in str(e.value)
+    with pytest.raises(ValueError, match="same length"):
+        platoon.sampled_disturbance(2, [0, 1], [1])

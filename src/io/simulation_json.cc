@@ -51,6 +51,11 @@ nlohmann::json ToJson(const std::vector<Disturbance>& disturbances) {
                            {"text", d.Text()}};
     if (d.kind == DisturbanceKind::kPulse) item["duration"] = d.p;
     if (d.kind == DisturbanceKind::kSine) item["omega"] = d.p;
+    if (d.kind == DisturbanceKind::kSamples) {
+      nlohmann::json samples = nlohmann::json::array();
+      for (const ForceSample& s : d.samples) samples.push_back({s.t, s.d});
+      item["samples"] = samples;
+    }
     out.push_back(std::move(item));
   }
   return out;

@@ -195,6 +195,12 @@ std::vector<double> Scenario::Breakpoints(double t_end) const {
   }
   if (disturbances.empty()) return out;
   for (const Disturbance& d : disturbances) {
+    if (d.kind == DisturbanceKind::kSamples) {
+      for (const ForceSample& s : d.samples) {
+        if (s.t > 0 && s.t < t_end) out.push_back(s.t);
+      }
+      continue;
+    }
     for (double t : {d.t0, d.kind == DisturbanceKind::kPulse ? d.t0 + d.p : 0.0}) {
       if (t > 0 && t < t_end) out.push_back(t);
     }
@@ -218,6 +224,12 @@ std::vector<StateJump> Scenario::Jumps(const PlatoonParams& params, double t) co
   if (params.order != 3) return out;
   const std::int64_t acceleration = 2 * params.vehicles();  // the z'' block
   for (const Disturbance& d : disturbances) {
+    // A sampled force jumps from 0 to d_0 at t_0 and from d_K back to 0 at t_K.
+    if (d.kind == DisturbanceKind::kSamples && d.samples.size() >= 2) {
+      if (d.samples.front().t == t) out.push_back({acceleration + d.vehicle, d.samples.front().d});
+      if (d.samples.back().t == t) out.push_back({acceleration + d.vehicle, -d.samples.back().d});
+      continue;
+    }
     if (!d.OnlyJumps(params.order)) continue;
     if (d.t0 == t) out.push_back({acceleration + d.vehicle, d.amplitude});
     if (d.kind == DisturbanceKind::kPulse && d.t0 + d.p == t) {

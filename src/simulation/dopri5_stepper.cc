@@ -244,7 +244,7 @@ class Dopri5Stepper final : public Stepper {
   // joins the window.
   void BeginSegment(double t) override {
     for (const Disturbance& d : relative_.disturbances) {
-      if (d.t0 <= t) window_.Cover(d.vehicle, kMargin);
+      if (d.Start() <= t) window_.Cover(d.vehicle, kMargin);
     }
     rhs_.BeginSegment(t);
     Evaluate(y_, f_, t);

@@ -23,6 +23,9 @@ bool RationalIntegratorApplies(const PlatoonParams& params, const Scenario& scen
       scenario.kind == ScenarioKind::kPositions) {
     return false;
   }
+  for (const Disturbance& d : scenario.disturbances) {
+    if (d.kind == DisturbanceKind::kSamples) return false;  // its forcing is not carried
+  }
   // The family's other members (path only, without disturbances): the banded solves of
   // family_rational_stepper.h, pivoted, whatever the signs of the gains.
   if (!params.paper_member()) {

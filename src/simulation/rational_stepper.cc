@@ -183,7 +183,7 @@ class RationalStepper final : public Stepper {
     } else {
       frame_.a0 = scenario_.Leader(t).a;
       for (const Disturbance& d : relative_.disturbances) {
-        if (d.t0 <= t) Grow(d.vehicle, margin_);
+        if (d.Start() <= t) Grow(d.vehicle, margin_);
       }
     }
     // u = Sign (y - Offset) on the window, the far value in its ghosts.
@@ -467,6 +467,13 @@ std::unique_ptr<Stepper> MakeRationalStepper(const PlatoonParams& params, const 
     ThrowInvalid("integrator", "\"rational\"",
                  "solves segments of constant leader acceleration; the spline leader of "
                  "scenario \"positions\" needs \"dopri5\"");
+  }
+  for (const Disturbance& d : scenario.disturbances) {
+    if (d.kind == DisturbanceKind::kSamples) {
+      ThrowInvalid("integrator", "\"rational\"",
+                   "carries step, pulse and sine forces only; a sampled disturbance needs "
+                   "\"dopri5\"");
+    }
   }
   if (!params.paper_member()) {
     // The family's other members: the full linear system in the user's frame.

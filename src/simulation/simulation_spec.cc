@@ -609,9 +609,10 @@ const std::vector<Field>& Fields() {
     f.push_back(
         {{"disturbance", G::kScenario,
           "force d_j [m/s^2] on vehicle j's acceleration (eq. vehmod), with any scenario: "
-          "step:J:A:T0 (A from T0 on), pulse:J:A:T0:P (A during [T0, T0 + P)) or sine:J:A:T0:W "
-          "(A sin(W (t - T0)) from T0); J in 1..N (path) or 0..N (ring); repeat the option (or "
-          "separate with ';') for several, which add",
+          "step:J:A:T0 (A from T0 on), pulse:J:A:T0:P (A during [T0, T0 + P)), sine:J:A:T0:W "
+          "(A sin(W (t - T0)) from T0) or samples:J:t/d,t/d,... (piecewise linear through the "
+          "samples on [t_0, t_K), 0 outside); J in 1..N (path) or 0..N (ring); repeat the "
+          "option (or separate with ';') for several, which add",
           true},
          [](SimulationSpec& s, std::string_view text) {
            s.scenario.disturbances = ParseDisturbanceList(text);
@@ -626,6 +627,34 @@ const std::vector<Field>& Fields() {
              s.scenario.disturbances.push_back(d);
            }
          }});
+    {
+      // Each J:PATH adds a sampled force; set and add alike, so that the disturbances given
+      // inline and from files add up in any order.
+      const auto add_file = [](SimulationSpec& s, std::string_view text) {
+        const std::string trimmed = Trim(text);
+        if (trimmed.empty()) return;
+        const auto colon = trimmed.find(':');
+        if (colon == std::string::npos) {
+          ThrowInvalid("disturbance_file", Quoted(trimmed),
+                       "must be J:PATH (the vehicle, then the CSV with header t,d)");
+        }
+        Disturbance d;
+        d.kind = DisturbanceKind::kSamples;
+        d.vehicle = ParseInteger("disturbance_file", trimmed.substr(0, colon));
+        const SampleCsv csv = ReadSampleCsv("disturbance_file", trimmed.substr(colon + 1), {"d"},
+                                            "force samples [s], [m/s^2]");
+        for (std::size_t k = 0; k < csv.t.size(); ++k) d.samples.push_back({csv.t[k], csv.value[k]});
+        d.t0 = d.samples.front().t;
+        s.scenario.disturbances.push_back(std::move(d));
+      };
+      f.push_back({{"disturbance_file", G::kScenario,
+                    "J:PATH: a force on vehicle J from a CSV with header t,d ([s], [m/s^2]), "
+                    "piecewise linear through the samples on [t_0, t_K) and 0 outside (the "
+                    "disturbance samples:J:t/d,...); repeat the option for several; they add "
+                    "to the disturbances",
+                    true},
+                   add_file, [](const SimulationSpec&) { return std::string(); }, add_file});
+    }
     f.push_back(RealField(
         "t_end", G::kSolver, "end of the simulated interval [s], > 0",
         [](SimulationSpec & s) -> auto& { return s.t_end; }));

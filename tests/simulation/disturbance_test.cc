@@ -25,6 +25,9 @@ namespace {
 
 using testing::Sample;
 
+// A sampled force (kind samples) has the states q = d(t) and s = its slope (q' = s, s' = 0),
+// both set at each sample time from the samples (0 outside [t_0, t_K)).
+//
 // The reference trajectory at `times` (z and z' of every vehicle, rows 0..m-1 and m..2m-1).
 std::vector<Eigen::VectorXd> Reference(const PlatoonParams& p, const Scenario& s,
                                        const std::vector<double>& times) {
@@ -57,6 +60,11 @@ std::vector<Eigen::VectorXd> Reference(const PlatoonParams& p, const Scenario& s
     a(m + dist.vehicle, sn) = dist.amplitude;
     a(sn, cs) = dist.p;
     a(cs, sn) = -dist.p;
+    if (dist.kind == DisturbanceKind::kSamples) {
+      a(m + dist.vehicle, sn) = 0.0;
+      a(sn, cs) = a(cs, sn) = 0.0;
+      a(q, sn) = 1.0;  // q' = s
+    }
   }
   // The undisturbed initial state of the scenario; c = z'' + a z' (the integrator's state).
   Scenario undisturbed = s;
@@ -74,6 +82,7 @@ std::vector<Eigen::VectorXd> Reference(const PlatoonParams& p, const Scenario& s
   for (const Disturbance& d : s.disturbances) {
     events.push_back(d.t0);
     if (d.kind == DisturbanceKind::kPulse) events.push_back(d.t0 + d.p);
+    for (const ForceSample& sample : d.samples) events.push_back(sample.t);
   }
   std::sort(events.begin(), events.end());
   events.erase(std::unique(events.begin(), events.end()), events.end());
@@ -83,6 +92,16 @@ std::vector<Eigen::VectorXd> Reference(const PlatoonParams& p, const Scenario& s
       const Eigen::Index q = base + 3 * d;
       const bool on =
           t >= dist.t0 && (dist.kind != DisturbanceKind::kPulse || t < dist.t0 + dist.p);
+      if (dist.kind == DisturbanceKind::kSamples) {
+        const std::vector<ForceSample>& f = dist.samples;
+        for (std::size_t j = 0; j < f.size(); ++j) {
+          if (f[j].t != t) continue;  // between samples the states carry on
+          const bool last = j + 1 == f.size();
+          x[q] = last ? 0.0 : f[j].d;
+          x[q + 1] = last ? 0.0 : (f[j + 1].d - f[j].d) / (f[j + 1].t - f[j].t);
+        }
+        continue;
+      }
       if (dist.kind == DisturbanceKind::kSine) {
         x[q] = 0.0;
         if (t == dist.t0) {  // sin(W (t - T0)) and cos(W (t - T0)) start at (0, 1)
@@ -205,6 +224,110 @@ INSTANTIATE_TEST_SUITE_P(AllModels, DisturbanceExpmTest, ::testing::ValuesIn(Cas
                          [](const auto& info) { return Name(info.param); });
 
 // A profile scenario with a pulse whose end coincides with a profile point: one breakpoint.
+// A sampled force (ramps up, holds, ramps down through zero, then a jump back to 0 at its
+// last sample) with a step on another vehicle, both integrators' paths where they apply
+// (dopri5: the rational method carries no sampled force), orders 2 and 3, path and ring:
+// to 1e-7 of the augmented exponential at rtol = atol = 1e-10, as above.
+TEST(DisturbanceTest, SampledForceMatchesAugmentedMatrixExponential) {
+  for (Topology topology : {Topology::kPath, Topology::kCircular}) {
+    for (int order : {2, 3}) {
+      for (double first : {0.0, 1.0}) {
+        PlatoonParams p;
+        p.n = 9;
+        p.topology = topology;
+        p.order = order;
+        Scenario s;
+        s.leader_velocity = 0.5;
+        Disturbance d;
+        d.kind = DisturbanceKind::kSamples;
+        d.vehicle = 4;
+        d.samples = {{first, 0.3}, {2.0, 1.0}, {3.5, 1.0}, {6.0, -0.4}, {8.0, 0.2}};
+        d.t0 = first;
+        s.disturbances.push_back(d);
+        s.disturbances.push_back({DisturbanceKind::kStep, 7, -0.5, 2.0});
+        s.Validate(p);
+        SolverOptions opt;
+        opt.rtol = opt.atol = 1e-10;
+        const std::vector<double> times = {0.0, 1.0, 2.7, 5.0, 8.0, 12.0, 25.0};
+        const auto run = Sample(p, s, times, opt);
+        ASSERT_EQ(run.result.status, SimulationStatus::kCompleted);
+        EXPECT_EQ(run.result.stats.integrator, Integrator::kDopri5);
+        const std::vector<Eigen::VectorXd> ref = Reference(p, s, times);
+        ASSERT_EQ(ref.size(), times.size());
+        const std::int64_t m = p.vehicles();
+        for (std::size_t k = 0; k < times.size(); ++k) {
+          const double scale = std::max(1.0, ref[k].cwiseAbs().maxCoeff());
+          for (std::int64_t i = 0; i < m; ++i) {
+            EXPECT_NEAR(run.z[k][i], ref[k][i], 1e-7 * scale)
+                << TopologyName(topology) << " order " << order << " z_" << i << " t " << times[k];
+            EXPECT_NEAR(run.v[k][i], ref[k][m + i], 1e-7 * scale)
+                << TopologyName(topology) << " order " << order << " v_" << i << " t " << times[k];
+          }
+        }
+      }
+    }
+  }
+}
+
+// The samples (T0, A), (T, A) with T beyond t_end are the step A from T0, and (T0, A),
+// (T0 + P, A) the pulse: the same runs to the integrator's rounding.
+TEST(DisturbanceTest, SampledForceIsTheStepAndThePulse) {
+  for (int order : {2, 3}) {
+    PlatoonParams p;
+    p.n = 20;
+    p.order = order;
+    SolverOptions opt;
+    opt.integrator = Integrator::kDopri5;
+    const std::vector<double> times = {0.0, 2.0, 5.0, 10.0, 20.0, 40.0};
+    const auto run = [&](const std::string& text) {
+      Scenario s;
+      s.disturbances.push_back(ParseDisturbance("disturbance", text));
+      s.Validate(p);
+      return Sample(p, s, times, opt);
+    };
+    for (const auto& [sampled, reference] :
+         {std::pair{"samples:5:3/0.8,100/0.8", "step:5:0.8:3"},
+          std::pair{"samples:5:3/0.8,7.5/0.8", "pulse:5:0.8:3:4.5"}}) {
+      const auto a = run(sampled), b = run(reference);
+      for (std::size_t k = 0; k < times.size(); ++k) {
+        for (std::int64_t i = 0; i <= p.n; ++i) {
+          EXPECT_NEAR(a.z[k][i], b.z[k][i], 1e-12) << sampled << " order " << order << " i " << i;
+        }
+      }
+    }
+  }
+}
+
+TEST(DisturbanceTest, SampledForceTextAndBadSamples) {
+  const Disturbance d = ParseDisturbance("disturbance", "samples:3: 0/1, 2.5/-1 ,4/0");
+  EXPECT_EQ(d.Text(), "samples:3:0/1,2.5/-1,4/0");
+  EXPECT_EQ(d.Force(1.25), 0.0);
+  EXPECT_EQ(d.Force(3.25), -0.5);
+  EXPECT_EQ(d.Force(4.0), 0.0);  // 0 from t_K on
+  EXPECT_EQ(d.Forcing(3, 1.0, 0.0), -0.8);  // the slope of [0, 2.5)
+  PlatoonParams p;
+  p.n = 5;
+  const auto error = [&](const std::string& text) {
+    return testing::ErrorOf([&] { ParseDisturbance("disturbance", text).Validate(p); });
+  };
+  EXPECT_EQ(error("samples:3:0/1"),
+            "disturbance = \"samples:3:0/1\" is invalid: must hold at least 2 samples t/d (here 1)");
+  EXPECT_EQ(error("samples:3:0/1,2/1,1/0"),
+            "disturbance = \"samples:3:0/1,2/1,1/0\" is invalid: sample 2: times must increase "
+            "strictly (previous 2, here 1)");
+  EXPECT_EQ(error("samples:3:0/1,nan/1"),
+            "disturbance = \"samples:3:0/1,nan/1\" is invalid: sample 1: the time nan must be a "
+            "finite number >= 0");
+  EXPECT_EQ(error("samples:3:0/1,1/inf"),
+            "disturbance = \"samples:3:0/1,1/inf\" is invalid: sample 1: the force inf must be a "
+            "finite number");
+  EXPECT_EQ(error("samples:9:0/1,1/1"),
+            "disturbance = \"samples:9:0/1,1/1\" is invalid: the vehicle J must be a follower in "
+            "1..N = 1..5 (the path leader is driven)");
+  EXPECT_EQ(error("samples:3:0-1"),
+            "disturbance = \"samples:3:0-1\" is invalid: each sample must be t/d, not \"0-1\"");
+}
+
 TEST(DisturbanceTest, BreakpointsMergeProfileAndSwitchingTimes) {
   Scenario s;
   s.kind = ScenarioKind::kProfile;
