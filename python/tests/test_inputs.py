@@ -367,3 +367,60 @@ def test_bad_sampled_disturbance_is_a_value_error(text, message):
     assert message in str(e.value)
     with pytest.raises(ValueError, match="same length"):
         platoon.sampled_disturbance(2, [0, 1], [1])
+
+
+# ---------------------------------------------------------------------------------------------
+# Every sequence option takes a list, a tuple, a range (of integers) or a numpy array alike.
+
+def _forms(values, integers=False):
+    forms = [list(values), tuple(values), np.array(values)]
+    if integers:
+        forms.append(range(values[0], values[-1] + 1, values[1] - values[0]))
+    return forms
+
+
+def _untimed(value):
+    """The result without its timings (wall_seconds and the like) and with arrays as lists."""
+    if isinstance(value, dict):
+        return {k: _untimed(v) for k, v in value.items() if "seconds" not in k}
+    if isinstance(value, (list, tuple)):
+        return [_untimed(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    return value
+
+
+def _same(a, b):
+    assert _untimed(a) == _untimed(b)
+
+
+@pytest.mark.parametrize("command, option, values, integers, extra", [
+    ("simulate", "vehicles", [1, 3, 5], True, dict(n=5, t_end=3)),
+    ("simulate", "quantities", ["e", "v"], False, dict(n=5, t_end=3)),
+    ("simulate", "gx", [6.0, 6.2, 6.4], False, dict(n=3, t_end=5)),
+    ("simulate", "rho_v", [0.4, 0.45, 0.5], False, dict(n=3, t_end=5)),
+    ("simulate", "look_ahead_weights", [1.0, 0.5], False,
+     dict(n=6, t_end=5, look_ahead=2, preset="acc")),
+    ("simulate", "disturbance", ["step:2:0.5:1", "pulse:4:-0.5:2:1"], False, dict(n=5, t_end=6)),
+    ("simulate", "set_vehicle", ["2:gx=6.0", "3:gv=9.5"], False, dict(n=4, t_end=5)),
+    ("frequency", "n_list", [10, 20, 30], True, dict()),
+    ("frequency", "omega", [0.1, 0.2, 0.5], False, dict(n=10)),
+    ("frequency", "vehicles", [2, 4, 6], True, dict(n=6, omega="0.1:1:4")),
+    ("transient", "n_list", [10, 20], True, dict()),
+    ("sweep", "values", [1.6, 2.0, 2.4], False, dict(param="friction", n=10, metrics="stable")),
+    ("sweep", "metrics", ["stable", "margin"], False, dict(param="friction", values="1.6:2.4:3",
+                                                          n=10)),
+])
+def test_every_sequence_option_takes_each_form(command, option, values, integers, extra):
+    run = getattr(platoon, command)
+    reference = run(**{option: values}, **extra)
+    for given in _forms(values, integers)[1:]:
+        _same(run(**{option: given}, **extra), reference)
+
+
+def test_profile_takes_pairs_in_any_form():
+    points = [(0.0, 1.0), (10.0, 0.5), (20.0, 0.0)]
+    base = dict(n=8, scenario="profile", t_end=30)
+    reference = platoon.simulate(profile=points, **base)
+    for given in (tuple(points), [list(p) for p in points], np.array(points)):
+        _same(platoon.simulate(profile=given, **base), reference)
