@@ -424,3 +424,11 @@ def test_profile_takes_pairs_in_any_form():
     reference = platoon.simulate(profile=points, **base)
     for given in (tuple(points), [list(p) for p in points], np.array(points)):
         _same(platoon.simulate(profile=given, **base), reference)
+
+
+def test_rational_is_refused_before_any_output(cli, tmp_path):
+    for args in (["--scenario", "positions", "--leader-positions", "0:0,1:1"],
+                 ["--disturbance", "samples:3:0/1,1/1"]):
+        done = cli("simulate", "--n", 5, "--integrator", "rational", *args)
+        assert done.returncode == 2 and done.stdout == ""
+        assert 'integrator = "rational" is invalid' in done.stderr

@@ -501,7 +501,8 @@ const std::vector<Field>& Fields() {
         "delta", G::kScenario, "initial: displacement of vehicle k [m]",
         [](SimulationSpec & s) -> auto& { return s.scenario.delta; }));
     f.push_back({{"profile", G::kScenario,
-                  "profile: leader velocity points t:v,t:v,... [s]:[m/s], piecewise linear"},
+                  "profile: leader velocity points t:v,t:v,... [s]:[m/s], piecewise linear "
+                  "(Python: also leader_velocity=(t, v), which sets scenario profile)"},
                  [](SimulationSpec& s, std::string_view text) {
                    std::vector<ProfilePoint> points;
                    const std::string trimmed = Trim(text);
@@ -527,7 +528,7 @@ const std::vector<Field>& Fields() {
     f.push_back({{"leader_positions", G::kScenario,
                   "positions: leader position samples t:x,t:x,... [s]:[m], at least 2, times "
                   "increasing, through a natural cubic spline (C^2, uniform motion beyond the "
-                  "ends; docs/inputs.md)"},
+                  "ends; docs/inputs.md; Python: leader=(t, x), which sets scenario positions)"},
                  [](SimulationSpec& s, std::string_view text) {
                    std::vector<PositionSample> samples;
                    const std::string trimmed = Trim(text);
@@ -845,6 +846,21 @@ void SimulationSpec::Validate() const {
   }
   scenario.Validate(used);
   solver.Validate();
+  // Refused before any output is written (the stepper refuses them too).
+  if (solver.integrator == Integrator::kRational) {
+    if (scenario.kind == ScenarioKind::kPositions) {
+      ThrowInvalid("integrator", "\"rational\"",
+                   "solves segments of constant leader acceleration; the spline leader of "
+                   "scenario \"positions\" needs \"dopri5\"");
+    }
+    for (const Disturbance& d : scenario.disturbances) {
+      if (d.kind == DisturbanceKind::kSamples) {
+        ThrowInvalid("integrator", "\"rational\"",
+                     "carries step, pulse and sine forces only; a sampled disturbance needs "
+                     "\"dopri5\"");
+      }
+    }
+  }
   ValidateDelayHistory(used);
   RequireTractableRun(used, scenario.disturbances, solver);
   RequirePositive("t_end", t_end);
