@@ -15,6 +15,11 @@ nlohmann::json ToJson(const SimulationSpec& spec) {
   nlohmann::json profile = nlohmann::json::array();
   for (const ProfilePoint& p : s.profile) profile.push_back({p.t, p.v});
   j["profile"] = profile;
+  if (s.kind == ScenarioKind::kPositions) {
+    nlohmann::json positions = nlohmann::json::array();
+    for (const PositionSample& p : s.positions.samples()) positions.push_back({p.t, p.x});
+    j["leader_positions"] = positions;
+  }
   j["spacing"] = s.spacing;
   j["disturbances"] = ToJson(s.disturbances);
   j["t_end"] = spec.t_end;
@@ -46,6 +51,11 @@ nlohmann::json ToJson(const std::vector<Disturbance>& disturbances) {
                            {"text", d.Text()}};
     if (d.kind == DisturbanceKind::kPulse) item["duration"] = d.p;
     if (d.kind == DisturbanceKind::kSine) item["omega"] = d.p;
+    if (d.kind == DisturbanceKind::kSamples) {
+      nlohmann::json samples = nlohmann::json::array();
+      for (const ForceSample& s : d.samples) samples.push_back({s.t, s.d});
+      item["samples"] = samples;
+    }
     out.push_back(std::move(item));
   }
   return out;
