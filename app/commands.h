@@ -17,5 +17,6 @@ Runner AddTransientCommand(CLI::App& app);
 Runner AddOptimizeCommand(CLI::App& app);
 Runner AddSweepCommand(CLI::App& app);
 Runner AddReproduceCommand(CLI::App& app);
+Runner AddExploreCommand(CLI::App& app);
 
 }  // namespace platoon::cli

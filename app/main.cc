@@ -58,6 +58,7 @@ int main(int argc, char** argv) {
   runners["optimize"] = AddOptimizeCommand(app);
   runners["sweep"] = AddSweepCommand(app);
   runners["reproduce"] = AddReproduceCommand(app);
+  runners["explore"] = AddExploreCommand(app);
   // The Python spelling of an option (--rho_v) is taken for the CLI's (--rho-v).
   std::vector<std::string> arguments = HyphenatedArguments(argc, argv);
   std::vector<char*> hyphenated;

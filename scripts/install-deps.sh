@@ -24,3 +24,13 @@ if [ ${#missing[@]} -gt 0 ]; then
   $sudo_cmd apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
+# The explorer's page (`platoon explore`): uPlot, embedded in the executable at build time, and
+# puppeteer-core for its browser tests, at the versions of web/package-lock.json. Debian's npm
+# only where no npm is installed (a newer node may be).
+if ! command -v npm >/dev/null 2>&1; then
+  sudo_cmd=""
+  [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
+  $sudo_cmd apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends npm
+fi
+(cd "$(dirname "$0")/../web" && npm ci --no-audit --no-fund)

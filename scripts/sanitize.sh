@@ -13,7 +13,8 @@ cmake --build build-sanitize -j"$(nproc)"
 # Not here: the report in headless chromium, the find_package consumer and the kill -9 of an
 # MPI sweep, whose subjects (the page as rendered, an installed tree's CMake files, what a
 # killed job leaves on disk) no sanitizer looks at; the code they run runs here in
-# ReproduceTest.* and MpiSweepTest.same_bytes.
-ctest --test-dir build-sanitize -j"$(nproc)" --output-on-failure \
+# ReproduceTest.* and MpiSweepTest.same_bytes. The explorer's page in chromium (label browser)
+# neither: its server's code runs here in ExplorerApiTest.* and ExplorerStressTest.*.
+ctest --test-dir build-sanitize -j"$(nproc)" --output-on-failure -LE browser \
   -E '^(ReportBrowserTest\.|InstallTest\.|MpiSweepTest\.kill_resume$)'
 

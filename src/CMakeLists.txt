@@ -37,3 +37,53 @@ if(PLATOON_WITH_MPI)
   # The C API only: mpi.h would otherwise pull in the (removed from MPI-3) C++ bindings.
   target_compile_definitions(platoon_mpi PUBLIC OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
 endif()
+
+# The explorer (`platoon explore`): an HTTP server on cpp-httplib (Debian libcpp-httplib-dev)
+# with the page of web/ embedded at build time, beside app and python (the CLI is its only
+# user). The page's plots need uPlot from npm (scripts/install-deps.sh runs `npm ci` in web/);
+# where web/node_modules or httplib.h is missing the explorer is skipped with a warning, and the
+# rest of the project builds as before.
+set(PLATOON_WITH_EXPLORER OFF)
+if(PLATOON_BUILD_APP)
+  set(uplot_dist ${PROJECT_SOURCE_DIR}/web/node_modules/uplot/dist)
+  # Debian builds httplib.h's definitions into libcpp-httplib.so (the header declares them).
+  find_path(HTTPLIB_INCLUDE_DIR httplib.h)
+  find_library(HTTPLIB_LIBRARY cpp-httplib)
+  if(NOT HTTPLIB_INCLUDE_DIR OR NOT HTTPLIB_LIBRARY)
+    message(WARNING "httplib.h not found: `platoon explore` is not built (install "
+                    "libcpp-httplib-dev: scripts/install-deps.sh)")
+  elseif(NOT EXISTS ${uplot_dist}/uPlot.iife.min.js)
+    message(WARNING "web/node_modules/uplot missing: `platoon explore` is not built (run "
+                    "scripts/install-deps.sh, which runs `npm ci` in web/, then reconfigure)")
+  else()
+    set(PLATOON_WITH_EXPLORER ON)
+  endif()
+endif()
+if(PLATOON_WITH_EXPLORER)
+  platoon_layer(explorer LAYERS common model linalg simulation analysis io design study
+                reproduction commands PUBLIC_LIBS Threads::Threads APART)
+  target_include_directories(platoon_explorer SYSTEM PRIVATE ${HTTPLIB_INCLUDE_DIR})
+  target_link_libraries(platoon_explorer PRIVATE ${HTTPLIB_LIBRARY})
+  target_include_directories(platoon_explorer PRIVATE ${PROJECT_SOURCE_DIR}/src/explorer)
+  set(web ${PROJECT_SOURCE_DIR}/web)
+  set(embedded
+      /index.html=${web}/index.html
+      /explorer.js=${web}/explorer.js
+      /explorer.css=${web}/explorer.css
+      /uPlot.iife.min.js=${uplot_dist}/uPlot.iife.min.js
+      /uPlot.min.css=${uplot_dist}/uPlot.min.css)
+  set(embedded_files)
+  foreach(pair IN LISTS embedded)
+    string(REGEX REPLACE "^[^=]*=" "" file ${pair})
+    list(APPEND embedded_files ${file})
+  endforeach()
+  list(JOIN embedded "|" embedded_arg)
+  add_custom_command(
+    OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/explorer_assets.cc
+    COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/explorer_assets.cc
+            "-DINPUTS=${embedded_arg}" -P ${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake
+    DEPENDS ${embedded_files} ${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake
+    COMMENT "Embedding the explorer's page (web/)" VERBATIM)
+  target_sources(platoon_explorer PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/explorer_assets.cc)
+endif()
+set(PLATOON_WITH_EXPLORER ${PLATOON_WITH_EXPLORER} PARENT_SCOPE)

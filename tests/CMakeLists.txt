@@ -6,6 +6,8 @@ file(GLOB_RECURSE PLATOON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_
 list(FILTER PLATOON_TEST_SOURCES EXCLUDE REGEX "/install/consumer/")
 # tests/mpi runs under mpirun, in its own programs (below).
 list(FILTER PLATOON_TEST_SOURCES EXCLUDE REGEX "/mpi/")
+# tests/explorer is its own program (below), built only with the explorer.
+list(FILTER PLATOON_TEST_SOURCES EXCLUDE REGEX "/explorer/")
 add_executable(platoon_tests ${PLATOON_TEST_SOURCES})
 target_include_directories(platoon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(platoon_tests PRIVATE platoon::platoon GTest::gtest GTest::gmock
@@ -76,4 +78,27 @@ if(PLATOON_WITH_MPI)
     set_tests_properties(MpiSweepTest.${case} PROPERTIES TIMEOUT 300
                          ENVIRONMENT "${PLATOON_MPIRUN_ENV}")
   endforeach()
+endif()
+
+# The explorer (`platoon explore`): the JSON API and the stress test over HTTP on free ports,
+# and the page in headless chromium (label browser: scripts/sanitize.sh leaves it out).
+if(PLATOON_WITH_EXPLORER)
+  file(GLOB PLATOON_EXPLORER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/explorer/*.cc)
+  add_executable(platoon_explorer_tests ${PLATOON_EXPLORER_TEST_SOURCES})
+  target_include_directories(platoon_explorer_tests SYSTEM PRIVATE ${HTTPLIB_INCLUDE_DIR})
+  target_link_libraries(platoon_explorer_tests PRIVATE platoon::explorer ${HTTPLIB_LIBRARY}
+                        GTest::gtest GTest::gmock GTest::gtest_main platoon_warnings)
+  target_compile_definitions(platoon_explorer_tests PRIVATE
+    PLATOON_CLI_PATH="$<TARGET_FILE:platoon_cli>")
+  add_dependencies(platoon_explorer_tests platoon_cli)
+  gtest_discover_tests(platoon_explorer_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  find_program(PLATOON_NODE node)
+  set(chromium /usr/bin/chromium)
+  add_test(NAME ExplorerBrowserTest.Page
+           COMMAND ${CMAKE_COMMAND} -E env NODE_PATH=${PROJECT_SOURCE_DIR}/web/node_modules
+                   ${PLATOON_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/explorer/browser_test.js
+                   --platoon $<TARGET_FILE:platoon_cli> --chromium ${chromium}
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/explorer-browser)
+  set_tests_properties(ExplorerBrowserTest.Page PROPERTIES LABELS browser SKIP_RETURN_CODE 77
+                       TIMEOUT 180)
 endif()
