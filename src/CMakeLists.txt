@@ -41,17 +41,21 @@ endif()
 # The explorer (`platoon explore`): an HTTP server on cpp-httplib (Debian libcpp-httplib-dev)
 # with the page of web/ embedded at build time, beside app and python (the CLI is its only
 # user). The page's plots need uPlot from npm (scripts/install-deps.sh runs `npm ci` in web/);
-# where web/node_modules or httplib.h is missing the explorer is skipped with a warning, and the
+# where web/node_modules or cpp-httplib is missing the explorer is skipped with a warning, and the
 # rest of the project builds as before.
 set(PLATOON_WITH_EXPLORER OFF)
 if(PLATOON_BUILD_APP)
   set(uplot_dist ${PROJECT_SOURCE_DIR}/web/node_modules/uplot/dist)
-  # Debian builds httplib.h's definitions into libcpp-httplib.so (the header declares them).
-  find_path(HTTPLIB_INCLUDE_DIR httplib.h)
-  find_library(HTTPLIB_LIBRARY cpp-httplib)
-  if(NOT HTTPLIB_INCLUDE_DIR OR NOT HTTPLIB_LIBRARY)
-    message(WARNING "httplib.h not found: `platoon explore` is not built (install "
-                    "libcpp-httplib-dev: scripts/install-deps.sh)")
+  # Debian builds httplib.h's definitions into libcpp-httplib.so with OpenSSL, zlib and brotli
+  # support, which change its classes' layout: its pkg-config file gives the same definitions to
+  # every user of the header.
+  find_package(PkgConfig)
+  if(PKG_CONFIG_FOUND)
+    pkg_check_modules(HTTPLIB IMPORTED_TARGET GLOBAL cpp-httplib)
+  endif()
+  if(NOT TARGET PkgConfig::HTTPLIB)
+    message(WARNING "cpp-httplib not found (pkg-config cpp-httplib): `platoon explore` is not "
+                    "built (install libcpp-httplib-dev: scripts/install-deps.sh)")
   elseif(NOT EXISTS ${uplot_dist}/uPlot.iife.min.js)
     message(WARNING "web/node_modules/uplot missing: `platoon explore` is not built (run "
                     "scripts/install-deps.sh, which runs `npm ci` in web/, then reconfigure)")
@@ -62,8 +66,7 @@ endif()
 if(PLATOON_WITH_EXPLORER)
   platoon_layer(explorer LAYERS common model linalg simulation analysis io design study
                 reproduction commands PUBLIC_LIBS Threads::Threads APART)
-  target_include_directories(platoon_explorer SYSTEM PRIVATE ${HTTPLIB_INCLUDE_DIR})
-  target_link_libraries(platoon_explorer PRIVATE ${HTTPLIB_LIBRARY})
+  target_link_libraries(platoon_explorer PRIVATE PkgConfig::HTTPLIB)
   target_include_directories(platoon_explorer PRIVATE ${PROJECT_SOURCE_DIR}/src/explorer)
   set(web ${PROJECT_SOURCE_DIR}/web)
   set(embedded

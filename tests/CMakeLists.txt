@@ -85,8 +85,7 @@ endif()
 if(PLATOON_WITH_EXPLORER)
   file(GLOB PLATOON_EXPLORER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/explorer/*.cc)
   add_executable(platoon_explorer_tests ${PLATOON_EXPLORER_TEST_SOURCES})
-  target_include_directories(platoon_explorer_tests SYSTEM PRIVATE ${HTTPLIB_INCLUDE_DIR})
-  target_link_libraries(platoon_explorer_tests PRIVATE platoon::explorer ${HTTPLIB_LIBRARY}
+  target_link_libraries(platoon_explorer_tests PRIVATE platoon::explorer PkgConfig::HTTPLIB
                         GTest::gtest GTest::gmock GTest::gtest_main platoon_warnings)
   target_compile_definitions(platoon_explorer_tests PRIVATE
     PLATOON_CLI_PATH="$<TARGET_FILE:platoon_cli>")

@@ -105,7 +105,8 @@ let scheduled = false;
 function schedule() {
   if (scheduled) return;
   scheduled = true;
-  requestAnimationFrame(() => { scheduled = false; update(); });
+  // A timer, not requestAnimationFrame: the latter never fires in a tab in the background.
+  setTimeout(() => { scheduled = false; update(); }, 0);
 }
 
 // The predicted transient sets the simulated interval: a little past one half period T.
@@ -133,9 +134,9 @@ async function update() {
   try {
     const waves = await ask('waves', 'waves', modelQuery()).catch(() => null);
     const t_end = horizon(waves);
-    // At most ~300 samples and ~300 vehicles: a 10^4 platoon stays a few hundred kB.
-    const dt = Math.max(t_end / 300, 0.05);
-    const stride = Math.max(1, Math.ceil((n + 1) / 300));
+    // At most ~240 samples and ~200 vehicles whatever N: a few hundred kB to parse and draw.
+    const dt = Math.max(t_end / 240, 0.05);
+    const stride = Math.max(1, Math.ceil((n + 1) / 200));
     const vehicles = [];
     for (let i = 0; i <= n; i += stride) vehicles.push(i);
     if (vehicles[vehicles.length - 1] !== n) vehicles.push(n);
@@ -149,7 +150,7 @@ async function update() {
       ask('stability', 'stability', modelQuery({ 'no-path': 'true' })).then(drawVerdict),
       ask('simulate', 'simulate', modelQuery({ 't-end': t_end, dt, vehicles: vehicles.join(',') }))
         .then(s => drawResponse(s, waves, traced)),
-      ask('bode', 'frequency', modelQuery({ output: 'gap', vehicles: traced.join(','), omega: '1e-3:10:200' })).then(drawBode),
+      ask('bode', 'frequency', modelQuery({ output: 'gap', vehicles: traced.join(','), omega: '1e-3:10:120' })).then(drawBode),
       ask('growth', 'frequency', modelQuery({ 'n-list': growthSizes(n) })).then(drawGrowth),
       mapKey === lastMapKey && results.map ? Promise.resolve(results.map).then(drawMap)
         : ask('map', 'map', mapQuery).then(m => { lastMapKey = mapKey; drawMap(m); }),
@@ -278,7 +279,9 @@ function drawBode(b) {
     data.push(b.omega.map((_, r) => b.mag_db[r * cols + k]));
   });
   replot('bode', { width: width('bode'), height: 230, title: 'Bode: leader to gap of vehicle i',
-    scales: { x: { time: false, distr: 3 } }, axes: [{ label: 'omega [rad/s]' }, { label: '|G| [dB]' }],
+    // Far down the platoon |G| falls below 10^-300 at high frequency: the plot shows the top 200 dB.
+    scales: { x: { time: false, distr: 3 }, y: { range: (u, lo, hi) => [Math.max(lo, hi - 200), hi + 5] } },
+    axes: [{ label: 'omega [rad/s]' }, { label: '|G| [dB]' }],
     series }, data);
 }
 
@@ -297,8 +300,9 @@ function drawMap(m) {
   const img = document.createElement('canvas');
   img.width = nx; img.height = ny;
   const ctx = img.getContext('2d');
-  m.stable.forEach((row, j) => row.forEach((s, i) => {
-    ctx.fillStyle = s === true ? '#7c7' : s === false ? '#e77' : '#bbb';
+  m.stable_this_n.forEach((row, j) => row.forEach((s, i) => {
+    const every = m.stable_every_n[j][i];
+    ctx.fillStyle = every === true ? '#3a3' : s === true ? '#aee0a0' : s === false ? '#e77' : '#bbb';
     ctx.fillRect(i, ny - 1 - j, 1, 1);
   }));
   const dx = 0.5 / (nx - 1), dy = 0.5 / (ny - 1);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -232,10 +233,13 @@ nlohmann::json MapEndpoint(const Parameters& parameters, const Limits& limits,
   const Axis vs = ParseAxis("rho_v_grid", OwnValue(parameters, "rho_v_grid", "0:1:21"),
                             limits.max_grid);
   request.no_path = true;  // the verdict is the argument principle's, O(N) per point
-  nlohmann::json rows = nlohmann::json::array();
+  nlohmann::json rows = nlohmann::json::array(), this_n = rows, every_n = rows;
   std::string basis;
+  const auto optional = [](const std::optional<bool>& b) {
+    return b ? nlohmann::json(*b) : nlohmann::json();
+  };
   for (double rho_v : vs.values) {
-    nlohmann::json row = nlohmann::json::array();
+    nlohmann::json row = nlohmann::json::array(), row_this = row, row_every = row;
     for (double rho_x : xs.values) {
       if (stop && stop()) return {};
       commands::StabilityRequest point = request;
@@ -243,12 +247,19 @@ nlohmann::json MapEndpoint(const Parameters& parameters, const Limits& limits,
       SetField(point.spec, "rho_v", FormatNumber(rho_v));
       const commands::StabilityReport report = commands::RunStability(point, false, stop);
       if (basis.empty()) basis = report.stable_basis;
-      row.push_back(report.stable ? nlohmann::json(*report.stable) : nlohmann::json());
+      row.push_back(optional(report.stable));
+      // The JSON's own fields, so that the map says what `platoon stability --json` says.
+      const nlohmann::json json = commands::ToJson(report);
+      row_this.push_back(json.value("stable_this_n", nlohmann::json()));
+      row_every.push_back(json.value("stable_every_n", nlohmann::json()));
     }
     rows.push_back(std::move(row));
+    this_n.push_back(std::move(row_this));
+    every_n.push_back(std::move(row_every));
   }
-  return {{"rho_x", xs.values}, {"rho_v", vs.values}, {"stable", std::move(rows)},
-          {"basis", basis}};
+  return {{"rho_x", xs.values},         {"rho_v", vs.values},
+          {"stable", std::move(rows)},  {"stable_this_n", std::move(this_n)},
+          {"stable_every_n", std::move(every_n)}, {"basis", basis}};
 }
 
 nlohmann::json OptionsEndpoint() {

@@ -28,8 +28,9 @@ nlohmann::json FrequencyEndpoint(const Parameters& parameters, const Limits& lim
                                  const commands::Stop& stop);
 // The stability map: RunStability (without the dense path spectrum) at every point of the grid
 // rho_x_grid x rho_v_grid ("LO:HI:COUNT", defaults 0:1:21 each), the other options as for
-// stability. {"rho_x": [...], "rho_v": [...], "stable": [[row of rho_v[0]], ...] (true, false or
-// null: undecided), "basis": the verdict's basis at the first point}.
+// stability. {"rho_x": [...], "rho_v": [...], "stable": [[row of rho_v[0]], ...] (the verdict:
+// true, false or null, undecided), "stable_this_n" and "stable_every_n" (the --json fields of
+// the same names, by point), "basis": the verdict's basis at the first point}.
 nlohmann::json MapEndpoint(const Parameters& parameters, const Limits& limits,
                            const commands::Stop& stop);
 // Every endpoint's options: {endpoint: [{name, group, help, default, kind}]}, the files refused.

@@ -32,7 +32,15 @@ class Generations {
   }
   bool Current(const std::string& key, std::uint64_t generation) {
     const std::lock_guard<std::mutex> lock(mutex_);
-    return latest_[key] == generation;
+    const auto found = latest_.find(key);
+    return found != latest_.end() && found->second == generation;
+  }
+  // Forgets the key when its latest request is done, so that the table holds only the running
+  // requests (a client per connection would otherwise grow it without bound).
+  void End(const std::string& key, std::uint64_t generation) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    const auto found = latest_.find(key);
+    if (found != latest_.end() && found->second == generation) latest_.erase(found);
   }
 
  private:
@@ -114,6 +122,7 @@ struct Server::Impl {
       return stopping.load() || !generations.Current(key, generation);
     };
     const Response response = Call(endpoint, parameters, options.limits, stop);
+    generations.End(key, generation);
     SendJson(res, response.status, response.body);
   }
 
@@ -134,6 +143,10 @@ struct Server::Impl {
   // request; it only keeps the answer from that page), and a rebinding DNS name may not reach a
   // loopback server.
   httplib::Server::HandlerResponse Screen(const httplib::Request& req, httplib::Response& res) {
+    // No compression: on a loopback connection it only costs time (httplib's brotli at its
+    // highest quality takes seconds for a 1 MB simulation). The request object is httplib's own
+    // non-const one, handed to this hook as const.
+    const_cast<httplib::Request&>(req).headers.erase("Accept-Encoding");
     const std::string host = req.get_header_value("Host");
     if (IsLoopback(options.host) && !IsLoopback(HostName(host))) {
       res.status = 403;

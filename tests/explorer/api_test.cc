@@ -99,8 +99,14 @@ TEST_F(ExplorerApiTest, TransientFrequencyMapAndOptionsAnswer) {
       Body(client.Get("/api/map?n=20&rho-x-grid=0.4:0.6:3&rho-v-grid=0.3:0.5:5"));
   ASSERT_EQ(map["stable"].size(), 5u);
   EXPECT_EQ(map["stable"][0].size(), 3u);
-  // The paper's point (rho_x, rho_v) = (0.5, 0.4): the middle column, fourth row.
+  // (rho_x, rho_v) = (0.5, 0.45), the middle column of the fourth row: the Theorem holds.
   EXPECT_EQ(map["stable"][3][1], true);
+  EXPECT_EQ(map["stable_every_n"][3][1], true);
+  // Off rho_x = 1/2 the Theorem fails; this N's poles are the CLI's.
+  EXPECT_EQ(map["stable_every_n"][3][0], false);
+  const nlohmann::json point =
+      nlohmann::json::parse(RunCli("stability --json --n 20 --rho-x 0.4 --rho-v 0.45 --no-path"));
+  EXPECT_EQ(map["stable_this_n"][3][0], point["stable_this_n"]);
   const nlohmann::json options = Body(client.Get("/api/options"));
   EXPECT_FALSE(options["stability"].empty());
   for (const auto& o : options["simulate"]) EXPECT_NE(o["name"], "out");

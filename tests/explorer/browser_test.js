@@ -131,11 +131,12 @@ async function main() {
     const slider = await other.$eval('#s-rho-x', el => el.value);
     check(Math.abs(Number(slider) - rx) < 0.011, `URL round trip: the rho-x slider at ${slider}`);
     await other.close();
+    await page.bringToFront();
 
     // Slider-to-update latency at N = 250: key press until every panel is redrawn.
     await page.goto(url + '?n=250');
     await updated(page, 0);
-    const latencies = [];
+    const latencies = [], inPage = [];
     for (let i = 0; i < 6; i++) {
       before = await page.evaluate(() => window.explorer.updates);
       await page.focus(i % 2 ? '#s-gx' : '#s-rho-v');
@@ -143,11 +144,14 @@ async function main() {
       await page.keyboard.press(i < 3 ? 'ArrowRight' : 'ArrowLeft');
       await updated(page, before);
       latencies.push(Date.now() - t0);
+      inPage.push(Math.round(await page.evaluate(() => window.explorer.lastLatencyMs)));
     }
     latencies.sort((a, b) => a - b);
     const median = latencies[Math.floor(latencies.length / 2)];
-    console.log(`latency at N = 250 (ms): ${latencies.join(', ')}; median ${median}`);
-    fs.writeFileSync(path.join(args.out, 'latency.json'), JSON.stringify({ n: 250, latencies, median }) + '\n');
+    console.log(`latency at N = 250 (ms), key press to every panel redrawn: ${latencies.join(', ')}; ` +
+      `median ${median} (the page's own count from the request to the redraw: ${inPage.join(', ')})`);
+    fs.writeFileSync(path.join(args.out, 'latency.json'),
+      JSON.stringify({ n: 250, latencies, median, in_page: inPage }) + '\n');
     await screenshots(page, 'n250');
 
     // N = 10^4: coarse sampling, and the page finishes.
