@@ -141,6 +141,9 @@ async function update() {
     for (let i = 0; i <= n; i += stride) vehicles.push(i);
     if (vehicles[vehicles.length - 1] !== n) vehicles.push(n);
     const traced = tracedVehicles(n);
+    // The traced vehicles are sampled too (a few extra rows of the heat map at large N).
+    for (const v of traced) if (!vehicles.includes(v)) vehicles.push(v);
+    vehicles.sort((a, b) => a - b);
     const grid = n > 2000 ? 11 : 17;
     // The map depends on every option but the point itself: a move of rho_x or rho_v redraws it.
     const mapQuery = modelQuery({ 'rho-x-grid': `0:1:${grid}`, 'rho-v-grid': `0:1:${grid}` });
@@ -333,9 +336,13 @@ function download(name, text, type) {
 
 // The scenario as `platoon simulate scenario.toml` reads it: the registry's keys, snake_case.
 function exportToml() {
+  // As the URL: the preset and the options that differ from their defaults (a default given
+  // explicitly, tau say, could contradict the preset's plant).
   const lines = ['# platoon explore: the current model (platoon simulate this.toml)'];
+  lines.push(`preset = "${value('preset')}"`);
   for (const k of MODEL) {
-    const v = value(k);
+    if (k === 'preset' || state[k] === undefined) continue;
+    const v = state[k];
     if (v === undefined || v === '') continue;
     const key = k.replace(/-/g, '_');
     lines.push(isNaN(Number(v)) ? `${key} = "${v}"` : `${key} = ${v}`);
