@@ -30,6 +30,7 @@ struct ExploreArgs {
   bool open = false;
 };
 
+#if PLATOON_WITH_EXPLORER
 // The desktop's browser on the page; a machine without one only misses the convenience.
 void OpenBrowser(const std::string& url) {
   const char* argv[] = {"xdg-open", url.c_str(), nullptr};
@@ -38,6 +39,7 @@ void OpenBrowser(const std::string& url) {
     std::cerr << "platoon explore: could not run xdg-open; open " << url << " yourself\n";
   }
 }
+#endif
 
 int RunExplore(const ExploreArgs& args) {
 #if PLATOON_WITH_EXPLORER
