@@ -17,14 +17,14 @@
 namespace platoon::explorer {
 namespace {
 
-struct Run {
+struct ExploreRun {
   int status = -1;
   std::string output;
 };
 
 // Runs the CLI with `arguments`; once a line of its output matches "serving", sends `signal`
 // (0: none, wait for the exit).
-Run RunExplore(const std::string& arguments, int signal_number) {
+ExploreRun RunExplore(const std::string& arguments, int signal_number) {
   int fds[2];
   EXPECT_EQ(::pipe(fds), 0);
   const pid_t pid = ::fork();
@@ -37,7 +37,7 @@ Run RunExplore(const std::string& arguments, int signal_number) {
     ::_exit(127);
   }
   ::close(fds[1]);
-  Run run;
+  ExploreRun run;
   char buffer[256];
   bool signalled = false;
   for (ssize_t got; (got = ::read(fds[0], buffer, sizeof buffer)) > 0;) {
@@ -56,7 +56,7 @@ Run RunExplore(const std::string& arguments, int signal_number) {
 
 TEST(ExploreCliTest, PrintsTheAddressAndStopsCleanlyOnSigintAndSigterm) {
   for (int signal_number : {SIGINT, SIGTERM}) {
-    const Run run = RunExplore("explore --port 0", signal_number);
+    const ExploreRun run = RunExplore("explore --port 0", signal_number);
     EXPECT_TRUE(std::regex_search(
         run.output, std::regex(R"(serving http://127\.0\.0\.1:[1-9][0-9]*/ \(Ctrl-C stops\))")))
         << run.output;
@@ -68,11 +68,11 @@ TEST(ExploreCliTest, PrintsTheAddressAndStopsCleanlyOnSigintAndSigterm) {
 
 TEST(ExploreCliTest, APortInUseOrOutOfRangeIsBadInput) {
   testing::TestServer busy;
-  const Run in_use = RunExplore("explore --port " + std::to_string(busy.port()), 0);
+  const ExploreRun in_use = RunExplore("explore --port " + std::to_string(busy.port()), 0);
   ASSERT_TRUE(WIFEXITED(in_use.status));
   EXPECT_EQ(WEXITSTATUS(in_use.status), 2);
   EXPECT_THAT(in_use.output, ::testing::HasSubstr(" is invalid: cannot listen on 127.0.0.1:"));
-  const Run range = RunExplore("explore --port 70000", 0);
+  const ExploreRun range = RunExplore("explore --port 70000", 0);
   ASSERT_TRUE(WIFEXITED(range.status));
   EXPECT_EQ(WEXITSTATUS(range.status), 2);
 }
