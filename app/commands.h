@@ -18,5 +18,6 @@ Runner AddOptimizeCommand(CLI::App& app);
 Runner AddSweepCommand(CLI::App& app);
 Runner AddReproduceCommand(CLI::App& app);
 Runner AddExportCommand(CLI::App& app);
+Runner AddExploreCommand(CLI::App& app);
 
 }  // namespace platoon::cli
