@@ -5,6 +5,7 @@
 #include <exception>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "cli_support.h"
 #include "commands.h"
@@ -24,6 +25,54 @@ struct SweepArgs {
   CommandOptions<commands::SweepRequest> options;
   bool json = false;
   bool mpi = false;
+};
+
+// The sweep's progress on stderr. On a terminal a live bar, redrawn at most every 0.1 s and
+// ended by a newline when the printer goes; on anything else (a log file, a pipe) one line at
+// most every 5 s and none for a sweep that ends sooner (the summary line follows anyway), so
+// that a million-point sweep does not write a million lines.
+class SweepProgressPrinter {
+ public:
+  static constexpr auto kTerminalInterval = std::chrono::milliseconds(100);
+  static constexpr auto kLogInterval = std::chrono::seconds(5);
+
+  SweepProgressPrinter()
+      : tty_(::isatty(STDERR_FILENO) != 0), next_(std::chrono::steady_clock::now() + Interval()) {}
+  ~SweepProgressPrinter() {
+    if (drawn_) fmt::print(stderr, "\n");
+  }
+  SweepProgressPrinter(const SweepProgressPrinter&) = delete;
+  SweepProgressPrinter& operator=(const SweepProgressPrinter&) = delete;
+
+  void operator()(const SweepProgress& p) {
+    const auto now = std::chrono::steady_clock::now();
+    const bool last = p.done == p.total;
+    if (now < next_ && !(tty_ && last)) return;
+    next_ = now + Interval();
+    const double pct = 100.0 * static_cast<double>(p.done) / static_cast<double>(p.total);
+    const double rate = static_cast<double>(p.done - p.reused) / std::max(p.elapsed_seconds, 1e-9);
+    if (tty_) {
+      const int width = 30;
+      const int filled = static_cast<int>(width * p.done / std::max<std::int64_t>(1, p.total));
+      fmt::print(stderr, "\rsweep [{}{}] {}/{} ({:.0f}%), {:.1f} points/s, ETA {:.0f} s ",
+                 std::string(filled, '#'), std::string(width - filled, '.'), p.done, p.total, pct,
+                 rate, p.eta_seconds);
+      drawn_ = true;
+    } else {
+      fmt::print(stderr,
+                 "sweep: {}/{} points ({:.0f}%), {:.1f} points/s, {:.0f} s elapsed, ETA {:.0f} s\n",
+                 p.done, p.total, pct, rate, p.elapsed_seconds, p.eta_seconds);
+    }
+  }
+
+ private:
+  std::chrono::steady_clock::duration Interval() const {
+    return tty_ ? std::chrono::steady_clock::duration(kTerminalInterval)
+                : std::chrono::steady_clock::duration(kLogInterval);
+  }
+  bool tty_;
+  bool drawn_ = false;
+  std::chrono::steady_clock::time_point next_;
 };
 
 // What the sweep did, on stderr (and the --json summary on stdout), as the exit code.
@@ -58,26 +107,18 @@ int RunMpiSweepCommand(const SweepArgs& args) {
     }
     session.Agree(invalid);
     InstallInterruptHandler();
-    // Big jobs finish thousands of points a second: one line a second at most (a log file).
-    const bool tty = ::isatty(STDERR_FILENO) != 0;
-    auto last = std::chrono::steady_clock::time_point{};
+    // Only rank 0 delivers rows, so only its printer prints.
+    std::optional<SweepProgressPrinter> printer;
+    if (session.root()) printer.emplace();
     const auto progress = [&](const SweepProgress& p) {
-      const auto now = std::chrono::steady_clock::now();
-      if (p.done < p.total && now - last < std::chrono::milliseconds(tty ? 100 : 1000)) return;
-      last = now;
-      const double rate =
-          static_cast<double>(p.done - p.reused) / std::max(p.elapsed_seconds, 1e-9);
-      fmt::print(stderr, "{}sweep: {}/{} points ({:.0f}%), {:.1f} points/s, ETA {:.0f} s{}",
-                 tty ? "\r" : "", p.done, p.total,
-                 100.0 * static_cast<double>(p.done) / static_cast<double>(p.total), rate,
-                 p.eta_seconds, tty ? " " : "\n");
+      if (printer) (*printer)(p);
     };
     mpi::MpiEvaluatorOptions options;
     options.threads = spec.threads;
     const SweepOutcome o = mpi::RunSweep(session, spec, request.out, request.resume, options,
                                          progress, [] { return Interrupted(); });
     if (session.root()) {
-      if (tty) fmt::print(stderr, "\n");
+      printer.reset();  // ends the bar's line before the report
       code = ReportSweep(args, request, o);
     }
   } catch (const std::invalid_argument& e) {
@@ -106,24 +147,12 @@ int RunSweepCommand(const SweepArgs& args) {
   commands::SweepRunOptions options;
   options.require_out = true;
   options.keep_columns = false;
-  const bool tty = ::isatty(STDERR_FILENO) != 0;
-  options.progress = [&](const SweepProgress& p) {
-    const double pct = 100.0 * static_cast<double>(p.done) / static_cast<double>(p.total);
-    if (tty) {
-      const int width = 30;
-      const int filled = static_cast<int>(width * p.done / std::max<std::int64_t>(1, p.total));
-      fmt::print(stderr, "\rsweep [{}{}] {}/{} ({:.0f}%), {:.0f} s elapsed, ETA {:.0f} s ",
-                 std::string(filled, '#'), std::string(width - filled, '.'), p.done, p.total, pct,
-                 p.elapsed_seconds, p.eta_seconds);
-    } else {
-      fmt::print(stderr, "sweep: {}/{} points ({:.0f}%), {:.1f} s elapsed, ETA {:.1f} s\n", p.done,
-                 p.total, pct, p.elapsed_seconds, p.eta_seconds);
-    }
-  };
+  std::optional<SweepProgressPrinter> printer(std::in_place);
+  options.progress = [&printer](const SweepProgress& p) { (*printer)(p); };
   InstallInterruptHandler();
   const commands::SweepRun run =
       commands::RunSweepRequest(request, options, [] { return Interrupted(); });
-  if (tty) fmt::print(stderr, "\n");
+  printer.reset();  // ends the bar's line before the report
   return ReportSweep(args, request, run.outcome);
 }
 

@@ -18,7 +18,8 @@ target_link_options(platoon_python PRIVATE -Wl,--exclude-libs,ALL)
 
 # The pure-Python layer is copied beside the extension at build time, so edits need no
 # reconfiguration.
-set(python_sources ${CMAKE_CURRENT_SOURCE_DIR}/platoon/__init__.py)
+set(python_sources ${CMAKE_CURRENT_SOURCE_DIR}/platoon/__init__.py
+                   ${CMAKE_CURRENT_SOURCE_DIR}/platoon/_progress.py)
 set(python_copies)
 foreach(source IN LISTS python_sources)
   get_filename_component(name ${source} NAME)

@@ -339,12 +339,109 @@ class InterruptPoll {
   throw py::error_already_set();
 }
 
+// Progress from the library to a Python callable `progress(done, total, message)`. The library
+// posts its latest state from whatever thread it runs on, never waiting on Python; the calling
+// thread, which watches the run, calls back with the GIL held when a new state was posted, at
+// most every 50 ms (and once more at the end), so the callable runs where the user called and
+// an exception from it stops the run and propagates to the caller.
+class ProgressRelay {
+ public:
+  ProgressRelay() = default;
+  // `progress`: a callable, or None / False for none; anything else is a TypeError.
+  explicit ProgressRelay(py::handle progress) {
+    if (progress.is_none() || (PyBool_Check(progress.ptr()) && !progress.cast<bool>())) return;
+    if (!PyCallable_Check(progress.ptr())) {
+      throw py::type_error(fmt::format(
+          "progress = {} is invalid: must be a callable progress(done, total, message), None or "
+          "False",
+          py::str(py::repr(progress)).cast<std::string>()));
+    }
+    callback_ = py::reinterpret_borrow<py::object>(progress);
+  }
+  ProgressRelay(const ProgressRelay&) = delete;
+  ProgressRelay& operator=(const ProgressRelay&) = delete;
+
+  bool active() const { return static_cast<bool>(callback_); }
+
+  // Any thread, without the GIL.
+  void Post(double done, double total, std::string message) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    state_ = {done, total, std::move(message)};
+    posted_ = true;
+  }
+
+  // Whether 50 ms have passed since the last call back (the thread that delivers only; no GIL
+  // needed, so a run that polls after every step takes the GIL at most every 50 ms).
+  bool Due() const { return std::chrono::steady_clock::now() >= next_; }
+
+  // With the GIL: calls back with the state posted since the last call, if any. False once the
+  // callable has raised (it is not called again).
+  bool Deliver() {
+    if (!callback_ || error_) return !error_;
+    const auto now = std::chrono::steady_clock::now();
+    State s;
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (!posted_) return true;
+      s = state_;
+      posted_ = false;
+    }
+    next_ = now + std::chrono::milliseconds(50);
+    const auto number = [](double x) -> py::object {
+      if (x == std::floor(x) && std::abs(x) < 9e15) return py::int_(static_cast<std::int64_t>(x));
+      return py::float_(x);
+    };
+    try {
+      callback_(number(s.done), number(s.total), s.message);
+    } catch (py::error_already_set& e) {
+      error_.emplace(std::move(e));
+      return false;
+    }
+    return true;
+  }
+
+  // With the GIL: raises what the callable raised, if it did.
+  void RaiseIfFailed() {
+    if (error_) throw py::error_already_set(std::move(*error_));
+  }
+
+ private:
+  struct State {
+    double done = 0.0, total = 0.0;
+    std::string message;
+  };
+  py::object callback_;
+  std::mutex mutex_;  // guards state_ and posted_
+  State state_;
+  bool posted_ = false;
+  std::chrono::steady_clock::time_point next_{};
+  std::optional<py::error_already_set> error_;
+};
+
+// Takes `progress` out of the keyword arguments (it is no option of the command's table).
+std::pair<py::kwargs, py::object> TakeProgress(const py::kwargs& kwargs) {
+  py::kwargs rest = py::reinterpret_steal<py::kwargs>(PyDict_Copy(kwargs.ptr()));
+  py::object progress = py::none();
+  if (rest.contains("progress")) {
+    progress = rest["progress"];
+    PyDict_DelItemString(rest.ptr(), "progress");
+  }
+  return {std::move(rest), std::move(progress)};
+}
+
 // Runs `f(stop)` without the GIL. An interruption raises the handler's exception (after the
 // library has returned), whatever `f` returned or threw.
 template <typename F>
-auto Released(F&& f) {
+auto Released(F&& f, ProgressRelay* relay = nullptr) {
   InterruptPoll poll;
-  const Stop stop = [&poll] { return poll(); };
+  const std::thread::id caller = std::this_thread::get_id();
+  const Stop stop = [&poll, relay, caller] {
+    if (poll()) return true;
+    if (!relay || !relay->active() || std::this_thread::get_id() != caller || !relay->Due())
+      return false;
+    const py::gil_scoped_acquire gil;
+    return !relay->Deliver();
+  };
   using Result = decltype(f(stop));
   std::optional<Result> result;
   std::exception_ptr error;
@@ -357,6 +454,10 @@ auto Released(F&& f) {
     }
   }
   if (poll.interrupted()) RaiseInterrupt();
+  if (relay) {
+    if (!error) relay->Deliver();
+    relay->RaiseIfFailed();
+  }
   if (error) std::rethrow_exception(error);
   return std::move(*result);
 }
@@ -364,7 +465,7 @@ auto Released(F&& f) {
 // As Released, for library calls that poll `stop` only from their own worker threads (the
 // sweep): `f` runs on a helper thread while this one watches for signals every 50 ms.
 template <typename F>
-auto ReleasedWatched(F&& f) {
+auto ReleasedWatched(F&& f, ProgressRelay* relay = nullptr) {
   InterruptPoll poll;
   std::atomic<bool> stop_flag{false};
   const Stop stop = [&stop_flag] { return stop_flag.load(); };
@@ -384,10 +485,18 @@ auto ReleasedWatched(F&& f) {
     std::thread worker(std::move(task));
     while (done.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready) {
       if (poll.on_main() && poll.CheckNow()) stop_flag = true;
+      if (relay && relay->active()) {
+        const py::gil_scoped_acquire gil;
+        if (!relay->Deliver()) stop_flag = true;
+      }
     }
     worker.join();
   }
   if (poll.interrupted()) RaiseInterrupt();
+  if (relay) {
+    if (!error) relay->Deliver();
+    relay->RaiseIfFailed();
+  }
   if (error) std::rethrow_exception(error);
   return std::move(*result);
 }
@@ -395,14 +504,22 @@ auto ReleasedWatched(F&& f) {
 // ---------------------------------------------------------------------------------------------
 // The commands.
 
-py::dict Simulate(const py::kwargs& kwargs) {
+py::dict Simulate(const py::kwargs& all) {
   const CallScope scope;
+  const auto [kwargs, progress] = TakeProgress(all);
+  ProgressRelay relay(progress);
   const commands::SimulateRequest request =
       BuildRequest("simulate", commands::SimulateOptions(), kwargs);
-  // The pipeline of `platoon simulate`, the samples kept in memory.
-  commands::SampledRun run = Released([&](const Stop& stop) {
-    return commands::RunSimulation(request.spec, commands::SimulateSinks{}, stop);
-  });
+  // The pipeline of `platoon simulate`, the samples kept in memory; progress in simulated time.
+  commands::SimulateSinks sinks;
+  const double t_end = request.spec.t_end;
+  if (relay.active()) {
+    sinks.progress = [&relay, t_end](double t) {
+      relay.Post(t, t_end, fmt::format("t = {:.6g} of {:.6g} s", t, t_end));
+    };
+  }
+  commands::SampledRun run = Released(
+      [&](const Stop& stop) { return commands::RunSimulation(request.spec, sinks, stop); }, &relay);
   commands::SampledTrajectories& s = run.samples;
   const auto rows = static_cast<py::ssize_t>(s.t.size());
   py::dict out = ToDict(commands::SimulateJson(request.spec, run.result, rows));
@@ -493,13 +610,25 @@ py::dict Optimize(const py::kwargs& kwargs) {
   return ToDict(commands::ToJson(request, report));
 }
 
-py::dict Sweep(const py::kwargs& kwargs) {
+py::dict Sweep(const py::kwargs& all) {
   const CallScope scope;
+  const auto [kwargs, progress] = TakeProgress(all);
+  ProgressRelay relay(progress);
   const commands::SweepRequest request = BuildRequest("sweep", commands::SweepOptions(), kwargs);
-  commands::SweepRun run = ReleasedWatched([&](const Stop& stop) {
-    // The pipeline of `platoon sweep`, the table kept in memory as well.
-    return commands::RunSweepRequest(request, commands::SweepRunOptions{}, stop);
-  });
+  commands::SweepRunOptions options;
+  if (relay.active()) {
+    options.progress = [&relay](const SweepProgress& p) {
+      relay.Post(static_cast<double>(p.done), static_cast<double>(p.total),
+                 fmt::format("{} of {} points ({} reused), ETA {:.0f} s", p.done, p.total, p.reused,
+                             p.eta_seconds));
+    };
+  }
+  commands::SweepRun run = ReleasedWatched(
+      [&](const Stop& stop) {
+        // The pipeline of `platoon sweep`, the table kept in memory as well.
+        return commands::RunSweepRequest(request, options, stop);
+      },
+      &relay);
   py::dict out = ToDict(commands::SweepJson(request, run.outcome, &run.columns));
   for (commands::SweepColumnData& column : run.columns) {
     const auto rows = static_cast<py::ssize_t>(column.numbers.size() + column.texts.size());

@@ -19,6 +19,7 @@ import inspect as _inspect
 import textwrap as _textwrap
 
 from . import _core
+from . import _progress
 
 __all__ = list(_core._options)
 
@@ -58,6 +59,15 @@ def _command(name):
     def command(**options):
         return implementation(**options)
 
+    if name in _progress.COMMANDS:
+        def command(progress=None, **options):
+            callback, bar = _progress.resolve(name, progress)
+            try:
+                return implementation(progress=callback, **options)
+            finally:
+                if bar is not None:
+                    bar.close()
+
     command.__name__ = command.__qualname__ = name
     command.__module__ = __name__
     # The first line, "name(**options) -> ...", is the signature, which help() shows anyway.
@@ -68,7 +78,16 @@ def _command(name):
                                default=_default(kind, default))
             for option, _group, _help, kind, default in options
         ]
+        + ([_inspect.Parameter("progress", _inspect.Parameter.KEYWORD_ONLY, default=None)]
+           if name in _progress.COMMANDS else [])
     )
+    if name in _progress.COMMANDS:
+        command.__doc__ += "\n\n" + _wrap(
+            "progress: a callable progress(done, total, message), called on this thread (points "
+            "of a sweep, seconds of simulated time), at most every 50 ms and once at the end; an "
+            "exception it raises stops the run and propagates. None (default): "
+            + ("a tqdm bar when tqdm is importable. " if _progress.COMMANDS[name] else "nothing. ")
+            + "True: a tqdm bar. False: nothing.")
     return command
 
 

@@ -258,6 +258,29 @@ void CriticalDelayOptions::Validate() const {
   if (check > 0.1) ThrowInvalid("check", check, "must be in (0, 0.1]");
 }
 
+Applicability CriticalDelayApplies(const PlatoonParams& params, DelayKind kind) {
+  const std::string_view field = DelayKindField(kind);
+  if (!PerVehicle(params, kind).empty()) {
+    return Applicability::No(
+        std::string(field), "per vehicle",
+        fmt::format("the critical delay sets one {} for every follower", field));
+  }
+  if (params.topology != Topology::kPath) {
+    return Applicability::No("topology", "\"circular\"",
+                             "the critical delay is computed on the path topology only");
+  }
+  // The rules of PlatoonParams::ValidateDelays for a nonzero delay of the kind.
+  if (kind == DelayKind::kComm && !params.feedforward) {
+    return Applicability::No("feedforward", "false",
+                             "the communication delay delays the feedforward signal F_{i-1}: "
+                             "needs feedforward = true");
+  }
+  if (kind == DelayKind::kActuation && params.order == 2) {
+    return Applicability::No("order", "2", "the actuation delay is defined for the order-3 plants");
+  }
+  return Applicability::Yes();
+}
+
 void FindCriticalDelayApplies(const PlatoonParams& params, const CriticalDelayOptions& options) {
   options.Validate();
   params.Validate();

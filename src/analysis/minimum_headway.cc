@@ -20,20 +20,30 @@ void MinimumHeadwayOptions::Validate() const {
   frequency.Validate();
 }
 
-MinimumHeadway FindMinimumHeadway(const PlatoonParams& params,
-                                  const MinimumHeadwayOptions& options,
-                                  const FamilyStabilityDecider& decide) {
-  options.Validate();
+Applicability MinimumHeadwayApplies(const PlatoonParams& params) {
   if (params.topology != Topology::kPath) {
-    ThrowInvalid("topology", "\"circular\"",
-                 "the minimum headway is a property of the model family's path (the ring takes "
-                 "the paper's member at h = 0 only)");
+    return Applicability::No(
+        "topology", "\"circular\"",
+        "the minimum headway is a property of the model family's path (the ring takes "
+        "the paper's member at h = 0 only)");
   }
   if (params.order == 2) {
-    ThrowInvalid("order", 2, "the double integrator is defined at headway 0 only: no headway to search");
+    return Applicability::No(
+        "order", "2", "the double integrator is defined at headway 0 only: no headway to search");
   }
   if (params.n < 2) {
-    ThrowInvalid("n", params.n, "string stability compares vehicles i >= 2 with their predecessors: needs n >= 2");
+    return Applicability::No(
+        "n", std::to_string(params.n),
+        "string stability compares vehicles i >= 2 with their predecessors: needs n >= 2");
+  }
+  return Applicability::Yes();
+}
+
+MinimumHeadway FindMinimumHeadway(const PlatoonParams& params, const MinimumHeadwayOptions& options,
+                                  const FamilyStabilityDecider& decide) {
+  options.Validate();
+  if (const Applicability a = MinimumHeadwayApplies(params); !a) {
+    ThrowInvalid(a.field, a.value, a.rule);
   }
   PlatoonParams p = params;
   p.headway = options.cap;

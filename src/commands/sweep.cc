@@ -93,9 +93,9 @@ class TeeSink final : public ResultSink {
 const CommandHelp& SweepHelp() {
   static const CommandHelp help{
       "sweep",
-      "Sweep model parameters over a grid and compute transient and stability metrics at every "
-      "point, in parallel; the CSV is appended point by point and --resume completes an "
-      "interrupted sweep.",
+      "Sweep model parameters over a grid and compute transient, stability, frequency and delay "
+      "metrics at every point, in parallel; the CSV is appended point by point and --resume "
+      "completes an interrupted sweep.",
       ""};
   return help;
 }
@@ -117,10 +117,11 @@ const OptionTable<SweepRequest>& SweepOptions() {
           [](R& r, std::string_view text) { r.values.emplace_back(text); });
     std::string metric_help =
         "comma-separated metrics per point (a metric that does not apply to a point leaves its "
-        "cell empty):";
+        "cell empty); [unit; scope]: \"this N\" speaks of the platoon of the point's N, "
+        "\"every N\" of every platoon size at once (the theorem):";
     for (const Metric& m : MetricTable()) {
-      metric_help +=
-          fmt::format("\n  {} [{}]: {} ({})", m.name, m.unit, m.help, NeedsText(m.needs));
+      metric_help += fmt::format("\n  {} [{}; {}]: {} ({})", m.name, m.unit,
+                                 MetricScopeName(m.scope), m.help, NeedsText(m.needs));
     }
     AddText(t, "metrics", metric_help, [](R& r) -> std::string& { return r.metrics; });
     AddInteger(t, "threads",
@@ -222,6 +223,11 @@ nlohmann::json SweepStatistics(const SweepRequest& request, const SweepOutcome& 
 nlohmann::json SweepJson(const SweepRequest& request, const SweepOutcome& o,
                          const std::vector<SweepColumnData>* columns) {
   nlohmann::json failed = nlohmann::json::array();
+  // Whom each metric speaks of (MetricScope): "stable" is the theorem for every N.
+  nlohmann::json scopes = nlohmann::json::object();
+  for (const std::string& name : SplitCsvLine(request.metrics)) {
+    if (const Metric* m = FindMetric(name)) scopes[name] = std::string(MetricScopeName(m->scope));
+  }
   for (const PointFailure& f : o.failed) {
     failed.push_back({{"index", f.index}, {"point", f.point}, {"error", f.message}});
   }
@@ -238,6 +244,7 @@ nlohmann::json SweepJson(const SweepRequest& request, const SweepOutcome& o,
            o.computed > 0 ? nlohmann::json(o.wall_seconds / static_cast<double>(o.computed))
                           : nlohmann::json(nullptr)},
           {"not_applicable", o.not_applicable},
+          {"metric_scopes", scopes},
           {"failed", failed},
           {"statistics", SweepStatistics(request, o, columns)},
           {"parameters", ModelJson(request.spec.model, request.spec.variation)}};

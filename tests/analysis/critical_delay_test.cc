@@ -5,6 +5,7 @@
 
 #include "platoon/analysis/critical_delay.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -172,6 +173,37 @@ TEST(CriticalDelayTest, RefusesWhatItCannotDefine) {
   o.cap = -1.0;
   EXPECT_NE(testing::ErrorOf([&] { FindCriticalDelay(Bidirectional(), o); }).find("delay_cap"),
             std::string::npos);
+}
+
+// The answer a sweep's cell is left empty by says no exactly where the search refuses.
+TEST(CriticalDelayTest, AppliesAgreesWithTheSearchRefusal) {
+  PlatoonParams per_vehicle = Bidirectional();
+  per_vehicle.per_vehicle.sensing_delay = {0.1, 0.1, 0.1, 0.1, 0.1};
+  PlatoonParams order2 = Bidirectional();
+  order2.order = 2;  // a valid double integrator: no headway, no actuation delay
+  order2.headway = 0.0;
+  order2.actuation_delay = 0.0;
+  PlatoonParams cacc;
+  ApplyPreset(Preset::kPloegCacc, cacc);
+  cacc.n = 4;
+  for (const PlatoonParams& p : {Bidirectional(), per_vehicle, order2, cacc}) {
+    for (const DelayKind kind : {DelayKind::kSensing, DelayKind::kComm, DelayKind::kActuation}) {
+      SCOPED_TRACE(fmt::format("order {}, feedforward {}, kind {}", p.order, p.feedforward,
+                               DelayKindName(kind)));
+      CriticalDelayOptions o;
+      o.kind = kind;
+      const bool refused =
+          testing::ErrorOf([&] { FindCriticalDelayApplies(p, o); }) != "(no error)";
+      const Applicability a = CriticalDelayApplies(p, kind);
+      EXPECT_EQ(refused, !a) << a.reason();
+      if (!a) {
+        EXPECT_FALSE(a.rule.empty());
+      }
+    }
+  }
+  EXPECT_EQ(CriticalDelayApplies(per_vehicle, DelayKind::kSensing).field, "sensing_delay");
+  EXPECT_EQ(CriticalDelayApplies(Bidirectional(), DelayKind::kComm).field, "feedforward");
+  EXPECT_EQ(CriticalDelayApplies(order2, DelayKind::kActuation).field, "order");
 }
 
 TEST(CriticalDelayTest, UnstableAtZeroHasNoCriticalDelay) {

@@ -10,6 +10,9 @@
 #include <string>
 
 #include "platoon/analysis/circular_spectrum.h"
+#include "platoon/analysis/critical_delay.h"
+#include "platoon/analysis/family_stability.h"
+#include "platoon/analysis/minimum_headway.h"
 #include "platoon/analysis/stability.h"
 #include "platoon/analysis/transient.h"
 #include "platoon/analysis/wave_speeds.h"
@@ -56,7 +59,8 @@ TEST(MetricTableTest, CliHelpListsEveryMetric) {
   const auto run = testing::RunCli({"sweep", "--help"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   for (const Metric& m : MetricTable()) {
-    EXPECT_THAT(run.out, HasSubstr(fmt::format("{} [{}]: {}", m.name, m.unit, m.help)));
+    EXPECT_THAT(run.out, HasSubstr(fmt::format("{} [{}; {}]: {}", m.name, m.unit,
+                                               MetricScopeName(m.scope), m.help)));
   }
 }
 
@@ -65,7 +69,14 @@ TEST(MetricTableTest, CliHelpListsEveryMetric) {
 TEST(MetricTableTest, EvaluatesEveryMetricAsTheAnalysesDo) {
   PlatoonParams p;
   p.n = 10;
-  const std::vector<const Metric*> all = SelectMetrics(AllNames());
+  // The searches have a test of their own; the communication delay needs feedforward.
+  std::vector<std::string> names;
+  for (const std::string& name : AllNames()) {
+    const MetricNeeds& n = FindMetric(name)->needs;
+    if (!n.minimum_headway && !n.critical_delay[0] && !n.critical_delay[1] && !n.critical_delay[2])
+      names.push_back(name);
+  }
+  const std::vector<const Metric*> all = SelectMetrics(names);
   const std::vector<MetricCell> cells = EvaluatePoint(p, all, TransientOptions{});
   ASSERT_EQ(cells.size(), all.size());
   for (std::size_t k = 0; k < all.size(); ++k) {
@@ -180,6 +191,80 @@ TEST(MetricTableTest, FamilyMetricsAndPaperOnlyMetricsOnAFamilyMember) {
   p.headway = 0.0;
   EXPECT_TRUE(MetricApplies(*FindMetric("total_abs_error"), p));
   EXPECT_EQ(MetricApplies(*FindMetric("c_plus"), p).field, "plant");
+}
+
+// "stable" is the theorem, for every N; "stable_this_n" the poles of this platoon. On a platoon
+// that the theorem calls unstable (condition III fails for every N large enough) and whose short
+// platoon is stable, the two differ.
+TEST(MetricTableTest, ScopesSayWhetherAMetricIsForThisNOrEveryN) {
+  for (const char* name : {"stable", "stable_every_n", "margin", "critical_friction", "c_plus"})
+    EXPECT_EQ(FindMetric(name)->scope, MetricScope::kEveryN) << name;
+  for (const char* name :
+       {"stable_this_n", "poles_stable", "hinf_norm", "peak_frequency", "string_stable",
+        "min_headway", "critical_sensing_delay", "total_abs_error"})
+    EXPECT_EQ(FindMetric(name)->scope, MetricScope::kThisN) << name;
+  EXPECT_EQ(MetricScopeName(MetricScope::kEveryN), "every N");
+  EXPECT_EQ(MetricScopeName(MetricScope::kThisN), "this N");
+
+  const std::vector<const Metric*> m =
+      SelectMetrics({"stable", "stable_every_n", "stable_this_n", "poles_stable"});
+  PlatoonParams p;
+  p.n = 3;
+  for (const double rho_v : {0.1, 0.3, 0.5}) {
+    p.rho_v = rho_v;
+    SCOPED_TRACE(rho_v);
+    const std::vector<MetricCell> cells = EvaluatePoint(p, m, TransientOptions{});
+    EXPECT_EQ(cells[0], cells[1]);
+    EXPECT_EQ(cells[2], cells[3]);
+    EXPECT_EQ(std::get<bool>(*cells[0]), CheckStability(p).stable);
+    EXPECT_EQ(std::get<bool>(*cells[2]), *DecideFamilyStability(p).stable);
+  }
+}
+
+// The frequency and delay metrics equal the analyses called with their default options.
+TEST(MetricTableTest, FrequencyAndDelayMetricsAsTheAnalysesDo) {
+  PlatoonParams p;
+  p.n = 5;
+  p.headway = 0.3;
+  p.rho_x = 0.3;
+  p.rho_v = 0.3;
+  p.gx = 2;
+  p.gv = 3;
+  p.actuation_delay = 0.02;
+  const std::vector<const Metric*> m =
+      SelectMetrics({"hinf_norm", "peak_frequency", "min_headway", "critical_sensing_delay",
+                     "critical_comm_delay", "critical_actuation_delay"});
+  const std::vector<MetricCell> cells = EvaluatePoint(p, m, TransientOptions{});
+  const FamilyFrequency f = ComputeFamilyFrequency(p);
+  ASSERT_TRUE(f.hinf_norm.has_value());
+  EXPECT_EQ(std::get<double>(*cells[0]), *f.hinf_norm);
+  EXPECT_EQ(std::get<double>(*cells[1]), f.peak_frequency);
+  const MinimumHeadway h = FindMinimumHeadway(p);
+  EXPECT_EQ(cells[2].has_value(), h.min_headway.has_value());
+  if (h.min_headway) {
+    EXPECT_EQ(std::get<double>(*cells[2]), *h.min_headway);
+  }
+  CriticalDelayOptions sensing;
+  const CriticalDelay c = FindCriticalDelay(p, sensing);
+  ASSERT_TRUE(c.delay.has_value()) << c.reason;
+  EXPECT_EQ(std::get<double>(*cells[3]), *c.delay);
+  // No feedforward: the communication delay is not defined, with the reason.
+  EXPECT_FALSE(cells[4].has_value());
+  EXPECT_EQ(MetricApplies(*m[4], p).field, "feedforward");
+  CriticalDelayOptions actuation;
+  actuation.kind = DelayKind::kActuation;
+  // The actuation delay is set per point by the search itself (the given 0.02 s is replaced).
+  const CriticalDelay a = FindCriticalDelay(p, actuation);
+  EXPECT_EQ(cells[5].has_value(), a.delay.has_value());
+  if (a.delay) {
+    EXPECT_EQ(std::get<double>(*cells[5]), *a.delay);
+  }
+  // Order 2 has no headway to search and no actuation delay: empty, with the reasons.
+  p.order = 2;
+  p.actuation_delay = 0.0;
+  p.headway = 0.0;
+  EXPECT_EQ(MetricApplies(*m[2], p).field, "order");
+  EXPECT_EQ(MetricApplies(*m[5], p).field, "order");
 }
 
 }  // namespace

@@ -192,7 +192,10 @@ TEST(SweepTest, CliWritesCsvAndRejectsBadInput) {
       testing::RunCli({"sweep", "--param", "rho_v", "--values", "0.36:0.44:3", "--n", "10",
                        "--metrics", "total_abs_error,stable", "--out", dir.file("s.csv")});
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  EXPECT_THAT(run.err, HasSubstr("3/3 points"));
+  EXPECT_THAT(run.err, HasSubstr("3 of 3 points"));
+  // stderr is not a terminal here: progress lines come at most every 5 s, so a sweep of well
+  // under 5 s writes none (a log of a large sweep gets one line per 5 s, not one per point).
+  EXPECT_THAT(run.err, ::testing::Not(HasSubstr("points/s"))) << run.err;
   EXPECT_EQ(testing::ReadCsv(dir.file("s.csv")).rows.size(), 3u);
   const auto bad = testing::RunCli(
       {"sweep", "--param", "rho_v", "--values", "0.3:0.4:0", "--out", dir.file("bad.csv")});

@@ -30,6 +30,7 @@
 #include <string>
 #include <string_view>
 
+#include "platoon/analysis/applicability.h"
 #include "platoon/model/platoon_params.h"
 
 namespace platoon {
@@ -64,6 +65,12 @@ struct CriticalDelay {
   std::int64_t counts = 0;          // argument-principle counts made
   std::int64_t evaluations = 0;     // det P evaluations in all
 };
+
+// Whether the search for `kind` applies to a valid `params`: one value of the kind for every
+// follower (none per vehicle), the path, and a model that defines the kind (comm: feedforward;
+// actuation: order 3). The rules of FindCriticalDelayApplies as an answer, for a sweep's empty
+// cell.
+Applicability CriticalDelayApplies(const PlatoonParams& params, DelayKind kind);
 
 // Throws std::invalid_argument naming the field when the options or the model are invalid, when
 // the delay of that kind is given per vehicle, or where the model does not define it.

@@ -21,6 +21,7 @@
 #include <optional>
 #include <string>
 
+#include "platoon/analysis/applicability.h"
 #include "platoon/analysis/family_frequency.h"
 #include "platoon/model/platoon_params.h"
 
@@ -46,6 +47,10 @@ struct MinimumHeadway {
   // The analysis at min_headway (its worst sup |Gamma_i|), when present.
   std::optional<FamilyFrequency> at_minimum;
 };
+
+// Whether the search applies to `params`: the path, order 3, n >= 2 (the rules that
+// FindMinimumHeadway throws for; a sweep leaves its cell empty with the reason instead).
+Applicability MinimumHeadwayApplies(const PlatoonParams& params);
 
 // Throws std::invalid_argument for invalid parameters or options (params are validated with h
 // = cap), for the ring, for order 2 (the double integrator is defined at h = 0 only) and for

@@ -3,6 +3,7 @@
 // each is computed from and how its value is taken from those results. The CLI's help, the
 // validation of a metric list and the evaluation all read this table.
 
+#include <array>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -10,7 +11,9 @@
 #include <vector>
 
 #include "platoon/analysis/applicability.h"
+#include "platoon/analysis/critical_delay.h"
 #include "platoon/analysis/family_frequency.h"
+#include "platoon/analysis/minimum_headway.h"
 #include "platoon/analysis/stability.h"
 #include "platoon/analysis/transient.h"
 #include "platoon/analysis/wave_speeds.h"
@@ -28,6 +31,12 @@ struct MetricNeeds {
   // The model family's poles, ||T_0N||_inf and string stability, ComputeFamilyFrequency
   // (FamilyFrequencyApplies): every member of the family.
   bool family_frequency = false;
+  // The smallest string-stable time headway, FindMinimumHeadway with its default options
+  // (MinimumHeadwayApplies).
+  bool minimum_headway = false;
+  // The critical delay of each kind (DelayKind order: sensing, comm, actuation),
+  // FindCriticalDelay with its default options (CriticalDelayApplies).
+  std::array<bool, 3> critical_delay = {false, false, false};
 };
 
 // "transient run", "stability theorem", "circular spectrum", "prediction", joined by " + ".
@@ -52,7 +61,18 @@ struct PointAnalyses {
   std::optional<StabilityConditions> stability;
   std::optional<double> circular_max_real;
   std::optional<FamilyFrequency> family;
+  std::optional<MinimumHeadway> minimum_headway;
+  std::array<std::optional<CriticalDelay>, 3> critical_delay;  // DelayKind order
 };
+
+// Whom a metric speaks of. Users read "stable" as "this platoon is stable", while the theorem
+// behind it holds for every N at once: the help, the docs and the sweep's JSON say which.
+enum class MetricScope {
+  kThisN,   // the platoon of the point's N (a simulation, its poles, its transfer functions)
+  kEveryN,  // every platoon size at once (the theorem's conditions, the signal velocities)
+};
+// "this N", "every N".
+std::string_view MetricScopeName(MetricScope scope);
 
 struct Metric {
   std::string_view name;  // as in --metrics and the CSV header
@@ -64,6 +84,7 @@ struct Metric {
   // argument); empty where the metric is undefined there: no E for a diverged run, no half
   // period before the horizon, fewer amplitude windows than asked.
   MetricCell (*extract)(const PointAnalyses& analyses) = nullptr;
+  MetricScope scope = MetricScope::kThisN;
 };
 
 // Every metric, in the order of the CLI's help; names are unique.
