@@ -109,3 +109,38 @@ def test_a_64_bit_seed_is_taken_as_given():
     for seed in (np.uint64(2**63), 2**64 - 1):
         run = platoon.simulate(n=3, t_end=1, spread="gx=0.1", seed=seed)
         assert run["parameters"]["seed"] == int(seed)
+
+
+def test_friction_at_order_2_is_refused_with_the_rule():
+    rule = "order 2 is the double integrator, which has no friction term"
+    with pytest.raises(ValueError, match=f"friction = 3 is invalid: {rule}"):
+        platoon.simulate(order=2, friction=3, n=5, t_end=10)
+    with pytest.raises(ValueError, match=f"friction = 1,2,3 is invalid: {rule}"):
+        platoon.simulate(order=2, friction=[1, 2, 3], n=3, t_end=10)
+    with pytest.raises(ValueError, match="spread = friction=0.1 is invalid"):
+        platoon.simulate(order=2, spread="friction=0.1", n=3, t_end=10)
+    with pytest.raises(ValueError, match=f"friction = 3 is invalid: {rule}"):
+        platoon.sweep(order=2, friction=3, param="n", values=[5, 6], metrics="total_abs_error")
+    with pytest.raises(ValueError, match='param = "friction" is invalid'):
+        platoon.sweep(order=2, param="friction", values=[1, 2], metrics="total_abs_error")
+    with pytest.raises(ValueError, match=f"friction = 3 is invalid: {rule}"):
+        platoon.stability(order=2, friction=3, n=5)
+    # Not given, or 0: nothing is ignored.
+    assert platoon.simulate(order=2, n=5, t_end=10)["status"] == "completed"
+    assert platoon.simulate(order=2, friction=0, n=5, t_end=10)["status"] == "completed"
+
+
+def test_friction_at_order_2_from_files_is_refused(tmp_path, cli):
+    vehicles = tmp_path / "v.csv"
+    vehicles.write_text("vehicle,friction,gx\n1,,1.1\n2,2.5,1.2\n")
+    with pytest.raises(ValueError, match='vehicle_params = ".*v.csv" is invalid: vehicle 2 has '
+                       "friction 2.5, and order 2 is the double integrator"):
+        platoon.simulate(order=2, n=2, t_end=10, vehicle_params=vehicles)
+    scenario = tmp_path / "s.toml"
+    scenario.write_text("order = 2\nfriction = 3\nn = 4\nt_end = 10\n")
+    done = cli("simulate", scenario)
+    assert done.returncode == 2
+    assert "friction = 3 is invalid: order 2 is the double integrator" in done.stderr
+    done = cli("simulate", "--order", "2", "--friction", "3", "--n", "4", "--t-end", "10")
+    assert done.returncode == 2
+    assert "friction = 3 is invalid: order 2 is the double integrator" in done.stderr

@@ -152,8 +152,16 @@ SweepSpec MakeSweepSpec(const SweepRequest& request, bool require_out) {
     ThrowInvalid("param", fmt::format("{} times", request.params.size()),
                  fmt::format("each --param needs one --values (got {})", request.values.size()));
   }
+  request.spec.RequireFrictionApplies();
   for (std::size_t i = 0; i < request.params.size(); ++i) {
     spec.axes.push_back(ParseSweepAxis(request.params[i], request.values[i]));
+    // Every point would be the same double integrator, under different friction labels.
+    if (spec.base.order == 2 &&
+        (request.params[i] == "friction" || request.params[i] == "spread_friction")) {
+      ThrowInvalid("param", fmt::format("\"{}\"", request.params[i]),
+                   "sweeps the viscous friction a of the order-3 vehicle; the double integrator "
+                   "of order 2 has no friction term: give order 3, or sweep another parameter");
+    }
   }
   spec.metrics = SplitCsvLine(request.metrics);
   if (require_out && request.out.empty()) {

@@ -326,8 +326,14 @@ const std::vector<Field>& Fields() {
         "n", G::kModel, "number of followers N (vehicles 1..N), >= 1",
         [](SimulationSpec & s) -> auto& { return s.model.n; }));
     f.push_back(VehicleField(
-        "friction", "viscous friction a [1/s] (order 3); a comma list: one value per follower 1..N",
+        "friction",
+        "viscous friction a [1/s] (order 3; refused at order 2 unless 0); a comma list: one value "
+        "per follower 1..N",
         &PlatoonParams::friction, &VehicleArrays::friction));
+    f.back().set = [set = f.back().set](SimulationSpec& s, std::string_view text) {
+      set(s, text);
+      s.friction_given = true;
+    };
     f.push_back(VehicleField("gx",
                              "position gain g_x [1/s^3]; a comma list: one value per follower 1..N",
                              &PlatoonParams::gx, &VehicleArrays::gx));
@@ -736,6 +742,47 @@ void AddField(SimulationSpec& spec, std::string_view key, std::string_view text)
     field.add(spec, text);
   } else {
     field.set(spec, text);
+  }
+}
+
+PlatoonParams SimulationSpec::ResolvedModel() const {
+  RequireFrictionApplies();
+  return ResolveVehicles(model, variation);
+}
+
+void SimulationSpec::RequireFrictionApplies() const {
+  if (model.order != 2) return;
+  const std::string rule =
+      "order 2 is the double integrator, which has no friction term (friction is the viscous "
+      "friction a of order 3), so it would be ignored: leave friction out (or 0), or give "
+      "order 3";
+  if (friction_given && model.per_vehicle.friction.empty() && model.friction != 0.0) {
+    ThrowInvalid("friction", model.friction, rule);
+  }
+  const std::vector<double>& per_vehicle = model.per_vehicle.friction;
+  if (std::any_of(per_vehicle.begin(), per_vehicle.end(), [](double a) { return a != 0.0; })) {
+    std::vector<std::string> items;
+    for (const double a : per_vehicle) items.push_back(FormatNumber(a));
+    ThrowInvalid("friction", fmt::format("{}", fmt::join(items, ",")), rule);
+  }
+  const VehicleTable& table = variation.table;
+  const auto column =
+      std::find(table.columns.begin(), table.columns.end(), VehicleParam::kFriction);
+  if (column != table.columns.end()) {
+    const auto k = static_cast<std::size_t>(column - table.columns.begin());
+    for (const VehicleTable::Row& row : table.rows) {
+      const double a = row.values[k];
+      if (std::isnan(a) || a == 0.0) continue;  // NaN: not given for this vehicle
+      ThrowInvalid(
+          "vehicle_params", Quoted(table.source),
+          fmt::format("vehicle {} has friction {}, and {}", row.vehicle, FormatNumber(a), rule));
+    }
+  }
+  if (variation.spread[VehicleParam::kFriction] != 0.0) {
+    ThrowInvalid(
+        "spread",
+        fmt::format("friction={}", FormatNumber(variation.spread[VehicleParam::kFriction])),
+        fmt::format("a friction spread draws frictions, and {}", rule));
   }
 }
 

@@ -1,3 +1,4 @@
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -87,17 +88,18 @@ TEST(VehicleSpecTest, SpreadSeedAndLeaderCouplingFields) {
 // platoon with those values, on both integrators.
 TEST(VehicleSpecTest, FileOfEqualRowsReproducesTheScalarRunBitwise) {
   testing::TempDir dir;
-  {
-    std::ofstream f(dir.file("same.csv"));
-    f << "vehicle,friction,gx,gv,rho_x,rho_v\n";
-    for (int i = 1; i <= 25; ++i) f << i << ",1.7,5.3,8.9,0.45,0.38\n";
+  // Order 2 has no friction: its file has no friction column (a nonzero one is refused).
+  for (const int order : {2, 3}) {
+    std::ofstream f(dir.file(fmt::format("same{}.csv", order)));
+    f << (order == 3 ? "vehicle,friction,gx,gv,rho_x,rho_v\n" : "vehicle,gx,gv,rho_x,rho_v\n");
+    for (int i = 1; i <= 25; ++i) f << i << (order == 3 ? ",1.7" : "") << ",5.3,8.9,0.45,0.38\n";
   }
   for (Integrator integrator : {Integrator::kRational, Integrator::kDopri5}) {
     for (int order : {2, 3}) {
       SimulationSpec file;
       SetField(file, "n", "25");
       SetField(file, "order", std::to_string(order));
-      SetField(file, "vehicle_params", dir.file("same.csv"));
+      SetField(file, "vehicle_params", dir.file(fmt::format("same{}.csv", order)));
       PlatoonParams scalar;
       scalar.n = 25;
       scalar.order = order;
@@ -123,14 +125,17 @@ TEST(VehicleSpecTest, FileOfEqualRowsReproducesTheScalarRunBitwise) {
 // per-vehicle matrix, every z_i, z_i' to 1e-7 (relative to max(1, |y|)) at rtol = atol = 1e-10.
 TEST(VehicleSpecTest, FileAndSpreadTrajectoriesMatchTheMatrixExponential) {
   testing::TempDir dir;
-  std::ofstream(dir.file("mix.csv")) << "vehicle,friction,gv,rho_v\n3,2.6,12,0.45\n9,1.8,,0.42\n";
+  // Friction is drawn and listed at order 3 only (order 2 refuses it, it has no friction term).
+  std::ofstream(dir.file("mix3.csv")) << "vehicle,friction,gv,rho_v\n3,2.6,12,0.45\n9,1.8,,0.42\n";
+  std::ofstream(dir.file("mix2.csv")) << "vehicle,gv,rho_v\n3,12,0.45\n9,,0.42\n";
   for (int order : {2, 3}) {
     for (Integrator integrator : {Integrator::kRational, Integrator::kDopri5}) {
       SimulationSpec spec;
       SetField(spec, "n", "12");
       SetField(spec, "order", std::to_string(order));
-      SetField(spec, "vehicle_params", dir.file("mix.csv"));
-      SetField(spec, "spread", "gx=0.2,gv=0.1,friction=0.1,rho_x=0.05");
+      SetField(spec, "vehicle_params", dir.file(fmt::format("mix{}.csv", order)));
+      SetField(spec, "spread",
+               order == 3 ? "gx=0.2,gv=0.1,friction=0.1,rho_x=0.05" : "gx=0.2,gv=0.1,rho_x=0.05");
       SetField(spec, "seed", "5");
       const PlatoonParams p = spec.ResolvedModel();
       ASSERT_FALSE(p.identical());
@@ -156,6 +161,44 @@ TEST(VehicleSpecTest, FileAndSpreadTrajectoriesMatchTheMatrixExponential) {
         }
       }
     }
+  }
+}
+
+// Friction at order 2 is refused where the user gives it (nonzero), with the field, the value and
+// the rule; the model's default friction, a friction of 0 and a file's empty cells are not.
+TEST(VehicleSpecTest, FrictionAtOrderTwoIsRefusedWhereTheUserGivesIt) {
+  testing::TempDir dir;
+  std::ofstream(dir.file("f.csv")) << "vehicle,friction,gx\n1,,1.1\n2,2.5,1.2\n";
+  std::ofstream(dir.file("zero.csv")) << "vehicle,friction,gx\n1,0,1.1\n2,,1.2\n";
+  const std::string rule =
+      "order 2 is the double integrator, which has no friction term (friction is the viscous "
+      "friction a of order 3), so it would be ignored: leave friction out (or 0), or give "
+      "order 3";
+  const auto error = [](const std::vector<std::pair<std::string, std::string>>& fields) {
+    return ErrorOf([&] {
+      SimulationSpec spec;
+      SetField(spec, "n", "2");
+      for (const auto& [name, value] : fields) SetField(spec, name, value);
+      spec.ResolvedModel();
+    });
+  };
+  EXPECT_EQ(error({{"order", "2"}, {"friction", "3"}}), "friction = 3 is invalid: " + rule);
+  // The order may come after the friction (a scenario file's keys, Python's keywords).
+  EXPECT_EQ(error({{"friction", "3"}, {"order", "2"}}), "friction = 3 is invalid: " + rule);
+  EXPECT_EQ(error({{"order", "2"}, {"friction", "1,2"}}), "friction = 1,2 is invalid: " + rule);
+  EXPECT_EQ(error({{"order", "2"}, {"vehicle_params", dir.file("f.csv")}}),
+            fmt::format("vehicle_params = \"{}\" is invalid: vehicle 2 has friction 2.5, and {}",
+                        dir.file("f.csv"), rule));
+  EXPECT_EQ(error({{"order", "2"}, {"spread", "friction=0.1"}}),
+            "spread = friction=0.1 is invalid: a friction spread draws frictions, and " + rule);
+  for (const auto& fine : std::vector<std::vector<std::pair<std::string, std::string>>>{
+           {{"order", "2"}},
+           {{"order", "2"}, {"friction", "0"}},
+           {{"order", "2"}, {"friction", "0,0"}},
+           {{"order", "2"}, {"vehicle_params", dir.file("zero.csv")}},
+           {{"order", "3"}, {"friction", "3"}, {"vehicle_params", dir.file("f.csv")}},
+           {{"preset", "acc"}, {"order", "2"}, {"headway", "0"}, {"plant", "paper"}}}) {
+    EXPECT_EQ(error(fine), "(no error)") << fine.back().first;
   }
 }
 

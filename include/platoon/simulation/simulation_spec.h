@@ -42,11 +42,23 @@ struct SimulationSpec {
   // disk or the memory; raise it to allow more.
   std::int64_t max_output_rows = 10'000'000;
 
+  // Set by the friction option (command line, Python, scenario file), so that a friction the
+  // user gave is told from the model's default, which order 2 ignores.
+  bool friction_given = false;
+
   // Validates ResolvedModel() and the rest.
   void Validate() const;
   // The model as used: ResolveVehicles(model, variation) (platoon/model/vehicle_params.h).
-  // Throws std::invalid_argument for a table row beyond N or a bad spread.
-  PlatoonParams ResolvedModel() const { return ResolveVehicles(model, variation); }
+  // Throws std::invalid_argument for a table row beyond N or a bad spread, and as
+  // RequireFrictionApplies.
+  PlatoonParams ResolvedModel() const;
+  // At order 2 (the double integrator, which has no friction term) a nonzero friction that the
+  // user gave is refused with the reason instead of being ignored: the friction option, a
+  // per-vehicle friction array (option or [vehicles] table), a nonzero cell of a vehicle file's
+  // friction column and a friction spread. The model's default friction is not the user's and
+  // stays (the library's PlatoonParams keeps every field whatever the order). Throws
+  // std::invalid_argument naming the field, the value and the rule.
+  void RequireFrictionApplies() const;
   // The chosen vehicles, expanded ("all" becomes 0..N).
   std::vector<std::int64_t> SelectedVehicles() const;
 };
