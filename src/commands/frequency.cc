@@ -1,5 +1,7 @@
 #include "platoon/commands/frequency.h"
 
+#include "platoon/analysis/unwrapped_phase.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -11,6 +13,7 @@
 #include <sstream>
 
 #include "frequency_internal.h"
+#include "platoon/analysis/unwrapped_phase.h"
 #include "platoon/common/output_file.h"
 #include "platoon/common/validation.h"
 #include "platoon/io/params_json.h"
@@ -59,18 +62,31 @@ bool FillBode(const TransferFunction& tf, const std::vector<std::int64_t>& vehic
               std::vector<double> grid, const Stop& stop, BodeTable& table) {
   std::vector<std::complex<double>> all;
   const bool banded = vehicles.size() > 4;
-  return detail::FillBodeRows(vehicles, grid, stop,
-                              [&](std::size_t j, std::vector<std::complex<double>>& logs) {
-                                const bool ok = banded && tf.EvaluateAll({0.0, grid[j]}, all);
-                                for (std::size_t c = 0; c < vehicles.size(); ++c) {
-                                  const std::int64_t v = vehicles[c];
-                                  logs[c] = ok ? std::log(all[static_cast<std::size_t>(
-                                                     v - tf.first_vehicle())])
-                                               : tf.Log(grid[j], v);
-                                }
-                                return true;
-                              },
-                              table);
+  const bool filled = detail::FillBodeRows(
+      vehicles, grid, stop,
+      [&](std::size_t j, std::vector<std::complex<double>>& logs) {
+        const bool ok = banded && tf.EvaluateAll({0.0, grid[j]}, all);
+        for (std::size_t c = 0; c < vehicles.size(); ++c) {
+          const std::int64_t v = vehicles[c];
+          logs[c] = ok ? std::log(all[static_cast<std::size_t>(v - tf.first_vehicle())])
+                       : tf.Log(grid[j], v);
+        }
+        return true;
+      },
+      table);
+  if (!filled) return false;
+  // The phase unwrapped along the grid (UnwrappedPhaseDegrees), as MATLAB's bode and
+  // python-control report it: a platoon's phase falls by many turns across the grid.
+  const std::size_t columns = vehicles.size();
+  std::vector<double> principal(table.omega.size());
+  for (std::size_t c = 0; c < columns; ++c) {
+    if (stop && stop()) return false;
+    for (std::size_t j = 0; j < principal.size(); ++j) principal[j] = table.phase[j * columns + c];
+    const std::vector<double> phase =
+        UnwrappedPhaseDegrees(tf, vehicles[c], table.omega, principal);
+    for (std::size_t j = 0; j < phase.size(); ++j) table.phase[j * columns + c] = phase[j];
+  }
+  return true;
 }
 
 nlohmann::json NormJson(const VehicleNorm& v, bool present) {
@@ -239,10 +255,10 @@ const CommandHelp& FrequencyHelp() {
       "holds W (Z_i - Z_0) (path only). ||G||_inf = sup over omega >= 0 of |G(j omega)|, from "
       "the grid, omega = 0 and omega -> inf, every local maximum refined by Brent's method; it "
       "exists only when every pole is in the open left half plane. The ring's position output "
-      "keeps the mean motion's pole at s = 0 (no norm); use error or gap. Phases are principal "
-      "values in (-180, 180], except for a delayed member of the model family (--sensing-delay, "
-      "--comm-delay, --actuation-delay), whose phase falls without bound: continuous along the "
-      "grid from omega -> 0 (docs/delays.md)."};
+      "keeps the mean motion's pole at s = 0 (no norm); use error or gap. Phases are unwrapped "
+      "(continuous along the grid, as MATLAB's bode and python-control give them): the principal "
+      "value in (-180, 180] at the first omega, then every turn between grid points counted, "
+      "followed by bisection where it exceeds 45 degrees (docs/delays.md for the delays)."};
   return help;
 }
 

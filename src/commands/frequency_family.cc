@@ -26,8 +26,8 @@ constexpr std::string_view kRoute = "the model family's frequency analysis";
 }
 
 // The Bode table of T_i (or Gamma_i) for the chosen vehicles: one banded solve per frequency.
-// A delayed member's phase falls without bound (e^{-j w tau} per vehicle), so its phase is
-// continuous rather than principal: arg T_i = sum_{j <= i} arg Gamma_j (Gamma_1 = T_1), each
+// The phase is continuous (unwrapped) rather than principal; a delayed member's falls without
+// bound (e^{-j w tau} per vehicle): arg T_i = sum_{j <= i} arg Gamma_j (Gamma_1 = T_1), each
 // arg Gamma_j followed along the grid from its principal value at the first frequency (where
 // Gamma_j is near its steady state 1). Each interval between two grid points is first cut into
 // pieces of at most pi / (8 tau) rad/s (tau = FamilyDelaySpan), in which the delays turn
@@ -48,7 +48,6 @@ bool FamilyBode(const PlatoonParams& model, bool gamma, const std::vector<std::i
           kRoute, FormatNumber(w)));
     }
   };
-  const bool continuous = model.delayed();
   std::int64_t last = 0;
   for (const std::int64_t v : vehicles) last = std::max(last, v);
   const auto ratio_args = [&](const std::vector<std::complex<double>>& x, std::vector<double>& arg) {
@@ -105,21 +104,18 @@ bool FamilyBode(const PlatoonParams& model, bool gamma, const std::vector<std::i
   return FillBodeRows(vehicles, grid, stop,
                       [&](std::size_t j, std::vector<std::complex<double>>& logs) {
                         solve(grid[j], t);
-                        if (continuous) {
-                          ratio_args(t, arg_now);
-                          if (j == 0) {
-                            unwrapped = arg_now;
-                          } else {
-                            advance(grid[j - 1], arg_prev, grid[j], arg_now);
-                          }
-                          arg_prev = arg_now;
+                        ratio_args(t, arg_now);
+                        if (j == 0) {
+                          unwrapped = arg_now;
+                        } else {
+                          advance(grid[j - 1], arg_prev, grid[j], arg_now);
                         }
+                        arg_prev = arg_now;
                         for (std::size_t c = 0; c < vehicles.size(); ++c) {
                           const auto i = static_cast<std::size_t>(vehicles[c]);
                           const std::complex<double> ti = t[i - 1];
                           const bool ratio = gamma && i >= 2;
                           logs[c] = std::log(ratio ? ti / t[i - 2] : ti);
-                          if (!continuous) continue;
                           double phase = unwrapped[i - 1];
                           if (!ratio) {
                             phase = 0.0;

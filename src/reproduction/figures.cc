@@ -14,6 +14,7 @@
 #include "platoon/analysis/circular_spectrum.h"
 #include "platoon/analysis/frequency.h"
 #include "platoon/analysis/stability.h"
+#include "platoon/analysis/unwrapped_phase.h"
 #include "platoon/analysis/wave_speeds.h"
 #include "platoon/common/output_file.h"
 #include "platoon/common/validation.h"
@@ -22,7 +23,6 @@
 #include "platoon/simulation/dense_output.h"
 #include "platoon/study/statistics.h"
 #include "platoon/study/sweep.h"
-#include "unwrapped_phase.h"
 
 namespace platoon::reproduction {
 
@@ -803,8 +803,8 @@ FigureDefinition BodeOpt(const Sizes& sizes) {
   f.params = ModelJson(p);
   f.params["vehicles"] = fmt::format("{}, {}, {}", vehicles[0], vehicles[1], vehicles[2]);
   f.params["transfer function"] = "input leader, output position";
-  // bodeOpt.csv is the CSV of `platoon frequency --out` (principal phase in (-180, 180]);
-  // bodeOpt_phase.csv holds the unwrapped phase that the figure draws.
+  // bodeOpt.csv is the CSV of `platoon frequency --out` (the phase unwrapped, as there);
+  // bodeOpt_phase.csv holds that phase alone, which the figure draws.
   f.data_files = {"bodeOpt.csv", "bodeOpt_phase.csv"};
   std::string mag = "plot ", phase = "plot ";
   for (std::size_t k = 0; k < vehicles.size(); ++k) {
@@ -832,12 +832,22 @@ FigureDefinition BodeOpt(const Sizes& sizes) {
     for (const std::int64_t v : vehicles) file.stream() << fmt::format(",mag_{0},phase_{0}", v);
     file.stream() << '\n';
     const std::vector<double> grid = FrequencyGrid(tf, {});
-    for (const double omega : grid) {
-      file.stream() << FormatNumber(omega);
-      for (const std::int64_t v : vehicles) {
+    // The phases as `platoon frequency` gives them: principal, then unwrapped along the grid.
+    std::vector<std::vector<double>> mags, phases;
+    for (const std::int64_t v : vehicles) {
+      std::vector<double> mag, principal;
+      for (const double omega : grid) {
         const std::complex<double> l = tf.Log(omega, v);
-        file.stream() << ',' << FormatNumber(std::exp(l.real())) << ','
-                      << FormatNumber(l.imag() * 180.0 / std::numbers::pi);
+        mag.push_back(std::exp(l.real()));
+        principal.push_back(l.imag() * 180.0 / std::numbers::pi);
+      }
+      mags.push_back(std::move(mag));
+      phases.push_back(UnwrappedPhaseDegrees(tf, v, grid, principal));
+    }
+    for (std::size_t j = 0; j < grid.size(); ++j) {
+      file.stream() << FormatNumber(grid[j]);
+      for (std::size_t c = 0; c < vehicles.size(); ++c) {
+        file.stream() << ',' << FormatNumber(mags[c][j]) << ',' << FormatNumber(phases[c][j]);
       }
       file.stream() << '\n';
     }
@@ -846,8 +856,6 @@ FigureDefinition BodeOpt(const Sizes& sizes) {
     unwrapped.stream() << "omega";
     for (const std::int64_t v : vehicles) unwrapped.stream() << fmt::format(",phase_{}", v);
     unwrapped.stream() << '\n';
-    std::vector<std::vector<double>> phases;
-    for (const std::int64_t v : vehicles) phases.push_back(UnwrappedPhaseDegrees(tf, v, grid));
     for (std::size_t j = 0; j < grid.size(); ++j) {
       unwrapped.stream() << FormatNumber(grid[j]);
       for (const auto& phase : phases) unwrapped.stream() << ',' << FormatNumber(phase[j]);

@@ -110,12 +110,18 @@ TEST(FrequencyCliTest, CsvHasMagnitudeAndPhasePerVehicle) {
   PlatoonParams p;
   p.n = 10;
   const TransferFunction tf(p, {}, FrequencyOutput::kPosition);
-  for (const auto& row : csv.rows) {
+  // The phase is unwrapped: arg G up to whole turns, the first row principal (on this coarse
+  // grid G turns by more than 180 degrees between some rows: the bisection counts those turns).
+  for (std::size_t k = 0; k < csv.rows.size(); ++k) {
+    const auto& row = csv.rows[k];
     const std::complex<double> g = tf.Evaluate({0.0, row[0]}, 10);
     EXPECT_NEAR(row[3], std::abs(g), 1e-12 * std::abs(g));
-    EXPECT_NEAR(row[4], std::arg(g) * 180.0 / std::numbers::pi, 1e-9);
-    EXPECT_LE(std::abs(row[4]), 180.0);
+    EXPECT_NEAR(std::remainder(row[4] - std::arg(g) * 180.0 / std::numbers::pi, 360.0), 0.0, 1e-9);
+    if (k == 0) {
+      EXPECT_LE(std::abs(row[4]), 180.0);
+    }
   }
+  EXPECT_LT(csv.rows.back()[4], -180.0);  // vehicle 10's phase has passed -180 deg by 10 rad/s
 }
 
 TEST(FrequencyCliTest, BodePlotIsWritten) {
@@ -332,7 +338,8 @@ TEST(FrequencyCliTest, ModelFamilyBodeGrowthAndVerdicts) {
     for (const auto& [column, vehicle] : {std::pair{1, 1}, std::pair{3, 4}, std::pair{5, 8}}) {
       const std::complex<double> g = t[static_cast<std::size_t>(vehicle - 1)];
       EXPECT_NEAR(row[column], std::abs(g), 1e-10 * std::abs(g)) << row[0] << " " << vehicle;
-      EXPECT_NEAR(row[column + 1], std::arg(g) * 180.0 / std::numbers::pi, 1e-8);
+      EXPECT_NEAR(std::remainder(row[column + 1] - std::arg(g) * 180.0 / std::numbers::pi, 360.0),
+                  0.0, 1e-8);
     }
   }
   const auto gamma = RunCli({"frequency", "--preset", "acc", "--n", "8", "--output", "gamma",
@@ -349,7 +356,9 @@ TEST(FrequencyCliTest, ModelFamilyBodeGrowthAndVerdicts) {
     const std::complex<double> want = k / ((1.0 + p.headway * s) * k + s * s * (p.tau * s + 1.0));
     for (std::size_t c = 1; c < csv.header.size(); c += 2) {
       EXPECT_NEAR(row[c], std::abs(want), 1e-10 * std::abs(want)) << csv.header[c];
-      EXPECT_NEAR(row[c + 1], std::arg(want) * 180.0 / std::numbers::pi, 1e-8) << csv.header[c];
+      EXPECT_NEAR(std::remainder(row[c + 1] - std::arg(want) * 180.0 / std::numbers::pi, 360.0),
+                  0.0, 1e-8)
+          << csv.header[c];
     }
   }
   const auto growth = RunCli(

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <set>
 #include <sstream>
 
@@ -124,28 +125,30 @@ TEST_F(ReproduceTest, BeyondFiguresAreTheFrequencyCommandsData) {
 }
 
 // bodeOpt draws the unwrapped phase (bodeOpt_phase.csv): no jump between neighbouring grid
-// points, and the angle of bodeOpt.csv's principal phase (the `frequency` CSV, which jumps by
-// 360 degrees wherever the phase passes -180) to rounding, modulo 360 degrees.
+// points, the same as bodeOpt.csv's (the `frequency` CSV, whose phase is unwrapped too), and
+// arg G (principal) to rounding, modulo 360 degrees.
 TEST_F(ReproduceTest, BodePhaseIsUnwrapped) {
   ASSERT_EQ(run_->exit_code, 0) << run_->err;
   const testing::Csv bode = testing::ReadCsv(Out("bodeOpt.csv").string());
   const testing::Csv phase = testing::ReadCsv(Out("bodeOpt_phase.csv").string());
   ASSERT_EQ(phase.header, (std::vector<std::string>{"omega", "phase_1", "phase_15", "phase_30"}));
   ASSERT_EQ(phase.rows.size(), bode.rows.size());
+  PlatoonParams p;
+  p.n = 30;
+  const TransferFunction tf(p, {}, FrequencyOutput::kPosition);
   for (std::size_t k = 1; k <= 3; ++k) {
-    double principal_jump = 0, unwrapped_step = 0;
+    const std::int64_t vehicle = std::stoll(phase.header[k].substr(6));
+    double unwrapped_step = 0;
     for (std::size_t j = 0; j < phase.rows.size(); ++j) {
       ASSERT_EQ(phase.rows[j][0], bode.rows[j][0]);
-      const double unwrapped = phase.rows[j][k], principal = bode.rows[j][2 * k];
+      const double unwrapped = phase.rows[j][k];
+      EXPECT_EQ(unwrapped, bode.rows[j][2 * k]) << j;
+      const double principal = tf.Log(phase.rows[j][0], vehicle).imag() * 180.0 / std::numbers::pi;
       EXPECT_NEAR(std::remainder(unwrapped - principal, 360.0), 0.0, 1e-9) << j;
       if (j == 0) continue;
-      principal_jump = std::max(principal_jump, std::abs(principal - bode.rows[j - 1][2 * k]));
       unwrapped_step = std::max(unwrapped_step, std::abs(unwrapped - phase.rows[j - 1][k]));
     }
     EXPECT_LT(unwrapped_step, 90.0) << phase.header[k];
-    if (k > 1) {
-      EXPECT_GT(principal_jump, 300.0) << phase.header[k];  // the CSV's wraps
-    }
   }
   EXPECT_LT(phase.rows.back()[3], -3 * 360.0);  // vehicle N turns many times
 }

@@ -1,9 +1,9 @@
-#include "unwrapped_phase.h"
+#include "platoon/analysis/unwrapped_phase.h"
 
 #include <cmath>
 #include <numbers>
 
-namespace platoon::reproduction {
+namespace platoon {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -26,12 +26,14 @@ double Turn(const TransferFunction& tf, std::int64_t vehicle, double a, double a
 }  // namespace
 
 std::vector<double> UnwrappedPhaseDegrees(const TransferFunction& tf, std::int64_t vehicle,
-                                          const std::vector<double>& omega) {
+                                          const std::vector<double>& omega,
+                                          const std::vector<double>& principal) {
+  const bool given = principal.size() == omega.size();
   std::vector<double> out;
   out.reserve(omega.size());
   double phase = 0.0, last_arg = 0.0;
   for (std::size_t k = 0; k < omega.size(); ++k) {
-    const double arg = tf.Log(omega[k], vehicle).imag();
+    const double arg = given ? principal[k] * kPi / 180.0 : tf.Log(omega[k], vehicle).imag();
     phase = k == 0 ? arg : phase + Turn(tf, vehicle, omega[k - 1], last_arg, omega[k], arg, 0);
     last_arg = arg;
     out.push_back(phase * 180.0 / kPi);
@@ -39,4 +41,4 @@ std::vector<double> UnwrappedPhaseDegrees(const TransferFunction& tf, std::int64
   return out;
 }
 
-}  // namespace platoon::reproduction
+}  // namespace platoon
