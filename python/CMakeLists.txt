@@ -21,7 +21,8 @@ target_link_options(platoon_python PRIVATE -Wl,--exclude-libs,ALL)
 set(python_sources ${CMAKE_CURRENT_SOURCE_DIR}/platoon/__init__.py
                    ${CMAKE_CURRENT_SOURCE_DIR}/platoon/results.py
                    ${CMAKE_CURRENT_SOURCE_DIR}/platoon/_state_space.py
-                   ${CMAKE_CURRENT_SOURCE_DIR}/platoon/_progress.py)
+                   ${CMAKE_CURRENT_SOURCE_DIR}/platoon/_progress.py
+                   ${CMAKE_CURRENT_SOURCE_DIR}/platoon/plot.py)
 set(python_copies)
 foreach(source IN LISTS python_sources)
   get_filename_component(name ${source} NAME)
