@@ -227,7 +227,7 @@ StabilityReport RunAnalyses(const StabilityRequest& request, bool cap_is_error, 
   PlatoonParams path = p;
   path.topology = Topology::kPath;
   report.path_verdict = DecideFrequencyStability(path, FrequencyInput{}, FrequencyOutput::kError);
-  report.path_rightmost = EstimateRightmostRoot(path);
+  if (request.rightmost) report.path_rightmost = EstimateRightmostRoot(path);
   if (!report.path_skipped) report.path = ComputePathSpectrum(p, request.path_cap);
   if (p.topology == Topology::kCircular) {
     // The ring asked for: its own poles decide, for this N (the path's say nothing about it).

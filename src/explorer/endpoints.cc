@@ -3,10 +3,15 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "budget.h"
 #include "platoon/commands/frequency.h"
@@ -233,30 +238,65 @@ nlohmann::json MapEndpoint(const Parameters& parameters, const Limits& limits,
   const Axis vs = ParseAxis("rho_v_grid", OwnValue(parameters, "rho_v_grid", "0:1:21"),
                             limits.max_grid);
   request.no_path = true;  // the verdict is the argument principle's, O(N) per point
-  nlohmann::json rows = nlohmann::json::array(), this_n = rows, every_n = rows;
-  std::string basis;
+  request.rightmost = false;  // one count per point, not the rightmost pole's bisection
   const auto optional = [](const std::optional<bool>& b) {
     return b ? nlohmann::json(*b) : nlohmann::json();
   };
-  for (double rho_v : vs.values) {
+  // One cell per (rho_v, rho_x), each decided alone: the rows are shared out over the cores
+  // (the cells do not depend on the order, so the map is the same for any thread count).
+  struct Cell {
+    nlohmann::json stable, this_n, every_n;
+    std::string basis;
+  };
+  const std::size_t nx = xs.values.size(), nv = vs.values.size();
+  std::vector<Cell> cells(nx * nv);
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stopped{false};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  const auto work = [&] {
+    try {
+      for (std::size_t k; (k = next++) < cells.size();) {
+        if (stop && stop()) {
+          stopped = true;
+          return;
+        }
+        commands::StabilityRequest point = request;
+        SetField(point.spec, "rho_x", FormatNumber(xs.values[k % nx]));
+        SetField(point.spec, "rho_v", FormatNumber(vs.values[k / nx]));
+        const commands::StabilityReport report = commands::RunStability(point, false, stop);
+        // The JSON's own fields, so that the map says what `platoon stability --json` says.
+        const nlohmann::json json = commands::ToJson(report);
+        cells[k] = {optional(report.stable), json.value("stable_this_n", nlohmann::json()),
+                    json.value("stable_every_n", nlohmann::json()), report.stable_basis};
+      }
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+      next = cells.size();
+    }
+  };
+  const unsigned threads = std::max(1u, std::min(std::thread::hardware_concurrency(), 8u));
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+  if (stopped) return {};
+  nlohmann::json rows = nlohmann::json::array(), this_n = rows, every_n = rows;
+  for (std::size_t v = 0; v < nv; ++v) {
     nlohmann::json row = nlohmann::json::array(), row_this = row, row_every = row;
-    for (double rho_x : xs.values) {
-      if (stop && stop()) return {};
-      commands::StabilityRequest point = request;
-      SetField(point.spec, "rho_x", FormatNumber(rho_x));
-      SetField(point.spec, "rho_v", FormatNumber(rho_v));
-      const commands::StabilityReport report = commands::RunStability(point, false, stop);
-      if (basis.empty()) basis = report.stable_basis;
-      row.push_back(optional(report.stable));
-      // The JSON's own fields, so that the map says what `platoon stability --json` says.
-      const nlohmann::json json = commands::ToJson(report);
-      row_this.push_back(json.value("stable_this_n", nlohmann::json()));
-      row_every.push_back(json.value("stable_every_n", nlohmann::json()));
+    for (std::size_t x = 0; x < nx; ++x) {
+      Cell& c = cells[v * nx + x];
+      row.push_back(std::move(c.stable));
+      row_this.push_back(std::move(c.this_n));
+      row_every.push_back(std::move(c.every_n));
     }
     rows.push_back(std::move(row));
     this_n.push_back(std::move(row_this));
     every_n.push_back(std::move(row_every));
   }
+  const std::string basis = cells.empty() ? std::string() : cells.front().basis;
   return {{"rho_x", xs.values},         {"rho_v", vs.values},
           {"stable", std::move(rows)},  {"stable_this_n", std::move(this_n)},
           {"stable_every_n", std::move(every_n)}, {"basis", basis}};

@@ -34,6 +34,9 @@ struct StabilityRequest {
   // platoon loses stability (analysis/critical_delay.h), searched up to delay_cap [s].
   std::optional<DelayKind> critical_delay;
   double delay_cap = 10.0;
+  // The rightmost path pole (path_rightmost_root, some 16 counts of the argument principle);
+  // off where only the verdict is wanted (the explorer's stability map).
+  bool rightmost = true;
 };
 
 const CommandHelp& StabilityHelp();
