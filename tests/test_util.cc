@@ -580,4 +580,20 @@ std::vector<std::complex<double>> FamilyReference::Transfer(std::complex<double>
   return out;
 }
 
+std::vector<double> NaturalSplineMoments(const std::vector<PositionSample>& s) {
+  const auto n = static_cast<Eigen::Index>(s.size());
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
+  a(0, 0) = a(n - 1, n - 1) = 1.0;  // M_0 = M_K = 0
+  for (Eigen::Index k = 1; k + 1 < n; ++k) {
+    const double h0 = s[k].t - s[k - 1].t, h1 = s[k + 1].t - s[k].t;
+    a(k, k - 1) = h0;
+    a(k, k) = 2.0 * (h0 + h1);
+    a(k, k + 1) = h1;
+    b(k) = 6.0 * ((s[k + 1].x - s[k].x) / h1 - (s[k].x - s[k - 1].x) / h0);
+  }
+  const Eigen::VectorXd m = a.fullPivLu().solve(b);
+  return {m.data(), m.data() + n};
+}
+
 }  // namespace platoon::testing

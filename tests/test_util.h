@@ -96,6 +96,12 @@ PlatoonParams Heterogeneous(PlatoonParams params, unsigned seed, double spread =
 // PLATOON_TEST_SEED_OFFSET, or 0 when it is unset: added to the fixed seeds of randomized tests.
 unsigned SeedOffset();
 
+// The moments M_k = S''(t_k) of the natural cubic spline through the samples (M_0 = M_K = 0),
+// from a dense solve of the spline's equations written out here, h_{k-1} M_{k-1} + 2 (h_{k-1} +
+// h_k) M_k + h_k M_{k+1} = 6 (slope_k - slope_{k-1}), independently of the library's tridiagonal
+// solve (model/leader_spline.h).
+std::vector<double> NaturalSplineMoments(const std::vector<PositionSample>& samples);
+
 // The message of the std::invalid_argument that f() throws, or "(no error)".
 std::string ErrorOf(const std::function<void()>& f);
 

@@ -461,8 +461,7 @@ class RationalStepper final : public Stepper {
 
 }  // namespace
 
-std::unique_ptr<Stepper> MakeRationalStepper(const PlatoonParams& params, const Scenario& scenario,
-                                             const SolverOptions& options) {
+void RequireRationalScenario(const Scenario& scenario) {
   if (scenario.kind == ScenarioKind::kPositions) {
     ThrowInvalid("integrator", "\"rational\"",
                  "solves segments of constant leader acceleration; the spline leader of "
@@ -475,6 +474,11 @@ std::unique_ptr<Stepper> MakeRationalStepper(const PlatoonParams& params, const 
                    "\"dopri5\"");
     }
   }
+}
+
+std::unique_ptr<Stepper> MakeRationalStepper(const PlatoonParams& params, const Scenario& scenario,
+                                             const SolverOptions& options) {
+  RequireRationalScenario(scenario);
   if (!params.paper_member()) {
     // The family's other members: the full linear system in the user's frame.
     if (!RationalIntegratorApplies(params, scenario)) {

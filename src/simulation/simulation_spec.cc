@@ -1,6 +1,7 @@
 #include "platoon/simulation/simulation_spec.h"
 
 #include "platoon/model/presets.h"
+#include "platoon/simulation/rational_integrator.h"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -894,20 +895,7 @@ void SimulationSpec::Validate() const {
   scenario.Validate(used);
   solver.Validate();
   // Refused before any output is written (the stepper refuses them too).
-  if (solver.integrator == Integrator::kRational) {
-    if (scenario.kind == ScenarioKind::kPositions) {
-      ThrowInvalid("integrator", "\"rational\"",
-                   "solves segments of constant leader acceleration; the spline leader of "
-                   "scenario \"positions\" needs \"dopri5\"");
-    }
-    for (const Disturbance& d : scenario.disturbances) {
-      if (d.kind == DisturbanceKind::kSamples) {
-        ThrowInvalid("integrator", "\"rational\"",
-                     "carries step, pulse and sine forces only; a sampled disturbance needs "
-                     "\"dopri5\"");
-      }
-    }
-  }
+  if (solver.integrator == Integrator::kRational) RequireRationalScenario(scenario);
   ValidateDelayHistory(used);
   RequireTractableRun(used, scenario.disturbances, solver);
   RequirePositive("t_end", t_end);

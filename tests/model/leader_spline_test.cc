@@ -10,24 +10,6 @@
 namespace platoon {
 namespace {
 
-// The natural spline's moments from a dense solve of the same equations, written out here
-// independently of the library's Thomas sweep.
-std::vector<double> DenseMoments(const std::vector<PositionSample>& s) {
-  const auto n = static_cast<Eigen::Index>(s.size());
-  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
-  a(0, 0) = a(n - 1, n - 1) = 1.0;  // M_0 = M_K = 0
-  for (Eigen::Index k = 1; k + 1 < n; ++k) {
-    const double h0 = s[k].t - s[k - 1].t, h1 = s[k + 1].t - s[k].t;
-    a(k, k - 1) = h0;
-    a(k, k) = 2.0 * (h0 + h1);
-    a(k, k + 1) = h1;
-    b(k) = 6.0 * ((s[k + 1].x - s[k].x) / h1 - (s[k].x - s[k - 1].x) / h0);
-  }
-  const Eigen::VectorXd m = a.fullPivLu().solve(b);
-  return {m.data(), m.data() + n};
-}
-
 TEST(LeaderSplineTest, ThreeSamplesMatchTheHandSolvedSpline) {
   // (0, 0), (1, 1), (2, 0): 4 M_1 = 6 (-1 - 1), M_1 = -3, so S = 1.5 s - 0.5 s^3 on [0, 1].
   const LeaderSpline s({{0.0, 0.0}, {1.0, 1.0}, {2.0, 0.0}});
@@ -43,7 +25,7 @@ TEST(LeaderSplineTest, MatchesDenseMomentsAndIsTwiceContinuous) {
   const std::vector<PositionSample> samples = {
       {0.0, 0.0}, {2.0, 1.0}, {5.0, 4.0}, {7.0, 4.5}, {12.0, 10.0}, {13.0, 9.0}};
   const LeaderSpline s(samples);
-  const std::vector<double> m = DenseMoments(samples);
+  const std::vector<double> m = testing::NaturalSplineMoments(samples);
   for (std::size_t k = 0; k < samples.size(); ++k) {
     const SplineState at = s.At(samples[k].t);
     EXPECT_NEAR(at.x, samples[k].x, 1e-13) << k;

@@ -28,17 +28,9 @@ using testing::ErrorOf;
 Eigen::VectorXd SplineReference(const PlatoonParams& params, const std::vector<PositionSample>& s,
                                 const std::vector<double>& y0, double t) {
   const auto n = static_cast<Eigen::Index>(s.size());
-  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
-  a(0, 0) = a(n - 1, n - 1) = 1.0;
-  for (Eigen::Index k = 1; k + 1 < n; ++k) {
-    const double h0 = s[k].t - s[k - 1].t, h1 = s[k + 1].t - s[k].t;
-    a(k, k - 1) = h0;
-    a(k, k) = 2.0 * (h0 + h1);
-    a(k, k + 1) = h1;
-    b(k) = 6.0 * ((s[k + 1].x - s[k].x) / h1 - (s[k].x - s[k - 1].x) / h0);
-  }
-  const Eigen::VectorXd moments = a.fullPivLu().solve(b);
+  const std::vector<double> m_k = testing::NaturalSplineMoments(s);
+  const Eigen::VectorXd moments =
+      Eigen::Map<const Eigen::VectorXd>(m_k.data(), static_cast<Eigen::Index>(m_k.size()));
   const Eigen::MatrixXd base = testing::ReferenceSystemMatrix(params);
   const Eigen::Index m = params.vehicles(), size = base.rows() + 1, jerk = base.rows();
   Eigen::MatrixXd sys = Eigen::MatrixXd::Zero(size, size);

@@ -143,6 +143,11 @@ bool RationalNonNormalUnstable(const PlatoonParams& params);
 // family's symbol is not the paper's, so the abscissa is not consulted: conservative); the
 // steady-offset rule is the paper member's error frame's and does not apply.
 double RationalFamilyNonNormality(const PlatoonParams& params);
+// The scenarios the rational method carries: constant leader acceleration between breakpoints
+// and step, pulse or sine forces. Throws "integrator = "rational" is invalid: ..." for the
+// spline leader (scenario positions) and for a sampled disturbance, which need dopri5.
+void RequireRationalScenario(const Scenario& scenario);
+
 bool RationalIntegratorAccurate(const PlatoonParams& params, const Scenario& scenario,
                                 const SolverOptions& options);
 
