@@ -90,9 +90,17 @@ def _command(name):
                                default=_default(kind, default))
             for option, _group, _help, kind, default in options
         ]
+        + ([_inspect.Parameter("leader", _inspect.Parameter.KEYWORD_ONLY, default=None)]
+           if any(o[0] == "leader_positions" for o in options) else [])
         + ([_inspect.Parameter("progress", _inspect.Parameter.KEYWORD_ONLY, default=None)]
            if name in _progress.COMMANDS else [])
     )
+    if any(o[0] == "leader_positions" for o in options):
+        command.__doc__ += "\n\n" + _wrap(
+            "leader: a pair (t, x) of equal-length sequences, the leader's positions [m] at the "
+            "sample times [s], through a natural cubic spline (scenario positions; "
+            "docs/inputs.md). leader_velocity also takes a pair (t, v): the piecewise-linear "
+            "velocity through the samples (scenario profile).")
     if name in _progress.COMMANDS:
         command.__doc__ += "\n\n" + _wrap(
             "progress: a callable progress(done, total, message), called on this thread (points "

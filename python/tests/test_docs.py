@@ -89,3 +89,10 @@ def test_every_relative_link_of_the_readme_and_the_guides_names_a_file():
             if not path.exists():
                 broken.append(f"{page.name}: {target}")
     assert not broken, broken
+
+
+def test_the_sampled_leader_is_in_the_signature_and_the_docstring_of_simulate():
+    parameters = inspect.signature(platoon.simulate).parameters
+    assert parameters["leader"].default is None
+    assert "leader: a pair (t, x)" in platoon.simulate.__doc__
+    assert "leader" not in inspect.signature(platoon.stability).parameters
